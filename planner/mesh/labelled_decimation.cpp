@@ -104,7 +104,7 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
 }  // namespace
 
 LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::vector<std::int32_t>& labels,
-                                           std::size_t target_faces) {
+                                           std::size_t target_faces, double min_edge) {
   if (labels.size() != mesh.triangles.size())
     throw InvalidMesh("decimation: " + std::to_string(labels.size()) + " labels for " +
                       std::to_string(mesh.triangles.size()) + " faces");
@@ -139,6 +139,7 @@ LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::v
   decimater.add(flipping);
   decimater.add(keep);
   decimater.module(length).set_binary(false);
+  if (min_edge > 0) decimater.module(length).set_edge_length(min_edge);
   decimater.module(aspect).set_binary(true);
   decimater.module(aspect).set_aspect_ratio(5.0);
   decimater.module(flipping).set_max_normal_deviation(45.0);

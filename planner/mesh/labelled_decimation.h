@@ -20,10 +20,11 @@ struct LabelledDecimation {
   std::vector<std::uint32_t> source_vertex;  ///< input index of every coarse vertex
 };
 
-/// Collapses edges of the closed manifold `mesh` until it has at most `target_faces` faces or no
-/// allowed collapse is left; every label keeps at least two faces. InvalidMesh if `labels` does
-/// not match the faces or the mesh is not manifold.
+/// Collapses edges of the closed manifold `mesh`, shortest first, until it has at most
+/// `target_faces` faces or no allowed collapse is left; with `min_edge` > 0 only edges shorter
+/// than it collapse. Every label keeps at least two faces. InvalidMesh if `labels` does not match
+/// the faces or the mesh is not manifold.
 LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::vector<std::int32_t>& labels,
-                                           std::size_t target_faces);
+                                           std::size_t target_faces, double min_edge = 0);
 
 }  // namespace flexcast

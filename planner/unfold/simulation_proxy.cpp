@@ -76,8 +76,8 @@ PolylineKey key_of(const CutPolyline& line, const std::vector<std::uint32_t>* to
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
-                                                     std::string& why_not) {
-  LabelledDecimation coarse = decimate_keeping_labels(mesh_mm, patch_of_face, target_faces);
+                                                     std::string& why_not, double min_edge_mm) {
+  LabelledDecimation coarse = decimate_keeping_labels(mesh_mm, patch_of_face, target_faces, min_edge_mm);
   SimulationProxy proxy;
   proxy.mesh = std::move(coarse.mesh);
   proxy.patch_of_face = std::move(coarse.labels);

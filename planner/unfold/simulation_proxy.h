@@ -1,10 +1,11 @@
 #pragma once
-// A coarse stand-in of a large patch layout for the Unfolder's simulations. The seed remeshes
-// every patch before simulating it (2.2.4); on a scan of a few hundred thousand triangles the
-// pieces would otherwise carry far more degrees of freedom than the physics needs. The proxy is
-// the layout decimated with every patch kept a patch (mesh/labelled_decimation.h), so its
-// candidate cuts correspond one to one with the full layout's, and the optimised cuts are lifted
-// back onto the full mesh:
+// The mold as the Unfolder simulates it: the patch layout at a uniform resolution. The seed
+// remeshes every patch before simulating it (2.2.4); a scan's own triangles are far finer than a
+// 2–3 mm shell can follow, and pieces simulated on them stretch in sub-millimetre features (a
+// horn tip, a hoof) and are rejected, besides costing far more. The proxy is the layout decimated
+// until no edge is shorter than a set length, with every patch kept a patch
+// (mesh/labelled_decimation.h), so its candidate cuts correspond one to one with the full
+// layout's, and the optimised cuts are lifted back onto the full mesh:
 //
 //   full layout ─► decimate keeping patches ─► proxy cut graph ─► match every proxy polyline
 //        ▲                                                         to a full one (same patches,
@@ -32,12 +33,12 @@ struct SimulationProxy {
 };
 
 /// Builds the proxy of (`mesh_mm`, `patch_of_face`, `full_graph`) with about `target_faces`
-/// faces. Returns nothing, with the reason in `why_not`, if the decimated layout does not keep
+/// faces, collapsing only edges shorter than `min_edge_mm` when it is positive. Returns nothing, with the reason in `why_not`, if the decimated layout does not keep
 /// every patch a disk or its cuts cannot be matched (the caller then simulates the full mesh).
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
-                                                     std::string& why_not);
+                                                     std::string& why_not, double min_edge_mm = 0);
 
 /// Re-expresses an Unfolder result computed on `proxy` for the full layout: kept polylines and
 /// cut lengths in the full graph, piece and stretch of every full face. History lengths stay

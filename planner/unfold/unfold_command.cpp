@@ -22,13 +22,14 @@
 namespace flexcast::cli {
 namespace {
 
-/// Layouts with more faces are simulated on a decimated copy of this many faces. Every shared test
-/// mesh (up to the armadillo's 29K) is still simulated in full.
-constexpr double kDefaultSimulationFaces = 30000;
+/// The shortest edge of the simulated mold, mm: the layout is decimated until no shorter edge is
+/// left (see simulation_proxy.h). About 1.6 shell thicknesses (MoldGen's 2.5 mm wall): a thin
+/// shell cannot follow detail finer than its wall, and finer pieces stretch in tiny features.
+constexpr double kDefaultSimulationEdgeMm = 4.0;
 
 constexpr const char* kUsage =
     "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
-    "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-faces N] [--mesh MESH]\n"
+    "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-edge-mm L] [--mesh MESH]\n"
     "       [--scale-to-mm K] [--history FILE.csv] [--plot FILE.png] [--png layout.png]\n"
     "       [--stretch-png stretch.png] [--json] [--quiet]";
 
@@ -62,7 +63,7 @@ std::filesystem::path beside(const std::filesystem::path& output, const std::str
 int run_unfold_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--max-stretch").option("--threads").option("--edge-mm").option("--max-steps")
-      .option("--pd-iterations").option("--sim-faces").option("--mesh").option("--scale-to-mm").option("--history").option("--plot").option("--png")
+      .option("--pd-iterations").option("--sim-edge-mm").option("--mesh").option("--scale-to-mm").option("--history").option("--plot").option("--png")
       .option("--stretch-png").flag("--json").flag("--quiet");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
@@ -83,27 +84,27 @@ int run_unfold_command(int argc, char** argv, int first) {
   if (iterations < 1 || iterations != std::floor(iterations))
     throw UsageError("--pd-iterations must be a whole number >= 1");
   extraction.iterations_per_step = static_cast<int>(iterations);
-  const double sim_faces = args.number("--sim-faces", kDefaultSimulationFaces);
-  if (sim_faces < 0 || sim_faces != std::floor(sim_faces))
-    throw UsageError("--sim-faces must be a whole number >= 0 (0: always simulate the full mesh)");
+  const double sim_edge_mm = args.number("--sim-edge-mm", kDefaultSimulationEdgeMm);
+  if (!(sim_edge_mm >= 0)) throw UsageError("--sim-edge-mm must be >= 0 (0: simulate the full mesh)");
   const double scale_to_mm = args.number("--scale-to-mm", 1.0);
   if (!(scale_to_mm > 0)) throw UsageError("--scale-to-mm must be positive");
 
   const PatchPly patches = read_patch_ply(input);
   const CutGraph graph = build_cut_graph(patches.mesh, patches.patch_of_face);
   const auto start = std::chrono::steady_clock::now();
-  // Large scans are simulated on a decimated copy of the layout (see simulation_proxy.h).
+  // The mold is simulated on a copy of the layout decimated to --sim-edge-mm (simulation_proxy.h);
+  // the cast keeps every face of the scan, so its undercuts are the real ones.
   std::optional<SimulationProxy> proxy;
   std::vector<std::string> notes;
-  if (sim_faces > 0 && patches.mesh.triangles.size() > static_cast<std::size_t>(sim_faces)) {
+  if (sim_edge_mm > 0) {
     std::string why_not;
-    proxy = make_simulation_proxy(patches.mesh, patches.patch_of_face, graph, static_cast<std::size_t>(sim_faces), why_not);
+    proxy = make_simulation_proxy(patches.mesh, patches.patch_of_face, graph, 0, why_not, sim_edge_mm);
     if (!proxy)
       notes.push_back("could not decimate the layout for the simulation (" + why_not +
                       "); simulating all " + std::to_string(patches.mesh.triangles.size()) + " faces");
   }
   const IndexedMesh& sim_mesh = proxy ? proxy->mesh : patches.mesh;
-  const ExtractionCast cast(sim_mesh);
+  const ExtractionCast cast(patches.mesh);
   const PieceEvaluator evaluate = simulation_evaluator(cast, sim_mesh, extraction);
   ProgressBar bar(args.has("--quiet") || args.has("--json"));
   options.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
@@ -183,8 +184,8 @@ int run_unfold_command(int argc, char** argv, int first) {
                 100.0 * r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm), r.max_stretch,
                 options.max_stretch, r.evaluations, r.stale_evaluations, r.aborted_evaluations, seconds);
     if (proxy)
-      std::printf("simulated on a decimated copy of %zu faces (the layout has %zu)\n", proxy->mesh.triangles.size(),
-                  patches.mesh.triangles.size());
+      std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)\n",
+                  sim_edge_mm, proxy->mesh.triangles.size(), patches.mesh.triangles.size());
     std::printf("wrote %s, %s, %s\n", output.string().c_str(), history.string().c_str(), plot.string().c_str());
   }
   return kExitOk;

@@ -2,9 +2,9 @@
 # Unfolder results (issue 6) for meshes scaled to 120 mm: initial patches, final pieces, cut length
 # as a fraction of the initial patch-boundary length, max stretch, evaluations (stale, aborted),
 # wall time and peak memory. Default: every mesh in ../shared/meshes (skipped if absent).
-# FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles,
-# unfolded with --sim-faces 20000 (the default 30K proxy is slower; patchgen's time is printed
-# apart). UNFOLD_ARGS adds options to every unfold run.
+# FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles
+# (patchgen's time is printed apart). UNFOLD_ARGS adds options to every unfold run, e.g.
+# "--sim-edge-mm 0" to simulate every mesh at its own resolution.
 #   bench/planner/unfold/unfold_bench.sh [BUILD_DIR] [MESH ...]
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
@@ -31,7 +31,7 @@ for mesh in "${meshes[@]}"; do
   patchgen_s=$(python3 -c "print($EPOCHREALTIME - $patchgen_start)")
   /usr/bin/time -f "%e %M" -o "$work/time" timeout "${UNFOLD_TIMEOUT_S:-1200}" \
     "$build/planner/flexmold" unfold "$work/p.ply" -o "$work/c.json" --json ${UNFOLD_ARGS:-} \
-    $([[ "$name" == elephant-193k.obj ]] && echo --sim-faces 20000) > "$work/u.json" 2> /dev/null || {
+    > "$work/u.json" 2> /dev/null || {
     echo "$name: unfold failed or timed out"; continue; }
   read -r wall rss < "$work/time"
   python3 - "$work/u.json" "$name" "$wall" "$rss" "$(grep -c '^3 ' "$work/p.ply")" <<'PY'

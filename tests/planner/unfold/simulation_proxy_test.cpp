@@ -1,11 +1,12 @@
 // The decimated stand-in for large layouts: decimation keeps every patch a disk and every
 // junction in place, proxy cuts match the full layout's one to one, results lift back onto the
-// full mesh, and `flexmold unfold --sim-faces` runs the real simulation on the proxy.
+// full mesh, and `flexmold unfold --sim-edge-mm` runs the real simulation on the proxy.
 
 #include "unfold/simulation_proxy.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -66,6 +67,27 @@ TEST(SimulationProxy, DecimationKeepsPatchesJunctionsAndTheShape) {
   EXPECT_THROW(decimate_keeping_labels(s.mesh, {0, 1}, 100), InvalidMesh);
 }
 
+double median_edge_mm(const IndexedMesh& m) {
+  std::vector<double> lengths;
+  for (const Triangle& t : m.triangles)
+    for (int k = 0; k < 3; ++k) lengths.push_back((m.positions[t[k]] - m.positions[t[(k + 1) % 3]]).norm());
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  return lengths[lengths.size() / 2];
+}
+
+TEST(SimulationProxy, AMinimumEdgeCollapsesOnlyShorterEdges) {
+  DenseSphere s;  // edges of about 1.3 mm
+  const double edge_mm = median_edge_mm(s.mesh);
+  // Below the shortest of the mesh's own edges nothing collapses; at 3 edges it coarsens to that scale.
+  EXPECT_EQ(decimate_keeping_labels(s.mesh, s.patches, 0, 0.5 * edge_mm).mesh.triangles.size(), s.mesh.triangles.size());
+  const LabelledDecimation d = decimate_keeping_labels(s.mesh, s.patches, 0, 3 * edge_mm);
+  EXPECT_LT(d.mesh.triangles.size(), s.mesh.triangles.size() / 4);
+  EXPECT_GE(median_edge_mm(d.mesh), 3 * edge_mm);
+  EXPECT_NEAR(volume(d.mesh) / volume(s.mesh), 1.0, 0.03);
+  std::string why_not;
+  EXPECT_TRUE(make_simulation_proxy(s.mesh, s.patches, s.graph, 0, why_not, 3 * edge_mm)) << why_not;
+}
+
 TEST(SimulationProxy, CutsMatchOneToOneAndResultsLiftToTheFullMesh) {
   DenseSphere s;
   std::string why_not;
@@ -114,7 +136,7 @@ TEST(SimulationProxy, CutsMatchOneToOneAndResultsLiftToTheFullMesh) {
 
 TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
   struct {
-    IndexedMesh mesh = testing::make_icosphere(40, 4);  // 5,120 faces, simulated on 500
+    IndexedMesh mesh = testing::make_icosphere(40, 4);  // 5,120 faces of 2.6 mm edges, simulated at 6 mm
     std::vector<std::int32_t> patches = testing::direction_patches(mesh, 8);
     CutGraph graph = build_cut_graph(mesh, patches);
   } s;
@@ -125,11 +147,11 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
                   dir / "patches.ply");
   const testing::ToolRun run = testing::run_flexmold(
       "unfold " + (dir / "patches.ply").string() + " -o " + (dir / "cut_layout.json").string() +
-          " --sim-faces 500 --json",
+          " --sim-edge-mm 6 --json",
       dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
-  EXPECT_LE(summary["simulated_faces"].get<std::size_t>(), 550u);
+  EXPECT_LE(summary["simulated_faces"].get<std::size_t>(), 5120u / 4);
   EXPECT_EQ(summary["initial_cuts"].get<std::size_t>(), s.graph.polylines.size());
   EXPECT_EQ(summary["pieces"].get<std::size_t>(), 1u);  // a sphere opens in one piece
   const CutLayout layout = read_cut_layout(dir / "cut_layout.json");
@@ -139,7 +161,7 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
   for (const Cut& cut : layout.cuts)  // cuts run along the full mesh's own vertices
     for (std::size_t i = 0; i < cut.vertices.size(); ++i)
       ASSERT_LT((cut.points_mm[i] - s.mesh.positions[cut.vertices[i]]).norm(), 1e-6);
-  EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o x.json --sim-faces -3", dir).exit_code, 1);
+  EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o x.json --sim-edge-mm -3", dir).exit_code, 1);
 }
 
 }  // namespace
