@@ -17,6 +17,7 @@
 #include "render/ray_cast_renderer.h"
 #include "unfold/history_plot.h"
 #include "unfold/simulation_proxy.h"
+#include "unfold/simulation_resolution.h"
 #include "unfold/unfolder.h"
 
 namespace flexcast::cli {
@@ -92,25 +93,16 @@ int run_unfold_command(int argc, char** argv, int first) {
   const PatchPly patches = read_patch_ply(input);
   const CutGraph graph = build_cut_graph(patches.mesh, patches.patch_of_face);
   const auto start = std::chrono::steady_clock::now();
-  // The mold is simulated on a copy of the layout decimated to --sim-edge-mm (simulation_proxy.h);
-  // the cast keeps every face of the scan, so its undercuts are the real ones.
-  std::optional<SimulationProxy> proxy;
-  std::vector<std::string> notes;
-  if (sim_edge_mm > 0) {
-    std::string why_not;
-    proxy = make_simulation_proxy(patches.mesh, patches.patch_of_face, graph, 0, why_not, sim_edge_mm);
-    if (!proxy)
-      notes.push_back("could not decimate the layout for the simulation (" + why_not +
-                      "); simulating all " + std::to_string(patches.mesh.triangles.size()) + " faces");
-  }
-  const IndexedMesh& sim_mesh = proxy ? proxy->mesh : patches.mesh;
+  // The mold is simulated on a copy of the layout decimated to --sim-edge-mm, or finer if that
+  // result is over the limit (simulation_resolution.h); the cast keeps every face of the scan, so
+  // its undercuts are the real ones.
   const ExtractionCast cast(patches.mesh);
-  const PieceEvaluator evaluate = simulation_evaluator(cast, sim_mesh, extraction);
   ProgressBar bar(args.has("--quiet") || args.has("--json"));
   options.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
-  UnfoldResult r = proxy ? lift_to_full_layout(*proxy, graph,
-                                               run_unfolder(proxy->mesh, proxy->patch_of_face, proxy->graph, evaluate, options))
-                         : run_unfolder(patches.mesh, patches.patch_of_face, graph, evaluate, options);
+  ResolutionRun run = unfold_at_coarsest_resolution(patches.mesh, patches.patch_of_face, graph, cast, extraction, options,
+                                                    sim_edge_mm);
+  UnfoldResult& r = run.result;
+  const std::vector<std::string>& notes = run.notes;
   r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.finish();
@@ -171,7 +163,8 @@ int run_unfold_command(int argc, char** argv, int first) {
                                 {"evaluations", r.evaluations},
                                 {"stale_evaluations", r.stale_evaluations},
                                 {"aborted_evaluations", r.aborted_evaluations},
-                                {"simulated_faces", sim_mesh.triangles.size()},
+                                {"simulated_faces", run.simulated_faces},
+                                {"simulated_edge_mm", run.edge_mm},
                                 {"seconds", seconds},
                                 {"warnings", r.warnings}}
                      .dump(2)
@@ -183,9 +176,9 @@ int run_unfold_command(int argc, char** argv, int first) {
                 r.pieces, r.kept_polylines.size(), r.total_cut_length_mm,
                 100.0 * r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm), r.max_stretch,
                 options.max_stretch, r.evaluations, r.stale_evaluations, r.aborted_evaluations, seconds);
-    if (proxy)
+    if (run.edge_mm > 0)
       std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)\n",
-                  sim_edge_mm, proxy->mesh.triangles.size(), patches.mesh.triangles.size());
+                  run.edge_mm, run.simulated_faces, patches.mesh.triangles.size());
     std::printf("wrote %s, %s, %s\n", output.string().c_str(), history.string().c_str(), plot.string().c_str());
   }
   return kExitOk;
