@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <iostream>
-#include <optional>
 
 #include "cli/arguments.h"
 #include "errors.h"
@@ -16,7 +15,6 @@
 #include "layout/patch_ply.h"
 #include "render/ray_cast_renderer.h"
 #include "unfold/history_plot.h"
-#include "unfold/simulation_proxy.h"
 #include "unfold/simulation_resolution.h"
 #include "unfold/unfolder.h"
 
@@ -24,9 +22,14 @@ namespace flexcast::cli {
 namespace {
 
 /// The shortest edge of the simulated mold, mm: the layout is decimated until no shorter edge is
-/// left (see simulation_proxy.h). About 1.6 shell thicknesses (MoldGen's 2.5 mm wall): a thin
-/// shell cannot follow detail finer than its wall, and finer pieces stretch in tiny features.
+/// left (simulation_proxy.h, simulation_resolution.h). About 1.6 shell thicknesses (MoldGen's
+/// 2.5 mm wall): a thin shell cannot follow finer detail, and finer pieces stretch in tiny features.
 constexpr double kDefaultSimulationEdgeMm = 4.0;
+
+/// Projective-dynamics iterations per step: twice PatchGen's 10. At 4 mm the pieces are small
+/// enough to afford it, and a better converged step stretches less where a piece is stuck
+/// (fertility and gargo reach one piece at 20, two at 10).
+constexpr int kDefaultIterationsPerStep = 20;
 
 constexpr const char* kUsage =
     "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
@@ -81,7 +84,7 @@ int run_unfold_command(int argc, char** argv, int first) {
   const double steps = args.number("--max-steps", extraction.max_steps);
   if (steps < 1 || steps != std::floor(steps)) throw UsageError("--max-steps must be a whole number >= 1");
   extraction.max_steps = static_cast<int>(steps);
-  const double iterations = args.number("--pd-iterations", extraction.iterations_per_step);
+  const double iterations = args.number("--pd-iterations", kDefaultIterationsPerStep);
   if (iterations < 1 || iterations != std::floor(iterations))
     throw UsageError("--pd-iterations must be a whole number >= 1");
   extraction.iterations_per_step = static_cast<int>(iterations);
