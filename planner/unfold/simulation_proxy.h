@@ -33,8 +33,9 @@ struct SimulationProxy {
 };
 
 /// Builds the proxy of (`mesh_mm`, `patch_of_face`, `full_graph`) with about `target_faces`
-/// faces, collapsing only edges shorter than `min_edge_mm` when it is positive. Returns nothing, with the reason in `why_not`, if the decimated layout does not keep
-/// every patch a disk or its cuts cannot be matched (the caller then simulates the full mesh).
+/// faces, collapsing only edges shorter than `min_edge_mm` when it is positive. Returns nothing,
+/// with the reason in `why_not`, if the decimated layout does not keep every patch a disk or its
+/// cuts cannot be matched (simulation_resolution.h then tries a finer copy).
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
