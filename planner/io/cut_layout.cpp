@@ -55,6 +55,7 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
       {"max_stretch_limit", layout.max_stretch_limit},
       {"orientation_up", {layout.orientation_up.x(), layout.orientation_up.y(), layout.orientation_up.z()}},
       {"face_max_stretch", layout.face_max_stretch},
+      {"piece_pull", layout.piece_pull},
   };
   std::filesystem::path temporary = path;
   temporary += ".partial";
@@ -113,6 +114,13 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
     const auto up = doc.at("orientation_up").get<std::array<double, 3>>();
     layout.orientation_up = Eigen::Vector3d(up[0], up[1], up[2]);
     layout.face_max_stretch = doc.value("face_max_stretch", std::vector<double>{});
+    layout.piece_pull = doc.value("piece_pull", std::vector<std::string>{});
+    if (!layout.piece_pull.empty() && layout.piece_pull.size() != layout.pieces)
+      throw InvalidMesh(src + ": piece_pull has " + std::to_string(layout.piece_pull.size()) + " entries for " +
+                        std::to_string(layout.pieces) + " pieces");
+    for (const std::string& pull : layout.piece_pull)
+      if (pull != "standard" && pull != "gentle")
+        throw InvalidMesh(src + ": piece_pull holds '" + pull + "'; expected \"standard\" or \"gentle\"");
     if (!layout.piece_of_face.empty() && layout.piece_of_face.size() != layout.mesh.faces)
       throw InvalidMesh(src + ": piece_of_face has " + std::to_string(layout.piece_of_face.size()) +
                         " entries for a mesh of " + std::to_string(layout.mesh.faces) + " faces");

@@ -49,6 +49,7 @@ struct CutLayout {
   double max_stretch_limit = 0;             ///< feasibility limit used
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting "up" direction (unit)
   std::vector<double> face_max_stretch;     ///< per-face maximum stretch (may be empty)
+  std::vector<std::string> piece_pull;      ///< per piece: "standard" or "gentle" extraction (may be empty)
 };
 
 /// Writes `cut_layout.json` atomically (temporary file, then rename); IoError on failure.

@@ -9,15 +9,17 @@ namespace {
 
 ResolutionRun unfold_copy(const IndexedMesh& mesh_mm, const std::vector<std::int32_t>& patch_of_face, const CutGraph& graph,
                           const ExtractionCast& cast, const ExtractionOptions& extraction, const UnfoldOptions& options,
-                          const std::optional<SimulationProxy>& proxy, double edge_mm) {
+                          const std::optional<SimulationProxy>& proxy, double edge_mm, bool second_pull) {
   ResolutionRun run;
   run.edge_mm = edge_mm;
   const IndexedMesh& simulated = proxy ? proxy->mesh : mesh_mm;
   run.simulated_faces = simulated.triangles.size();
   const PieceEvaluator evaluate = simulation_evaluator(cast, simulated, extraction);
+  UnfoldOptions o = options;
+  if (second_pull) o.gentle_evaluate = simulation_evaluator(cast, simulated, gentle_pull(extraction));
   run.result = proxy ? lift_to_full_layout(*proxy, graph,
-                                           run_unfolder(proxy->mesh, proxy->patch_of_face, proxy->graph, evaluate, options))
-                     : run_unfolder(mesh_mm, patch_of_face, graph, evaluate, options);
+                                           run_unfolder(proxy->mesh, proxy->patch_of_face, proxy->graph, evaluate, o))
+                     : run_unfolder(mesh_mm, patch_of_face, graph, evaluate, o);
   return run;
 }
 
@@ -31,7 +33,7 @@ std::string describe(const ResolutionRun& run) {
 ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const std::vector<std::int32_t>& patch_of_face,
                                             const CutGraph& graph, const ExtractionCast& cast,
                                             const ExtractionOptions& extraction, const UnfoldOptions& options,
-                                            double edge_mm) {
+                                            double edge_mm, bool second_pull) {
   std::vector<std::string> notes;
   std::optional<ResolutionRun> best;
   auto feasible = [&](const ResolutionRun& run) { return run.result.max_stretch <= options.max_stretch; };
@@ -46,7 +48,7 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const st
         notes.push_back("could not decimate the layout to " + format_number(edge) + " mm edges (" + why_not + ")");
         continue;
       }
-      ResolutionRun run = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, proxy, edge);
+      ResolutionRun run = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, proxy, edge, second_pull);
       if (feasible(run)) {
         run.notes = std::move(notes);
         return run;
@@ -56,7 +58,7 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const st
       consider(std::move(run));
     }
   }
-  ResolutionRun full = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, std::nullopt, 0);
+  ResolutionRun full = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, std::nullopt, 0, second_pull);
   if (!best || feasible(full)) {
     full.notes = std::move(notes);
     return full;

@@ -31,10 +31,10 @@ struct ResolutionRun {
 /// Unfolds (`mesh_mm`, `patch_of_face`, `graph`) on copies decimated to `edge_mm`, `edge_mm` / 2
 /// and on the full layout, in that order, pulling the pieces off `cast`, and keeps the first
 /// result whose pieces all come off within `options.max_stretch`. `edge_mm` 0 unfolds the full
-/// layout only.
+/// layout only. `second_pull` gives failed merges a second try with gentle_pull(`extraction`).
 ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const std::vector<std::int32_t>& patch_of_face,
                                             const CutGraph& graph, const ExtractionCast& cast,
                                             const ExtractionOptions& extraction, const UnfoldOptions& options,
-                                            double edge_mm);
+                                            double edge_mm, bool second_pull = true);
 
 }  // namespace flexcast

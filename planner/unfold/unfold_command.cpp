@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -35,7 +36,7 @@ constexpr const char* kUsage =
     "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
     "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-edge-mm L] [--mesh MESH]\n"
     "       [--scale-to-mm K] [--history FILE.csv] [--plot FILE.png] [--png layout.png]\n"
-    "       [--stretch-png stretch.png] [--json] [--quiet]";
+    "       [--stretch-png stretch.png] [--no-gentle-pull] [--json] [--quiet]";
 
 /// A one-line progress bar on stderr; on a terminal it redraws in place.
 class ProgressBar {
@@ -68,7 +69,7 @@ int run_unfold_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--max-stretch").option("--threads").option("--edge-mm").option("--max-steps")
       .option("--pd-iterations").option("--sim-edge-mm").option("--mesh").option("--scale-to-mm").option("--history").option("--plot").option("--png")
-      .option("--stretch-png").flag("--json").flag("--quiet");
+      .option("--stretch-png").flag("--json").flag("--quiet").flag("--no-gentle-pull");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
   const std::filesystem::path input = args.positionals().front(), output = args.get("-o", "");
@@ -103,7 +104,7 @@ int run_unfold_command(int argc, char** argv, int first) {
   ProgressBar bar(args.has("--quiet") || args.has("--json"));
   options.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
   ResolutionRun run = unfold_at_coarsest_resolution(patches.mesh, patches.patch_of_face, graph, cast, extraction, options,
-                                                    sim_edge_mm);
+                                                    sim_edge_mm, !args.has("--no-gentle-pull"));
   UnfoldResult& r = run.result;
   const std::vector<std::string>& notes = run.notes;
   r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
@@ -133,6 +134,7 @@ int run_unfold_command(int argc, char** argv, int first) {
   layout.max_stretch = r.max_stretch;
   layout.max_stretch_limit = options.max_stretch;
   layout.face_max_stretch = r.face_max_stretch;
+  for (bool gentle : r.piece_gentle) layout.piece_pull.push_back(gentle ? "gentle" : "standard");
   write_cut_layout(layout, output);
 
   const std::filesystem::path history = args.get("--history", beside(output, "_history.csv").string());
@@ -166,6 +168,9 @@ int run_unfold_command(int argc, char** argv, int first) {
                                 {"evaluations", r.evaluations},
                                 {"stale_evaluations", r.stale_evaluations},
                                 {"aborted_evaluations", r.aborted_evaluations},
+                                {"gentle_evaluations", r.gentle_evaluations},
+                                {"gentle_rescues", r.gentle_rescues},
+                                {"piece_pull", layout.piece_pull},
                                 {"simulated_faces", run.simulated_faces},
                                 {"simulated_edge_mm", run.edge_mm},
                                 {"seconds", seconds},
@@ -179,6 +184,10 @@ int run_unfold_command(int argc, char** argv, int first) {
                 r.pieces, r.kept_polylines.size(), r.total_cut_length_mm,
                 100.0 * r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm), r.max_stretch,
                 options.max_stretch, r.evaluations, r.stale_evaluations, r.aborted_evaluations, seconds);
+    if (r.gentle_evaluations > 0)
+      std::printf("gentle second pull: %zu tries, %zu came off within the limit; %zu of %zu pieces need it\n",
+                  r.gentle_evaluations, r.gentle_rescues,
+                  static_cast<std::size_t>(std::count(r.piece_gentle.begin(), r.piece_gentle.end(), true)), r.pieces);
     if (run.edge_mm > 0)
       std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)\n",
                   run.edge_mm, run.simulated_faces, patches.mesh.triangles.size());

@@ -28,6 +28,14 @@ PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMes
   };
 }
 
+ExtractionOptions gentle_pull(const ExtractionOptions& standard) {
+  ExtractionOptions gentle = standard;
+  gentle.detach_acceleration = standard.detach_acceleration / 2;
+  gentle.move_acceleration = standard.move_acceleration / 2;
+  gentle.max_steps = standard.max_steps * 2;
+  return gentle;
+}
+
 namespace {
 
 constexpr double kInfeasible = std::numeric_limits<double>::infinity();
@@ -38,6 +46,7 @@ struct Entry {
   double score = 0;  // max stretch; +inf when the piece does not come off
   EntryState state = EntryState::kUnevaluated;
   std::vector<double> face_max_stretch;  // of a fresh evaluation, in candidate face order
+  bool gentle = false;                   // a fresh evaluation came off under the gentle pull
 };
 
 /// A candidate piece: the faces of one or two pieces merged, and the cuts left inside them.
@@ -45,6 +54,14 @@ struct Candidate {
   std::vector<std::uint32_t> faces;
   std::vector<MeshEdge> cuts;
   bool closed = false;  // covers the whole surface with no cut: cannot come off
+  bool second_try = false;  // a merge or an initial patch: worth a gentle pull if it fails
+};
+
+/// A candidate's evaluation and the pull that gave it.
+struct Evaluated {
+  PieceEvaluation evaluation;
+  bool gentle_tried = false;  // the standard pull failed in full and the gentle one ran
+  bool gentle = false;        // the gentle pull came off within the limit: `evaluation` is its
 };
 
 class Unfolder {
@@ -69,6 +86,7 @@ class Unfolder {
     members_.resize(compact.size());
     for (std::uint32_t p = 0; p < compact.size(); ++p) members_[p] = {p};
     piece_stretch_.assign(compact.size(), 1.0);
+    piece_gentle_.assign(compact.size(), false);
     face_stretch_.assign(mesh.triangles.size(), 1.0);
     active_.assign(graph.polylines.size(), true);
     entries_.resize(graph.polylines.size());
@@ -94,34 +112,58 @@ class Unfolder {
     return p;
   }
 
-  std::vector<PieceEvaluation> evaluate_many(const std::vector<Candidate>& candidates,
-                                             const std::vector<double>& abort_at) {
-    std::vector<PieceEvaluation> out(candidates.size());
+  bool within_limit(const PieceEvaluation& e) const {
+    return e.status == ExtractionStatus::kExtracted && e.max_stretch <= o_.max_stretch;
+  }
+
+  std::vector<Evaluated> evaluate_many(const std::vector<Candidate>& candidates, const std::vector<double>& abort_at) {
+    std::vector<Evaluated> out(candidates.size());
     tbb::parallel_for(std::size_t{0}, candidates.size(), [&](std::size_t i) {
-      if (candidates[i].closed) {
-        out[i].status = ExtractionStatus::kInfeasible;
-        out[i].max_stretch = kInfeasible;
+      const Candidate& c = candidates[i];
+      if (c.closed) {
+        out[i].evaluation.status = ExtractionStatus::kInfeasible;
+        out[i].evaluation.max_stretch = kInfeasible;
         return;
       }
-      out[i] = evaluate_(candidates[i].faces, candidates[i].cuts, abort_at[i]);
+      out[i].evaluation = evaluate_(c.faces, c.cuts, abort_at[i]);
+      // A final failure earns the second try (run in full); an early abort is not final, it is
+      // redone in full when it surfaces.
+      const PieceEvaluation& e = out[i].evaluation;
+      const bool aborted_early = e.status == ExtractionStatus::kAborted && abort_at[i] < o_.max_stretch;
+      if (c.second_try && o_.gentle_evaluate && !aborted_early && !within_limit(e)) {
+        out[i].gentle_tried = true;
+        PieceEvaluation gentle = o_.gentle_evaluate(c.faces, c.cuts, o_.max_stretch);
+        if (within_limit(gentle)) {
+          out[i].evaluation = std::move(gentle);
+          out[i].gentle = true;
+        }
+      }
     });
     for (std::size_t i = 0; i < candidates.size(); ++i) {
       if (candidates[i].closed) continue;
       ++result_.evaluations;
-      if (out[i].status == ExtractionStatus::kAborted) ++result_.aborted_evaluations;
+      if (out[i].evaluation.status == ExtractionStatus::kAborted && !out[i].gentle) ++result_.aborted_evaluations;
+      if (out[i].gentle_tried) {
+        ++result_.evaluations;
+        ++result_.gentle_evaluations;
+      }
+      if (out[i].gentle) ++result_.gentle_rescues;
     }
     return out;
   }
 
   void evaluate_initial_patches() {
     std::vector<Candidate> patches(faces_of_patch_.size());
-    for (std::uint32_t p = 0; p < patches.size(); ++p) patches[p].faces = faces_of_patch_[p];
-    const std::vector<PieceEvaluation> evals =
-        evaluate_many(patches, std::vector<double>(patches.size(), o_.max_stretch));
+    for (std::uint32_t p = 0; p < patches.size(); ++p) {
+      patches[p].faces = faces_of_patch_[p];
+      patches[p].second_try = true;
+    }
+    const std::vector<Evaluated> evals = evaluate_many(patches, std::vector<double>(patches.size(), o_.max_stretch));
     std::vector<double> scores;
     for (std::uint32_t p = 0; p < evals.size(); ++p) {
-      const PieceEvaluation& e = evals[p];
-      const bool ok = e.status == ExtractionStatus::kExtracted && e.max_stretch <= o_.max_stretch;
+      const PieceEvaluation& e = evals[p].evaluation;
+      piece_gentle_[p] = evals[p].gentle;
+      const bool ok = within_limit(e);
       piece_stretch_[p] = e.status == ExtractionStatus::kInfeasible ? kInfeasible : e.max_stretch;
       for (std::size_t i = 0; i < patches[p].faces.size() && i < e.face_max_stretch.size(); ++i)
         face_stretch_[patches[p].faces[i]] = e.face_max_stretch[i];
@@ -152,6 +194,7 @@ class Unfolder {
         cand.cuts.insert(cand.cuts.end(), graph_.polylines[d].edges.begin(), graph_.polylines[d].edges.end());
     }
     cand.closed = cand.faces.size() == mesh_.triangles.size() && cand.cuts.empty();
+    cand.second_try = b != a;
     return cand;
   }
 
@@ -164,11 +207,12 @@ class Unfolder {
       abort_at.push_back(entries_[c].state == EntryState::kAborted ? o_.max_stretch : threshold_);
       if (entries_[c].state == EntryState::kStale) ++result_.stale_evaluations;
     }
-    const std::vector<PieceEvaluation> evals = evaluate_many(candidates, abort_at);
+    const std::vector<Evaluated> evals = evaluate_many(candidates, abort_at);
     for (std::size_t i = 0; i < ids.size(); ++i) {
       Entry& entry = entries_[ids[i]];
       if (entry.state != EntryState::kUnevaluated) heap_.erase({entry.score, ids[i]});
-      const PieceEvaluation& e = evals[i];
+      const PieceEvaluation& e = evals[i].evaluation;
+      entry.gentle = evals[i].gentle;
       entry.score = e.status == ExtractionStatus::kInfeasible ? kInfeasible : e.max_stretch;
       // Aborted at the limit itself is final: the removal is infeasible.
       const bool aborted_early = e.status == ExtractionStatus::kAborted && abort_at[i] < o_.max_stretch;
@@ -225,6 +269,7 @@ class Unfolder {
     active_[c] = false;
     heap_.erase({entries_[c].score, c});
     piece_stretch_[root] = entry.score;
+    piece_gentle_[root] = entry.gentle;
     for (std::size_t i = 0; i < cand.faces.size() && i < entry.face_max_stretch.size(); ++i)
       face_stretch_[cand.faces[i]] = entry.face_max_stretch[i];
     // Mailboxing: removals on the border of the merged piece are now out of date.
@@ -282,6 +327,9 @@ class Unfolder {
       result_.piece_of_face[f] = piece_of_root[r];
     }
     result_.pieces = static_cast<std::size_t>(pieces);
+    result_.piece_gentle.assign(result_.pieces, false);
+    for (std::uint32_t p = 0; p < parent_.size(); ++p)
+      if (find(p) == p) result_.piece_gentle[static_cast<std::size_t>(piece_of_root[p])] = piece_gentle_[p];
     for (std::uint32_t d = 0; d < active_.size(); ++d)
       if (active_[d]) result_.kept_polylines.push_back(d);
     const UnfoldStep last = snapshot();
@@ -301,7 +349,7 @@ class Unfolder {
   std::vector<std::uint32_t> parent_;
   std::vector<std::vector<std::uint32_t>> members_;
   std::vector<double> piece_stretch_, face_stretch_;
-  std::vector<bool> active_;
+  std::vector<bool> active_, piece_gentle_;
   std::vector<Entry> entries_;
   std::set<std::pair<double, std::uint32_t>> heap_;
   double threshold_ = 1.0;

@@ -14,6 +14,12 @@
 //
 // Batches have a fixed size, so the evaluations made — and the result — do not depend on the
 // number of threads.
+//
+// A layout is feasible when *some* extraction movement frees every piece (seed 2.2: "a feasible
+// extraction sequence"); the seed's force field is one heuristic for finding it. When a merge of
+// two pieces fails under it, evaluated in full, the Unfolder tries a second, gentler pull (half
+// the forces, twice the steps: what a technician does when the mold resists) before giving the
+// merge up. Closing a cut inside one piece gets no second try: it only shortens the cut.
 
 #include <functional>
 #include <string>
@@ -41,6 +47,10 @@ using PieceEvaluator = std::function<PieceEvaluation(const std::vector<std::uint
 PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMesh& surface_mm,
                                     const ExtractionOptions& options = {});
 
+/// The second, gentler extraction movement: half the detaching and moving accelerations of
+/// `standard` and twice its step limit.
+ExtractionOptions gentle_pull(const ExtractionOptions& standard);
+
 /// Where the greedy loop is, for a progress bar.
 struct UnfoldProgress {
   std::size_t step = 0;                 ///< cuts removed so far
@@ -58,6 +68,7 @@ struct UnfoldOptions {
   std::size_t batch_size = 8;        ///< heap entries re-evaluated together (fixed: results do not depend on threads)
   double abort_percentile = 0.3;     ///< early abort at this percentile of the heap's scores (seed: 30th)
   std::function<void(const UnfoldProgress&)> on_progress;  ///< called after every step (may be empty)
+  PieceEvaluator gentle_evaluate;    ///< second try for a failed merge and initial patch (empty: none)
 };
 
 /// One step of the greedy loop, for the cut-length / stretch record (the seed's Figure 15).
@@ -83,6 +94,9 @@ struct UnfoldResult {
   std::size_t evaluations = 0;                ///< simulations run
   std::size_t stale_evaluations = 0;          ///< re-evaluations of stale entries (mailboxing)
   std::size_t aborted_evaluations = 0;        ///< evaluations stopped by the early abort
+  std::size_t gentle_evaluations = 0;         ///< second, gentle tries (counted in `evaluations` too)
+  std::size_t gentle_rescues = 0;             ///< gentle tries that came off within the limit
+  std::vector<bool> piece_gentle;             ///< per final piece: freed by the gentle pull
   std::vector<UnfoldStep> history;            ///< one record per step, starting with the initial layout
   std::vector<std::string> warnings;          ///< e.g. nothing could be removed
 };

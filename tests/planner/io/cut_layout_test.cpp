@@ -56,5 +56,29 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
   EXPECT_THROW(read_cut_layout(path), IoError);
 }
 
+TEST(CutLayout, PiecePullRoundTripsAndABadOneIsNamed) {
+  const IndexedMesh sphere = testing::make_icosphere(50, 1);
+  CutLayout layout;
+  layout.mesh_file = "sphere.obj";
+  layout.mesh = mesh_fingerprint(sphere);
+  layout.pieces = 2;
+  layout.piece_of_face.assign(sphere.triangles.size(), 0);
+  layout.piece_of_face.back() = 1;
+  layout.piece_pull = {"standard", "gentle"};
+  const auto path = std::filesystem::temp_directory_path() / ("piece_pull_" + std::to_string(::getpid()) + ".json");
+  write_cut_layout(layout, path);
+  EXPECT_EQ(read_cut_layout(path).piece_pull, layout.piece_pull);
+
+  layout.piece_pull = {"gentle"};  // one entry for two pieces
+  write_cut_layout(layout, path);
+  EXPECT_THAT([&] { read_cut_layout(path); },
+              ::testing::ThrowsMessage<InvalidMesh>(::testing::HasSubstr("piece_pull has 1 entries for 2 pieces")));
+  layout.piece_pull = {"standard", "yank"};
+  write_cut_layout(layout, path);
+  EXPECT_THAT([&] { read_cut_layout(path); },
+              ::testing::ThrowsMessage<InvalidMesh>(::testing::HasSubstr("piece_pull holds 'yank'")));
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace flexcast

@@ -154,7 +154,10 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
   EXPECT_LE(summary["simulated_faces"].get<std::size_t>(), 5120u / 4);
   EXPECT_EQ(summary["initial_cuts"].get<std::size_t>(), s.graph.polylines.size());
   EXPECT_EQ(summary["pieces"].get<std::size_t>(), 1u);  // a sphere opens in one piece
+  EXPECT_LE(summary["gentle_rescues"].get<std::size_t>(), summary["gentle_evaluations"].get<std::size_t>());
   const CutLayout layout = read_cut_layout(dir / "cut_layout.json");
+  EXPECT_EQ(layout.piece_pull.size(), 1u);  // the pull that frees the one piece
+  EXPECT_EQ(summary["piece_pull"], nlohmann::json(layout.piece_pull));
   ASSERT_EQ(layout.piece_of_face.size(), s.mesh.triangles.size());
   EXPECT_EQ(layout.mesh.faces, s.mesh.triangles.size());
   EXPECT_LT(layout.total_cut_length_mm, s.graph.total_length_mm);
@@ -162,6 +165,10 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
     for (std::size_t i = 0; i < cut.vertices.size(); ++i)
       ASSERT_LT((cut.points_mm[i] - s.mesh.positions[cut.vertices[i]]).norm(), 1e-6);
   EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o x.json --sim-edge-mm -3", dir).exit_code, 1);
+  const testing::ToolRun standard_only = testing::run_flexmold(
+      "unfold " + (dir / "patches.ply").string() + " -o y.json --sim-edge-mm 6 --json --no-gentle-pull", dir);
+  ASSERT_EQ(standard_only.exit_code, 0) << standard_only.err;
+  EXPECT_EQ(nlohmann::json::parse(standard_only.out)["gentle_evaluations"].get<std::size_t>(), 0u);
 }
 
 }  // namespace

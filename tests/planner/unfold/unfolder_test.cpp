@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <map>
 #include <numeric>
 
@@ -114,6 +115,85 @@ TEST(UnfoldGreedy, NeverClosesTheMoldCompletely) {
   const UnfoldResult r = run_unfolder(s.mesh, s.patches, s.graph, geometric_evaluator(s.mesh), options);
   EXPECT_EQ(r.pieces, 1u);
   EXPECT_GE(r.kept_polylines.size(), 1u);  // a closed shell could not come off
+}
+
+/// A standard pull that frees single patches only: every piece of more than `max_faces` faces
+/// stays on the cast.
+PieceEvaluator single_patches_only(const PieceEvaluator& evaluate, std::size_t max_faces) {
+  return [evaluate, max_faces](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts, double abort) {
+    if (faces.size() > max_faces) return PieceEvaluation{ExtractionStatus::kInfeasible, 1e9, {}};
+    return evaluate(faces, cuts, abort);
+  };
+}
+
+TEST(UnfoldGreedy, AMergeThatFailsInFullGetsTheGentlePullAndItsPieceSaysSo) {
+  SphereCase s;
+  std::map<std::int32_t, std::size_t> patch_faces;
+  for (std::int32_t p : s.patches) ++patch_faces[p];
+  std::size_t largest = 0;
+  for (const auto& [p, n] : patch_faces) largest = std::max(largest, n);
+  const PieceEvaluator standard = single_patches_only(geometric_evaluator(s.mesh), largest);
+  UnfoldOptions options;
+  options.max_stretch = 1.25;
+  const UnfoldResult alone = run_unfolder(s.mesh, s.patches, s.graph, standard, options);
+  EXPECT_EQ(alone.pieces, 16u);
+  EXPECT_EQ(alone.gentle_evaluations, 0u);
+  EXPECT_THAT(alone.piece_gentle, ::testing::Each(false));
+
+  std::atomic<int> below_the_limit{0};
+  const PieceEvaluator gentle = geometric_evaluator(s.mesh);
+  options.gentle_evaluate = [&](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts, double abort) {
+    if (abort < options.max_stretch) ++below_the_limit;  // the second try runs in full
+    return gentle(faces, cuts, abort);
+  };
+  const UnfoldResult r = run_unfolder(s.mesh, s.patches, s.graph, standard, options);
+  EXPECT_EQ(below_the_limit.load(), 0);
+  EXPECT_GT(r.gentle_evaluations, 0u);
+  EXPECT_GT(r.gentle_rescues, 0u);
+  EXPECT_LE(r.gentle_rescues, r.gentle_evaluations);
+  EXPECT_LT(r.pieces, alone.pieces);  // merges the standard pull refused went through
+  ASSERT_EQ(r.piece_gentle.size(), r.pieces);
+  EXPECT_THAT(r.piece_gentle, ::testing::Contains(true));
+  // A merged piece that closed a cut afterwards was freed by the standard pull only if it could
+  // be; here it cannot, so every piece of more than one patch records the gentle pull.
+  for (std::size_t p = 0; p < r.pieces; ++p)
+    if (std::count(r.piece_of_face.begin(), r.piece_of_face.end(), static_cast<std::int32_t>(p)) >
+        static_cast<std::ptrdiff_t>(largest))
+      EXPECT_TRUE(r.piece_gentle[p]) << "piece " << p;
+  // Every final piece comes off within the limit under the pull it records.
+  for (std::size_t p = 0; p < r.pieces; ++p) {
+    std::vector<std::uint32_t> faces;
+    for (std::uint32_t f = 0; f < r.piece_of_face.size(); ++f)
+      if (r.piece_of_face[f] == static_cast<std::int32_t>(p)) faces.push_back(f);
+    std::vector<MeshEdge> cuts;
+    for (std::uint32_t k : r.kept_polylines)
+      for (std::size_t e = 0; e < s.graph.polylines[k].edges.size(); ++e) {
+        const auto [f0, f1] = s.graph.polylines[k].edge_faces[e];
+        if (r.piece_of_face[f0] == static_cast<std::int32_t>(p) && r.piece_of_face[f1] == static_cast<std::int32_t>(p))
+          cuts.push_back(s.graph.polylines[k].edges[e]);
+      }
+    const PieceEvaluator& pull = r.piece_gentle[p] ? gentle : standard;
+    EXPECT_LE(pull(faces, cuts, 1e9).max_stretch, options.max_stretch) << "piece " << p;
+  }
+  // Still the same on one thread and on two.
+  UnfoldOptions one = options, two = options;
+  one.threads = 1;
+  two.threads = 2;
+  const UnfoldResult a = run_unfolder(s.mesh, s.patches, s.graph, standard, one);
+  const UnfoldResult b = run_unfolder(s.mesh, s.patches, s.graph, standard, two);
+  EXPECT_EQ(a.kept_polylines, b.kept_polylines);
+  EXPECT_EQ(a.piece_gentle, b.piece_gentle);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+TEST(UnfoldGreedy, TheGentlePullHalvesTheForcesAndDoublesTheSteps) {
+  ExtractionOptions standard;
+  standard.max_steps = 300;
+  const ExtractionOptions gentle = gentle_pull(standard);
+  EXPECT_DOUBLE_EQ(gentle.detach_acceleration, standard.detach_acceleration / 2);
+  EXPECT_DOUBLE_EQ(gentle.move_acceleration, standard.move_acceleration / 2);
+  EXPECT_EQ(gentle.max_steps, 600);
+  EXPECT_EQ(gentle.iterations_per_step, standard.iterations_per_step);
 }
 
 // --- with the real extraction simulation -------------------------------------------------------
