@@ -35,6 +35,7 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const st
                                             const ExtractionOptions& extraction, const UnfoldOptions& options,
                                             double edge_mm, bool second_pull) {
   std::vector<std::string> notes;
+  std::size_t evaluations = 0;
   std::optional<ResolutionRun> best;
   auto feasible = [&](const ResolutionRun& run) { return run.result.max_stretch <= options.max_stretch; };
   auto consider = [&](ResolutionRun run) {
@@ -49,8 +50,10 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const st
         continue;
       }
       ResolutionRun run = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, proxy, edge, second_pull);
+      evaluations += run.result.evaluations;
       if (feasible(run)) {
         run.notes = std::move(notes);
+        run.evaluations_all_copies = evaluations;
         return run;
       }
       notes.push_back("simulated at " + format_number(edge) + " mm edges the layout ends over the limit (" + describe(run) +
@@ -59,13 +62,16 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const st
     }
   }
   ResolutionRun full = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, std::nullopt, 0, second_pull);
+  evaluations += full.result.evaluations;
   if (!best || feasible(full)) {
     full.notes = std::move(notes);
+    full.evaluations_all_copies = evaluations;
     return full;
   }
   notes.push_back("on the full layout too (" + describe(full) + "); keeping the lowest stretch");
   consider(std::move(full));
   best->notes = std::move(notes);
+  best->evaluations_all_copies = evaluations;
   return std::move(*best);
 }
 

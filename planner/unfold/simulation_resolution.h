@@ -26,6 +26,7 @@ struct ResolutionRun {
   double edge_mm = 0;              ///< shortest edge the copy was decimated to (0: the full layout)
   std::size_t simulated_faces = 0; ///< faces of the simulated copy
   std::vector<std::string> notes;  ///< the copies tried and why they were refused, for the user
+  std::size_t evaluations_all_copies = 0;  ///< simulations run on every copy tried, kept or not
 };
 
 /// Unfolds (`mesh_mm`, `patch_of_face`, `graph`) on copies decimated to `edge_mm`, `edge_mm` / 2

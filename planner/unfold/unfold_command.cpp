@@ -166,6 +166,7 @@ int run_unfold_command(int argc, char** argv, int first) {
                                 {"initial_max_stretch", r.initial_max_stretch},
                                 {"initial_feasible", r.initial_feasible},
                                 {"evaluations", r.evaluations},
+                                {"evaluations_all_copies", run.evaluations_all_copies},
                                 {"stale_evaluations", r.stale_evaluations},
                                 {"aborted_evaluations", r.aborted_evaluations},
                                 {"gentle_evaluations", r.gentle_evaluations},

@@ -61,7 +61,7 @@ struct Candidate {
 struct Evaluated {
   PieceEvaluation evaluation;
   bool gentle_tried = false;  // the standard pull failed in full and the gentle one ran
-  bool gentle = false;        // the gentle pull came off within the limit: `evaluation` is its
+  bool gentle = false;        // the gentle pull came off within the limit; `evaluation` is its own
 };
 
 class Unfolder {

@@ -54,6 +54,7 @@ TEST(SimulationResolution, AResultOverTheLimitEverywhereKeepsTheLowestAndSaysWhy
   EXPECT_NE(run.notes[2].find("on the full layout too"), std::string::npos) << run.notes[2];
   EXPECT_EQ(run.result.pieces, 8u);
   EXPECT_FALSE(run.result.initial_feasible);
+  EXPECT_GT(run.evaluations_all_copies, run.result.evaluations);  // three copies were simulated
 }
 
 TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFinerCopy) {
@@ -70,6 +71,7 @@ TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFine
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
+  EXPECT_GT(summary["evaluations_all_copies"].get<std::size_t>(), summary["evaluations"].get<std::size_t>());
   EXPECT_TRUE(summary["initial_feasible"].get<bool>());
   EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
   ASSERT_FALSE(summary["warnings"].empty());
