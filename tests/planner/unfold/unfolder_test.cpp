@@ -41,6 +41,25 @@ PieceEvaluator geometric_evaluator(const IndexedMesh& mesh) {
   };
 }
 
+/// Faces of final piece `p` of `r` and the kept cut edges inside it.
+struct FinalPiece {
+  std::vector<std::uint32_t> faces;
+  std::vector<MeshEdge> cuts;
+};
+
+FinalPiece final_piece(const UnfoldResult& r, const CutGraph& graph, std::size_t p) {
+  const auto piece = static_cast<std::int32_t>(p);
+  FinalPiece out;
+  for (std::uint32_t f = 0; f < r.piece_of_face.size(); ++f)
+    if (r.piece_of_face[f] == piece) out.faces.push_back(f);
+  for (std::uint32_t k : r.kept_polylines)
+    for (std::size_t e = 0; e < graph.polylines[k].edges.size(); ++e) {
+      const auto [f0, f1] = graph.polylines[k].edge_faces[e];
+      if (r.piece_of_face[f0] == piece && r.piece_of_face[f1] == piece) out.cuts.push_back(graph.polylines[k].edges[e]);
+    }
+  return out;
+}
+
 struct SphereCase {
   IndexedMesh mesh = testing::make_icosphere(40, 3);
   std::vector<std::int32_t> patches = testing::direction_patches(mesh, 16);
@@ -64,17 +83,8 @@ TEST(UnfoldGreedy, RemovesCutsAndKeepsEveryPieceFeasible) {
     EXPECT_LT(r.history[i].total_cut_length_mm, r.history[i - 1].total_cut_length_mm);
   // Independently re-score every final piece: each is within the limit.
   for (std::size_t p = 0; p < r.pieces; ++p) {
-    std::vector<std::uint32_t> faces;
-    for (std::uint32_t f = 0; f < r.piece_of_face.size(); ++f)
-      if (r.piece_of_face[f] == static_cast<std::int32_t>(p)) faces.push_back(f);
-    std::vector<MeshEdge> cuts;
-    for (std::uint32_t k : r.kept_polylines)
-      for (std::size_t e = 0; e < s.graph.polylines[k].edges.size(); ++e) {
-        const auto [f0, f1] = s.graph.polylines[k].edge_faces[e];
-        if (r.piece_of_face[f0] == static_cast<std::int32_t>(p) && r.piece_of_face[f1] == static_cast<std::int32_t>(p))
-          cuts.push_back(s.graph.polylines[k].edges[e]);
-      }
-    EXPECT_LE(evaluate(faces, cuts, 1e9).max_stretch, options.max_stretch) << "piece " << p;
+    const FinalPiece piece = final_piece(r, s.graph, p);
+    EXPECT_LE(evaluate(piece.faces, piece.cuts, 1e9).max_stretch, options.max_stretch) << "piece " << p;
   }
 }
 
@@ -162,18 +172,9 @@ TEST(UnfoldGreedy, AMergeThatFailsInFullGetsTheGentlePullAndItsPieceSaysSo) {
       EXPECT_TRUE(r.piece_gentle[p]) << "piece " << p;
   // Every final piece comes off within the limit under the pull it records.
   for (std::size_t p = 0; p < r.pieces; ++p) {
-    std::vector<std::uint32_t> faces;
-    for (std::uint32_t f = 0; f < r.piece_of_face.size(); ++f)
-      if (r.piece_of_face[f] == static_cast<std::int32_t>(p)) faces.push_back(f);
-    std::vector<MeshEdge> cuts;
-    for (std::uint32_t k : r.kept_polylines)
-      for (std::size_t e = 0; e < s.graph.polylines[k].edges.size(); ++e) {
-        const auto [f0, f1] = s.graph.polylines[k].edge_faces[e];
-        if (r.piece_of_face[f0] == static_cast<std::int32_t>(p) && r.piece_of_face[f1] == static_cast<std::int32_t>(p))
-          cuts.push_back(s.graph.polylines[k].edges[e]);
-      }
+    const FinalPiece piece = final_piece(r, s.graph, p);
     const PieceEvaluator& pull = r.piece_gentle[p] ? gentle : standard;
-    EXPECT_LE(pull(faces, cuts, 1e9).max_stretch, options.max_stretch) << "piece " << p;
+    EXPECT_LE(pull(piece.faces, piece.cuts, 1e9).max_stretch, options.max_stretch) << "piece " << p;
   }
   // Still the same on one thread and on two.
   UnfoldOptions one = options, two = options;
