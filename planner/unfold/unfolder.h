@@ -17,9 +17,10 @@
 //
 // A layout is feasible when *some* extraction movement frees every piece (seed 2.2: "a feasible
 // extraction sequence"); the seed's force field is one heuristic for finding it. When a merge of
-// two pieces fails under it, evaluated in full, the Unfolder tries a second, gentler pull (half
-// the forces, twice the steps: what a technician does when the mold resists) before giving the
-// merge up. Closing a cut inside one piece gets no second try: it only shortens the cut.
+// two pieces (or an initial patch) fails for good under it — over the limit or stuck at the step
+// limit, not merely aborted early — the Unfolder tries a second, gentler pull (half the forces,
+// twice the steps: what a technician does when the mold resists) before giving the merge up.
+// Closing a cut inside one piece gets no second try: it only shortens the cut.
 
 #include <functional>
 #include <string>
