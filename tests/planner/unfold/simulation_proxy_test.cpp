@@ -165,8 +165,15 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
     for (std::size_t i = 0; i < cut.vertices.size(); ++i)
       ASSERT_LT((cut.points_mm[i] - s.mesh.positions[cut.vertices[i]]).norm(), 1e-6);
   EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o x.json --sim-edge-mm -3", dir).exit_code, 1);
-  const testing::ToolRun standard_only = testing::run_flexmold(
-      "unfold " + (dir / "patches.ply").string() + " -o y.json --sim-edge-mm 6 --json --no-gentle-pull", dir);
+  // Below any real stretch every patch and merge fails for good: each gets the gentle try,
+  // unless --no-gentle-pull.
+  const std::string too_low =
+      "unfold " + (dir / "patches.ply").string() + " -o y.json --sim-edge-mm 6 --json --max-stretch 1.0001";
+  const testing::ToolRun both_pulls = testing::run_flexmold(too_low, dir);
+  ASSERT_EQ(both_pulls.exit_code, 0) << both_pulls.err;
+  // At least the 8 initial patches.
+  EXPECT_GE(nlohmann::json::parse(both_pulls.out)["gentle_evaluations"].get<std::size_t>(), 8u);
+  const testing::ToolRun standard_only = testing::run_flexmold(too_low + " --no-gentle-pull", dir);
   ASSERT_EQ(standard_only.exit_code, 0) << standard_only.err;
   EXPECT_EQ(nlohmann::json::parse(standard_only.out)["gentle_evaluations"].get<std::size_t>(), 0u);
 }

@@ -130,7 +130,8 @@ TEST(UnfoldGreedy, NeverClosesTheMoldCompletely) {
 /// A standard pull that frees single patches only: every piece of more than `max_faces` faces
 /// stays on the cast.
 PieceEvaluator single_patches_only(const PieceEvaluator& evaluate, std::size_t max_faces) {
-  return [evaluate, max_faces](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts, double abort) {
+  return [evaluate, max_faces](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts,
+                               double abort) {
     if (faces.size() > max_faces) return PieceEvaluation{ExtractionStatus::kInfeasible, 1e9, {}};
     return evaluate(faces, cuts, abort);
   };
@@ -152,7 +153,8 @@ TEST(UnfoldGreedy, AMergeThatFailsInFullGetsTheGentlePullAndItsPieceSaysSo) {
 
   std::atomic<int> below_the_limit{0};
   const PieceEvaluator gentle = geometric_evaluator(s.mesh);
-  options.gentle_evaluate = [&](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts, double abort) {
+  options.gentle_evaluate = [&](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts,
+                                double abort) {
     if (abort < options.max_stretch) ++below_the_limit;  // the second try runs in full
     return gentle(faces, cuts, abort);
   };
