@@ -2,9 +2,8 @@
 // their properties; we keep vertex x/y/z and the face list `vertex_indices` (or `vertex_index`)
 // and step over every other element and property by its declared type.
 
-#include <cstring>
 #include <cmath>
-#include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "errors.h"

@@ -91,8 +91,8 @@ bool ray_hits_triangle(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir
 }
 
 // Runs body(i) for i in [0, count): in parallel (TBB) for counts of 1,024 or more, so one big
-// evaluation can use cores its batch leaves idle. Every index writes only its own slots, so the result does not
-// depend on the split; small pieces run serially.
+// evaluation can use cores its batch leaves idle. Every index writes only its own slots, so the
+// result does not depend on the split; small pieces run serially.
 template <class Body>
 void for_each_index(std::size_t count, const Body& body) {
   constexpr std::size_t kGrain = 512;
