@@ -8,6 +8,7 @@
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <string>
 
@@ -44,13 +45,26 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
     count_ = count;
   }
 
+  /// Lets two junctions joined by one border edge merge, recording (source of the junction that
+  /// goes, source of the one it joins) in `merged`.
+  void merge_junctions(OpenMesh::VPropHandleT<std::uint32_t> source, std::vector<std::array<std::uint32_t, 2>>* merged) {
+    source_ = source;
+    merged_ = merged;
+  }
+
   float collapse_priority(const CollapseInfo& ci) override {
     const Mesh& m = mesh_();
     if (!ci.fl.is_valid() || !ci.fr.is_valid()) return ILLEGAL_COLLAPSE;  // closed meshes only
     const std::int32_t left = m.property(label_, ci.fl), right = m.property(label_, ci.fr);
     if (left == right ? (*count_)[left] < 4 : (*count_)[left] < 3 || (*count_)[right] < 3) return ILLEGAL_COLLAPSE;
     const LabelSet around_v0 = labels_around(ci.v0);
-    if (around_v0.size() >= 3) return ILLEGAL_COLLAPSE;  // a junction stays put
+    if (around_v0.size() >= 3) {
+      // A junction stays put, unless merging is on and it joins the next junction along a border
+      // edge without pinching any region at the merged point.
+      if (!merged_ || left == right || labels_around(ci.v1).size() < 3 || !one_run_per_label_after(ci))
+        return ILLEGAL_COLLAPSE;
+      return same_labels_at_the_wing_vertices(ci) ? LEGAL_COLLAPSE : ILLEGAL_COLLAPSE;
+    }
     if (around_v0.size() == 2) {
       // v0 slides along its border only: the collapsed edge is on it and v0 has exactly two
       // border edges (not a point where the border touches itself).
@@ -60,20 +74,60 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
     LabelSet v1_after = labels_around(ci.v1, ci.fl, ci.fr);
     for (std::int32_t l : labels_around(ci.v0, ci.fl, ci.fr)) insert(v1_after, l);
     if (v1_after != labels_around(ci.v1)) return ILLEGAL_COLLAPSE;
-    if (labels_around(ci.vl, ci.fl, ci.fl) != labels_around(ci.vl)) return ILLEGAL_COLLAPSE;
-    if (labels_around(ci.vr, ci.fr, ci.fr) != labels_around(ci.vr)) return ILLEGAL_COLLAPSE;
-    return LEGAL_COLLAPSE;
+    return same_labels_at_the_wing_vertices(ci) ? LEGAL_COLLAPSE : ILLEGAL_COLLAPSE;
   }
 
   void preprocess_collapse(const CollapseInfo& ci) override {
-    --(*count_)[mesh_().property(label_, ci.fl)];
-    --(*count_)[mesh_().property(label_, ci.fr)];
+    const Mesh& m = mesh_();
+    if (merged_ && labels_around(ci.v0).size() >= 3) merged_->push_back({m.property(source_, ci.v0), m.property(source_, ci.v1)});
+    --(*count_)[m.property(label_, ci.fl)];
+    --(*count_)[m.property(label_, ci.fr)];
   }
 
  private:
   static void insert(LabelSet& set, std::int32_t l) {
     const auto it = std::lower_bound(set.begin(), set.end(), l);
     if (it == set.end() || *it != l) set.insert(it, l);
+  }
+
+  // vl and vr lose fl and fr; their label sets must not change.
+  bool same_labels_at_the_wing_vertices(const CollapseInfo& ci) const {
+    return labels_around(ci.vl, ci.fl, ci.fl) == labels_around(ci.vl) &&
+           labels_around(ci.vr, ci.fr, ci.fr) == labels_around(ci.vr);
+  }
+
+  // Around the vertex v0 and v1 become, every label must fill one run of consecutive faces (a
+  // label with two runs would pinch its region at that point). Runs are counted as faces minus
+  // the fan edges with that label on both sides; the fan edges towards vl and vr get the faces
+  // across v0's and v1's edges to them as neighbours, because fl and fr vanish.
+  bool one_run_per_label_after(const CollapseInfo& ci) const {
+    const Mesh& m = mesh_();
+    std::map<std::int32_t, int> faces, joins;
+    for (const auto v : {ci.v0, ci.v1})
+      for (auto f = m.cvf_iter(v); f.is_valid(); ++f)
+        if (*f != ci.fl && *f != ci.fr) ++faces[m.property(label_, *f)];
+    auto other_face = [&](Mesh::HalfedgeHandle h, Mesh::FaceHandle gone) {
+      const auto f = m.face_handle(h);
+      return f == gone ? m.opposite_face_handle(h) : f;
+    };
+    for (const auto v : {ci.v0, ci.v1}) {
+      const auto partner = v == ci.v0 ? ci.v1 : ci.v0;
+      for (auto h = m.cvoh_iter(v); h.is_valid(); ++h) {
+        const auto to = m.to_vertex_handle(*h);
+        if (to == partner) continue;
+        Mesh::FaceHandle a = m.face_handle(*h), b = m.opposite_face_handle(*h);
+        if (to == ci.vl || to == ci.vr) {
+          if (v == ci.v0) continue;  // the edge to a wing vertex merges with v1's; counted there
+          const auto gone = to == ci.vl ? ci.fl : ci.fr;
+          a = other_face(*h, gone);
+          b = other_face(m.find_halfedge(ci.v0, to), gone);
+        }
+        if (m.property(label_, a) == m.property(label_, b)) ++joins[m.property(label_, a)];
+      }
+    }
+    for (const auto& [l, n] : faces)
+      if (n - joins[l] != 1) return false;
+    return true;
   }
 
   LabelSet labels_around(Mesh::VertexHandle v, Mesh::FaceHandle skip_a = Mesh::FaceHandle(), Mesh::FaceHandle skip_b = Mesh::FaceHandle()) const {
@@ -99,12 +153,14 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
 
   OpenMesh::FPropHandleT<std::int32_t> label_;
   std::map<std::int32_t, std::size_t>* count_ = nullptr;
+  OpenMesh::VPropHandleT<std::uint32_t> source_;
+  std::vector<std::array<std::uint32_t, 2>>* merged_ = nullptr;  // null: junctions stay put
 };
 
 }  // namespace
 
 LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::vector<std::int32_t>& labels,
-                                           std::size_t target_faces, double min_edge) {
+                                           std::size_t target_faces, double min_edge, bool merge_junctions) {
   if (labels.size() != mesh.triangles.size())
     throw InvalidMesh("decimation: " + std::to_string(labels.size()) + " labels for " +
                       std::to_string(mesh.triangles.size()) + " faces");
@@ -144,11 +200,12 @@ LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::v
   decimater.module(aspect).set_aspect_ratio(5.0);
   decimater.module(flipping).set_max_normal_deviation(45.0);
   decimater.module(keep).set_labels(label, &count);
+  LabelledDecimation out;
+  if (merge_junctions) decimater.module(keep).merge_junctions(source, &out.merged_junctions);
   if (!decimater.initialize()) throw InvalidMesh("decimation: the decimater could not start");
   if (target_faces < m.n_faces()) decimater.decimate_to_faces(0, target_faces);
   m.garbage_collection();
 
-  LabelledDecimation out;
   out.mesh.positions.reserve(m.n_vertices());
   out.source_vertex.reserve(m.n_vertices());
   for (const auto v : m.vertices()) {

@@ -1,11 +1,14 @@
 #include "unfold/simulation_proxy.h"
 
 #include <algorithm>
+#include <array>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
 #include <tuple>
+#include <unordered_map>
 
 #include "mesh/labelled_decimation.h"
 
@@ -56,19 +59,24 @@ Eigen::Vector3d midpoint(const IndexedMesh& m, const std::vector<std::uint32_t>&
   return sum / static_cast<double>(chain.size());
 }
 
-// What identifies a polyline across resolutions: its patches and its junction ends (full indices;
-// loops have no ends).
+// What identifies a polyline across resolutions: its patches and its junction ends (full indices,
+// each taken to the junction it merged into; loops, and polylines whose ends merged, have none).
 using PolylineKey = std::tuple<std::int32_t, std::int32_t, std::int64_t, std::int64_t>;
 
-PolylineKey key_of(const CutPolyline& line, const std::vector<std::uint32_t>* to_full) {
-  const bool closed = line.vertices.front() == line.vertices.back();
-  if (closed) return {line.patches[0], line.patches[1], -1, -1};
-  std::int64_t a = line.vertices.front(), b = line.vertices.back();
-  if (to_full) {
-    a = (*to_full)[static_cast<std::size_t>(a)];
-    b = (*to_full)[static_cast<std::size_t>(b)];
-  }
+PolylineKey key_of(const CutPolyline& line, const std::function<std::int64_t(std::uint32_t)>& end_of) {
+  const std::int64_t a = end_of(line.vertices.front()), b = end_of(line.vertices.back());
+  if (a == b) return {line.patches[0], line.patches[1], -1, -1};
   return {line.patches[0], line.patches[1], std::min(a, b), std::max(a, b)};
+}
+
+// The junction every merged full junction ended in.
+std::unordered_map<std::uint32_t, std::uint32_t> merged_into(const std::vector<std::array<std::uint32_t, 2>>& merges) {
+  std::unordered_map<std::uint32_t, std::uint32_t> into;
+  for (auto it = merges.rbegin(); it != merges.rend(); ++it) {
+    const auto later = into.find((*it)[1]);
+    into[(*it)[0]] = later == into.end() ? (*it)[1] : later->second;
+  }
+  return into;
 }
 
 }  // namespace
@@ -77,7 +85,8 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
                                                      std::string& why_not, double min_edge_mm) {
-  LabelledDecimation coarse = decimate_keeping_labels(mesh_mm, patch_of_face, target_faces, min_edge_mm);
+  LabelledDecimation coarse =
+      decimate_keeping_labels(mesh_mm, patch_of_face, target_faces, min_edge_mm, /*merge_junctions=*/min_edge_mm > 0);
   SimulationProxy proxy;
   proxy.mesh = std::move(coarse.mesh);
   proxy.patch_of_face = std::move(coarse.labels);
@@ -87,19 +96,20 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
     return std::nullopt;
   }
   proxy.graph = build_cut_graph(proxy.mesh, proxy.patch_of_face);
-  if (proxy.graph.polylines.size() != full_graph.polylines.size()) {
-    why_not = "the decimated layout has " + std::to_string(proxy.graph.polylines.size()) + " candidate cuts, the full one " +
-              std::to_string(full_graph.polylines.size());
-    return std::nullopt;
-  }
   // Match by key; several polylines with one key (loops of one patch pair) go to the nearest.
+  const std::unordered_map<std::uint32_t, std::uint32_t> into = merged_into(coarse.merged_junctions);
+  const auto full_end = [&](std::uint32_t v) -> std::int64_t {
+    const auto it = into.find(v);
+    return it == into.end() ? v : it->second;
+  };
+  const auto proxy_end = [&](std::uint32_t v) -> std::int64_t { return proxy.source_vertex[v]; };
   std::multimap<PolylineKey, std::uint32_t> full_by_key;
   for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k)
-    full_by_key.emplace(key_of(full_graph.polylines[k], nullptr), k);
+    full_by_key.emplace(key_of(full_graph.polylines[k], full_end), k);
   std::vector<bool> taken(full_graph.polylines.size(), false);
   for (const CutPolyline& line : proxy.graph.polylines) {
     const Eigen::Vector3d at = midpoint(proxy.mesh, line.vertices);
-    const auto [first, last] = full_by_key.equal_range(key_of(line, &proxy.source_vertex));
+    const auto [first, last] = full_by_key.equal_range(key_of(line, proxy_end));
     std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
     double best_d = std::numeric_limits<double>::infinity();
     for (auto it = first; it != last; ++it) {
@@ -117,6 +127,17 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
     }
     taken[best] = true;
     proxy.full_polyline.push_back(best);
+  }
+  // A full polyline left without a counterpart must be one whose two junctions merged.
+  for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k) {
+    if (taken[k]) continue;
+    const CutPolyline& line = full_graph.polylines[k];
+    if (full_end(line.vertices.front()) != full_end(line.vertices.back()) || line.vertices.front() == line.vertices.back()) {
+      why_not = "the cut between patches " + std::to_string(line.patches[0]) + " and " + std::to_string(line.patches[1]) +
+                " vanished from the decimated layout";
+      return std::nullopt;
+    }
+    proxy.vanished_polylines.push_back(k);
   }
   // Every full face takes the stretch of the nearest proxy face of its own patch.
   std::map<std::int32_t, std::vector<std::uint32_t>> proxy_faces_of_patch;
@@ -141,11 +162,17 @@ UnfoldResult lift_to_full_layout(const SimulationProxy& proxy, const CutGraph& f
   UnfoldResult full = proxy_result;
   full.kept_polylines.clear();
   full.total_cut_length_mm = 0;
-  for (std::uint32_t k : proxy_result.kept_polylines) {
-    full.kept_polylines.push_back(proxy.full_polyline[k]);
-    full.total_cut_length_mm += full_graph.polylines[proxy.full_polyline[k]].length_mm;
+  for (std::uint32_t k : proxy_result.kept_polylines) full.kept_polylines.push_back(proxy.full_polyline[k]);
+  // A polyline the copy merged to a point stays a cut exactly when it separates two pieces.
+  std::map<std::int32_t, std::int32_t> piece_of_patch;
+  for (std::size_t f = 0; f < proxy.patch_of_face.size(); ++f)
+    piece_of_patch[proxy.patch_of_face[f]] = proxy_result.piece_of_face[f];
+  for (std::uint32_t k : proxy.vanished_polylines) {
+    const auto& patches = full_graph.polylines[k].patches;
+    if (piece_of_patch.at(patches[0]) != piece_of_patch.at(patches[1])) full.kept_polylines.push_back(k);
   }
   std::sort(full.kept_polylines.begin(), full.kept_polylines.end());
+  for (std::uint32_t k : full.kept_polylines) full.total_cut_length_mm += full_graph.polylines[k].length_mm;
   full.initial_cut_length_mm = full_graph.total_length_mm;
   full.piece_of_face.resize(proxy.proxy_face_of_face.size());
   full.face_max_stretch.resize(proxy.proxy_face_of_face.size());

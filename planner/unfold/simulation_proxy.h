@@ -29,6 +29,9 @@ struct SimulationProxy {
   std::vector<std::uint32_t> source_vertex;    ///< full-mesh vertex of every proxy vertex
   CutGraph graph;                              ///< candidate cuts of the proxy
   std::vector<std::uint32_t> full_polyline;    ///< full-layout polyline of every proxy polyline
+  /// Full polylines the copy merged to a point (two junctions closer than the edge length); each
+  /// stays a cut exactly when its two patches end in different pieces.
+  std::vector<std::uint32_t> vanished_polylines;
   std::vector<std::uint32_t> proxy_face_of_face;  ///< nearest proxy face in the same patch, per full face
 };
 

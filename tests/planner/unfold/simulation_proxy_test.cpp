@@ -1,6 +1,7 @@
 // The decimated stand-in for large layouts: decimation keeps every patch a disk and every
-// junction in place, proxy cuts match the full layout's one to one, results lift back onto the
-// full mesh, and `flexmold unfold --sim-edge-mm` runs the real simulation on the proxy.
+// junction in place (or merges two that are closer than the edge length), proxy cuts match the
+// full layout's, results lift back onto the full mesh, and `flexmold unfold --sim-edge-mm` runs
+// the real simulation on the proxy.
 
 #include "unfold/simulation_proxy.h"
 
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <map>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -132,6 +134,66 @@ TEST(SimulationProxy, CutsMatchOneToOneAndResultsLiftToTheFullMesh) {
     ASSERT_EQ(lifted.piece_of_face[f], s.patches[f]);
     ASSERT_DOUBLE_EQ(lifted.face_max_stretch[f], 1.0 + 0.01 * s.patches[f]);
   }
+}
+
+// Four patches around the north pole of a 40 mm sphere and one below. Patches 1 and 3 sit closer
+// to the pole, so they share a border of about 2 × 40 mm × 1.8° = 2.5 mm through it, between the
+// junctions (0, 1, 3) and (1, 2, 3). `pinch` gives patch 2 the label of patch 0, so that both
+// junctions are (0, 1, 3).
+std::vector<std::int32_t> close_junction_patches(const IndexedMesh& sphere, bool pinch) {
+  const double elevation = std::numbers::pi / 4, closer = 1.8 * std::numbers::pi / 180;
+  std::vector<Eigen::Vector3d> directions;
+  for (int k = 0; k < 4; ++k) {
+    const double azimuth = k * std::numbers::pi / 2, e = elevation + (k % 2 ? closer : 0);
+    directions.emplace_back(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
+  }
+  directions.emplace_back(0, 0, -1);
+  return testing::nearest_direction_patches(sphere, directions, {0, 1, pinch ? 0 : 2, 3, 4});
+}
+
+TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhereItSeparatesPieces) {
+  const IndexedMesh mesh = testing::make_icosphere(40, 5);  // edges of about 1.3 mm
+  const std::vector<std::int32_t> patches = close_junction_patches(mesh, false);
+  const CutGraph graph = build_cut_graph(mesh, patches);
+  std::uint32_t short_cut = 0;
+  while (short_cut < graph.polylines.size() && graph.polylines[short_cut].patches != std::array<std::int32_t, 2>{1, 3})
+    ++short_cut;
+  ASSERT_LT(short_cut, graph.polylines.size());
+  ASSERT_LT(graph.polylines[short_cut].length_mm, 4.0);
+  EXPECT_TRUE(decimate_keeping_labels(mesh, patches, 0, 4.0).merged_junctions.empty());  // merging is opt-in
+
+  std::string why_not;
+  const std::optional<SimulationProxy> proxy = make_simulation_proxy(mesh, patches, graph, 0, why_not, 4.0);
+  ASSERT_TRUE(proxy) << why_not;
+  EXPECT_EQ(proxy->vanished_polylines, std::vector<std::uint32_t>{short_cut});
+  ASSERT_EQ(proxy->graph.polylines.size(), graph.polylines.size() - 1);
+  for (std::size_t k = 0; k < proxy->graph.polylines.size(); ++k)
+    EXPECT_EQ(proxy->graph.polylines[k].patches, graph.polylines[proxy->full_polyline[k]].patches);
+  std::size_t four_patch_points = 0;
+  for (const auto& [v, labels] : labels_at_vertices(proxy->mesh, proxy->patch_of_face))
+    four_patch_points += labels == std::set<std::int32_t>{0, 1, 2, 3};
+  EXPECT_EQ(four_patch_points, 1u);  // the two junctions became one point
+
+  // The vanished cut is kept while patches 1 and 3 are apart, and closed once they share a piece.
+  UnfoldResult on_proxy;
+  for (std::uint32_t k = 0; k < proxy->graph.polylines.size(); ++k) on_proxy.kept_polylines.push_back(k);
+  on_proxy.piece_of_face = proxy->patch_of_face;
+  on_proxy.face_max_stretch.assign(proxy->mesh.triangles.size(), 1.0);
+  const UnfoldResult apart = lift_to_full_layout(*proxy, graph, on_proxy);
+  EXPECT_EQ(apart.kept_polylines.size(), graph.polylines.size());
+  EXPECT_NEAR(apart.total_cut_length_mm, graph.total_length_mm, 1e-9);
+  for (std::int32_t& piece : on_proxy.piece_of_face)
+    if (piece == 3) piece = 1;
+  const UnfoldResult together = lift_to_full_layout(*proxy, graph, on_proxy);
+  EXPECT_EQ(std::count(together.kept_polylines.begin(), together.kept_polylines.end(), short_cut), 0);
+  EXPECT_NEAR(together.total_cut_length_mm, graph.total_length_mm - graph.polylines[short_cut].length_mm, 1e-9);
+}
+
+TEST(SimulationProxy, TwoJunctionsDoNotMergeWhereAPatchWouldPinch) {
+  // The same geometry, but patch 0 on both sides: the merged point would meet patch 0 twice.
+  const IndexedMesh mesh = testing::make_icosphere(40, 5);
+  EXPECT_EQ(decimate_keeping_labels(mesh, close_junction_patches(mesh, false), 0, 4.0, true).merged_junctions.size(), 1u);
+  EXPECT_TRUE(decimate_keeping_labels(mesh, close_junction_patches(mesh, true), 0, 4.0, true).merged_junctions.empty());
 }
 
 TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {

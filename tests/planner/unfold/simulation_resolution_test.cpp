@@ -59,15 +59,15 @@ TEST(SimulationResolution, AResultOverTheLimitEverywhereKeepsTheLowestAndSaysWhy
 
 TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFinerCopy) {
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
-  // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 10 iterations
-  // per step, two of its patches stretch past 1.5 and stay apart; at 2 mm (998 faces) the result
-  // is within the limit.
+  // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 5 iterations
+  // per step, it ends in 6 pieces at stretch 1.8; at 2 mm (998 faces) the result is within the
+  // limit.
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "flexcast_resolution_cli";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
   ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o p.ply", dir).exit_code, 0);
-  const testing::ToolRun run = testing::run_flexmold("unfold p.ply -o c.json --pd-iterations 10 --json", dir);
+  const testing::ToolRun run = testing::run_flexmold("unfold p.ply -o c.json --pd-iterations 5 --json", dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
@@ -75,7 +75,7 @@ TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFine
   EXPECT_TRUE(summary["initial_feasible"].get<bool>());
   EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
   ASSERT_FALSE(summary["warnings"].empty());
-  EXPECT_NE(summary["warnings"][0].get<std::string>().find("simulated at 4 mm edges the layout ends over the limit (5 pieces"),
+  EXPECT_NE(summary["warnings"][0].get<std::string>().find("simulated at 4 mm edges the layout ends over the limit (6 pieces"),
             std::string::npos) << summary["warnings"][0];
 }
 

@@ -8,13 +8,8 @@
 
 namespace flexcast::testing {
 
-std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count) {
-  std::vector<Eigen::Vector3d> directions;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / count, r = std::sqrt(1 - z * z);
-    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
+std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh, const std::vector<Eigen::Vector3d>& directions,
+                                                    const std::vector<std::int32_t>& label_of_direction) {
   const BoundingBox box = bounding_box(mesh);
   const Eigen::Vector3d centre = 0.5 * (box.min + box.max);
   std::vector<std::int32_t> patch(mesh.triangles.size());
@@ -22,12 +17,24 @@ std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count) 
     const Triangle& t = mesh.triangles[f];
     const Eigen::Vector3d c =
         ((mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0 - centre).normalized();
-    int best = 0;
-    for (int d = 1; d < count; ++d)
+    std::size_t best = 0;
+    for (std::size_t d = 1; d < directions.size(); ++d)
       if (c.dot(directions[d]) > c.dot(directions[best])) best = d;
-    patch[f] = best;
+    patch[f] = label_of_direction[best];
   }
   return patch;
+}
+
+std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count) {
+  std::vector<Eigen::Vector3d> directions;
+  std::vector<std::int32_t> labels;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / count, r = std::sqrt(1 - z * z);
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    labels.push_back(i);
+  }
+  return nearest_direction_patches(mesh, directions, labels);
 }
 
 std::vector<std::int32_t> torus_grid_patches(int ring, int tube, int ring_sectors, int tube_sectors) {

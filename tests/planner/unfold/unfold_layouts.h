@@ -11,6 +11,11 @@ namespace flexcast::testing {
 /// face centre seen from the mesh centre — compact patches on round shapes.
 std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count);
 
+/// Patch of every face: `label_of_direction` of the nearest of `directions` (unit vectors) to the
+/// face centre seen from the mesh centre.
+std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh, const std::vector<Eigen::Vector3d>& directions,
+                                                    const std::vector<std::int32_t>& label_of_direction);
+
 /// Patch of every face of make_torus(..., ring, tube): a `ring_sectors` × `tube_sectors` grid.
 std::vector<std::int32_t> torus_grid_patches(int ring, int tube, int ring_sectors, int tube_sectors);
 
