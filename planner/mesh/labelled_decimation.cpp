@@ -29,7 +29,8 @@ using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 /// Small sorted set of labels (a vertex touches a handful of regions).
 using LabelSet = std::vector<std::int32_t>;
 
-/// Binary decimater module: refuses every collapse that would change a vertex's label set.
+/// Binary decimater module: refuses every collapse that would change a vertex's label set, but
+/// the merge of two junctions along a border edge when merging is on.
 class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
  public:
   using Handle = OpenMesh::Decimater::ModHandleT<ModKeepLabels>;

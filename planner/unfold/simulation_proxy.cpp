@@ -84,13 +84,17 @@ std::unordered_map<std::uint32_t, std::uint32_t> merged_into(const std::vector<s
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
-                                                     std::string& why_not, double min_edge_mm) {
-  LabelledDecimation coarse =
-      decimate_keeping_labels(mesh_mm, patch_of_face, target_faces, min_edge_mm, /*merge_junctions=*/min_edge_mm > 0);
+                                                     std::string& why_not, double min_edge_mm, bool merge_junctions) {
+  LabelledDecimation coarse = decimate_keeping_labels(mesh_mm, patch_of_face, target_faces, min_edge_mm, merge_junctions);
   SimulationProxy proxy;
   proxy.mesh = std::move(coarse.mesh);
   proxy.patch_of_face = std::move(coarse.labels);
   proxy.source_vertex = std::move(coarse.source_vertex);
+  proxy.merged_junctions = coarse.merged_junctions.size();
+  for (const auto& [gone, joined] : coarse.merged_junctions) {
+    const double d = (mesh_mm.positions[gone] - mesh_mm.positions[joined]).norm();
+    if (proxy.closest_merged_junctions_mm == 0 || d < proxy.closest_merged_junctions_mm) proxy.closest_merged_junctions_mm = d;
+  }
   if (std::string bad = first_non_disk_patch(proxy.mesh, proxy.patch_of_face); !bad.empty()) {
     why_not = bad + " after decimation";
     return std::nullopt;

@@ -5,11 +5,13 @@
 // horn tip, a hoof) and are rejected, besides costing far more. The proxy is the layout decimated
 // until no edge is shorter than a set length, with every patch kept a patch
 // (mesh/labelled_decimation.h), so its candidate cuts correspond one to one with the full
-// layout's, and the optimised cuts are lifted back onto the full mesh:
+// layout's (optionally two junctions closer than the edge length merge, and the short cut between
+// them stays a cut where it separates pieces), and the optimised cuts are lifted back onto the
+// full mesh:
 //
 //   full layout ─► decimate keeping patches ─► proxy cut graph ─► match every proxy polyline
 //        ▲                                                         to a full one (same patches,
-//        │                                                         same junction ends)
+//        │                                                         same junction ends, merged)
 //        └──── lift: kept cuts, piece of every face, stretch of the nearest proxy face ◄── Unfolder
 
 #include <cstdint>
@@ -32,17 +34,21 @@ struct SimulationProxy {
   /// Full polylines the copy merged to a point (two junctions closer than the edge length); each
   /// stays a cut exactly when its two patches end in different pieces.
   std::vector<std::uint32_t> vanished_polylines;
+  std::size_t merged_junctions = 0;            ///< junction pairs merged into one point
+  double closest_merged_junctions_mm = 0;      ///< shortest distance between two merged junctions (0: none)
   std::vector<std::uint32_t> proxy_face_of_face;  ///< nearest proxy face in the same patch, per full face
 };
 
 /// Builds the proxy of (`mesh_mm`, `patch_of_face`, `full_graph`) with about `target_faces`
-/// faces, collapsing only edges shorter than `min_edge_mm` when it is positive. Returns nothing,
+/// faces, collapsing only edges shorter than `min_edge_mm` when it is positive; with
+/// `merge_junctions` two junctions joined by such an edge may merge. Returns nothing,
 /// with the reason in `why_not`, if the decimated layout does not keep every patch a disk or its
 /// cuts cannot be matched (simulation_resolution.h then tries a finer copy).
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
-                                                     std::string& why_not, double min_edge_mm = 0);
+                                                     std::string& why_not, double min_edge_mm = 0,
+                                                     bool merge_junctions = false);
 
 /// Re-expresses an Unfolder result computed on `proxy` for the full layout: kept polylines and
 /// cut lengths in the full graph, piece and stretch of every full face. History lengths stay

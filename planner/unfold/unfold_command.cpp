@@ -174,6 +174,7 @@ int run_unfold_command(int argc, char** argv, int first) {
                                 {"piece_pull", layout.piece_pull},
                                 {"simulated_faces", run.simulated_faces},
                                 {"simulated_edge_mm", run.edge_mm},
+                                {"simulated_junction_merges", run.merged_junctions},
                                 {"seconds", seconds},
                                 {"warnings", r.warnings}}
                      .dump(2)
@@ -189,9 +190,11 @@ int run_unfold_command(int argc, char** argv, int first) {
       std::printf("gentle second pull: %zu tries, %zu came off within the limit; %zu of %zu pieces need it\n",
                   r.gentle_evaluations, r.gentle_rescues,
                   static_cast<std::size_t>(std::count(r.piece_gentle.begin(), r.piece_gentle.end(), true)), r.pieces);
+    const std::string merged =
+        run.merged_junctions > 0 ? ", " + std::to_string(run.merged_junctions) + " pairs of close junctions merged" : "";
     if (run.edge_mm > 0)
-      std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)\n",
-                  run.edge_mm, run.simulated_faces, patches.mesh.triangles.size());
+      std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)%s\n",
+                  run.edge_mm, run.simulated_faces, patches.mesh.triangles.size(), merged.c_str());
     std::printf("wrote %s, %s, %s\n", output.string().c_str(), history.string().c_str(), plot.string().c_str());
   }
   return kExitOk;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Unfolder results (issue 6) for meshes scaled to 120 mm: initial patches, final pieces, cut length
 # as a fraction of the initial patch-boundary length, max stretch, evaluations (stale, aborted),
-# wall time and peak memory, and the gentle second pull's tries and rescues. Default: every mesh
+# wall time and peak memory, the kept copy's merged junction pairs, the evaluations on every copy
+# tried, and the gentle second pull's tries and rescues. Default: every mesh
 # in ../shared/meshes (skipped if absent).
 # FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles
 # (patchgen's time is printed apart). UNFOLD_ARGS adds options to every unfold run, e.g.
@@ -43,5 +44,5 @@ print("%-22s %8s %7d %6d %9.3f %8.3f %6d %6d %7d %8.1f %8.0f" % (
     u["evaluations"], u["stale_evaluations"], u["aborted_evaluations"], float(sys.argv[3]), int(sys.argv[4]) / 1024))
 PY
   printf "%-22s patchgen %.1f s; simulated %s\n" "" "$patchgen_s" \
-    "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces; gentle pull %s tries, %s rescues, pieces %s" % (u.get("simulated_faces", "all"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull")))' "$work/u.json")"
+    "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces, %s junction pairs merged; %s evaluations on every copy; gentle pull %s tries, %s rescues, pieces %s" % (u.get("simulated_faces", "all"), u.get("simulated_junction_merges"), u.get("evaluations_all_copies"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull")))' "$work/u.json")"
 done

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <map>
-#include <numbers>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -136,24 +135,9 @@ TEST(SimulationProxy, CutsMatchOneToOneAndResultsLiftToTheFullMesh) {
   }
 }
 
-// Four patches around the north pole of a 40 mm sphere and one below. Patches 1 and 3 sit closer
-// to the pole, so they share a border of about 2 × 40 mm × 1.8° = 2.5 mm through it, between the
-// junctions (0, 1, 3) and (1, 2, 3). `pinch` gives patch 2 the label of patch 0, so that both
-// junctions are (0, 1, 3).
-std::vector<std::int32_t> close_junction_patches(const IndexedMesh& sphere, bool pinch) {
-  const double elevation = std::numbers::pi / 4, closer = 1.8 * std::numbers::pi / 180;
-  std::vector<Eigen::Vector3d> directions;
-  for (int k = 0; k < 4; ++k) {
-    const double azimuth = k * std::numbers::pi / 2, e = elevation + (k % 2 ? closer : 0);
-    directions.emplace_back(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
-  }
-  directions.emplace_back(0, 0, -1);
-  return testing::nearest_direction_patches(sphere, directions, {0, 1, pinch ? 0 : 2, 3, 4});
-}
-
 TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhereItSeparatesPieces) {
   const IndexedMesh mesh = testing::make_icosphere(40, 5);  // edges of about 1.3 mm
-  const std::vector<std::int32_t> patches = close_junction_patches(mesh, false);
+  const std::vector<std::int32_t> patches = testing::close_junction_patches(mesh, false);
   const CutGraph graph = build_cut_graph(mesh, patches);
   std::uint32_t short_cut = 0;
   while (short_cut < graph.polylines.size() && graph.polylines[short_cut].patches != std::array<std::int32_t, 2>{1, 3})
@@ -161,10 +145,15 @@ TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhere
   ASSERT_LT(short_cut, graph.polylines.size());
   ASSERT_LT(graph.polylines[short_cut].length_mm, 4.0);
   EXPECT_TRUE(decimate_keeping_labels(mesh, patches, 0, 4.0).merged_junctions.empty());  // merging is opt-in
-
   std::string why_not;
-  const std::optional<SimulationProxy> proxy = make_simulation_proxy(mesh, patches, graph, 0, why_not, 4.0);
+  const std::optional<SimulationProxy> kept = make_simulation_proxy(mesh, patches, graph, 0, why_not, 4.0);
+  ASSERT_TRUE(kept) << why_not;
+  EXPECT_EQ(kept->merged_junctions, 0u);
+  EXPECT_TRUE(kept->vanished_polylines.empty());
+
+  const std::optional<SimulationProxy> proxy = make_simulation_proxy(mesh, patches, graph, 0, why_not, 4.0, true);
   ASSERT_TRUE(proxy) << why_not;
+  EXPECT_EQ(proxy->merged_junctions, 1u);
   EXPECT_EQ(proxy->vanished_polylines, std::vector<std::uint32_t>{short_cut});
   ASSERT_EQ(proxy->graph.polylines.size(), graph.polylines.size() - 1);
   for (std::size_t k = 0; k < proxy->graph.polylines.size(); ++k)
@@ -192,8 +181,8 @@ TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhere
 TEST(SimulationProxy, TwoJunctionsDoNotMergeWhereAPatchWouldPinch) {
   // The same geometry, but patch 0 on both sides: the merged point would meet patch 0 twice.
   const IndexedMesh mesh = testing::make_icosphere(40, 5);
-  EXPECT_EQ(decimate_keeping_labels(mesh, close_junction_patches(mesh, false), 0, 4.0, true).merged_junctions.size(), 1u);
-  EXPECT_TRUE(decimate_keeping_labels(mesh, close_junction_patches(mesh, true), 0, 4.0, true).merged_junctions.empty());
+  EXPECT_EQ(decimate_keeping_labels(mesh, testing::close_junction_patches(mesh, false), 0, 4.0, true).merged_junctions.size(), 1u);
+  EXPECT_TRUE(decimate_keeping_labels(mesh, testing::close_junction_patches(mesh, true), 0, 4.0, true).merged_junctions.empty());
 }
 
 TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
@@ -226,11 +215,16 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
   for (const Cut& cut : layout.cuts)  // cuts run along the full mesh's own vertices
     for (std::size_t i = 0; i < cut.vertices.size(); ++i)
       ASSERT_LT((cut.points_mm[i] - s.mesh.positions[cut.vertices[i]]).norm(), 1e-6);
-  EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o x.json --sim-edge-mm -3", dir).exit_code, 1);
+  EXPECT_EQ(testing::run_flexmold("unfold " + (dir / "patches.ply").string() + " -o " + (dir / "x.json").string() +
+                                      " --sim-edge-mm -3",
+                                  dir)
+                .exit_code,
+            1);
   // Below any real stretch every patch and merge fails for good: each gets the gentle try,
   // unless --no-gentle-pull.
   const std::string too_low =
-      "unfold " + (dir / "patches.ply").string() + " -o y.json --sim-edge-mm 6 --json --max-stretch 1.0001";
+      "unfold " + (dir / "patches.ply").string() + " -o " + (dir / "y.json").string() +
+      " --sim-edge-mm 6 --json --max-stretch 1.0001";
   const testing::ToolRun both_pulls = testing::run_flexmold(too_low, dir);
   ASSERT_EQ(both_pulls.exit_code, 0) << both_pulls.err;
   // At least the 8 initial patches.

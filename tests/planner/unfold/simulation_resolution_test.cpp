@@ -1,16 +1,23 @@
 // Choosing the simulated copy of a layout: the coarse copy when its result is feasible, a finer one
-// when it is not, the full layout when no edge length is asked, and the lowest stretch with the
-// reasons when no result is feasible.
+// when it is not, the full layout when no edge length is asked, the lowest stretch with the
+// reasons when no result is feasible, and the copy with close junctions merged when it ends in
+// fewer pieces.
 
 #include "unfold/simulation_resolution.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 
 #include "helpers/test_meshes.h"
 #include "helpers/tool_runner.h"
+#include "io/cut_layout.h"
+#include "layout/patch_ply.h"
 #include "unfold_layouts.h"
 
 namespace flexcast {
@@ -57,17 +64,53 @@ TEST(SimulationResolution, AResultOverTheLimitEverywhereKeepsTheLowestAndSaysWhy
   EXPECT_GT(run.evaluations_all_copies, run.result.evaluations);  // three copies were simulated
 }
 
+double polyline_length_between(const CutGraph& graph, std::array<std::int32_t, 2> patches) {
+  for (const CutPolyline& line : graph.polylines)
+    if (line.patches == patches) return line.length_mm;
+  return -1;
+}
+
+TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFirstCopy) {
+  const IndexedMesh mesh = testing::make_icosphere(40, 5);  // edges of about 1.3 mm
+  const ExtractionCast cast{mesh};
+  // Simulated at 24 mm: a 3 mm border between two junctions is under an eighth of that, so the
+  // copy that merges them is unfolded first, and the sphere comes off it in one piece.
+  const std::vector<std::int32_t> close = testing::close_junction_patches(mesh, false, 1.3);
+  const CutGraph close_graph = build_cut_graph(mesh, close);
+  const double close_mm = polyline_length_between(close_graph, {1, 3});
+  ASSERT_GT(close_mm, 0);
+  ASSERT_LT(close_mm, 24.0 / 8);
+  const ResolutionRun merged = unfold_at_coarsest_resolution(mesh, close, close_graph, cast, {}, {}, 24.0);
+  EXPECT_EQ(merged.merged_junctions, 1u);
+  EXPECT_EQ(merged.result.pieces, 1u);
+  EXPECT_TRUE(merged.notes.empty());
+  // A longer border merges in the other copy, but the first keeps every junction and already
+  // ends in one piece.
+  const std::vector<std::int32_t> apart = testing::close_junction_patches(mesh, false, 3.0);
+  const CutGraph apart_graph = build_cut_graph(mesh, apart);
+  ASSERT_GT(polyline_length_between(apart_graph, {1, 3}), 24.0 / 8);
+  std::string why_not;
+  const std::optional<SimulationProxy> other = make_simulation_proxy(mesh, apart, apart_graph, 0, why_not, 24.0, true);
+  ASSERT_TRUE(other) << why_not;
+  ASSERT_GE(other->merged_junctions, 1u);
+  const ResolutionRun kept = unfold_at_coarsest_resolution(mesh, apart, apart_graph, cast, {}, {}, 24.0);
+  EXPECT_EQ(kept.merged_junctions, 0u);
+  EXPECT_EQ(kept.result.pieces, 1u);
+  EXPECT_TRUE(kept.notes.empty());
+}
+
 TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFinerCopy) {
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
-  // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 5 iterations
-  // per step, it ends in 6 pieces at stretch 1.8; at 2 mm (998 faces) the result is within the
-  // limit.
+  // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 10 iterations
+  // per step, two of its patches stretch past 1.5 and stay apart; at 2 mm (998 faces) the result
+  // is within the limit.
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "flexcast_resolution_cli";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
-  ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o p.ply", dir).exit_code, 0);
-  const testing::ToolRun run = testing::run_flexmold("unfold p.ply -o c.json --pd-iterations 5 --json", dir);
+  const std::string p = (dir / "p.ply").string(), c = (dir / "c.json").string();
+  ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + p, dir).exit_code, 0);
+  const testing::ToolRun run = testing::run_flexmold("unfold " + p + " -o " + c + " --pd-iterations 10 --json", dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
@@ -75,8 +118,51 @@ TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFine
   EXPECT_TRUE(summary["initial_feasible"].get<bool>());
   EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
   ASSERT_FALSE(summary["warnings"].empty());
-  EXPECT_NE(summary["warnings"][0].get<std::string>().find("simulated at 4 mm edges the layout ends over the limit (6 pieces"),
+  EXPECT_NE(summary["warnings"][0].get<std::string>().find("simulated at 4 mm edges the layout ends over the limit (5 pieces"),
             std::string::npos) << summary["warnings"][0];
+}
+
+TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsMerged) {
+  if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
+  // At 15 iterations the knight's 4 mm copy ends in 4 pieces within the limit; the copy that
+  // merges its one pair of junctions closer than 4 mm ends in 3, and that one is kept.
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "flexcast_resolution_merge";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
+  const std::string p = (dir / "p.ply").string(), c = (dir / "c.json").string();
+  ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + p, dir).exit_code, 0);
+  const testing::ToolRun run = testing::run_flexmold("unfold " + p + " -o " + c + " --pd-iterations 15 --json", dir);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json summary = nlohmann::json::parse(run.out);
+  EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 4.0);
+  EXPECT_EQ(summary["simulated_junction_merges"].get<std::size_t>(), 1u);
+  EXPECT_EQ(summary["pieces"].get<std::size_t>(), 3u);
+  EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
+  EXPECT_GT(summary["evaluations_all_copies"].get<std::size_t>(), summary["evaluations"].get<std::size_t>());
+  ASSERT_FALSE(summary["warnings"].empty());
+  const std::string note = summary["warnings"][0].get<std::string>();
+  EXPECT_NE(note.find("the copy that keeps every junction ends in 4 pieces; the copy with 1 pairs of close junctions "
+                      "merged in 3 pieces"),
+            std::string::npos)
+      << note;
+  EXPECT_EQ(note.substr(note.size() - 6), ", kept") << note;
+
+  // On the full layout every candidate cut that was closed joins two patches of one piece.
+  const PatchPly patches = read_patch_ply(p);
+  const CutLayout layout = read_cut_layout(c);
+  ASSERT_EQ(layout.pieces, 3u);
+  std::map<std::int32_t, std::int32_t> piece_of_patch;
+  for (std::size_t f = 0; f < patches.mesh.triangles.size(); ++f) {
+    const auto [it, fresh] = piece_of_patch.emplace(patches.patch_of_face[f], layout.piece_of_face[f]);
+    ASSERT_EQ(it->second, layout.piece_of_face[f]) << "patch " << it->first << " is split between pieces";
+  }
+  std::set<std::vector<std::uint32_t>> cut_chains;
+  for (const Cut& cut : layout.cuts) cut_chains.insert(cut.vertices);
+  for (const CutPolyline& line : build_cut_graph(patches.mesh, patches.patch_of_face).polylines)
+    if (!cut_chains.count(line.vertices))
+      EXPECT_EQ(piece_of_patch.at(line.patches[0]), piece_of_patch.at(line.patches[1]))
+          << "closed cut between patches " << line.patches[0] << " and " << line.patches[1];
 }
 
 }  // namespace

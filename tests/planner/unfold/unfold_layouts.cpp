@@ -37,6 +37,17 @@ std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count) 
   return nearest_direction_patches(mesh, directions, labels);
 }
 
+std::vector<std::int32_t> close_junction_patches(const IndexedMesh& sphere, bool pinch, double closer_deg) {
+  const double elevation = std::numbers::pi / 4, closer = closer_deg * std::numbers::pi / 180;
+  std::vector<Eigen::Vector3d> directions;
+  for (int k = 0; k < 4; ++k) {
+    const double azimuth = k * std::numbers::pi / 2, e = elevation + (k % 2 ? closer : 0);
+    directions.emplace_back(std::cos(e) * std::cos(azimuth), std::cos(e) * std::sin(azimuth), std::sin(e));
+  }
+  directions.emplace_back(0, 0, -1);
+  return nearest_direction_patches(sphere, directions, {0, 1, pinch ? 0 : 2, 3, 4});
+}
+
 std::vector<std::int32_t> torus_grid_patches(int ring, int tube, int ring_sectors, int tube_sectors) {
   std::vector<std::int32_t> patch;
   for (int i = 0; i < ring; ++i)
