@@ -99,20 +99,32 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
   EXPECT_TRUE(kept.notes.empty());
 }
 
+// PatchGen's layout of the 1,000-face knight at 120 mm, unfolded with `unfold_args`, in a fresh
+// temporary folder.
+struct KnightRun {
+  std::string patches, layout;  // p.ply and c.json in the folder
+  testing::ToolRun run;
+};
+
+KnightRun unfold_knight(const std::string& folder, const std::string& unfold_args) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / folder;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
+  KnightRun k{(dir / "p.ply").string(), (dir / "c.json").string(), {}};
+  k.run = testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + k.patches, dir);
+  if (k.run.exit_code == 0) k.run = testing::run_flexmold("unfold " + k.patches + " -o " + k.layout + " " + unfold_args, dir);
+  return k;
+}
+
 TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFinerCopy) {
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
   // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 10 iterations
   // per step, two of its patches stretch past 1.5 and stay apart; at 2 mm (998 faces) the result
   // is within the limit.
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "flexcast_resolution_cli";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
-  const std::string p = (dir / "p.ply").string(), c = (dir / "c.json").string();
-  ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + p, dir).exit_code, 0);
-  const testing::ToolRun run = testing::run_flexmold("unfold " + p + " -o " + c + " --pd-iterations 10 --json", dir);
-  ASSERT_EQ(run.exit_code, 0) << run.err;
-  const nlohmann::json summary = nlohmann::json::parse(run.out);
+  const KnightRun k = unfold_knight("flexcast_resolution_cli", "--pd-iterations 10 --json");
+  ASSERT_EQ(k.run.exit_code, 0) << k.run.err;
+  const nlohmann::json summary = nlohmann::json::parse(k.run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
   EXPECT_GT(summary["evaluations_all_copies"].get<std::size_t>(), summary["evaluations"].get<std::size_t>());
   EXPECT_TRUE(summary["initial_feasible"].get<bool>());
@@ -126,15 +138,9 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
   // At 15 iterations the knight's 4 mm copy ends in 4 pieces within the limit; the copy that
   // merges its one pair of junctions closer than 4 mm ends in 3, and that one is kept.
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "flexcast_resolution_merge";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
-  const std::string p = (dir / "p.ply").string(), c = (dir / "c.json").string();
-  ASSERT_EQ(testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + p, dir).exit_code, 0);
-  const testing::ToolRun run = testing::run_flexmold("unfold " + p + " -o " + c + " --pd-iterations 15 --json", dir);
-  ASSERT_EQ(run.exit_code, 0) << run.err;
-  const nlohmann::json summary = nlohmann::json::parse(run.out);
+  const KnightRun k = unfold_knight("flexcast_resolution_merge", "--pd-iterations 15 --json");
+  ASSERT_EQ(k.run.exit_code, 0) << k.run.err;
+  const nlohmann::json summary = nlohmann::json::parse(k.run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 4.0);
   EXPECT_EQ(summary["simulated_junction_merges"].get<std::size_t>(), 1u);
   EXPECT_EQ(summary["pieces"].get<std::size_t>(), 3u);
@@ -149,8 +155,8 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   EXPECT_EQ(note.substr(note.size() - 6), ", kept") << note;
 
   // On the full layout every candidate cut that was closed joins two patches of one piece.
-  const PatchPly patches = read_patch_ply(p);
-  const CutLayout layout = read_cut_layout(c);
+  const PatchPly patches = read_patch_ply(k.patches);
+  const CutLayout layout = read_cut_layout(k.layout);
   ASSERT_EQ(layout.pieces, 3u);
   std::map<std::int32_t, std::int32_t> piece_of_patch;
   for (std::size_t f = 0; f < patches.mesh.triangles.size(); ++f) {
