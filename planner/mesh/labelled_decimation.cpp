@@ -48,7 +48,8 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
 
   /// Lets two junctions joined by one border edge merge, recording (source of the junction that
   /// goes, source of the one it joins) in `merged`.
-  void merge_junctions(OpenMesh::VPropHandleT<std::uint32_t> source, std::vector<std::array<std::uint32_t, 2>>* merged) {
+  void merge_junctions(OpenMesh::VPropHandleT<std::uint32_t> source,
+                       std::vector<std::array<std::uint32_t, 2>>* merged) {
     source_ = source;
     merged_ = merged;
   }
@@ -80,7 +81,8 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
 
   void preprocess_collapse(const CollapseInfo& ci) override {
     const Mesh& m = mesh_();
-    if (merged_ && labels_around(ci.v0).size() >= 3) merged_->push_back({m.property(source_, ci.v0), m.property(source_, ci.v1)});
+    if (merged_ && labels_around(ci.v0).size() >= 3)
+      merged_->push_back({m.property(source_, ci.v0), m.property(source_, ci.v1)});
     --(*count_)[m.property(label_, ci.fl)];
     --(*count_)[m.property(label_, ci.fr)];
   }

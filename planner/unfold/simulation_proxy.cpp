@@ -93,7 +93,8 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
   proxy.merged_junctions = coarse.merged_junctions.size();
   for (const auto& [gone, joined] : coarse.merged_junctions) {
     const double d = (mesh_mm.positions[gone] - mesh_mm.positions[joined]).norm();
-    if (proxy.closest_merged_junctions_mm == 0 || d < proxy.closest_merged_junctions_mm) proxy.closest_merged_junctions_mm = d;
+    double& closest = proxy.closest_merged_junctions_mm;
+    if (closest == 0 || d < closest) closest = d;
   }
   if (std::string bad = first_non_disk_patch(proxy.mesh, proxy.patch_of_face); !bad.empty()) {
     why_not = bad + " after decimation";
@@ -136,7 +137,8 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
   for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k) {
     if (taken[k]) continue;
     const CutPolyline& line = full_graph.polylines[k];
-    if (full_end(line.vertices.front()) != full_end(line.vertices.back()) || line.vertices.front() == line.vertices.back()) {
+    const bool ends_merged = full_end(line.vertices.front()) == full_end(line.vertices.back());
+    if (!ends_merged || line.vertices.front() == line.vertices.back()) {
       why_not = "the cut between patches " + std::to_string(line.patches[0]) + " and " + std::to_string(line.patches[1]) +
                 " vanished from the decimated layout";
       return std::nullopt;

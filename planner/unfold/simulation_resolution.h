@@ -40,7 +40,8 @@ struct ResolutionRun {
 /// and on the full layout, in that order, pulling the pieces off `cast`, and keeps the first
 /// result whose pieces all come off within `options.max_stretch`; a feasible result in several
 /// pieces is also tried on the other copy at its length (close junctions merged or kept).
-/// `edge_mm` 0 unfolds the full layout only. `second_pull` gives failed merges a second try with gentle_pull(`extraction`).
+/// `edge_mm` 0 unfolds the full layout only. `second_pull` gives failed merges a second try with
+/// gentle_pull(`extraction`).
 ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm, const std::vector<std::int32_t>& patch_of_face,
                                             const CutGraph& graph, const ExtractionCast& cast,
                                             const ExtractionOptions& extraction, const UnfoldOptions& options,

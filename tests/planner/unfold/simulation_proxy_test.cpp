@@ -181,8 +181,11 @@ TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhere
 TEST(SimulationProxy, TwoJunctionsDoNotMergeWhereAPatchWouldPinch) {
   // The same geometry, but patch 0 on both sides: the merged point would meet patch 0 twice.
   const IndexedMesh mesh = testing::make_icosphere(40, 5);
-  EXPECT_EQ(decimate_keeping_labels(mesh, testing::close_junction_patches(mesh, false), 0, 4.0, true).merged_junctions.size(), 1u);
-  EXPECT_TRUE(decimate_keeping_labels(mesh, testing::close_junction_patches(mesh, true), 0, 4.0, true).merged_junctions.empty());
+  const auto merges = [&](bool pinch) {
+    return decimate_keeping_labels(mesh, testing::close_junction_patches(mesh, pinch), 0, 4.0, true).merged_junctions;
+  };
+  EXPECT_EQ(merges(false).size(), 1u);
+  EXPECT_TRUE(merges(true).empty());
 }
 
 TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {

@@ -113,7 +113,8 @@ KnightRun unfold_knight(const std::string& folder, const std::string& unfold_arg
   const std::string knight = (*testing::shared_meshes_dir() / "decimated-knight.off").string();
   KnightRun k{(dir / "p.ply").string(), (dir / "c.json").string(), {}};
   k.run = testing::run_flexmold("patchgen " + knight + " --units auto --size-mm 120 -o " + k.patches, dir);
-  if (k.run.exit_code == 0) k.run = testing::run_flexmold("unfold " + k.patches + " -o " + k.layout + " " + unfold_args, dir);
+  if (k.run.exit_code == 0)
+    k.run = testing::run_flexmold("unfold " + k.patches + " -o " + k.layout + " " + unfold_args, dir);
   return k;
 }
 
@@ -165,10 +166,12 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   }
   std::set<std::vector<std::uint32_t>> cut_chains;
   for (const Cut& cut : layout.cuts) cut_chains.insert(cut.vertices);
-  for (const CutPolyline& line : build_cut_graph(patches.mesh, patches.patch_of_face).polylines)
-    if (!cut_chains.count(line.vertices))
+  for (const CutPolyline& line : build_cut_graph(patches.mesh, patches.patch_of_face).polylines) {
+    if (!cut_chains.count(line.vertices)) {
       EXPECT_EQ(piece_of_patch.at(line.patches[0]), piece_of_patch.at(line.patches[1]))
           << "closed cut between patches " << line.patches[0] << " and " << line.patches[1];
+    }
+  }
 }
 
 }  // namespace

@@ -8,7 +8,8 @@
 
 namespace flexcast::testing {
 
-std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh, const std::vector<Eigen::Vector3d>& directions,
+std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh,
+                                                    const std::vector<Eigen::Vector3d>& directions,
                                                     const std::vector<std::int32_t>& label_of_direction) {
   const BoundingBox box = bounding_box(mesh);
   const Eigen::Vector3d centre = 0.5 * (box.min + box.max);

@@ -13,7 +13,8 @@ std::vector<std::int32_t> direction_patches(const IndexedMesh& mesh, int count);
 
 /// Patch of every face: `label_of_direction` of the nearest of `directions` (unit vectors) to the
 /// face centre seen from the mesh centre.
-std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh, const std::vector<Eigen::Vector3d>& directions,
+std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh,
+                                                    const std::vector<Eigen::Vector3d>& directions,
                                                     const std::vector<std::int32_t>& label_of_direction);
 
 /// Four patches around the north pole of a sphere and one below. Patches 1 and 3 sit

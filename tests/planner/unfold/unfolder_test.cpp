@@ -168,10 +168,12 @@ TEST(UnfoldGreedy, AMergeThatFailsInFullGetsTheGentlePullAndItsPieceSaysSo) {
   EXPECT_THAT(r.piece_gentle, ::testing::Contains(true));
   // A merged piece that closed a cut afterwards was freed by the standard pull only if it could
   // be; here it cannot, so every piece of more than one patch records the gentle pull.
-  for (std::size_t p = 0; p < r.pieces; ++p)
+  for (std::size_t p = 0; p < r.pieces; ++p) {
     if (std::count(r.piece_of_face.begin(), r.piece_of_face.end(), static_cast<std::int32_t>(p)) >
-        static_cast<std::ptrdiff_t>(largest))
+        static_cast<std::ptrdiff_t>(largest)) {
       EXPECT_TRUE(r.piece_gentle[p]) << "piece " << p;
+    }
+  }
   // Every final piece comes off within the limit under the pull it records.
   for (std::size_t p = 0; p < r.pieces; ++p) {
     const FinalPiece piece = final_piece(r, s.graph, p);
