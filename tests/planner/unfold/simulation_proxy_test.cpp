@@ -139,9 +139,7 @@ TEST(SimulationProxy, JunctionsCloserThanTheEdgeLengthMergeAndTheirCutStaysWhere
   const IndexedMesh mesh = testing::make_icosphere(40, 5);  // edges of about 1.3 mm
   const std::vector<std::int32_t> patches = testing::close_junction_patches(mesh, false);
   const CutGraph graph = build_cut_graph(mesh, patches);
-  std::uint32_t short_cut = 0;
-  while (short_cut < graph.polylines.size() && graph.polylines[short_cut].patches != std::array<std::int32_t, 2>{1, 3})
-    ++short_cut;
+  const std::uint32_t short_cut = testing::polyline_between(graph, {1, 3});
   ASSERT_LT(short_cut, graph.polylines.size());
   ASSERT_LT(graph.polylines[short_cut].length_mm, 4.0);
   EXPECT_TRUE(decimate_keeping_labels(mesh, patches, 0, 4.0).merged_junctions.empty());  // merging is opt-in

@@ -7,7 +7,6 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -64,10 +63,10 @@ TEST(SimulationResolution, AResultOverTheLimitEverywhereKeepsTheLowestAndSaysWhy
   EXPECT_GT(run.evaluations_all_copies, run.result.evaluations);  // three copies were simulated
 }
 
-double polyline_length_between(const CutGraph& graph, std::array<std::int32_t, 2> patches) {
-  for (const CutPolyline& line : graph.polylines)
-    if (line.patches == patches) return line.length_mm;
-  return -1;
+// Length of the border between patches 1 and 3 of close_junction_patches; -1 if they do not touch.
+double length_between_1_and_3(const CutGraph& graph) {
+  const std::uint32_t k = testing::polyline_between(graph, {1, 3});
+  return k < graph.polylines.size() ? graph.polylines[k].length_mm : -1;
 }
 
 TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFirstCopy) {
@@ -77,7 +76,7 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
   // copy that merges them is unfolded first, and the sphere comes off it in one piece.
   const std::vector<std::int32_t> close = testing::close_junction_patches(mesh, false, 1.3);
   const CutGraph close_graph = build_cut_graph(mesh, close);
-  const double close_mm = polyline_length_between(close_graph, {1, 3});
+  const double close_mm = length_between_1_and_3(close_graph);
   ASSERT_GT(close_mm, 0);
   ASSERT_LT(close_mm, 24.0 / 8);
   const ResolutionRun merged = unfold_at_coarsest_resolution(mesh, close, close_graph, cast, {}, {}, 24.0);
@@ -88,7 +87,7 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
   // ends in one piece.
   const std::vector<std::int32_t> apart = testing::close_junction_patches(mesh, false, 3.0);
   const CutGraph apart_graph = build_cut_graph(mesh, apart);
-  ASSERT_GT(polyline_length_between(apart_graph, {1, 3}), 24.0 / 8);
+  ASSERT_GT(length_between_1_and_3(apart_graph), 24.0 / 8);
   std::string why_not;
   const std::optional<SimulationProxy> other = make_simulation_proxy(mesh, apart, apart_graph, 0, why_not, 24.0, true);
   ASSERT_TRUE(other) << why_not;

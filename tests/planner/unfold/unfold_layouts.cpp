@@ -49,6 +49,12 @@ std::vector<std::int32_t> close_junction_patches(const IndexedMesh& sphere, bool
   return nearest_direction_patches(sphere, directions, {0, 1, pinch ? 0 : 2, 3, 4});
 }
 
+std::uint32_t polyline_between(const CutGraph& graph, std::array<std::int32_t, 2> patches) {
+  std::uint32_t k = 0;
+  while (k < graph.polylines.size() && graph.polylines[k].patches != patches) ++k;
+  return k;
+}
+
 std::vector<std::int32_t> torus_grid_patches(int ring, int tube, int ring_sectors, int tube_sectors) {
   std::vector<std::int32_t> patch;
   for (int i = 0; i < ring; ++i)

@@ -1,9 +1,12 @@
 #pragma once
 // Patch layouts built in code for the Unfolder's tests (PatchGen's are tested on their own).
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "mesh/indexed_mesh.h"
+#include "unfold/cut_graph.h"
 
 namespace flexcast::testing {
 
@@ -22,6 +25,10 @@ std::vector<std::int32_t> nearest_direction_patches(const IndexedMesh& mesh,
 /// between the junctions (0, 1, 3) and (1, 2, 3) (at 1.8° on a 40 mm sphere, 2.5 mm). `pinch`
 /// gives patch 2 the label of patch 0, so that both junctions are (0, 1, 3).
 std::vector<std::int32_t> close_junction_patches(const IndexedMesh& sphere, bool pinch, double closer_deg = 1.8);
+
+/// Index of the first polyline of `graph` between `patches` (i < j); graph.polylines.size() if
+/// there is none.
+std::uint32_t polyline_between(const CutGraph& graph, std::array<std::int32_t, 2> patches);
 
 /// Patch of every face of make_torus(..., ring, tube): a `ring_sectors` × `tube_sectors` grid.
 std::vector<std::int32_t> torus_grid_patches(int ring, int tube, int ring_sectors, int tube_sectors);
