@@ -20,7 +20,8 @@
 namespace flexcast {
 namespace {
 
-using Positions = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+// One row per vertex, x y z next to each other (the solver's layout).
+using Positions = Ldlt3Solver::Columns3;
 
 // A point on a mesh edge, tracked through the deformation: (1 - t) x_a + t x_b.
 struct EdgePoint {
@@ -352,8 +353,10 @@ class ExtractionSimulation {
     Positions a;
     accelerations(a);
     const Positions inertia = x_ + (1 - options_.velocity_damping) * velocity_ + a;
-    Positions q = inertia;
-    Positions rhs(n_, 3);
+    Positions& q = q_;
+    Positions& rhs = rhs_;
+    q = inertia;
+    rhs.resize(n_, 3);
     for (int it = 0; it < options_.iterations_per_step; ++it) {
       // Local step: project every constraint; global step: one prefactored solve.
       for_each_index(n_, [&](std::size_t i) {
@@ -384,7 +387,7 @@ class ExtractionSimulation {
       });
       for (std::size_t b = 0; b < bending_.size(); ++b)
         for (const auto& [j, w] : bending_[b].entries) rhs.row(j) += bending_[b].weight * w * bending_targets_[b].transpose();
-      q = solver_.solve(rhs);
+      solver_.solve(rhs, q, solve_work_);
     }
     // Hard contact: whatever the solve left below a contact plane goes back onto it.
     for (std::size_t i = 0; i < n_; ++i) {
@@ -473,6 +476,8 @@ class ExtractionSimulation {
   std::vector<Eigen::Vector3d> bending_targets_;        // local step: projected curvature vectors
   std::vector<BendingRow> bending_;
   Ldlt3Solver solver_;
+  Positions q_, rhs_;               // advance(): positions being solved for, right-hand side
+  std::vector<double> solve_work_;  // advance(): the solver's scratch
   std::vector<std::pair<EdgePoint, EdgePoint>> pairs_;
   std::vector<std::pair<std::uint32_t, double>> inner_;
   std::vector<ContactPlane> planes_;

@@ -36,8 +36,15 @@ bool Ldlt3Solver::compute(const Eigen::SparseMatrix<double>& a) {
 }
 
 Ldlt3Solver::Columns3 Ldlt3Solver::solve(const Columns3& b) const {
+  Columns3 x;
+  std::vector<double> work;
+  solve(b, x, work);
+  return x;
+}
+
+void Ldlt3Solver::solve(const Columns3& b, Columns3& x, std::vector<double>& work) const {
   const std::size_t n = permutation_.size();
-  std::vector<double> work(3 * n);  // vertex-major: x, y, z of vertex i at 3i
+  work.resize(3 * n);  // vertex-major: x, y, z of vertex i at 3i
   double* y = work.data();
   for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) y[3 * i + c] = b(permutation_[i], c);
@@ -68,10 +75,9 @@ Ldlt3Solver::Columns3 Ldlt3Solver::solve(const Columns3& b) const {
     y[3 * j + 1] = s1;
     y[3 * j + 2] = s2;
   }
-  Columns3 x(static_cast<Eigen::Index>(n), 3);
+  x.resize(static_cast<Eigen::Index>(n), 3);
   for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) x(permutation_[i], c) = y[3 * i + c];
-  return x;
 }
 
 }  // namespace flexcast

@@ -35,7 +35,11 @@ double max_principal_stretch(const Eigen::Matrix<double, 3, 2>& f) {
   return std::sqrt(half_trace + half_gap);
 }
 
-Eigen::Matrix<double, 3, 2> closest_rotation(const Eigen::Matrix<double, 3, 2>& f) {
+namespace {
+
+// The rotation in the plane of F's columns, from an orthonormal frame of that plane: exact for
+// nearly degenerate F too, at four square roots and eight divisions.
+Eigen::Matrix<double, 3, 2> closest_rotation_in_frame(const Eigen::Matrix<double, 3, 2>& f) {
   // Orthonormal frame (u, v) of the plane spanned by F's columns, F = [u v] F2 with F2 2×2.
   Eigen::Vector3d u = f.col(0);
   const double lu = u.norm();
@@ -66,6 +70,24 @@ Eigen::Matrix<double, 3, 2> closest_rotation(const Eigen::Matrix<double, 3, 2>& 
   Eigen::Matrix<double, 3, 2> out;
   out.col(0) = cs * u + sn * v;
   out.col(1) = -sn * u + cs * v;
+  return out;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, 2> closest_rotation(const Eigen::Matrix<double, 3, 2>& f) {
+  // R = F (FᵀF)^(-1/2). For the 2×2 Gram matrix C with s = √det C, √C = (C + s I) / t with
+  // t = √(tr C + 2 s), so (√C)⁻¹ = adj(C + s I) / (s t): two square roots and one division. The
+  // projective-dynamics local step calls this for every triangle in every iteration.
+  const double c00 = f.col(0).squaredNorm(), c11 = f.col(1).squaredNorm(), c01 = f.col(0).dot(f.col(1));
+  const double det = c00 * c11 - c01 * c01;
+  // Below sin² of the angle between the columns of 1e-8, det C loses its digits to cancellation.
+  if (!(det > 1e-8 * c00 * c11)) return closest_rotation_in_frame(f);
+  const double s = std::sqrt(det);
+  const double scale = 1.0 / (s * std::sqrt(c00 + c11 + 2 * s));
+  Eigen::Matrix<double, 3, 2> out;
+  out.col(0) = ((c11 + s) * scale) * f.col(0) - (c01 * scale) * f.col(1);
+  out.col(1) = ((c00 + s) * scale) * f.col(1) - (c01 * scale) * f.col(0);
   return out;
 }
 
