@@ -26,7 +26,7 @@ Eigen::Matrix<double, 3, 2> deformation_gradient(const TriangleRest& rest, const
 double max_principal_stretch(const Eigen::Matrix<double, 3, 2>& f);
 
 /// Closest 3×2 matrix with orthonormal columns to `f` (rotation part of its polar
-/// decomposition, computed in closed form in the plane of f's columns).
+/// decomposition, F (FᵀF)^(-1/2) in closed form; nearly degenerate F in a frame of its plane).
 Eigen::Matrix<double, 3, 2> closest_rotation(const Eigen::Matrix<double, 3, 2>& f);
 
 }  // namespace flexcast
