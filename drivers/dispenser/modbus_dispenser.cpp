@@ -147,8 +147,14 @@ ReturnType ModbusDispenser::configure() {
   return ReturnType::kOk;
 }
 
+// Posted, never called inline: the handler sees the state the event reports.
 void ModbusDispenser::emit(EventKind kind, std::string message) {
-  if (on_event_) on_event_({"dispenser", kind, std::move(message), Clock::now()});
+  if (!on_event_) return;
+  std::weak_ptr<bool> alive = alive_;
+  boost::asio::post(io_, [this, alive,
+                          event = DeviceEvent{"dispenser", kind, std::move(message), Clock::now()}] {
+    if (!alive.expired() && on_event_) on_event_(event);
+  });
 }
 
 void ModbusDispenser::activate(CompletionHandler done) {

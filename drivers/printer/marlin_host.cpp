@@ -601,8 +601,15 @@ void MarlinHost::link_lost(std::error_code ec, const std::string& why) {
   link_.close();
 }
 
+// Posted, never called inline: the handler runs after the state change the event reports, and
+// a handler that calls back into the host (abort(), say) cannot change the outcome being reported.
 void MarlinHost::emit(EventKind kind, std::string message) {
-  if (on_event_) on_event_({"printer", kind, std::move(message), std::chrono::steady_clock::now()});
+  if (!on_event_) return;
+  std::weak_ptr<bool> alive = alive_;
+  boost::asio::post(io_, [this, alive, event = DeviceEvent{"printer", kind, std::move(message),
+                                                           std::chrono::steady_clock::now()}] {
+    if (!alive.expired() && on_event_) on_event_(event);
+  });
 }
 
 JobProgress MarlinHost::progress() const {

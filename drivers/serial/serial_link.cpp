@@ -7,7 +7,6 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/asio/read.hpp>
-#include <boost/asio/write.hpp>
 #include <cerrno>
 #include <climits>
 #include <cstdlib>
@@ -189,10 +188,11 @@ void SerialLink::start_reading(ReadHandler handler) {
 
 void SerialLink::read_more() {
   std::weak_ptr<bool> alive = alive_;
+  const std::uint64_t generation = generation_;
   descriptor_.async_read_some(
       boost::asio::buffer(read_buffer_),
-      [this, alive](boost::system::error_code ec, std::size_t n) {
-        if (alive.expired() || !*alive.lock()) return;
+      [this, alive, generation](boost::system::error_code ec, std::size_t n) {
+        if (alive.expired() || !*alive.lock() || generation != generation_) return;
         if (ec == boost::asio::error::operation_aborted || !descriptor_.is_open()) return;
         if (ec) {
           report_unplugged(ec);
@@ -209,11 +209,7 @@ void SerialLink::report_unplugged(std::error_code) {
   // Stop every pending operation; the descriptor is dead (EOF or EIO) and must not be polled.
   boost::system::error_code ignored;
   descriptor_.cancel(ignored);
-  for (PendingWrite& pending : writes_) {
-    if (pending.done)
-      boost::asio::post(io_, [done = std::move(pending.done)] { done(DriverError::kLinkLost); });
-  }
-  writes_.clear();
+  fail_writes(DriverError::kLinkLost);
   if (read_handler_) read_handler_(make_error_code(DriverError::kLinkLost), {});
 }
 
@@ -236,10 +232,12 @@ void SerialLink::write_urgent(std::string bytes, CompletionHandler done) {
 
 std::size_t SerialLink::queued_bytes() const {
   std::size_t total = 0;
-  for (const PendingWrite& pending : writes_) total += pending.bytes.size();
+  for (const PendingWrite& pending : writes_) total += pending.bytes.size() - pending.written;
   return total;
 }
 
+// One write_some at a time (not a composed async_write): each step checks the generation, so a
+// write of a closed link never continues on the descriptor of the next open().
 void SerialLink::write_next() {
   if (writes_.empty() || !is_open()) {
     writing_ = false;
@@ -247,24 +245,45 @@ void SerialLink::write_next() {
   }
   writing_ = true;
   std::weak_ptr<bool> alive = alive_;
-  boost::asio::async_write(descriptor_, boost::asio::buffer(writes_.front().bytes),
-                           [this, alive](boost::system::error_code ec, std::size_t) {
-                             if (alive.expired() || !*alive.lock()) return;
-                             if (ec == boost::asio::error::operation_aborted || writes_.empty()) {
-                               writing_ = false;
-                               return;
-                             }
-                             CompletionHandler done = std::move(writes_.front().done);
-                             writes_.pop_front();
-                             if (ec) {
-                               writing_ = false;
-                               if (done) done(make_error_code(DriverError::kLinkLost));
-                               report_unplugged(ec);
-                               return;
-                             }
-                             if (done) done({});
-                             write_next();
-                           });
+  const std::uint64_t generation = generation_;
+  const PendingWrite& front = writes_.front();
+  descriptor_.async_write_some(
+      boost::asio::buffer(front.bytes.data() + front.written, front.bytes.size() - front.written),
+      [this, alive, generation](boost::system::error_code ec, std::size_t n) {
+        if (alive.expired() || !*alive.lock()) return;
+        if (generation != generation_) return;  // closed since: its done has run
+        on_written(ec, n);
+      });
+}
+
+void SerialLink::on_written(boost::system::error_code ec, std::size_t n) {
+  if (ec == boost::asio::error::operation_aborted || writes_.empty()) {
+    writing_ = false;
+    return;
+  }
+  if (!ec) {
+    writes_.front().written += n;
+    if (writes_.front().written < writes_.front().bytes.size()) return write_next();
+  }
+  CompletionHandler done = std::move(writes_.front().done);
+  writes_.pop_front();
+  if (ec) {
+    writing_ = false;
+    if (done) boost::asio::post(io_, [done] { done(DriverError::kLinkLost); });
+    report_unplugged(ec);
+    return;
+  }
+  if (done) boost::asio::post(io_, [done] { done({}); });
+  write_next();
+}
+
+void SerialLink::fail_writes(DriverError error) {
+  for (PendingWrite& pending : writes_) {
+    if (pending.done)
+      boost::asio::post(io_, [done = std::move(pending.done), error] { done(error); });
+  }
+  writes_.clear();
+  writing_ = false;
 }
 
 void SerialLink::close() {
@@ -278,8 +297,8 @@ void SerialLink::close() {
     sp_free_port(sp_port_);
     sp_port_ = nullptr;
   }
-  writes_.clear();
-  writing_ = false;
+  ++generation_;
+  fail_writes(DriverError::kAborted);
   backend_ = SerialBackend::kNone;
 }
 

@@ -10,6 +10,10 @@
 //
 // Writes are queued and go out in order; write_urgent() puts its bytes ahead of every queued
 // write that has not started (for M112). 8 data bits, no parity, 1 stop bit, no flow control.
+//
+// Every write's `done` runs exactly once, posted: with success when written, kLinkLost when the
+// port died, kAborted when close() dropped it. Each open() starts a new generation: a read or
+// write that completes after close() belongs to the old one and never touches the new link.
 
 #include <array>
 #include <boost/asio/io_context.hpp>
@@ -75,19 +79,24 @@ class SerialLink {
   void write_urgent(std::string bytes, CompletionHandler done = {});
   /// Bytes queued and not yet written.
   std::size_t queued_bytes() const;
-  /// Closes the port; pending handlers are dropped.
+  /// Closes the port; every queued or in-flight write's `done` gets kAborted (posted).
   void close();
+  /// Opens so far (a completion of an older generation is ignored).
+  std::uint64_t generation() const { return generation_; }
 
  private:
   struct PendingWrite {
     std::string bytes;
     CompletionHandler done;
+    std::size_t written = 0;
   };
   std::error_code open_termios(const std::string& path, int baud);
   std::error_code open_libserialport(const std::string& path, int baud);
   std::error_code fail(std::string text);
   void read_more();
   void write_next();
+  void on_written(boost::system::error_code ec, std::size_t n);
+  void fail_writes(DriverError error);
   void report_unplugged(std::error_code cause);
 
   boost::asio::io_context& io_;
@@ -101,6 +110,7 @@ class SerialLink {
   std::deque<PendingWrite> writes_;
   bool writing_ = false;
   bool unplugged_ = false;
+  std::uint64_t generation_ = 0;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 

@@ -116,8 +116,14 @@ ReturnType ModbusTiltTable::configure() {
   return ReturnType::kOk;
 }
 
+// Posted, never called inline: the handler sees the state the event reports.
 void ModbusTiltTable::emit(EventKind kind, std::string message) {
-  if (on_event_) on_event_({"tilt", kind, std::move(message), Clock::now()});
+  if (!on_event_) return;
+  std::weak_ptr<bool> alive = alive_;
+  boost::asio::post(io_, [this, alive,
+                          event = DeviceEvent{"tilt", kind, std::move(message), Clock::now()}] {
+    if (!alive.expired() && on_event_) on_event_(event);
+  });
 }
 
 void ModbusTiltTable::activate(CompletionHandler done) {

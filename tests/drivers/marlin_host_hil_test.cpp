@@ -9,6 +9,7 @@
 #include <chrono>
 #include <set>
 
+#include "emergency_stop.h"
 #include "helpers/cellsim_process.h"
 #include "helpers/hil.h"
 
@@ -278,6 +279,52 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   const std::size_t executed = sim_.log_lines("printer_executed.gcode").size();
   testing::run_for(io_, 500ms);
   EXPECT_EQ(sim_.log_lines("printer_executed.gcode").size(), executed);
+}
+
+TEST_F(DriversMarlinHostHil, AnEventHandlerThatAbortsDoesNotHideTheResetAndSeesTheNewState) {
+  start_sim({"--time-scale", "200", "--faults", "printer.reset_at_line=60"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  std::vector<PrinterState> state_at_event;
+  bool job_running_at_event = true;
+  host.set_event_handler([&](const DeviceEvent& e) {
+    events_.push_back(e);
+    if (e.kind != EventKind::kPrinterReset) return;
+    state_at_event.push_back(host.read().state);
+    job_running_at_event = host.read().job.has_value();
+    host.abort();  // what a cautious daemon does on any fault
+  });
+  std::error_code result = make_error_code(DriverError::kBusy);
+  int calls = 0;
+  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) {
+    result = ec;
+    ++calls;
+  });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return !state_at_event.empty() && calls > 0; }, 20s));
+  testing::run_for(io_, 200ms);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(result, make_error_code(DriverError::kPrinterReset));  // not kAborted
+  EXPECT_FALSE(job_running_at_event);  // the job had ended when the event was delivered
+  EXPECT_NE(state_at_event.front(), PrinterState::kPrinting);
+}
+
+TEST_F(DriversMarlinHostHil, EmergencyStopCompletesWhenTheLinkClosesBeforeItsWriteEnds) {
+  start_sim({"--time-scale", "10"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  bool reported = false;
+  EmergencyStopReport report;
+  emergency_stop_all({&host, nullptr, nullptr}, [&](const EmergencyStopReport& r) {
+    report = r;
+    reported = true;
+  });
+  host.deactivate();  // the link goes away in the same turn (daemon shutdown, unplug)
+  ASSERT_TRUE(run_until(
+      io_, [&] { return reported; }, 2s))
+      << "emergency_stop_all never reported";
+  EXPECT_TRUE(report.printer.attempted);
+  EXPECT_EQ(report.printer.error, make_error_code(DriverError::kAborted));
 }
 
 }  // namespace

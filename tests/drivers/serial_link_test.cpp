@@ -11,6 +11,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "serial/serial_ports.h"
 
@@ -148,6 +149,53 @@ TEST(DriversSerialLink, ClosedPeerIsReportedOnceAsUnplugged) {
   EXPECT_EQ(last, make_error_code(DriverError::kLinkLost));
   EXPECT_FALSE(link.is_open());
   EXPECT_LE(data_calls, 1);
+}
+
+TEST(DriversSerialLink, CloseCompletesEveryQueuedAndInFlightWriteOnceWithAnError) {
+  PtyPair pty;
+  boost::asio::io_context io;
+  SerialLink link(io);
+  ASSERT_FALSE(link.open({pty.slave_path, 115200}));
+  // Nobody reads the master: a big write stays in flight, the urgent ones queue behind it.
+  std::vector<std::error_code> results(3, make_error_code(DriverError::kBusy));
+  std::vector<int> calls(3, 0);
+  for (int i = 0; i < 3; ++i) {
+    link.write_urgent(std::string(i == 0 ? 256 * 1024 : 6, 'x'), [&, i](std::error_code ec) {
+      results[i] = ec;
+      ++calls[i];
+    });
+  }
+  link.close();
+  run_until(io, [&] { return calls[0] && calls[1] && calls[2]; });
+  io.restart();
+  io.run_for(100ms);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(calls[i], 1) << "write " << i;
+    EXPECT_EQ(results[i], make_error_code(DriverError::kAborted)) << "write " << i;
+  }
+}
+
+TEST(DriversSerialLink, ACompletionOfTheOldGenerationNeverTouchesTheReopenedLink) {
+  PtyPair first;
+  PtyPair second;
+  boost::asio::io_context io;
+  SerialLink link(io);
+  ASSERT_FALSE(link.open({first.slave_path, 115200}));
+  const std::uint64_t before = link.generation();
+  link.write(std::string(256 * 1024, 'x'));  // in flight on the first pty when it is closed
+  link.close();
+  ASSERT_FALSE(link.open({second.slave_path, 115200}));
+  EXPECT_GT(link.generation(), before);
+  int a_done = 0, b_done = 0;
+  link.write_urgent("A\n", [&](std::error_code ec) { a_done += ec ? 100 : 1; });
+  io.run_one();  // the old write's cancellation arrives while A is on the wire
+  link.write_urgent("B\n", [&](std::error_code ec) { b_done += ec ? 100 : 1; });
+  run_until(io, [&] { return a_done && b_done && link.queued_bytes() == 0; });
+  io.restart();
+  io.run_for(50ms);
+  EXPECT_EQ(second.read_master(4, 500ms), "A\nB\n");  // no write twice, none overlapping
+  EXPECT_EQ(a_done, 1);
+  EXPECT_EQ(b_done, 1);
 }
 
 TEST(DriversSerialLink, WrongPortGivesOpenFailedWithAReadableMessage) {
