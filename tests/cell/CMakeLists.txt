@@ -1,0 +1,2 @@
+# tests/cell: mirrors cell/.
+add_subdirectory(api)
