@@ -34,6 +34,14 @@ class DriverCategory : public std::error_category {
         return "the device broke the protocol";
       case DriverError::kBadArgument:
         return "an argument is out of range";
+      case DriverError::kShortShot:
+        return "the shot ended before its volume was dispensed";
+      case DriverError::kShotIdUsed:
+        return "the shot id was already used on this device";
+      case DriverError::kQueueFull:
+        return "the request queue is full";
+      case DriverError::kNotEnoughResin:
+        return "a reservoir holds less resin than the shot needs";
     }
     return "unknown driver error";
   }
@@ -80,6 +88,12 @@ const char* to_string(EventKind kind) {
       return "job_finished";
     case EventKind::kJobAborted:
       return "job_aborted";
+    case EventKind::kWarning:
+      return "warning";
+    case EventKind::kWarningCleared:
+      return "warning_cleared";
+    case EventKind::kSilent:
+      return "silent";
   }
   return "unknown";
 }

@@ -39,6 +39,10 @@ enum class DriverError {
   kPrinterHalted,  ///< the firmware halted (kill(), thermal runaway, M112)
   kProtocolError,  ///< the peer broke the protocol (e.g. resend outside the history)
   kBadArgument,    ///< a request argument is out of range
+  kShortShot,      ///< a shot or purge ended before its volume (stopped); the result says how much
+  kShotIdUsed,     ///< the shot id is below the device's last shot id (used by someone else)
+  kQueueFull,      ///< the request queue is full (the device or bus cannot keep up)
+  kNotEnoughResin, ///< a reservoir holds less than the shot needs (refused before it starts)
 };
 
 /// The error category of DriverError.
@@ -62,6 +66,9 @@ enum class EventKind {
   kEmergencyStop,   ///< an emergency stop was sent
   kJobFinished,     ///< a print job completed
   kJobAborted,      ///< a print job stopped before its end (message says why)
+  kWarning,         ///< a warning bit was raised (reservoir low); the device keeps working
+  kWarningCleared,  ///< the warning bits went back to none
+  kSilent,          ///< an idle device stopped answering its keep-alive poll
 };
 
 /// An event a device raises on its own.

@@ -401,9 +401,12 @@ void print_status(std::ostream& out, const DispenserStatus& s) {
       << "alarms: ";
   if (s.alarms.empty()) out << "none";
   for (std::size_t i = 0; i < s.alarms.size(); ++i) out << (i ? ", " : "") << s.alarms[i];
+  out << "\nwarnings: ";
+  if (s.warnings.empty()) out << "none";
+  for (std::size_t i = 0; i < s.warnings.size(); ++i) out << (i ? ", " : "") << s.warnings[i];
   out << "\nlast_shot_id: " << s.last_shot_id << "\nshot_counter: " << s.shot_counter
       << "\nreservoir_a_ml: " << s.reservoir_a_ml << "\nreservoir_b_ml: " << s.reservoir_b_ml
-      << "\ntotal_a_ml: " << s.total_a_ml << "\ntotal_b_ml: " << s.total_b_ml
+      << "\nreservoir_capacity_ml: " << s.reservoir_capacity_ml << "\ntotal_a_ml: " << s.total_a_ml << "\ntotal_b_ml: " << s.total_b_ml
       << "\npressure_bar: " << std::setprecision(2) << s.pressure_bar
       << "\nshot_dispensed_ml: " << std::setprecision(3) << s.shot_dispensed_ml << "\n";
 }
@@ -417,14 +420,19 @@ void print_status(std::ostream& out, const TiltStatus& s) {
 }
 
 int cmd_dispenser(const CommandLine& line, std::ostream& out, std::ostream& err) {
-  if (line.positionals.size() != 1)
-    throw UsageError{"dispenser needs one of status|shot|prime|purge|clear|stop"};
+  if (line.positionals.empty())
+    throw UsageError{"dispenser needs one of status|shot|prime|purge|refill|clear|stop"};
   const std::string action = line.positionals[0];
-  static const std::set<std::string> kActions = {"status", "shot",  "prime",
-                                                 "purge",  "clear", "stop"};
+  static const std::set<std::string> kActions = {"status", "shot",  "prime", "purge",
+                                                 "refill", "clear", "stop"};
   if (!kActions.count(action)) throw UsageError{"unknown dispenser command '" + action + "'"};
-  if (action == "shot" && !line.has("--volume-ml"))
-    throw UsageError{"dispenser shot needs --volume-ml V"};
+  if (line.positionals.size() != (action == "refill" ? 2u : 1u))
+    throw UsageError{action == "refill" ? "dispenser refill needs A or B"
+                                        : "dispenser " + action + " takes no argument"};
+  if ((action == "shot" || action == "refill") && !line.has("--volume-ml"))
+    throw UsageError{"dispenser " + action + " needs --volume-ml V"};
+  if (action == "refill" && line.positionals[1] != "A" && line.positionals[1] != "B")
+    throw UsageError{"dispenser refill needs A or B, got '" + line.positionals[1] + "'"};
   const auto [endpoint, slave] = modbus_target(line, "dispenser");
   boost::asio::io_context io;
   ModbusBus bus(io, bus_options(line, endpoint));
@@ -470,6 +478,7 @@ int cmd_dispenser(const CommandLine& line, std::ostream& out, std::ostream& err)
       done = true;
     });
     run_until(io, done);
+    if (result && !r.message.empty()) err << "cellio: " << r.message << "\n";
     if (result == make_error_code(DriverError::kBadArgument)) {
       throw UsageError{
           "shot rejected: volume 0.1..2000 mL, flow 0.1..50 mL/s, ratio parts 0.01..100, "
@@ -491,6 +500,24 @@ int cmd_dispenser(const CommandLine& line, std::ostream& out, std::ostream& err)
     if (result == make_error_code(DriverError::kBadArgument))
       throw UsageError{"--volume-ml must be 0..200"};
     if (!result) out << action << " of " << volume << " mL done\n";
+  } else if (action == "refill") {
+    const ResinPart part = line.positionals[1] == "A" ? ResinPart::kA : ResinPart::kB;
+    const double volume = line.number("--volume-ml", 0);
+    if (!(volume > 0)) throw UsageError{"--volume-ml must be above 0"};
+    const DispenserStatus before = dispenser.read();
+    result = wait_for(io, [&](CompletionHandler h) { dispenser.refill(part, volume, h); });
+    const DispenserStatus& after = dispenser.read();
+    const double level = part == ResinPart::kA ? after.reservoir_a_ml : after.reservoir_b_ml;
+    if (result == make_error_code(DriverError::kBadArgument)) {
+      err << "cellio: refill " << line.positionals[1] << " by " << volume
+          << " mL refused: the reservoir holds " << std::fixed << std::setprecision(1)
+          << (part == ResinPart::kA ? before.reservoir_a_ml : before.reservoir_b_ml) << " of "
+          << after.reservoir_capacity_ml << " mL\n";
+      return kCellioDeviceFailed;
+    }
+    if (!result)
+      out << "reservoir " << line.positionals[1] << ": " << std::fixed << std::setprecision(1)
+          << level << " of " << after.reservoir_capacity_ml << " mL\n";
   } else if (action == "clear") {
     result = wait_for(io, [&](CompletionHandler h) { dispenser.clear_alarms(h); });
     if (!result) out << "alarms cleared\n";
@@ -660,6 +687,7 @@ void cellio_usage(std::ostream& out) {
          "       cellio dispenser --modbus EP [--slave N] shot --volume-ml V [--shot-id K] "
          "[--ratio A:B] [--flow-ml-s F]\n"
          "       cellio dispenser --modbus EP [--slave N] prime|purge [--volume-ml V]\n"
+         "       cellio dispenser --modbus EP [--slave N] refill A|B --volume-ml V\n"
          "       cellio tilt --modbus EP [--slave N] status|home|move DEG|rock AMP_DEG PERIOD_S "
          "CYCLES|stop|clear\n"
          "       cellio estop [--port P] [--dispenser EP [--dispenser-slave N]] [--tilt EP "

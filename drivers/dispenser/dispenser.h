@@ -2,8 +2,10 @@
 // The two-component resin dispenser as the cell sees it. ModbusDispenser (modbus_dispenser.h)
 // implements it on a ModbusBus; the cell never knows whether the slave is real or cellsim's.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -26,7 +28,7 @@ enum class DispenserState {
 struct DispenserStatus {
   DispenserState state = DispenserState::kOffline;  ///< what it is doing
   std::uint16_t alarm_bits = 0;                     ///< raw alarm bits (dispenser_registers.h)
-  std::vector<std::string> alarms;                  ///< names of the raised alarm bits
+  std::vector<std::string> alarms;                  ///< names of the raised stopping alarms
   std::uint32_t last_shot_id = 0;                   ///< id of the last executed shot
   std::uint32_t shot_counter = 0;                   ///< shots executed since manufacture
   double total_a_ml = 0;                            ///< component A dispensed in total, mL
@@ -35,6 +37,15 @@ struct DispenserStatus {
   double reservoir_b_ml = 0;                        ///< component B left, mL
   double pressure_bar = 0;                          ///< mix-head pressure, bar
   double shot_dispensed_ml = 0;                     ///< A+B of the running or last shot, mL
+  std::vector<std::string> warnings;                ///< names of the raised warnings (low level)
+  double reservoir_capacity_ml = 0;                 ///< capacity of each reservoir, mL
+  std::chrono::steady_clock::time_point time;       ///< when the device was read (driver clock)
+};
+
+/// A component of the resin.
+enum class ResinPart {
+  kA,  ///< part A (resin)
+  kB,  ///< part B (hardener)
 };
 
 /// One shot to pour.
@@ -53,6 +64,11 @@ struct ShotResult {
   bool already_executed = false;  ///< the id had run before this call: nothing was poured now
   int start_attempts = 0;         ///< start commands written (more than 1 after lost replies)
   int readbacks = 0;              ///< read-backs of last_shot_id after a lost reply
+  double requested_ml = 0;        ///< A+B asked for, mL
+  std::uint32_t device_last_shot_id = 0;  ///< the device's last_shot_id as last read
+  DispenserState device_state = DispenserState::kOffline;  ///< device state at the end
+  std::vector<std::string> alarms;  ///< the alarms that ended the shot
+  std::string message;              ///< on error: what happened, for people
 };
 
 /// Completion of a shot.
@@ -86,7 +102,20 @@ class Dispenser {
   virtual DispenserStatus read() const = 0;
   /// Receives alarms (raised and cleared) and link events.
   virtual void set_event_handler(EventHandler handler) = 0;
+  /// Adds `volume_ml` to a reservoir, never above its capacity (kRejected by a dispenser that
+  /// cannot refill, kBadArgument when it would overflow).
+  virtual void refill(ResinPart part, double volume_ml, CompletionHandler done) {
+    (void)part;
+    (void)volume_ml;
+    if (done) done(DriverError::kRejected);
+  }
+  /// The shot that the communication watchdog cut short while no host was connected, as found
+  /// (and cleared) by activate(); nullopt when there was none.
+  virtual std::optional<ShotResult> interrupted_shot() const { return std::nullopt; }
 };
+
+/// "A" or "B".
+const char* to_string(ResinPart part);
 
 /// A readable name of a dispenser state ("dosing").
 const char* to_string(DispenserState state);

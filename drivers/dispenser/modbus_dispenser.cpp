@@ -12,17 +12,26 @@ namespace {
 namespace d = modbus::dispenser;
 using Clock = std::chrono::steady_clock;
 
-// Registers polled in one read (0..16) and the running shot's volume (18..19).
-constexpr std::uint16_t kBlockCount = d::kPressureCbar + 1;
-constexpr std::uint16_t kShotBlockCount = 2;
+// Registers polled in one read: 0..20 (identity, state, counters, levels, shot, capacity).
+constexpr std::uint16_t kBlockCount = d::kReservoirCapacityUl + 2;
 
-std::uint32_t u32_at(const std::vector<std::uint16_t>& words, std::uint16_t address,
-                     std::uint16_t base = 0) {
-  return static_cast<std::uint32_t>(
-      modbus::decode(modbus::RegisterType::kU32, &words[address - base]));
+const modbus::RegisterSpec& spec(std::uint16_t address) {
+  return *modbus::find_register(modbus::RegisterTable(d::kRegisters), address);
 }
 
-std::vector<std::string> alarm_names(std::uint16_t bits) {
+// The raw value of the register at `address` in a block read from `base`.
+std::int64_t raw_at(const std::vector<std::uint16_t>& words, std::uint16_t address,
+                    std::uint16_t base = 0) {
+  return modbus::decode(spec(address).type, &words[address - base]);
+}
+
+// The value of the register at `address` in `unit`, scaled by its RegisterSpec.
+double value_at(const std::vector<std::uint16_t>& words, std::uint16_t address,
+                std::string_view unit) {
+  return modbus::value_in(spec(address), raw_at(words, address), unit);
+}
+
+std::vector<std::string> bit_names(std::uint16_t bits) {
   static const std::pair<std::uint16_t, const char*> kNames[] = {
       {d::kAlarmReservoirALow, "reservoir A low"},  {d::kAlarmReservoirBLow, "reservoir B low"},
       {d::kAlarmOverpressure, "overpressure"},      {d::kAlarmRatioDeviation, "ratio deviation"},
@@ -41,6 +50,12 @@ std::string join(const std::vector<std::string>& names) {
   return text;
 }
 
+std::string ml_text(double ml) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f mL", ml);
+  return buffer;
+}
+
 DispenserState to_state(std::uint16_t raw) {
   switch (static_cast<d::State>(raw)) {
     case d::State::kIdle:
@@ -57,34 +72,35 @@ DispenserState to_state(std::uint16_t raw) {
   return DispenserState::kAlarm;
 }
 
-// Reads the whole state in two transactions.
-void read_status(ModbusBus& bus, int slave, DispenserStatusHandler done) {
-  bus.read(slave, 0, kBlockCount,
-           [&bus, slave, done](std::error_code ec, std::vector<std::uint16_t> w) {
-             if (ec) return done(ec, {});
-             DispenserStatus s;
-             s.state = to_state(w[d::kState]);
-             s.alarm_bits = w[d::kAlarms];
-             s.alarms = alarm_names(s.alarm_bits);
-             s.last_shot_id = u32_at(w, d::kLastShotId);
-             s.shot_counter = u32_at(w, d::kShotCounter);
-             s.total_a_ml = u32_at(w, d::kTotalAUl) / 1000.0;
-             s.total_b_ml = u32_at(w, d::kTotalBUl) / 1000.0;
-             s.reservoir_a_ml = u32_at(w, d::kReservoirAUl) / 1000.0;
-             s.reservoir_b_ml = u32_at(w, d::kReservoirBUl) / 1000.0;
-             s.pressure_bar = w[d::kPressureCbar] / 100.0;
-             bus.read(slave, d::kShotDispensedUl, kShotBlockCount,
-                      [done, s](std::error_code ec2, std::vector<std::uint16_t> w2) mutable {
-                        if (ec2) return done(ec2, {});
-                        s.shot_dispensed_ml =
-                            u32_at(w2, d::kShotDispensedUl, d::kShotDispensedUl) / 1000.0;
-                        done({}, s);
-                      });
-           });
+DispenserStatus decode_status(const std::vector<std::uint16_t>& w) {
+  DispenserStatus s;
+  s.state = to_state(w[d::kState]);
+  s.alarm_bits = w[d::kAlarms];
+  s.alarms = bit_names(s.alarm_bits & d::kStoppingAlarms);
+  s.warnings = bit_names(s.alarm_bits & d::kWarningBits);
+  s.last_shot_id = static_cast<std::uint32_t>(raw_at(w, d::kLastShotId));
+  s.shot_counter = static_cast<std::uint32_t>(raw_at(w, d::kShotCounter));
+  s.total_a_ml = value_at(w, d::kTotalAUl, "mL");
+  s.total_b_ml = value_at(w, d::kTotalBUl, "mL");
+  s.reservoir_a_ml = value_at(w, d::kReservoirAUl, "mL");
+  s.reservoir_b_ml = value_at(w, d::kReservoirBUl, "mL");
+  s.pressure_bar = value_at(w, d::kPressureCbar, "bar");
+  s.shot_dispensed_ml = value_at(w, d::kShotDispensedUl, "mL");
+  s.reservoir_capacity_ml = value_at(w, d::kReservoirCapacityUl, "mL");
+  s.time = Clock::now();
+  return s;
 }
 
-const modbus::RegisterSpec& spec(std::uint16_t address) {
-  return *modbus::find_register(modbus::RegisterTable(d::kRegisters), address);
+// Reads the whole state in one transaction.
+void read_status(ModbusBus& bus, int slave, DispenserStatusHandler done,
+                 ModbusRequestOptions request = {}) {
+  bus.read(
+      slave, 0, kBlockCount,
+      [done](std::error_code ec, std::vector<std::uint16_t> w) {
+        if (ec) return done(ec, {});
+        done({}, decode_status(w));
+      },
+      request);
 }
 
 void put(std::vector<std::uint16_t>& words, std::uint16_t base, std::uint16_t address,
@@ -124,8 +140,11 @@ struct ModbusDispenser::ShotJob {
   ShotHandler done;
   Clock::time_point deadline;
   bool seen_running = false;
+  double totals_before_ml = 0;  // purge: total A+B before it
   std::unique_ptr<boost::asio::steady_timer> timer;
 };
+
+const char* to_string(ResinPart part) { return part == ResinPart::kA ? "A" : "B"; }
 
 ModbusDispenser::ModbusDispenser(boost::asio::io_context& io, ModbusBus& bus,
                                  const ModbusDispenserOptions& options)
@@ -138,7 +157,8 @@ ModbusDispenser::~ModbusDispenser() {
 
 ReturnType ModbusDispenser::configure() {
   if (options_.slave_id < 1 || options_.slave_id > 247 || !(options_.poll_interval_s > 0) ||
-      options_.watchdog_ms < 0 || options_.watchdog_ms > 60000 || options_.start_attempts < 1) {
+      options_.watchdog_ms < 0 || options_.watchdog_ms > 60000 || options_.start_attempts < 1 ||
+      !(options_.short_tolerance >= 0) || !(options_.purge_flow_ml_per_s > 0)) {
     return ReturnType::kBadArgument;
   }
   if (options_.watchdog_ms > 0 && options_.poll_interval_s * 1000 * 2 > options_.watchdog_ms) {
@@ -163,32 +183,69 @@ void ModbusDispenser::activate(CompletionHandler done) {
     return;
   }
   std::weak_ptr<bool> alive = alive_;
-  const int slave = options_.slave_id;
-  bus_.read(
-      slave, d::kDeviceType, 2,
-      [this, alive, done, slave](std::error_code ec, std::vector<std::uint16_t> w) {
-        if (alive.expired()) return;
-        if (ec) return done(ec);
-        if (w[0] != d::kDeviceTypeValue) return done(DriverError::kWrongDevice);
-        const std::uint16_t watchdog = static_cast<std::uint16_t>(options_.watchdog_ms);
-        bus_.write(slave, d::kWatchdogMs, {watchdog}, [this, alive, done](std::error_code ec2) {
-          if (alive.expired()) return;
-          if (ec2) return done(ec2);
-          read_status(bus_, options_.slave_id,
-                      [this, alive, done](std::error_code ec3, const DispenserStatus& s) {
-                        if (alive.expired()) return;
-                        if (ec3) return done(ec3);
-                        active_ = true;
-                        offline_reported_ = false;
-                        apply_status(s);
-                        emit(EventKind::kConnected, "dispenser " +
-                                                        std::to_string(options_.slave_id) + " on " +
-                                                        bus_.endpoint().to_string() + " ready");
-                        schedule_poll();
-                        done({});
-                      });
-        });
-      });
+  bus_.read(options_.slave_id, d::kDeviceType, 2,
+            [this, alive, done](std::error_code ec, std::vector<std::uint16_t> w) {
+              if (alive.expired()) return;
+              if (ec) return done(ec);
+              if (w[0] != d::kDeviceTypeValue) return done(DriverError::kWrongDevice);
+              activate_checked(done);
+            });
+}
+
+void ModbusDispenser::activate_checked(CompletionHandler done) {
+  std::weak_ptr<bool> alive = alive_;
+  read_status(bus_, options_.slave_id,
+              [this, alive, done](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                if (ec) return done(ec);
+                if (!(s.alarm_bits & d::kAlarmWatchdog)) return arm_and_start(done);
+                clear_latched_watchdog(s, [this, alive, done](std::error_code) {
+                  if (!alive.expired()) arm_and_start(done);
+                });
+              });
+}
+
+// The watchdog stopped the pump while no host fed it (the host died): the daemon must learn
+// which shot it cut short and how much it poured, then the alarm is cleared.
+void ModbusDispenser::clear_latched_watchdog(const DispenserStatus& s, CompletionHandler next) {
+  ShotResult cut;
+  cut.shot_id = s.last_shot_id;
+  cut.dispensed_ml = s.shot_dispensed_ml;
+  cut.device_last_shot_id = s.last_shot_id;
+  cut.device_state = s.state;
+  cut.alarms = s.alarms;
+  cut.message = "the communication watchdog stopped the dispenser while no host was connected; "
+                "last shot " + std::to_string(s.last_shot_id) + " dispensed " +
+                ml_text(s.shot_dispensed_ml);
+  interrupted_shot_ = cut;
+  emit(EventKind::kAlarm, cut.message + "; clearing the alarm");
+  std::weak_ptr<bool> alive = alive_;
+  write_command(d::kCommandClearAlarm, [this, alive, next](std::error_code ec) {
+    if (alive.expired()) return;
+    if (ec) emit(EventKind::kAlarm, "dispenser alarm not cleared: " + ec.message());
+    next(ec);
+  });
+}
+
+void ModbusDispenser::arm_and_start(CompletionHandler done) {
+  std::weak_ptr<bool> alive = alive_;
+  const std::uint16_t watchdog = static_cast<std::uint16_t>(options_.watchdog_ms);
+  bus_.write(options_.slave_id, d::kWatchdogMs, {watchdog}, [this, alive, done](std::error_code ec) {
+    if (alive.expired()) return;
+    if (ec) return done(ec);
+    read_status(bus_, options_.slave_id,
+                [this, alive, done](std::error_code ec2, const DispenserStatus& s) {
+                  if (alive.expired()) return;
+                  if (ec2) return done(ec2);
+                  active_ = true;
+                  offline_reported_ = false;
+                  apply_status(s);
+                  emit(EventKind::kConnected, "dispenser " + std::to_string(options_.slave_id) +
+                                                  " on " + bus_.endpoint().to_string() + " ready");
+                  schedule_poll();
+                  done({});
+                });
+  });
 }
 
 void ModbusDispenser::deactivate() {
@@ -212,35 +269,45 @@ void ModbusDispenser::poll() {
   if (poll_in_flight_) return schedule_poll();
   poll_in_flight_ = true;
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [this, alive](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    poll_in_flight_ = false;
-    if (!active_) return;
-    if (ec) {
-      if (!offline_reported_) {
-        offline_reported_ = true;
-        status_.state = DispenserState::kOffline;
-        emit(EventKind::kLinkLost, "dispenser not answering: " + ec.message());
-      }
-    } else {
-      if (offline_reported_) {
-        // The device may have been power-cycled: arm its watchdog again.
-        offline_reported_ = false;
-        bus_.write(options_.slave_id, d::kWatchdogMs,
-                   {static_cast<std::uint16_t>(options_.watchdog_ms)}, [](std::error_code) {});
-        emit(EventKind::kReconnected, "dispenser answering again");
-      }
-      apply_status(s);
-    }
-    schedule_poll();
-  });
+  read_status(
+      bus_, options_.slave_id,
+      [this, alive](std::error_code ec, const DispenserStatus& s) {
+        if (alive.expired()) return;
+        poll_in_flight_ = false;
+        if (!active_) return;
+        if (ec) {
+          if (!offline_reported_) {
+            offline_reported_ = true;
+            status_.state = DispenserState::kOffline;
+            emit(EventKind::kLinkLost, "dispenser not answering: " + ec.message());
+          }
+        } else {
+          if (offline_reported_) {
+            // The device may have been power-cycled: arm its watchdog again.
+            offline_reported_ = false;
+            bus_.write(options_.slave_id, d::kWatchdogMs,
+                       {static_cast<std::uint16_t>(options_.watchdog_ms)}, [](std::error_code) {});
+            emit(EventKind::kReconnected, "dispenser answering again");
+          }
+          apply_status(s);
+        }
+        schedule_poll();
+      },
+      {.retry = true, .background = true});
 }
 
 void ModbusDispenser::apply_status(const DispenserStatus& s) {
-  const std::uint16_t raised = s.alarm_bits & ~status_.alarm_bits;
-  if (raised) emit(EventKind::kAlarm, "dispenser alarm: " + join(alarm_names(raised)));
-  if (status_.alarm_bits && !s.alarm_bits)
-    emit(EventKind::kAlarmCleared, "dispenser alarms cleared");
+  const std::uint16_t alarms_before = status_.alarm_bits & d::kStoppingAlarms;
+  const std::uint16_t alarms_now = s.alarm_bits & d::kStoppingAlarms;
+  const std::uint16_t warnings_before = status_.alarm_bits & d::kWarningBits;
+  const std::uint16_t warnings_now = s.alarm_bits & d::kWarningBits;
+  if (const std::uint16_t raised = alarms_now & ~alarms_before)
+    emit(EventKind::kAlarm, "dispenser alarm: " + join(bit_names(raised)));
+  if (alarms_before && !alarms_now) emit(EventKind::kAlarmCleared, "dispenser alarms cleared");
+  if (const std::uint16_t raised = warnings_now & ~warnings_before)
+    emit(EventKind::kWarning, "dispenser warning: " + join(bit_names(raised)));
+  if (warnings_before && !warnings_now)
+    emit(EventKind::kWarningCleared, "dispenser warnings cleared");
   status_ = s;
 }
 
@@ -261,16 +328,17 @@ void ModbusDispenser::write_command(std::uint16_t command, CompletionHandler don
 
 void ModbusDispenser::shot(const ShotRequest& request, ShotHandler done) {
   auto fail = [&](std::error_code ec) {
-    boost::asio::post(io_, [done, ec, id = request.shot_id] {
+    boost::asio::post(io_, [done, ec, request] {
       ShotResult r;
-      r.shot_id = id;
+      r.shot_id = request.shot_id;
+      r.requested_ml = request.volume_ml;
       done(ec, r);
     });
   };
-  const auto volume_raw = modbus::to_raw(spec(d::kShotVolumeUl), request.volume_ml * 1000.0);
-  const auto flow_raw = modbus::to_raw(spec(d::kFlowRateUlPerS), request.flow_ml_per_s * 1000.0);
-  const auto ratio_a_raw = std::llround(request.ratio_a * 100);
-  const auto ratio_b_raw = std::llround(request.ratio_b * 100);
+  const auto volume_raw = modbus::raw_from(spec(d::kShotVolumeUl), request.volume_ml, "mL");
+  const auto flow_raw = modbus::raw_from(spec(d::kFlowRateUlPerS), request.flow_ml_per_s, "mL/s");
+  const auto ratio_a_raw = modbus::to_raw(spec(d::kRatioA), request.ratio_a);
+  const auto ratio_b_raw = modbus::to_raw(spec(d::kRatioB), request.ratio_b);
   if (request.shot_id == 0 || !modbus::in_range(spec(d::kShotVolumeUl), volume_raw) ||
       !modbus::in_range(spec(d::kFlowRateUlPerS), flow_raw) ||
       !modbus::in_range(spec(d::kRatioA), ratio_a_raw) ||
@@ -283,57 +351,93 @@ void ModbusDispenser::shot(const ShotRequest& request, ShotHandler done) {
   auto job = std::make_shared<ShotJob>();
   job->request = request;
   job->result.shot_id = request.shot_id;
+  job->result.requested_ml = request.volume_ml;
   job->timer = std::make_unique<boost::asio::steady_timer>(io_);
   job->done = [this, done](std::error_code ec, const ShotResult& r) {
     shot_running_ = false;
     done(ec, r);
   };
   std::weak_ptr<bool> alive = alive_;
-  const int slave = options_.slave_id;
-  bus_.read(slave, d::kLastShotId, 2, [=, this](std::error_code ec, std::vector<std::uint16_t> w) {
+  read_status(bus_, options_.slave_id,
+              [this, alive, job](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                if (ec) return job->done(ec, job->result);
+                shot_checked(job, s);
+              });
+}
+
+// The id and the reservoirs are checked before anything is written.
+void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const DispenserStatus& s) {
+  const ShotRequest& request = job->request;
+  ShotResult& result = job->result;
+  result.device_last_shot_id = s.last_shot_id;
+  result.device_state = s.state;
+  if (request.shot_id < s.last_shot_id) {
+    result.message = "shot id " + std::to_string(request.shot_id) +
+                     " was already used on this dispenser: its last shot id is " +
+                     std::to_string(s.last_shot_id) + " (use " +
+                     std::to_string(s.last_shot_id + 1) + " or above)";
+    return job->done(DriverError::kShotIdUsed, result);
+  }
+  const double share_a = request.ratio_a / (request.ratio_a + request.ratio_b);
+  if (request.shot_id == s.last_shot_id) {
+    // Poured before (e.g. by a previous run whose reply was lost): never again.
+    result.already_executed = true;
+    job->deadline = Clock::now() + seconds(options_.shot_time_margin_s +
+                                           request.volume_ml / request.flow_ml_per_s);
+    return shot_wait(job);
+  }
+  const struct {
+    ResinPart part;
+    double have_ml, need_ml;
+  } parts[] = {{ResinPart::kA, s.reservoir_a_ml, request.volume_ml * share_a},
+               {ResinPart::kB, s.reservoir_b_ml, request.volume_ml * (1 - share_a)}};
+  for (const auto& p : parts) {
+    if (p.have_ml < p.need_ml) {
+      result.message = std::string("not enough part ") + to_string(p.part) + ": " +
+                       ml_text(p.have_ml) + " in the reservoir, shot " +
+                       std::to_string(request.shot_id) + " needs " + ml_text(p.need_ml) +
+                       " (refill it)";
+      return job->done(DriverError::kNotEnoughResin, result);
+    }
+  }
+  std::vector<std::uint16_t> words(d::kShotId + 2 - d::kRatioA);
+  put(words, d::kRatioA, d::kRatioA, modbus::to_raw(spec(d::kRatioA), request.ratio_a));
+  put(words, d::kRatioA, d::kRatioB, modbus::to_raw(spec(d::kRatioB), request.ratio_b));
+  put(words, d::kRatioA, d::kShotVolumeUl,
+      modbus::raw_from(spec(d::kShotVolumeUl), request.volume_ml, "mL"));
+  put(words, d::kRatioA, d::kFlowRateUlPerS,
+      modbus::raw_from(spec(d::kFlowRateUlPerS), request.flow_ml_per_s, "mL/s"));
+  put(words, d::kRatioA, d::kShotId, request.shot_id);
+  std::weak_ptr<bool> alive = alive_;
+  bus_.write(options_.slave_id, d::kRatioA, words, [this, alive, job](std::error_code ec) {
     if (alive.expired()) return;
     if (ec) return job->done(ec, job->result);
-    const std::uint32_t last = u32_at(w, d::kLastShotId, d::kLastShotId);
-    if (request.shot_id < last) return job->done(DriverError::kBadArgument, job->result);
-    if (request.shot_id == last) {
-      // Poured before (e.g. by a previous run whose reply was lost): never again.
-      job->result.already_executed = true;
-      job->deadline = Clock::now() + seconds(options_.shot_time_margin_s +
-                                             request.volume_ml / request.flow_ml_per_s);
-      return shot_wait(job);
-    }
-    std::vector<std::uint16_t> words(d::kShotId + 2 - d::kRatioA);
-    put(words, d::kRatioA, d::kRatioA, ratio_a_raw);
-    put(words, d::kRatioA, d::kRatioB, ratio_b_raw);
-    put(words, d::kRatioA, d::kShotVolumeUl, volume_raw);
-    put(words, d::kRatioA, d::kFlowRateUlPerS, flow_raw);
-    put(words, d::kRatioA, d::kShotId, request.shot_id);
-    bus_.write(slave, d::kRatioA, words, [=, this](std::error_code ec2) {
-      if (alive.expired()) return;
-      if (ec2) return job->done(ec2, job->result);
-      job->deadline = Clock::now() + seconds(options_.prime_time_s + options_.shot_time_margin_s +
-                                             request.volume_ml / request.flow_ml_per_s);
-      shot_start(job);
-    });
+    job->deadline =
+        Clock::now() + seconds(options_.prime_time_s + options_.shot_time_margin_s +
+                               job->request.volume_ml / job->request.flow_ml_per_s);
+    shot_start(job);
   });
 }
 
 void ModbusDispenser::shot_start(std::shared_ptr<ShotJob> job) {
   ++job->result.start_attempts;
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(options_.slave_id, d::kCommand, {d::kCommandStartShot},
-             [=, this](std::error_code ec) {
-               if (alive.expired()) return;
-               if (!ec) return job->is_purge ? operation_wait(job) : shot_wait(job);
-               if (ec == make_error_code(DriverError::kTimeout)) return shot_readback(job);
-               if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
-                 return job->done(DriverError::kBusy, job->result);
-               if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure)) {
-                 return job->done(DriverError::kDeviceAlarm, job->result);
-               }
-               job->done(ec, job->result);
-             },
-             {.retry = false});
+  bus_.write(
+      options_.slave_id, d::kCommand, {d::kCommandStartShot},
+      [=, this](std::error_code ec) {
+        if (alive.expired()) return;
+        if (!ec) return shot_wait(job);
+        if (ec == make_error_code(DriverError::kTimeout)) return shot_readback(job);
+        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
+          return job->done(DriverError::kBusy, job->result);
+        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure)) {
+          job->result.message = "the dispenser refused to start: it is in alarm";
+          return job->done(DriverError::kDeviceAlarm, job->result);
+        }
+        job->done(ec, job->result);
+      },
+      {.retry = false});
 }
 
 void ModbusDispenser::shot_readback(std::shared_ptr<ShotJob> job) {
@@ -352,60 +456,95 @@ void ModbusDispenser::shot_readback(std::shared_ptr<ShotJob> job) {
   });
 }
 
+void ModbusDispenser::wait_again(std::shared_ptr<ShotJob> job,
+                                 void (ModbusDispenser::*step)(std::shared_ptr<ShotJob>)) {
+  std::weak_ptr<bool> alive = alive_;
+  job->timer->expires_after(seconds(options_.poll_interval_s / 2));
+  job->timer->async_wait([this, alive, job, step](boost::system::error_code tec) {
+    if (tec || alive.expired()) return;
+    (this->*step)(job);
+  });
+}
+
 void ModbusDispenser::shot_wait(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
   read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
     if (!ec) {
       if (active_) apply_status(s);
-      job->result.dispensed_ml = s.shot_dispensed_ml;
+      job->result.device_last_shot_id = s.last_shot_id;
+      job->result.device_state = s.state;
       const bool ours = s.last_shot_id == job->request.shot_id;
-      if (ours && s.state == DispenserState::kIdle) return job->done({}, job->result);
-      if (s.state == DispenserState::kAlarm) {
-        emit(EventKind::kAlarm,
-             "shot " + std::to_string(job->request.shot_id) + " stopped: " + join(s.alarms));
-        return job->done(DriverError::kDeviceAlarm, job->result);
-      }
+      if (ours) job->result.dispensed_ml = s.shot_dispensed_ml;
+      if ((ours && s.state == DispenserState::kIdle) || s.state == DispenserState::kAlarm)
+        return shot_ended(job, s);
       if (!ours && s.state == DispenserState::kIdle && !job->result.already_executed) {
-        return job->done(DriverError::kProtocolError,
-                         job->result);  // started yet not the last shot
+        job->result.message = "shot " + std::to_string(job->request.shot_id) +
+                              " was started but the dispenser's last shot id is " +
+                              std::to_string(s.last_shot_id);
+        return job->done(DriverError::kProtocolError, job->result);
       }
     } else if (ec != make_error_code(DriverError::kTimeout)) {
       return job->done(ec, job->result);
     }
-    if (Clock::now() > job->deadline) return job->done(DriverError::kTimeout, job->result);
-    job->timer->expires_after(seconds(options_.poll_interval_s / 2));
-    job->timer->async_wait([=, this](boost::system::error_code tec) {
-      if (tec || alive.expired()) return;
-      shot_wait(job);
-    });
+    if (Clock::now() > job->deadline) return stop_after_timeout(job);
+    wait_again(job, &ModbusDispenser::shot_wait);
   });
 }
 
-void ModbusDispenser::operation_wait(std::shared_ptr<ShotJob> job) {
+// Idle after our shot: the whole volume, or less (stopped). Alarm: stopped by the device.
+void ModbusDispenser::shot_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s) {
+  ShotResult& r = job->result;
+  const std::string id = "shot " + std::to_string(job->request.shot_id);
+  if (s.state == DispenserState::kAlarm) {
+    r.alarms = s.alarms;
+    r.message = id + " stopped by the dispenser (" + join(s.alarms) + ") after " +
+                ml_text(r.dispensed_ml) + " of " + ml_text(r.requested_ml);
+    emit(EventKind::kAlarm, r.message);
+    return job->done(DriverError::kDeviceAlarm, r);
+  }
+  const double missing_ml = r.requested_ml - r.dispensed_ml;
+  if (missing_ml > std::max(0.001, options_.short_tolerance * r.requested_ml)) {
+    r.message = id + " was stopped after " + ml_text(r.dispensed_ml) + " of " +
+                ml_text(r.requested_ml);
+    return job->done(DriverError::kShortShot, r);
+  }
+  job->done({}, r);
+}
+
+// A shot or purge past its time limit is stopped on the device, then reported with its state.
+void ModbusDispenser::stop_after_timeout(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (!ec) {
-      if (active_) apply_status(s);
-      if (s.state == DispenserState::kPurging) job->seen_running = true;
-      if (s.state == DispenserState::kAlarm)
-        return job->done(DriverError::kDeviceAlarm, job->result);
-      if (s.state == DispenserState::kIdle) return job->done({}, job->result);
-    } else if (ec != make_error_code(DriverError::kTimeout)) {
-      return job->done(ec, job->result);
-    }
-    if (Clock::now() > job->deadline) return job->done(DriverError::kTimeout, job->result);
-    job->timer->expires_after(seconds(options_.poll_interval_s / 2));
-    job->timer->async_wait([=, this](boost::system::error_code tec) {
-      if (tec || alive.expired()) return;
-      operation_wait(job);
-    });
-  });
+  write_command(
+      d::kCommandStop,
+      [this, alive, job](std::error_code stop_ec) {
+        if (alive.expired()) return;
+        read_status(bus_, options_.slave_id,
+                    [this, alive, job, stop_ec](std::error_code ec, const DispenserStatus& s) {
+                      if (alive.expired()) return;
+                      ShotResult& r = job->result;
+                      if (!ec) {
+                        r.device_state = s.state;
+                        r.device_last_shot_id = s.last_shot_id;
+                        if (!job->is_purge && s.last_shot_id == job->request.shot_id)
+                          r.dispensed_ml = s.shot_dispensed_ml;
+                      }
+                      r.message = std::string(job->is_purge ? "purge" : "shot ") +
+                                  (job->is_purge ? "" : std::to_string(job->request.shot_id)) +
+                                  " did not end in time; " +
+                                  (stop_ec ? "STOP failed: " + stop_ec.message()
+                                           : std::string("stopped")) +
+                                  ", dispenser " +
+                                  (ec ? "not answering" : to_string(s.state)) + " after " +
+                                  ml_text(r.dispensed_ml);
+                      job->done(DriverError::kTimeout, r);
+                    });
+      },
+      true);
 }
 
 void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
-  const auto raw = modbus::to_raw(spec(d::kPurgeVolumeUl), volume_ml * 1000.0);
+  const auto raw = modbus::raw_from(spec(d::kPurgeVolumeUl), volume_ml, "mL");
   if (!(volume_ml > 0) || !modbus::in_range(spec(d::kPurgeVolumeUl), raw)) {
     boost::asio::post(io_, [done] { done(DriverError::kBadArgument); });
     return;
@@ -416,35 +555,93 @@ void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
   }
   auto job = std::make_shared<ShotJob>();
   job->is_purge = true;
+  job->result.requested_ml = volume_ml;
   job->timer = std::make_unique<boost::asio::steady_timer>(io_);
   job->done = [done](std::error_code ec, const ShotResult&) { done(ec); };
-  std::vector<std::uint16_t> words(2);
-  put(words, d::kPurgeVolumeUl, d::kPurgeVolumeUl, raw);
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(options_.slave_id, d::kPurgeVolumeUl, words, [=, this](std::error_code ec) {
+  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
     if (ec) return job->done(ec, job->result);
-    // Purge time at the set flow rate is unknown here; allow for a flow of at least 1 mL/s.
-    job->deadline = Clock::now() +
-                    seconds(options_.shot_time_margin_s + options_.prime_time_s + volume_ml / 1.0);
-    // A lost reply to PURGE is not retried: purging twice only wastes resin, but never
-    // silently; the wait below reports what the device did.
-    bus_.write(options_.slave_id, d::kCommand, {d::kCommandPurge},
-               [=, this](std::error_code ec2) {
-                 if (alive.expired()) return;
-                 if (ec2 && ec2 != make_error_code(DriverError::kTimeout)) {
-                   if (ec2 == make_error_code(modbus::ExceptionCode::kServerDeviceFailure)) {
-                     return job->done(DriverError::kDeviceAlarm, job->result);
-                   }
-                   if (ec2 == make_error_code(modbus::ExceptionCode::kServerDeviceBusy)) {
-                     return job->done(DriverError::kBusy, job->result);
-                   }
-                   return job->done(ec2, job->result);
-                 }
-                 operation_wait(job);
-               },
-               {.retry = false});
+    job->totals_before_ml = s.total_a_ml + s.total_b_ml;
+    std::vector<std::uint16_t> words(2);
+    put(words, d::kPurgeVolumeUl, d::kPurgeVolumeUl, raw);
+    bus_.write(options_.slave_id, d::kPurgeVolumeUl, words, [=, this](std::error_code ec2) {
+      if (alive.expired()) return;
+      if (ec2) return job->done(ec2, job->result);
+      job->deadline = Clock::now() + seconds(options_.shot_time_margin_s + options_.prime_time_s +
+                                             volume_ml / options_.purge_flow_ml_per_s);
+      purge_start(job);
+    });
   });
+}
+
+void ModbusDispenser::purge_start(std::shared_ptr<ShotJob> job) {
+  ++job->result.start_attempts;
+  std::weak_ptr<bool> alive = alive_;
+  bus_.write(
+      options_.slave_id, d::kCommand, {d::kCommandPurge},
+      [=, this](std::error_code ec) {
+        if (alive.expired()) return;
+        if (!ec) return operation_wait(job);
+        if (ec == make_error_code(DriverError::kTimeout)) return purge_readback(job);
+        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure))
+          return job->done(DriverError::kDeviceAlarm, job->result);
+        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
+          return job->done(DriverError::kBusy, job->result);
+        job->done(ec, job->result);
+      },
+      {.retry = false});
+}
+
+// A lost PURGE reply: purging now, or totals grown, means it ran; otherwise PURGE again.
+void ModbusDispenser::purge_readback(std::shared_ptr<ShotJob> job) {
+  ++job->result.readbacks;
+  std::weak_ptr<bool> alive = alive_;
+  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+    if (alive.expired()) return;
+    if (ec == make_error_code(DriverError::kTimeout) && Clock::now() < job->deadline)
+      return purge_readback(job);
+    if (ec) return job->done(ec, job->result);
+    const bool ran = s.state == DispenserState::kPurging ||
+                     s.total_a_ml + s.total_b_ml > job->totals_before_ml;
+    if (ran || s.state == DispenserState::kAlarm) return operation_wait(job);
+    if (job->result.start_attempts >= options_.start_attempts)
+      return job->done(DriverError::kTimeout, job->result);
+    purge_start(job);
+  });
+}
+
+void ModbusDispenser::operation_wait(std::shared_ptr<ShotJob> job) {
+  std::weak_ptr<bool> alive = alive_;
+  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+    if (alive.expired()) return;
+    if (!ec) {
+      if (active_) apply_status(s);
+      if (s.state == DispenserState::kPurging) job->seen_running = true;
+      if (s.state == DispenserState::kAlarm || s.state == DispenserState::kIdle)
+        return operation_ended(job, s);
+    } else if (ec != make_error_code(DriverError::kTimeout)) {
+      return job->done(ec, job->result);
+    }
+    if (Clock::now() > job->deadline) return stop_after_timeout(job);
+    wait_again(job, &ModbusDispenser::operation_wait);
+  });
+}
+
+// The proof of a purge is in the totals: they grew by its volume.
+void ModbusDispenser::operation_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s) {
+  ShotResult& r = job->result;
+  r.device_state = s.state;
+  r.dispensed_ml = s.total_a_ml + s.total_b_ml - job->totals_before_ml;
+  if (s.state == DispenserState::kAlarm) {
+    r.alarms = s.alarms;
+    return job->done(DriverError::kDeviceAlarm, r);
+  }
+  if (r.dispensed_ml <= 0 && !job->seen_running) return job->done(DriverError::kTimeout, r);
+  const double missing_ml = r.requested_ml - r.dispensed_ml;
+  if (missing_ml > std::max(0.001, options_.short_tolerance * r.requested_ml))
+    return job->done(DriverError::kShortShot, r);
+  job->done({}, r);
 }
 
 void ModbusDispenser::prime(double volume_ml, CompletionHandler done) {
@@ -463,6 +660,35 @@ void ModbusDispenser::clear_alarms(CompletionHandler done) {
 
 void ModbusDispenser::stop(CompletionHandler done) {
   write_command(d::kCommandStop, std::move(done), true);
+}
+
+void ModbusDispenser::refill(ResinPart part, double volume_ml, CompletionHandler done) {
+  const auto raw = modbus::raw_from(spec(d::kRefillVolumeUl), volume_ml, "mL");
+  if (!(volume_ml > 0) || !modbus::in_range(spec(d::kRefillVolumeUl), raw)) {
+    boost::asio::post(io_, [done] { done(DriverError::kBadArgument); });
+    return;
+  }
+  std::vector<std::uint16_t> words(2);
+  put(words, d::kRefillVolumeUl, d::kRefillVolumeUl, raw);
+  const std::uint16_t command = part == ResinPart::kA ? d::kCommandRefillA : d::kCommandRefillB;
+  std::weak_ptr<bool> alive = alive_;
+  bus_.write(options_.slave_id, d::kRefillVolumeUl, words,
+             [this, alive, command, done](std::error_code ec) {
+               if (alive.expired()) return;
+               if (ec) return done(ec);
+               // Not retried: a refill counted twice would overstate the level.
+               bus_.write(
+                   options_.slave_id, d::kCommand, {command},
+                   [this, alive, done](std::error_code ec2) {
+                     if (alive.expired()) return;
+                     if (ec2 == make_error_code(modbus::ExceptionCode::kIllegalDataValue))
+                       ec2 = DriverError::kBadArgument;  // it would overflow the reservoir
+                     else if (ec2 == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
+                       ec2 = DriverError::kBusy;
+                     refresh([done, ec2](std::error_code, const DispenserStatus&) { done(ec2); });
+                   },
+                   {.retry = false});
+             });
 }
 
 }  // namespace flexcast::drivers

@@ -3,8 +3,9 @@
 //
 // A shot, poured exactly once:
 //
-//   read last_shot_id ─ id ≤ last ─► already executed (nothing written)
-//        │
+//   read the status ─ id < last ─► kShotIdUsed (names the device's last id)
+//        │          ─ id = last ─► already executed (nothing written; wait for its end)
+//        │          ─ a reservoir holds less than its part ─► kNotEnoughResin (nothing written)
 //        ▼
 //   write set points (ratio, volume, flow, shot_id)       idempotent: bus retries allowed
 //        ▼
@@ -14,11 +15,20 @@
 //     │     ├─ last_shot_id ≥ id: it started ──────────────► wait for the end
 //     │     └─ not started ─► START again (≤ start_attempts) ─┘
 //     └─ exception ─► alarm / busy: fail (kDeviceAlarm / kBusy)
-//   wait for the end: poll until idle with last_shot_id = id (ok, dispensed volume)
-//                     or alarm (kDeviceAlarm, partial volume), or the time limit (kTimeout)
+//   wait for the end: poll until idle with last_shot_id = id: the whole volume (ok) or less
+//                     (kShortShot: stopped), or alarm (kDeviceAlarm), every one with the volume
+//                     dispensed; or the time limit: STOP written, state read (kTimeout)
 //
+// Purge and prime: read the totals ─► write the volume ─► PURGE (one attempt; a lost reply is
+// settled by reading back state and totals, as START) ─► wait for idle; ok only when the totals
+// grew by the volume (seen purging or not), kShortShot when by less, kTimeout when not at all.
+//
+// Activation: identity ─► status: a latched watchdog alarm is reported (kAlarm naming the shot
+// it cut short, interrupted_shot()) and cleared ─► watchdog armed ─► polling.
 // Keep-alive: the state is polled every poll_interval_s, which also feeds the device's
 // communication watchdog (armed with watchdog_ms at activation, disarmed at deactivation).
+// Alarms (bits that stop the pump) raise kAlarm/kAlarmCleared; the reservoir-low bits raise
+// kWarning/kWarningCleared only.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -38,6 +48,8 @@ struct ModbusDispenserOptions {
   int start_attempts = 3;           ///< START writes allowed when their replies are lost
   double prime_time_s = 1.0;        ///< device priming time assumed for the time limit, s
   double shot_time_margin_s = 5.0;  ///< slack on volume / flow before a shot times out, s
+  double short_tolerance = 0.005;   ///< a shot short by more than this share is kShortShot
+  double purge_flow_ml_per_s = 1.0;  ///< slowest purge flow assumed for its time limit, mL/s
 };
 
 /// Dispenser on a Modbus bus.
@@ -59,6 +71,8 @@ class ModbusDispenser final : public Dispenser {
   void refresh(DispenserStatusHandler done) override;
   DispenserStatus read() const override { return status_; }
   void set_event_handler(EventHandler handler) override { on_event_ = std::move(handler); }
+  void refill(ResinPart part, double volume_ml, CompletionHandler done) override;
+  std::optional<ShotResult> interrupted_shot() const override { return interrupted_shot_; }
 
  private:
   struct ShotJob;
@@ -66,10 +80,20 @@ class ModbusDispenser final : public Dispenser {
   void schedule_poll();
   void apply_status(const DispenserStatus& status);
   void write_command(std::uint16_t command, CompletionHandler done, bool urgent = false);
+  void activate_checked(CompletionHandler done);
+  void clear_latched_watchdog(const DispenserStatus& s, CompletionHandler next);
+  void arm_and_start(CompletionHandler done);
+  void shot_checked(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void shot_start(std::shared_ptr<ShotJob> job);
   void shot_readback(std::shared_ptr<ShotJob> job);
   void shot_wait(std::shared_ptr<ShotJob> job);
+  void shot_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
+  void stop_after_timeout(std::shared_ptr<ShotJob> job);
+  void purge_start(std::shared_ptr<ShotJob> job);
+  void purge_readback(std::shared_ptr<ShotJob> job);
   void operation_wait(std::shared_ptr<ShotJob> job);
+  void operation_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
+  void wait_again(std::shared_ptr<ShotJob> job, void (ModbusDispenser::*step)(std::shared_ptr<ShotJob>));
   void emit(EventKind kind, std::string message);
 
   boost::asio::io_context& io_;
@@ -81,6 +105,7 @@ class ModbusDispenser final : public Dispenser {
   bool shot_running_ = false;
   bool offline_reported_ = false;
   DispenserStatus status_;
+  std::optional<ShotResult> interrupted_shot_;
   EventHandler on_event_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 namespace flexcast::drivers {
 namespace {
@@ -189,8 +190,17 @@ void ModbusBus::enqueue(Request request) {
     }
     if (request.options.urgent) {
       queue_.push_front(std::move(request));
-    } else {
+    } else if (queue_.size() >= options_.max_queued_requests) {
+      ++stats_.refused_full;
+      complete(request, make_error_code(DriverError::kQueueFull), {});
+      return;
+    } else if (request.options.background) {
       queue_.push_back(std::move(request));
+    } else {
+      // Commands go ahead of queued polls, so a busy line never starves them.
+      auto at = queue_.end();
+      while (at != queue_.begin() && std::prev(at)->options.background) --at;
+      queue_.insert(at, std::move(request));
     }
   }
   wake_.notify_one();
@@ -274,11 +284,43 @@ void ModbusBus::disconnect(const std::string& why) {
   if (handler) boost::asio::post(io_, [handler, why] { handler(false, why); });
 }
 
+// RTU frame sizes (address, function, payload, CRC) of a request and its normal reply.
+static std::size_t rtu_request_bytes(bool is_write, std::uint16_t count) {
+  if (!is_write) return 8;
+  return count == 1 ? 8 : 9 + 2 * static_cast<std::size_t>(count);
+}
+static std::size_t rtu_reply_bytes(bool is_write, std::uint16_t count) {
+  return is_write ? 8 : 5 + 2 * static_cast<std::size_t>(count);
+}
+
+// An urgent request (a stop) does not wait for the reconnect interval: it tries at once, a few
+// times.
+bool ModbusBus::connect_for(const Request& request) {
+  if (connect()) return true;
+  if (!request.options.urgent) return false;
+  for (int attempt = 1; attempt < options_.urgent_connect_attempts; ++attempt) {
+    last_connect_attempt_ = {};
+    if (connect()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 void ModbusBus::execute(Request& request) {
-  if (!connect()) {
+  if (!connect_for(request)) {
     complete(request, make_error_code(DriverError::kNotConnected), {});
     return;
   }
+  const auto started = std::chrono::steady_clock::now();
+  struct BusyTime {
+    ModbusBus& bus;
+    std::chrono::steady_clock::time_point started;
+    ~BusyTime() {
+      std::lock_guard lock(bus.mutex_);
+      bus.stats_.busy_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    }
+  } busy_time{*this, started};
   modbus_t* ctx = as_ctx(ctx_);
   modbus_set_slave(ctx, request.slave);
   const int attempts = 1 + (request.options.retry ? std::max(0, options_.retries) : 0);
@@ -298,6 +340,11 @@ void ModbusBus::execute(Request& request) {
                                   request.words.data());
     }
     const int err = errno;
+    {
+      std::lock_guard lock(mutex_);
+      stats_.wire_bytes += rtu_request_bytes(request.is_write, request.count) +
+                          (rc >= 0 ? rtu_reply_bytes(request.is_write, request.count) : 0);
+    }
     if (rc >= 0) {
       {
         std::lock_guard lock(mutex_);
@@ -324,8 +371,14 @@ void ModbusBus::execute(Request& request) {
       modbus_flush(ctx);
       continue;
     }
-    // The socket or port itself failed (peer gone, unplugged): the link is down.
+    // The socket or port itself failed (peer gone, unplugged): the link is down. A stop is
+    // tried again through a reconnect.
     disconnect(std::string("link lost: ") + modbus_strerror(err));
+    if (request.options.urgent && attempt + 1 < attempts && connect_for(request)) {
+      ctx = as_ctx(ctx_);
+      modbus_set_slave(ctx, request.slave);
+      continue;
+    }
     complete(request, make_error_code(DriverError::kLinkLost), {});
     return;
   }

@@ -3,7 +3,9 @@
 // blocking, so the bus owns one worker thread that runs every transaction in turn; results are
 // posted to the Asio io_context the devices live on (DESIGN.md).
 //
-//   request (any thread) ─► queue (urgent ones first) ─► worker: connect if needed
+//   request (any thread) ─► queue: urgent first, then commands, then background polls;
+//        full (max_queued_requests) ─► post handler(kQueueFull)  (urgent ones always go in)
+//        ─► worker: connect if needed (urgent: retried through a reconnect)
 //        ─► set slave id ─► transaction ─ok────────────────────────► post handler(ok, words)
 //                              ├─exception reply ─────────────────► post handler(exception)
 //                              ├─timeout/CRC ─► flush ─► retry (bounded, idempotent requests)
@@ -68,12 +70,15 @@ struct ModbusBusOptions {
   double response_timeout_s = 0.2;    ///< wait for a reply, s
   int retries = 2;                    ///< extra attempts of a retryable request after a timeout
   double reconnect_interval_s = 0.5;  ///< minimum time between two connection attempts, s
+  std::size_t max_queued_requests = 64;  ///< queued requests beyond which kQueueFull (urgent exempt)
+  int urgent_connect_attempts = 3;       ///< connection attempts for an urgent request
 };
 
 /// How one request may be handled.
 struct ModbusRequestOptions {
   bool retry = true;    ///< false for non-idempotent writes: one attempt, the caller reads back
   bool urgent = false;  ///< put ahead of every queued request (emergency stop)
+  bool background = false;  ///< a keep-alive poll: queued behind every command
 };
 
 /// Counters of a bus, for diagnostics and benches.
@@ -83,6 +88,9 @@ struct ModbusBusStats {
   std::uint64_t retries = 0;       ///< attempts repeated after a timeout
   std::uint64_t link_losses = 0;   ///< times the link went down
   std::uint64_t reconnects = 0;    ///< successful connections after the first
+  std::uint64_t refused_full = 0;  ///< requests refused with kQueueFull
+  std::uint64_t wire_bytes = 0;    ///< RTU: bytes of requests and replies on the line (estimate)
+  double busy_s = 0;               ///< time the worker spent in transactions, s
 };
 
 /// A Modbus master with one worker thread.
@@ -135,6 +143,7 @@ class ModbusBus {
   bool connect();
   void disconnect(const std::string& why);
   void execute(Request& request);
+  bool connect_for(const Request& request);
   void complete(Request& request, std::error_code ec, std::vector<std::uint16_t> words);
 
   boost::asio::io_context& io_;

@@ -38,27 +38,35 @@ bool in_motion(TiltState s) {
   return s == TiltState::kHoming || s == TiltState::kMoving || s == TiltState::kRocking;
 }
 
-void read_status(ModbusBus& bus, int slave, TiltStatusHandler done) {
-  bus.read(slave, 0, kBlockCount, [done](std::error_code ec, std::vector<std::uint16_t> w) {
-    if (ec) return done(ec, {});
-    TiltStatus s;
-    s.state = to_state(w[t::kState]);
-    s.homed = w[t::kFlags] & t::kFlagHomed;
-    s.angle_deg =
-        static_cast<double>(modbus::decode(modbus::RegisterType::kI16, &w[t::kAngleCdeg])) / 100.0;
-    s.velocity_deg_per_s =
-        static_cast<double>(modbus::decode(modbus::RegisterType::kI16, &w[t::kVelocityCdegPerS])) /
-        100.0;
-    s.fault_code = w[t::kFaultCode];
-    s.move_counter =
-        static_cast<std::uint32_t>(modbus::decode(modbus::RegisterType::kU32, &w[t::kMoveCounter]));
-    s.rock_cycles_done = w[t::kRockCyclesDone];
-    done({}, s);
-  });
-}
-
 const modbus::RegisterSpec& spec(std::uint16_t address) {
   return *modbus::find_register(modbus::RegisterTable(t::kRegisters), address);
+}
+
+// The value of the register at `address` of a block read from 0, in `unit`, by its RegisterSpec.
+double value_at(const std::vector<std::uint16_t>& w, std::uint16_t address, std::string_view unit) {
+  const modbus::RegisterSpec& s = spec(address);
+  return modbus::value_in(s, modbus::decode(s.type, &w[address]), unit);
+}
+
+void read_status(ModbusBus& bus, int slave, TiltStatusHandler done,
+                 ModbusRequestOptions request = {}) {
+  bus.read(
+      slave, 0, kBlockCount,
+      [done](std::error_code ec, std::vector<std::uint16_t> w) {
+        if (ec) return done(ec, {});
+        TiltStatus s;
+        s.state = to_state(w[t::kState]);
+        s.homed = w[t::kFlags] & t::kFlagHomed;
+        s.angle_deg = value_at(w, t::kAngleCdeg, "deg");
+        s.velocity_deg_per_s = value_at(w, t::kVelocityCdegPerS, "deg/s");
+        s.fault_code = w[t::kFaultCode];
+        s.move_counter = static_cast<std::uint32_t>(
+            modbus::decode(spec(t::kMoveCounter).type, &w[t::kMoveCounter]));
+        s.rock_cycles_done = w[t::kRockCyclesDone];
+        s.time = Clock::now();
+        done({}, s);
+      },
+      request);
 }
 
 std::chrono::steady_clock::duration seconds(double s) {
@@ -184,7 +192,7 @@ void ModbusTiltTable::schedule_poll() {
         apply_status(s);
       }
       schedule_poll();
-    });
+    }, {.retry = true, .background = true});
   });
 }
 
@@ -228,7 +236,7 @@ void ModbusTiltTable::move_to(double angle_deg, CompletionHandler done) {
 
 void ModbusTiltTable::rock(const RockProgram& program, CompletionHandler done) {
   const auto amplitude = modbus::to_raw(spec(t::kRockAmplitudeCdeg), program.amplitude_deg);
-  const auto period = modbus::to_raw(spec(t::kRockPeriodMs), program.period_s * 1000.0);
+  const auto period = modbus::raw_from(spec(t::kRockPeriodMs), program.period_s, "s");
   const auto cycles = static_cast<std::int64_t>(program.cycles);
   // The table refuses a program whose peak speed exceeds its speed limit: raise the limit.
   const double peak_deg_per_s = program.amplitude_deg * 2 * std::numbers::pi / program.period_s;
@@ -344,11 +352,28 @@ void ModbusTiltTable::wait(std::shared_ptr<Motion> motion) {
     } else if (ec != make_error_code(DriverError::kTimeout)) {
       return motion->done(ec);
     }
-    if (Clock::now() > motion->deadline) return motion->done(DriverError::kTimeout);
+    if (Clock::now() > motion->deadline) return stop_after_timeout(motion);
     motion->timer.expires_after(seconds(options_.poll_interval_s / 2));
     motion->timer.async_wait([=, this](boost::system::error_code tec) {
       if (tec || alive.expired()) return;
       wait(motion);
+    });
+  });
+}
+
+// A motion past its time limit is stopped on the table; the event names the state it was left in.
+void ModbusTiltTable::stop_after_timeout(std::shared_ptr<Motion> motion) {
+  std::weak_ptr<bool> alive = alive_;
+  stop([this, alive, motion](std::error_code stop_ec) {
+    if (alive.expired()) return;
+    read_status(bus_, options_.slave_id, [this, alive, motion, stop_ec](std::error_code ec,
+                                                                        const TiltStatus& s) {
+      if (alive.expired()) return;
+      if (!ec && active_) apply_status(s);
+      emit(EventKind::kFault, std::string("tilt motion did not end in time; ") +
+                                  (stop_ec ? "stop failed: " + stop_ec.message() : "stopped") +
+                                  ", table " + (ec ? "not answering" : to_string(s.state)));
+      motion->done(DriverError::kTimeout);
     });
   });
 }

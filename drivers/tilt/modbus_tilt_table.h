@@ -58,6 +58,7 @@ class ModbusTiltTable final : public TiltTable {
   void send_command(std::shared_ptr<Motion> motion);
   void readback(std::shared_ptr<Motion> motion);
   void wait(std::shared_ptr<Motion> motion);
+  void stop_after_timeout(std::shared_ptr<Motion> motion);
   void schedule_poll();
   void apply_status(const TiltStatus& status);
   void emit(EventKind kind, std::string message);

@@ -2,6 +2,7 @@
 // The tilt table that rocks filled molds, as the cell sees it. ModbusTiltTable
 // (modbus_tilt_table.h) implements it on a ModbusBus.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -31,6 +32,7 @@ struct TiltStatus {
   int fault_code = 0;                     ///< last fault (1 = drive fault)
   std::uint32_t move_counter = 0;         ///< moves, rocks and homings completed
   int rock_cycles_done = 0;               ///< cycles of the running or last rocking program
+  std::chrono::steady_clock::time_point time;  ///< when the device was read (driver clock)
 };
 
 /// A rocking program around the current angle.

@@ -5,7 +5,8 @@
 // A shot: write ratio, shot_volume_ul, flow_rate_ul_s and a new shot_id, then kCommandStartShot.
 //   idle ──start──► priming ──► dosing ──done──► idle      (last_shot_id = shot_id, counters up)
 //     │                 └──────────┴──stall/empty/watchdog──► alarm ──clear──► idle
-//     └──purge──► purging ──► idle
+//     ├──purge──► purging ──► idle
+//     └──refill A/B (idle or alarm): reservoir += refill_volume_ul, never above the capacity
 // A shot id is executed at most once: a start whose shot_id is not above last_shot_id is
 // acknowledged and does nothing, so a host may retry after a lost reply without pouring twice.
 
@@ -30,6 +31,7 @@ enum Address : std::uint16_t {
   kReservoirBUl = 14,     ///< u32: component B left in its reservoir, µL
   kPressureCbar = 16,     ///< mix-head pressure, 0.01 bar
   kShotDispensedUl = 17,  ///< u32: A+B dispensed by the running (or last) shot, µL
+  kReservoirCapacityUl = 19,  ///< u32: capacity of each reservoir, µL
   kRatioA = 32,           ///< parts of A, 0.01 parts
   kRatioB = 33,           ///< parts of B, 0.01 parts
   kShotVolumeUl = 34,     ///< u32: A+B volume of the next shot, µL
@@ -38,6 +40,7 @@ enum Address : std::uint16_t {
   kPurgeVolumeUl = 40,    ///< u32: volume a purge pushes through the mixer, µL
   kWatchdogMs = 42,       ///< communication watchdog, ms; 0 disables it
   kCommand = 43,          ///< write a Command magic value
+  kRefillVolumeUl = 44,   ///< u32: volume the next refill command adds, µL
 };
 
 /// Value of kDeviceType ("DP").
@@ -64,6 +67,8 @@ enum AlarmBit : std::uint16_t {
   kAlarmAirInLine = 1 << 5,       ///< a reservoir ran dry during a shot: stops
   kAlarmWatchdog = 1 << 6,        ///< no request for kWatchdogMs: stops
 };
+/// Warning bits: reported, the pump keeps working.
+inline constexpr std::uint16_t kWarningBits = kAlarmReservoirALow | kAlarmReservoirBLow;
 /// Alarm bits that stop the pump and put it in State::kAlarm.
 inline constexpr std::uint16_t kStoppingAlarms =
     kAlarmOverpressure | kAlarmMotorStall | kAlarmAirInLine | kAlarmWatchdog | kAlarmRatioDeviation;
@@ -74,6 +79,8 @@ enum Command : std::uint16_t {
   kCommandPurge = 0x5555,       ///< purge purge_volume_ul at the set ratio
   kCommandClearAlarm = 0xAAAA,  ///< leave State::kAlarm (only when the cause is gone)
   kCommandStop = 0x0F0F,        ///< stop a shot or purge now (the shot stays executed)
+  kCommandRefillA = 0x5241,     ///< add refill_volume_ul to reservoir A ("RA")
+  kCommandRefillB = 0x5242,     ///< add refill_volume_ul to reservoir B ("RB")
 };
 
 /// Pressure above which kAlarmOverpressure trips, 0.01 bar.
@@ -91,7 +98,9 @@ inline constexpr std::array kRegisters = {
                  "bits: 0 reservoir A low; 1 reservoir B low; 2 overpressure; 3 ratio deviation; "
                  "4 motor stall; 5 air in line; 6 communication watchdog"},
     RegisterSpec{kLastShotId, "last_shot_id", RegisterType::kU32, Access::kRead, "", 1, 0,
-                 4294967295, "id of the last executed shot (non-volatile)"},
+                 4294967295,
+                 "id of the last started shot, set at START even if it ends in an alarm "
+                 "(non-volatile)"},
     RegisterSpec{kShotCounter, "shot_counter", RegisterType::kU32, Access::kRead, "", 1, 0,
                  4294967295, "executed shots (non-volatile)"},
     RegisterSpec{kTotalAUl, "total_a_ul", RegisterType::kU32, Access::kRead, "uL", 1, 0, 4294967295,
@@ -106,6 +115,8 @@ inline constexpr std::array kRegisters = {
                  65535, "mix-head pressure; above 1000 (10 bar) the overpressure alarm stops"},
     RegisterSpec{kShotDispensedUl, "shot_dispensed_ul", RegisterType::kU32, Access::kRead, "uL", 1,
                  0, 4294967295, "A+B dispensed by the running or last shot"},
+    RegisterSpec{kReservoirCapacityUl, "reservoir_capacity_ul", RegisterType::kU32,
+                 Access::kRead, "uL", 1, 0, 4294967295, "capacity of each reservoir (A and B)"},
     RegisterSpec{kRatioA, "ratio_a_centiparts", RegisterType::kU16, Access::kReadWrite, "parts",
                  0.01, 1, 10000, "mix ratio A:B by volume, A side (default 100 = 1 part)"},
     RegisterSpec{kRatioB, "ratio_b_centiparts", RegisterType::kU16, Access::kReadWrite, "parts",
@@ -121,7 +132,11 @@ inline constexpr std::array kRegisters = {
     RegisterSpec{kWatchdogMs, "watchdog_ms", RegisterType::kU16, Access::kReadWrite, "ms", 1, 0,
                  60000, "stop with alarm 6 when no request arrives for this long; 0 = off"},
     RegisterSpec{kCommand, "command", RegisterType::kU16, Access::kWrite, "", 1, 0, 65535,
-                 "0x5AA5 start shot; 0x5555 purge; 0xAAAA clear alarm; 0x0F0F stop; reads 0"},
+                 "0x5AA5 start shot; 0x5555 purge; 0xAAAA clear alarm; 0x0F0F stop; 0x5241 refill "
+                 "A; 0x5242 refill B; reads 0"},
+    RegisterSpec{kRefillVolumeUl, "refill_volume_ul", RegisterType::kU32, Access::kReadWrite,
+                 "uL", 1, 1, 100000000,
+                 "volume a refill command adds; exception 3 if the reservoir would overflow"},
 };
 
 }  // namespace flexcast::modbus::dispenser

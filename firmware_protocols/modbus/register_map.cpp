@@ -105,6 +105,31 @@ double to_value(const RegisterSpec& spec, std::int64_t raw) {
   return static_cast<double>(raw) * spec.scale;
 }
 
+double unit_factor(std::string_view from, std::string_view to) {
+  if (from == to) return 1;
+  struct Conversion {
+    std::string_view from, to;
+    double factor;
+  };
+  static constexpr Conversion kConversions[] = {
+      {"uL", "mL", 1e-3}, {"uL/s", "mL/s", 1e-3}, {"ms", "s", 1e-3}, {"uL", "L", 1e-6}};
+  for (const Conversion& c : kConversions) {
+    if (c.from == from && c.to == to) return c.factor;
+    if (c.from == to && c.to == from) return 1 / c.factor;
+  }
+  return 0;
+}
+
+double value_in(const RegisterSpec& spec, std::int64_t raw, std::string_view unit) {
+  const double factor = unit_factor(spec.unit, unit);
+  return factor == 0 ? std::nan("") : to_value(spec, raw) * factor;
+}
+
+std::int64_t raw_from(const RegisterSpec& spec, double value, std::string_view unit) {
+  const double factor = unit_factor(spec.unit, unit);
+  return factor == 0 ? spec.max_raw + 1 : to_raw(spec, value / factor);
+}
+
 bool in_range(const RegisterSpec& spec, std::int64_t raw) {
   return raw >= spec.min_raw && raw <= spec.max_raw;
 }

@@ -68,6 +68,12 @@ std::int64_t decode(RegisterType type, const std::uint16_t* words);
 std::int64_t to_raw(const RegisterSpec& spec, double value);
 /// Engineering value of a raw value.
 double to_value(const RegisterSpec& spec, std::int64_t raw);
+/// Factor from a register unit to `unit` ("uL" to "mL" is 0.001); 0 when they do not convert.
+double unit_factor(std::string_view from, std::string_view to);
+/// Engineering value of `raw` in `unit` (a "uL" register read in "mL"); NaN when not convertible.
+double value_in(const RegisterSpec& spec, std::int64_t raw, std::string_view unit);
+/// Raw value for `value` given in `unit` (mL for a "uL" register), rounded to the register's step.
+std::int64_t raw_from(const RegisterSpec& spec, double value, std::string_view unit);
 /// True when `raw` lies in [min_raw, max_raw].
 bool in_range(const RegisterSpec& spec, std::int64_t raw);
 

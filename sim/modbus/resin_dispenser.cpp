@@ -169,6 +169,10 @@ std::int64_t ResinDispenser::read_value(const modbus::RegisterSpec& spec) const 
     }
     case d::kShotDispensedUl:
       return op_ && op_->is_shot ? ul(a + b) : ul(last_shot_ul_);
+    case d::kReservoirCapacityUl:
+      return ul(options_.reservoir_capacity_ml * 1000.0);
+    case d::kRefillVolumeUl:
+      return refill_volume_ul_;
     case d::kRatioA:
       return ratio_a_;
     case d::kRatioB:
@@ -212,6 +216,9 @@ ExceptionCode ResinDispenser::write_value(const modbus::RegisterSpec& spec, std:
     case d::kWatchdogMs:
       watchdog_ms_ = raw;
       break;
+    case d::kRefillVolumeUl:
+      refill_volume_ul_ = raw;
+      break;
     case d::kCommand:
       return command(raw, now);
     default:
@@ -248,9 +255,21 @@ ExceptionCode ResinDispenser::command(std::int64_t value, const SimTime& now) {
       state_ = d::State::kIdle;
       return ExceptionCode::kNone;
     }
+    case d::kCommandRefillA:
+    case d::kCommandRefillB:
+      if (busy) return ExceptionCode::kServerDeviceBusy;
+      return refill(value == d::kCommandRefillA ? reservoir_a_ul_ : reservoir_b_ul_);
     default:
       return ExceptionCode::kIllegalDataValue;
   }
+}
+
+ExceptionCode ResinDispenser::refill(double& reservoir_ul) {
+  const double capacity_ul = options_.reservoir_capacity_ml * 1000.0;
+  if (reservoir_ul + static_cast<double>(refill_volume_ul_) > capacity_ul + 0.5)
+    return ExceptionCode::kIllegalDataValue;  // would overflow: pour less
+  reservoir_ul = std::min(capacity_ul, reservoir_ul + static_cast<double>(refill_volume_ul_));
+  return ExceptionCode::kNone;
 }
 
 void ResinDispenser::start_operation(bool is_shot, const SimTime& now) {

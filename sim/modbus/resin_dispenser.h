@@ -68,6 +68,7 @@ class ResinDispenser final : public ModbusDevice {
     bool ratio_error = false;
   };
   modbus::ExceptionCode command(std::int64_t value, const SimTime& now);
+  modbus::ExceptionCode refill(double& reservoir_ul);
   void start_operation(bool is_shot, const SimTime& now);
   void finish(double at_s, std::uint16_t alarm, const std::string& result);
   void delivered(double at_s, double& a_ul, double& b_ul) const;
@@ -87,6 +88,7 @@ class ResinDispenser final : public ModbusDevice {
   std::int64_t ratio_a_ = 100, ratio_b_ = 100;
   std::int64_t shot_volume_ul_ = 10000, flow_ul_s_ = 5000, shot_id_ = 0;
   std::int64_t purge_volume_ul_ = 5000, watchdog_ms_ = 0;
+  std::int64_t refill_volume_ul_ = 1000000;
   std::optional<Operation> op_;
   long shots_started_ = 0;
   double now_s_ = 0;

@@ -27,3 +27,5 @@ flexcast_hil_gtest(drivers_emergency_stop_hil_test SOURCES emergency_stop_hil_te
 flexcast_hil_gtest(drivers_cellio_test SOURCES cellio_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json util)
 add_dependencies(drivers_cellio_test cellio)
+flexcast_hil_gtest(drivers_modbus_dispenser_hil_test SOURCES modbus_dispenser_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)

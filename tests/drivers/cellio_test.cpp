@@ -118,6 +118,29 @@ TEST_F(DriversCellio, DispenserShotStatusAndRepeatedId) {
   EXPECT_EQ(sim_->log_lines("dispenser_shots.csv").size(), 2u);  // header + one shot
 }
 
+TEST_F(DriversCellio, DispenserRefillStatusAndAUsedShotId) {
+  CellioRun status = cellio("dispenser " + endpoints_ + " status");
+  ASSERT_EQ(status.code, kCellioOk) << status.output;
+  EXPECT_NE(status.output.find("reservoir_capacity_ml: 5000.000"), std::string::npos)
+      << status.output;
+  EXPECT_NE(status.output.find("warnings: none"), std::string::npos) << status.output;
+  CellioRun shot =
+      cellio("dispenser " + endpoints_ + " shot --volume-ml 20 --shot-id 40 --flow-ml-s 20");
+  ASSERT_EQ(shot.code, kCellioOk) << shot.output;
+  CellioRun refill = cellio("dispenser " + endpoints_ + " refill A --volume-ml 10");
+  EXPECT_EQ(refill.code, kCellioOk) << refill.output;
+  EXPECT_NE(refill.output.find("reservoir A: "), std::string::npos) << refill.output;
+  EXPECT_NE(refill.output.find(" of 5000.0 mL"), std::string::npos) << refill.output;
+  CellioRun overflow = cellio("dispenser " + endpoints_ + " refill B --volume-ml 20");
+  EXPECT_EQ(overflow.code, kCellioDeviceFailed) << overflow.output;  // only 10 mL fit
+  EXPECT_NE(overflow.output.find("refused"), std::string::npos) << overflow.output;
+  EXPECT_EQ(cellio("dispenser " + endpoints_ + " refill C --volume-ml 1").code, kCellioUsage);
+  EXPECT_EQ(cellio("dispenser " + endpoints_ + " refill A").code, kCellioUsage);
+  CellioRun used = cellio("dispenser " + endpoints_ + " shot --volume-ml 1 --shot-id 2");
+  EXPECT_EQ(used.code, kCellioDeviceFailed) << used.output;
+  EXPECT_NE(used.output.find("last shot id is 40"), std::string::npos) << used.output;
+}
+
 TEST_F(DriversCellio, DeadOrWrongModbusDevices) {
   CellioRun dead = cellio("dispenser --modbus tcp:127.0.0.1:1 status");
   EXPECT_EQ(dead.code, kCellioUnreachable);

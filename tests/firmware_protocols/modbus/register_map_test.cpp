@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -48,8 +49,8 @@ TEST(ProtoRegisterMap, TablesDoNotOverlapAndStayInRange) {
 
 TEST(ProtoRegisterMap, ChecksRequestsLikeADevice) {
   const RegisterTable t = dispenser::kRegisters;
-  EXPECT_EQ(check_read(t, dispenser::kDeviceType, 19), ExceptionCode::kNone);
-  EXPECT_EQ(check_read(t, 20, 1), ExceptionCode::kIllegalDataAddress);  // gap
+  EXPECT_EQ(check_read(t, dispenser::kDeviceType, 21), ExceptionCode::kNone);
+  EXPECT_EQ(check_read(t, 21, 1), ExceptionCode::kIllegalDataAddress);  // gap
   EXPECT_EQ(check_read(t, 1000, 1), ExceptionCode::kIllegalDataAddress);
   EXPECT_EQ(check_read(t, 0, 0), ExceptionCode::kIllegalDataValue);
   const std::uint16_t one = 1;
@@ -62,6 +63,22 @@ TEST(ProtoRegisterMap, ChecksRequestsLikeADevice) {
   EXPECT_EQ(check_write(t, dispenser::kShotVolumeUl, {volume, 1}),
             ExceptionCode::kIllegalDataAddress);
   EXPECT_EQ(to_raw(*find_register(RegisterTable(tilt::kRegisters), "angle_cdeg"), 12.345), 1235);
+}
+
+TEST(ProtoRegisterMap, ScalesIntoTheUnitsTheDriversUse) {
+  const RegisterTable d = dispenser::kRegisters;
+  const RegisterSpec& volume = *find_register(d, dispenser::kShotVolumeUl);
+  EXPECT_DOUBLE_EQ(value_in(volume, 25000, "mL"), 25.0);
+  EXPECT_EQ(raw_from(volume, 25.0004, "mL"), 25000);
+  EXPECT_DOUBLE_EQ(value_in(*find_register(d, dispenser::kPressureCbar), 812, "bar"), 8.12);
+  EXPECT_EQ(raw_from(*find_register(d, dispenser::kFlowRateUlPerS), 12.5, "mL/s"), 12500);
+  const RegisterSpec& period = *find_register(RegisterTable(tilt::kRegisters), "rock_period_ms");
+  EXPECT_EQ(raw_from(period, 2.5, "s"), 2500);
+  EXPECT_TRUE(std::isnan(value_in(volume, 1, "bar")));  // no such conversion
+  EXPECT_FALSE(in_range(volume, raw_from(volume, 1, "bar")));
+  // The refill registers and commands exist, with the capacity readable.
+  EXPECT_NE(find_register(d, "reservoir_capacity_ul"), nullptr);
+  EXPECT_NE(find_register(d, "refill_volume_ul"), nullptr);
 }
 
 TEST(ProtoRegisterMap, PublishedCsvMatchesTheTables) {

@@ -205,6 +205,30 @@ TEST(SimResinDispenser, FaultReservoirSizeRunsDry) {
             ExceptionCode::kServerDeviceFailure);
 }
 
+TEST(SimResinDispenser, RefillAddsUpToTheCapacityAndLetsAnEmptyAlarmClear) {
+  Fixture f;
+  DispenserFaults faults;
+  faults.reservoir_a_ml = 5;
+  ResinDispenser dev = f.make(faults);
+  EXPECT_EQ(read(dev, d::kReservoirCapacityUl, 0), 5000000);
+  start_shot(dev, 1, 0);
+  dev.advance(at(5));
+  ASSERT_EQ(read(dev, d::kState, 5), static_cast<int>(d::State::kAlarm));  // ran dry
+  // Refilling A by more than fits is refused; what fits is added, in alarm too.
+  ASSERT_EQ(write32(dev, d::kRefillVolumeUl, 5000001, 5), ExceptionCode::kNone);
+  EXPECT_EQ(write16(dev, d::kCommand, d::kCommandRefillA, 5), ExceptionCode::kIllegalDataValue);
+  EXPECT_EQ(read(dev, d::kReservoirAUl, 5), 0);
+  ASSERT_EQ(write32(dev, d::kRefillVolumeUl, 3000000, 5), ExceptionCode::kNone);
+  EXPECT_EQ(write16(dev, d::kCommand, d::kCommandRefillA, 5), ExceptionCode::kNone);
+  EXPECT_EQ(read(dev, d::kReservoirAUl, 5), 3000000);
+  EXPECT_EQ(read(dev, d::kReservoirBUl, 5), 5000000 - 5000);  // B untouched
+  EXPECT_EQ(write16(dev, d::kCommand, d::kCommandClearAlarm, 5), ExceptionCode::kNone);
+  EXPECT_EQ(read(dev, d::kState, 5), static_cast<int>(d::State::kIdle));
+  // While pumping, a refill is refused as busy.
+  ASSERT_EQ(start_shot(dev, 2, 6), ExceptionCode::kNone);
+  EXPECT_EQ(write16(dev, d::kCommand, d::kCommandRefillB, 6.1), ExceptionCode::kServerDeviceBusy);
+}
+
 TEST(SimResinDispenser, FaultReservoirBSizeRunsDry) {
   Fixture f;
   DispenserFaults faults;
