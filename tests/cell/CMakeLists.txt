@@ -1,2 +1,28 @@
-# tests/cell: mirrors cell/.
-add_subdirectory(api)
+# Cell tests: unit tests of the configuration, journal, batch model and schedule, and
+# hardware-in-the-loop tests of celld's controller against cellsim (suites Cell*; the HIL ones
+# share the cell_hil resource lock). tests/cell/api and tests/cell/cellctl belong to the API.
+function(cell_test name)
+  flexcast_gtest(${name} SOURCES ${name}.cpp LIBS flexcast_cell)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+# A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap.
+function(cell_hil_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE flexcast_cell GTest::gtest_main GTest::gmock)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+                                             ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(${name} cellsim)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 RESOURCE_LOCK cell_hil)
+endfunction()
+
+cell_hil_test(cell_batch_hil_test)
+
+foreach(folder api cellctl)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
+    add_subdirectory(${folder})
+  endif()
+endforeach()

@@ -1,0 +1,97 @@
+// celld: the workcell daemon. Reads the configuration (or starts/attaches to cellsim), opens the
+// journal, activates the devices and runs the batch controller on one io_context thread; every
+// controller event is printed to stdout as one JSON line.
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <filesystem>
+#include <iostream>
+
+#include "controller/cell_devices.h"
+#include "controller/celld_options.h"
+#include "controller/controller.h"
+#include "controller/sim_launcher.h"
+
+namespace {
+
+using namespace flexcast::cell;
+
+// The device endpoints of --sim / --endpoints; "" or what is wrong.
+std::string attach_devices(const CelldOptions& options, CellConfig& config, pid_t& started_sim) {
+  std::string endpoints = options.endpoints_path;
+  if (options.sim) {
+    SimOptions sim;
+    sim.cellsim = find_cellsim();
+    sim.state_dir = config.state_dir;
+    sim.time_scale = options.time_scale;
+    sim.faults = options.faults;
+    sim.seed = options.seed;
+    const SimLaunch launch = start_or_reuse_cellsim(sim);
+    if (!launch.error.empty()) return launch.error;
+    started_sim = launch.started;
+    endpoints = launch.endpoints;
+  }
+  if (endpoints.empty()) return validate_cell_config(config);
+  return apply_endpoints(endpoints, config);
+}
+
+int run(const CelldOptions& options) {
+  CellConfig config;
+  if (const std::string e = build_cell_config(options, config); !e.empty()) {
+    std::cerr << "celld: " << e << "\n";
+    return 1;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(config.state_dir, ec);
+  if (ec) {
+    std::cerr << "celld: cannot create the state directory " << config.state_dir << ": "
+              << ec.message() << "\n";
+    return 2;
+  }
+  pid_t started_sim = -1;
+  if (const std::string e = attach_devices(options, config, started_sim); !e.empty()) {
+    std::cerr << "celld: " << e << "\n";
+    return 2;
+  }
+  boost::asio::io_context io;
+  CellDevices devices(io, config);
+  ControllerOptions controller_options;
+  controller_options.config = config;
+  controller_options.auto_operator = options.auto_operator;
+  Controller controller(io, devices, controller_options);
+  controller.subscribe([](const nlohmann::json& event) { std::cout << event.dump() << std::endl; });
+  std::string error;
+  if (!controller.open(error)) {
+    std::cerr << "celld: " << error << "\n";
+    stop_cellsim(started_sim);
+    return 2;
+  }
+  std::cout << nlohmann::json{{"type", "celld"}, {"journal", config.journal_path()},
+                              {"state_dir", config.state_dir}, {"listen", config.listen},
+                              {"time_scale", config.time_scale}}
+                   .dump()
+            << std::endl;
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](boost::system::error_code, int) {
+    controller.close();
+    devices.deactivate();
+    io.stop();
+  });
+  io.run();
+  stop_cellsim(started_sim);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const CelldOptionsParse parsed = parse_celld_options(argc, argv);
+  if (parsed.options.help) {
+    std::cout << celld_usage();
+    return 0;
+  }
+  if (!parsed.error.empty()) {
+    std::cerr << "celld: " << parsed.error << "\n" << celld_usage();
+    return 1;
+  }
+  return run(parsed.options);
+}
