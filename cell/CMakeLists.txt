@@ -24,5 +24,5 @@ add_subdirectory(api)
 
 # celld: the workcell daemon (docs/cell.md).
 add_executable(celld celld_main.cpp)
-target_link_libraries(celld PRIVATE flexcast_cell)
+target_link_libraries(celld PRIVATE flexcast_cell flexcast_cell_api)
 add_subdirectory(cellctl)

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <iostream>
 
+#include "api/api_token.h"
+#include "api/http_server.h"
 #include "controller/cell_devices.h"
 #include "controller/celld_options.h"
 #include "controller/controller.h"
@@ -65,13 +67,31 @@ int run(const CelldOptions& options) {
     stop_cellsim(started_sim);
     return 2;
   }
+  ApiServerOptions api_options;
+  if (!parse_listen_address(config.listen, api_options)) {
+    std::cerr << "celld: listen: must be HOST:PORT, got '" << config.listen << "'\n";
+    return 1;
+  }
+  api_options.token = load_or_create_token(config.token_file, config.state_dir, ec);
+  if (ec) {
+    std::cerr << "celld: token: " << ec.message() << " (" << config.token_path() << ")\n";
+    return 2;
+  }
+  ApiServer api(io, controller, api_options);
+  boost::system::error_code bind_error;
+  api.start(bind_error);
+  if (bind_error) {
+    std::cerr << "celld: cannot listen on " << config.listen << ": " << bind_error.message() << "\n";
+    return 2;
+  }
   std::cout << nlohmann::json{{"type", "celld"}, {"journal", config.journal_path()},
-                              {"state_dir", config.state_dir}, {"listen", config.listen},
+                              {"state_dir", config.state_dir}, {"listen", config.listen}, {"port", api.port()},
                               {"time_scale", config.time_scale}}
                    .dump()
             << std::endl;
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](boost::system::error_code, int) {
+    api.stop();
     controller.close();
     devices.deactivate();
     io.stop();
