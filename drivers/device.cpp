@@ -42,6 +42,8 @@ class DriverCategory : public std::error_category {
         return "the request queue is full";
       case DriverError::kNotEnoughResin:
         return "a reservoir holds less resin than the shot needs";
+      case DriverError::kPortInUse:
+        return "the port is in use by another process";
     }
     return "unknown driver error";
   }

@@ -43,6 +43,7 @@ enum class DriverError {
   kShotIdUsed,     ///< the shot id is below the device's last shot id (used by someone else)
   kQueueFull,      ///< the request queue is full (the device or bus cannot keep up)
   kNotEnoughResin, ///< a reservoir holds less than the shot needs (refused before it starts)
+  kPortInUse,      ///< the serial port is held by another process (exclusive open)
 };
 
 /// The error category of DriverError.

@@ -129,6 +129,7 @@ int exit_code(std::error_code ec) {
   if (!ec) return kCellioOk;
   if (ec == make_error_code(DriverError::kBadArgument)) return kCellioUsage;
   if (ec == make_error_code(DriverError::kOpenFailed) ||
+      ec == make_error_code(DriverError::kPortInUse) ||
       ec == make_error_code(DriverError::kNotConnected)) {
     return kCellioUnreachable;
   }

@@ -1,6 +1,10 @@
 #include "serial/serial_link.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <libserialport.h>
 #include <termios.h>
 #include <unistd.h>
@@ -12,6 +16,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "serial/custom_baud.h"
 #include "serial/serial_ports.h"
@@ -64,7 +70,42 @@ std::string sp_error_text() {
   return text;
 }
 
+// The pid holding an flock on the file `fd` refers to, from /proc/locks; 0 when not known.
+long flock_holder(int fd) {
+  struct stat st{};
+  if (fstat(fd, &st) != 0) return 0;
+  std::ifstream locks("/proc/locks");
+  std::string line;
+  while (std::getline(locks, line)) {
+    std::istringstream fields(line);
+    std::string index, kind, mode, access, where;
+    long pid = 0;
+    if (!(fields >> index >> kind >> mode >> access >> pid >> where) || kind != "FLOCK") continue;
+    unsigned major_id = 0, minor_id = 0;
+    unsigned long inode = 0;
+    if (std::sscanf(where.c_str(), "%x:%x:%lu", &major_id, &minor_id, &inode) != 3) continue;
+    if (inode == st.st_ino && major_id == major(st.st_dev) && minor_id == minor(st.st_dev))
+      return pid;
+  }
+  return 0;
+}
+
 }  // namespace
+
+// One FlexCast process per port: an advisory lock every FlexCast process takes (it also holds
+// for root, whom TIOCEXCL does not stop) and TIOCEXCL against other programs' opens.
+std::error_code SerialLink::lock_exclusive(int fd, const std::string& path) {
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const long pid = flock_holder(fd);
+    error_text_ = "serial port " + path + " is in use by " +
+                  (pid > 0 ? "process " + std::to_string(pid) : std::string("another process")) +
+                  " (one FlexCast process per port: stop the other one first)";
+    holder_pid_ = pid;
+    return make_error_code(DriverError::kPortInUse);
+  }
+  ::ioctl(fd, TIOCEXCL);
+  return {};
+}
 
 SerialLink::SerialLink(boost::asio::io_context& io) : io_(io), descriptor_(io) {}
 
@@ -81,6 +122,7 @@ std::error_code SerialLink::fail(std::string text) {
 std::error_code SerialLink::open(const SerialLinkOptions& options) {
   close();
   error_text_.clear();
+  holder_pid_ = 0;
   if (options.baud <= 0)
     return fail("baud rate must be positive, got " + std::to_string(options.baud));
   const ResolvedPort resolved = options.port.rfind("usb:", 0) == 0
@@ -99,7 +141,15 @@ std::error_code SerialLink::open(const SerialLinkOptions& options) {
 
 std::error_code SerialLink::open_termios(const std::string& path, int baud) {
   const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0 && errno == EBUSY) {
+    error_text_ = "serial port " + path + " is in use (opened exclusively by another program)";
+    return make_error_code(DriverError::kPortInUse);
+  }
   if (fd < 0) return fail("cannot open " + path + ": " + std::strerror(errno));
+  if (const std::error_code ec = lock_exclusive(fd, path)) {
+    ::close(fd);
+    return ec;
+  }
   termios settings{};
   if (tcgetattr(fd, &settings) != 0) {
     const int err = errno;
@@ -155,7 +205,19 @@ std::error_code SerialLink::open_libserialport(const std::string& path, int baud
   if (sp_open(port, SP_MODE_READ_WRITE) != SP_OK) {
     const std::string text = "cannot open " + path + ": " + sp_error_text();
     sp_free_port(port);
+    if (errno == EBUSY) {
+      error_text_ = "serial port " + path + " is in use (opened exclusively by another program)";
+      return make_error_code(DriverError::kPortInUse);
+    }
     return fail(text);
+  }
+  int locked_fd = -1;
+  if (sp_get_port_handle(port, &locked_fd) == SP_OK && locked_fd >= 0) {
+    if (const std::error_code ec = lock_exclusive(locked_fd, path)) {
+      sp_close(port);
+      sp_free_port(port);
+      return ec;
+    }
   }
   if (sp_set_baudrate(port, baud) != SP_OK)
     return give_up("cannot set " + std::to_string(baud) + " baud on");

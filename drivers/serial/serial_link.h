@@ -58,11 +58,14 @@ class SerialLink {
   SerialLink(const SerialLink&) = delete;
   SerialLink& operator=(const SerialLink&) = delete;
 
-  /// Opens and configures the port (8N1, no flow control, raw); kOpenFailed with a message in
-  /// error_text() when it does not exist, is busy or refuses the baud rate.
+  /// Opens and configures the port (8N1, no flow control, raw) exclusively (an advisory flock
+  /// plus TIOCEXCL); kPortInUse when another process holds it (holder_pid() names it if known),
+  /// kOpenFailed when it does not exist or refuses the baud rate; error_text() says which.
   std::error_code open(const SerialLinkOptions& options);
   /// Why the last open() failed, for people ("" after success).
   const std::string& error_text() const { return error_text_; }
+  /// The process holding the port when open() gave kPortInUse (0 when unknown).
+  long holder_pid() const { return holder_pid_; }
   /// True between a successful open() and close() or unplugging.
   bool is_open() const { return descriptor_.is_open() && !unplugged_; }
   /// Which code path opened the port.
@@ -93,6 +96,7 @@ class SerialLink {
   std::error_code open_termios(const std::string& path, int baud);
   std::error_code open_libserialport(const std::string& path, int baud);
   std::error_code fail(std::string text);
+  std::error_code lock_exclusive(int fd, const std::string& path);
   void read_more();
   void write_next();
   void on_written(boost::system::error_code ec, std::size_t n);
@@ -105,6 +109,7 @@ class SerialLink {
   SerialBackend backend_ = SerialBackend::kNone;
   std::string path_;
   std::string error_text_;
+  long holder_pid_ = 0;
   ReadHandler read_handler_;
   std::array<char, 4096> read_buffer_{};
   std::deque<PendingWrite> writes_;

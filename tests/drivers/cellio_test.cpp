@@ -3,6 +3,8 @@
 #include "cellio/cellio.h"
 
 #include <gtest/gtest.h>
+
+#include <boost/asio/io_context.hpp>
 #include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +16,7 @@
 
 #include "helpers/cellsim_process.h"
 #include "helpers/hil.h"
+#include "serial/serial_link.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -87,6 +90,23 @@ TEST_F(DriversCellio, PrinterSendAndStream) {
   ASSERT_EQ(stream.code, kCellioOk) << stream.output;
   EXPECT_NE(stream.output.find("streamed 4/4 lines"), std::string::npos) << stream.output;
   EXPECT_NE(stream.output.find("resend requests 0"), std::string::npos);
+}
+
+TEST_F(DriversCellio, ASecondProcessOnAPortInUseIsRefusedWithTheHoldersPid) {
+  boost::asio::io_context io;
+  SerialLink holder(io);
+  ASSERT_FALSE(holder.open({sim_->printer_link, 115200})) << holder.error_text();
+  CellioRun second = cellio("printer " + endpoints_ + " --start-wait-s 0.1 send M105");
+  EXPECT_EQ(second.code, kCellioUnreachable) << second.output;
+  EXPECT_NE(second.output.find("in use by process " + std::to_string(getpid())),
+            std::string::npos)
+      << second.output;
+  // Nothing of the refused process reached the printer.
+  const auto executed = sim_->log_lines("printer_executed.gcode");
+  holder.close();
+  EXPECT_EQ(sim_->log_lines("printer_executed.gcode"), executed);
+  CellioRun after = cellio("printer " + endpoints_ + " --start-wait-s 0.1 send M105");
+  EXPECT_EQ(after.code, kCellioOk) << after.output;
 }
 
 TEST_F(DriversCellio, WrongPortAndSilentPrinterHaveTheirOwnExitCodes) {

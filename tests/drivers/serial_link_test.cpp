@@ -198,6 +198,21 @@ TEST(DriversSerialLink, ACompletionOfTheOldGenerationNeverTouchesTheReopenedLink
   EXPECT_EQ(b_done, 1);
 }
 
+TEST(DriversSerialLink, APortIsOpenedExclusively) {
+  PtyPair pty;
+  boost::asio::io_context io;
+  SerialLink first(io);
+  ASSERT_FALSE(first.open({pty.slave_path, 115200})) << first.error_text();
+  SerialLink second(io);
+  EXPECT_EQ(second.open({pty.slave_path, 115200}), make_error_code(DriverError::kPortInUse));
+  EXPECT_EQ(second.holder_pid(), static_cast<long>(getpid()));
+  EXPECT_NE(second.error_text().find("in use by process"), std::string::npos)
+      << second.error_text();
+  EXPECT_FALSE(second.is_open());
+  first.close();
+  EXPECT_FALSE(second.open({pty.slave_path, 115200})) << second.error_text();
+}
+
 TEST(DriversSerialLink, WrongPortGivesOpenFailedWithAReadableMessage) {
   boost::asio::io_context io;
   SerialLink link(io);
