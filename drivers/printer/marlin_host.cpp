@@ -314,7 +314,7 @@ void MarlinHost::on_line(const std::string& line) {
       break;
     case marlin::ResponseKind::kTemperature:
       // M109/M190 report while heating ("W:"); auto-reports come regardless and prove nothing.
-      if (line.find(" W:") != std::string::npos) arm_silence_timer();
+      if (r.temperature && r.temperature->heating_wait) arm_silence_timer();
       break;
     case marlin::ResponseKind::kWait:
       break;

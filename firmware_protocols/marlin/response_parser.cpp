@@ -112,6 +112,18 @@ std::optional<TemperatureReport> parse_temperatures(std::string_view text) {
     report.has_bed = parse_pair(text, b + 2, report.bed_c, report.bed_target_c);
   }
   if (!report.has_hotend && !report.has_bed) return std::nullopt;
+  const auto power = [&](std::string_view key) -> std::optional<int> {
+    const auto at = find_word(text, key);
+    if (at == std::string_view::npos) return std::nullopt;
+    int value = 0;
+    const char* begin = text.data() + at + key.size();
+    auto [ptr, ec] = std::from_chars(begin, text.data() + text.size(), value);
+    if (ec != std::errc() || ptr == begin) return std::nullopt;
+    return value;
+  };
+  report.hotend_power = power("@:");
+  report.bed_power = power("B@:");
+  report.heating_wait = find_word(text, "W:") != std::string_view::npos;
   return report;
 }
 

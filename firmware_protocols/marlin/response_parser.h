@@ -45,6 +45,11 @@ struct TemperatureReport {
   bool has_bed = false;        ///< B: present
   double bed_c = 0;            ///< measured bed temperature, °C
   double bed_target_c = 0;     ///< bed set point, °C
+  std::optional<int> hotend_power;  ///< @: heater PWM, 0..127 (Marlin's scale)
+  std::optional<int> bed_power;     ///< B@: bed heater PWM, 0..127
+  /// W: present: the report of an M109/M190 wait (seconds of residency left, or `?`), which
+  /// proves the firmware is busy heating; auto-reports (M155) carry no W:.
+  bool heating_wait = false;
 };
 
 /// One parsed line.

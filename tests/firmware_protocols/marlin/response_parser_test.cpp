@@ -137,6 +137,25 @@ TEST(ProtoResponseParser, HaltingErrorsAreFlagged) {
   EXPECT_FALSE(parse_response("Error:checksum mismatch, Last Line: 3").halts());
 }
 
+TEST(ProtoResponseParser, HeaterReportsCarryPowerAndTellAWaitFromAnAutoReport) {
+  const Response wait = parse_response(" T:187.42 /200.00 B:59.80 /60.00 @:127 B@:40 W:?");
+  ASSERT_TRUE(wait.temperature.has_value());
+  EXPECT_EQ(wait.kind, ResponseKind::kTemperature);
+  EXPECT_TRUE(wait.temperature->heating_wait);
+  EXPECT_EQ(wait.temperature->hotend_power, 127);
+  EXPECT_EQ(wait.temperature->bed_power, 40);
+  EXPECT_DOUBLE_EQ(wait.temperature->hotend_c, 187.42);
+  const Response counting = parse_response("T:199.6 /200.0 B:60.0 /60.0 @:64 B@:12 W:7");
+  EXPECT_TRUE(counting.temperature->heating_wait);
+  const Response auto_report = parse_response(" T:25.00 /0.00 B:25.00 /0.00 @:0 B@:0");
+  ASSERT_TRUE(auto_report.temperature.has_value());
+  EXPECT_FALSE(auto_report.temperature->heating_wait);
+  EXPECT_EQ(auto_report.temperature->hotend_power, 0);
+  const Response ok = parse_response("ok T:25.0 /0.0 B:25.0 /0.0 @:0 B@:0");
+  EXPECT_FALSE(ok.temperature->heating_wait);
+  EXPECT_FALSE(parse_temperatures("T:25.0 /0.0")->bed_power.has_value());
+}
+
 TEST(ProtoLineSplitter, KeepsPartialLinesAcrossPushes) {
   LineSplitter splitter;
   EXPECT_FALSE(splitter.push("o"));
