@@ -46,9 +46,7 @@ void write_new_token_file(const std::filesystem::path& path, const std::string& 
 
 std::filesystem::path default_state_dir() {
   if (auto dir = from_env("FLEXCAST_STATE_DIR"); !dir.empty()) return dir;
-  if (auto dir = from_env("XDG_STATE_HOME"); !dir.empty()) return dir / "flexcast";
-  if (auto home = from_env("HOME"); !home.empty()) return home / ".local" / "state" / "flexcast";
-  return "flexcast-state";
+  return "/var/lib/flexcast";
 }
 
 std::filesystem::path token_path_in(const std::filesystem::path& state_dir) {

@@ -5,7 +5,7 @@
 //   celld: token file configured? ── yes ──► read it (error if missing or empty)
 //                                  └─ no ──► STATE_DIR/token exists? ── yes ──► read it
 //                                                                     └─ no ──► write 32 random bytes (hex), 0600
-//   cellctl: $FLEXCAST_TOKEN, else --token-file, else STATE_DIR/token
+//   cellctl: --token-file, else $FLEXCAST_TOKEN, else STATE_DIR/token
 
 #include <filesystem>
 #include <string>
@@ -14,8 +14,8 @@
 
 namespace flexcast::cell {
 
-/// The state directory when none is given: $FLEXCAST_STATE_DIR, else $XDG_STATE_HOME/flexcast,
-/// else $HOME/.local/state/flexcast, else ./flexcast-state.
+/// The state directory when none is given: $FLEXCAST_STATE_DIR, else /var/lib/flexcast (the
+/// default of celld's configuration, config/cell_config.h).
 std::filesystem::path default_state_dir();
 
 /// The token file inside a state directory (STATE_DIR/token).

@@ -1,0 +1,117 @@
+// cellctl: the operator's command line of the cell (cellctl --help). Each verb is a function of
+// cellctl_verbs.h; this file is the CLI11 shell that maps flags to them.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "api_routes.h"
+#include "cellctl_dry_run.h"
+#include "cellctl_verbs.h"
+
+namespace {
+
+using namespace flexcast::cell;
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 ok (wait: Complete), 1 usage, 2 cannot reach the cell, 3 no or wrong token "
+    "(401), 4 refused by the cell (400/404/409/413, its message on stderr), 5 cell error or bad "
+    "reply, 6 dry-run: job folder unreadable or unplannable; wait: 10 Held, 11 Aborted, "
+    "12 Stopped, 13 --timeout passed.";
+
+/// The flags every verb that talks to the cell shares.
+struct Connection {
+  std::string url = "http://127.0.0.1:8480";
+  std::string token_file;
+  std::string state_dir;
+  double timeout_s = 10;
+};
+
+int with_client(const Connection& c, const std::function<int(const CellctlIo&)>& verb) {
+  std::string error;
+  const std::string token = resolve_token(c.token_file, c.state_dir, error);
+  if (token.empty()) {
+    std::cerr << "cellctl: " << error << "\n";
+    return kExitUnauthorized;
+  }
+  ClientOptions options;
+  options.url = c.url;
+  options.token = token;
+  options.timeout = std::chrono::milliseconds(static_cast<long>(c.timeout_s * 1000));
+  const ApiClient client(options);
+  return verb(CellctlIo{client, std::cout, std::cerr});
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellctl: run batches on the FlexCast casting cell (celld) from the command line"};
+  app.footer(kExitCodes);
+  app.require_subcommand(1);
+  Connection c;
+  app.add_option("--url", c.url, "the cell API's base URL")->capture_default_str();
+  app.add_option("--token-file", c.token_file,
+                 "file holding the bearer token (default: $FLEXCAST_TOKEN, else STATE_DIR/token)");
+  app.add_option("--state-dir", c.state_dir,
+                 "celld's state directory, for its token file (default: $FLEXCAST_STATE_DIR, else "
+                 "/var/lib/flexcast)");
+  app.add_option("--request-timeout", c.timeout_s, "seconds one request may take")->capture_default_str();
+  int code = kExitOk;
+  auto run = [&](std::function<int(const CellctlIo&)> verb) { code = with_client(c, verb); };
+
+  std::string job_dir;
+  int replicas = 0, molds = 0;
+  auto* submit = app.add_subcommand("submit", "submit a batch: JOB_DIR (from `flexmold plan`), replicas, molds");
+  submit->add_option("JOB_DIR", job_dir, "job folder")->required();
+  submit->add_option("--replicas", replicas, "good replicas wanted")->required();
+  submit->add_option("--molds", molds, "molds to cast with")->required();
+  submit->callback([&] { run([&](const CellctlIo& io) { return run_submit(io, job_dir, replicas, molds); }); });
+
+  bool as_json = false;
+  auto* status = app.add_subcommand("status", "the cell's state and the batch's counts");
+  status->add_flag("--json", as_json, "print the API's document (state, batch.{id,target,good,...})");
+  status->callback([&] { run([&](const CellctlIo& io) { return run_status(io, as_json); }); });
+  auto* devices = app.add_subcommand("devices", "the printer, dispenser and tilt table");
+  devices->add_flag("--json", as_json, "print the API's document");
+  devices->callback([&] { run([&](const CellctlIo& io) { return run_devices(io, as_json); }); });
+  auto* prompts = app.add_subcommand("prompts", "the open operator prompts");
+  prompts->add_flag("--json", as_json, "print the API's document");
+  prompts->callback([&] { run([&](const CellctlIo& io) { return run_prompts(io, as_json); }); });
+
+  for (const std::string& name : api_command_names()) {
+    auto* command = app.add_subcommand(name, "send the " + name + " command to the batch");
+    command->callback([&, name] { run([&](const CellctlIo& io) { return run_command(io, name); }); });
+  }
+
+  std::string prompt_id;
+  bool good = false, faulty = false;
+  auto* confirm = app.add_subcommand("confirm", "answer an operator prompt (demold prompts: --good or --faulty)");
+  confirm->add_option("ID", prompt_id, "prompt id (see `cellctl prompts`)")->required();
+  auto* good_flag = confirm->add_flag("--good", good, "the demolded replica is good");
+  confirm->add_flag("--faulty", faulty, "the demolded replica is faulty")->excludes(good_flag);
+  confirm->callback([&] {
+    const std::string answer = good ? "good" : faulty ? "faulty" : "confirm";
+    run([&](const CellctlIo& io) { return run_confirm(io, prompt_id, answer); });
+  });
+
+  WaitOptions wait_options;
+  auto* wait = app.add_subcommand("wait", "wait until the batch is Complete, Held, Aborted or Stopped");
+  wait->add_option("--timeout", wait_options.timeout_s, "give up after S seconds (0: never)")->capture_default_str();
+  wait->add_option("--poll", wait_options.poll_s, "seconds between status requests")->capture_default_str();
+  wait->callback([&] { run([&](const CellctlIo& io) { return run_wait(io, wait_options); }); });
+
+  DryRunFlags dry;
+  auto* dry_run = app.add_subcommand("dry-run", "plan a batch without the cell: makespan, resin, filament, operator timeline");
+  add_dry_run_flags(*dry_run, dry);
+  dry_run->callback([&] { code = run_dry_run_verb(dry, std::cout, std::cerr); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+  return code;
+}
