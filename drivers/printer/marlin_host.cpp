@@ -239,7 +239,18 @@ ReturnType MarlinHost::resume() {
 ReturnType MarlinHost::abort() {
   if (!job_) return ReturnType::kInvalidState;
   finish_job(DriverError::kAborted);
+  make_safe();
   return ReturnType::kOk;
+}
+
+// After an abort: M108 ends a heating or user wait at once (emergency parser), then the heaters
+// go off and the head is parked, queued ahead of anything the user sends next.
+void MarlinHost::make_safe() {
+  if (!link_.is_open()) return;
+  link_.write_urgent("M108\n");
+  for (auto it = options_.abort_commands.rbegin(); it != options_.abort_commands.rend(); ++it)
+    user_queue_.push_front({*it, nullptr, Origin::kHousekeeping});
+  pump();
 }
 
 void MarlinHost::emergency_stop(CompletionHandler done) {
@@ -390,8 +401,12 @@ void MarlinHost::acknowledge_through(long oldest) {
         reply_lines_.clear();
         break;
       case Origin::kJob:
-        if (job_ && sent.job_index < job_->gcode.commands.size()) {
+        if (job_ && sent.job_index == job_->gcode.commands.size()) {
+          job_->drained = true;  // the M400 behind the job: every move is done
+          job_progress = true;
+        } else if (job_ && sent.job_index < job_->gcode.commands.size()) {
           const std::string& command = job_->gcode.commands[sent.job_index];
+          job_->last_acked_index = sent.job_index;
           ++job_->lines_done;
           job_->bytes_done += command.size() + 1;
           if (auto left = m73_remaining_min(command)) job_->m73_left_min = left;
@@ -402,7 +417,8 @@ void MarlinHost::acknowledge_through(long oldest) {
   }
   if (job_progress && job_) {
     if (job_->lines_done >= job_->gcode.commands.size() &&
-        job_->next_index >= job_->gcode.commands.size()) {
+        job_->next_index >= job_->gcode.commands.size() &&
+        (job_->drained || !options_.finish_with_m400)) {
       finish_job({});
     } else {
       report_progress(false);
@@ -499,6 +515,13 @@ void MarlinHost::pump() {
       send_numbered(job_->gcode.commands[index], Sent{Origin::kJob, index, nullptr});
       continue;
     }
+    if (job_ && state_ == PrinterState::kPrinting && options_.finish_with_m400 &&
+        !job_->drain_sent && job_->lines_done >= job_->gcode.commands.size()) {
+      // Every line is queued: M400 answers once the last move is done.
+      job_->drain_sent = true;
+      send_numbered("M400", Sent{Origin::kJob, job_->gcode.commands.size(), nullptr});
+      continue;
+    }
     break;
   }
 }
@@ -551,6 +574,9 @@ void MarlinHost::finish_job(std::error_code ec) {
   summary.link = minus(counters_, job_->link_at_start);
   summary.duration_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - job_->started).count();
+  summary.last_acknowledged_index = job_->last_acked_index;
+  if (job_->last_acked_index)
+    summary.last_acknowledged_command = job_->gcode.commands[*job_->last_acked_index];
   JobHandler done = std::move(job_->done);
   const std::string name = job_->gcode.name;
   job_.reset();

@@ -8,7 +8,8 @@
 //        │    ┌────────────────────────────────────────────────────────────────────────────┘
 //        │    ▼
 //        │  idle ─stream─► printing ⇄ paused (pause/resume at a line boundary)
-//        │    ▲               │ all lines acknowledged ─► idle (job handler: ok)
+//        │    ▲               │ all lines acknowledged ─► M400 ─ok─► idle (job handler: ok)
+//        │    │               ├─ abort() ─► job kAborted, idle; M108, heaters off, park
 //        │    │               ├─ `start` (reset) ─► job kPrinterReset, re-synchronise ─► idle
 //        │    │               ├─ thermal runaway / kill / M112 ─► halted (job kPrinterHalted)
 //        │    │               └─ other `Error:` ─► job aborted, idle
@@ -27,6 +28,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "marlin/response_parser.h"
 #include "marlin/send_window.h"
@@ -47,6 +50,10 @@ struct MarlinHostOptions {
   int temperature_interval_s = 1;     ///< M155 S<n> auto-report period, s; 0 = off
   double progress_interval_s = 0.25;  ///< minimum time between progress callbacks, s
   std::size_t history_lines = 64;     ///< lines kept for late Resend requests
+  bool finish_with_m400 = true;       ///< a job completes when an M400 after it is answered
+  /// Sent after abort() (behind M108, which ends a heating wait): heaters off, then park.
+  std::vector<std::string> abort_commands = {"M104 S0", "M140 S0", "M107", "G91",
+                                             "G1 Z10 F600", "G90", "G28 X Y"};
 };
 
 /// Marlin host on a serial link.
@@ -86,6 +93,9 @@ class MarlinHost final : public Printer {
     JobHandler done;
     std::size_t next_index = 0;
     std::size_t lines_done = 0;
+    std::optional<std::size_t> last_acked_index;
+    bool drain_sent = false;
+    bool drained = false;
     std::size_t bytes_total = 0;
     std::size_t bytes_done = 0;
     std::optional<double> m73_left_min;
@@ -108,6 +118,7 @@ class MarlinHost final : public Printer {
   void arm_silence_timer();
   void on_silence();
   void finish_job(std::error_code ec);
+  void make_safe();
   void fail_pending(std::error_code ec);
   void link_lost(std::error_code ec, const std::string& why);
   void emit(EventKind kind, std::string message);

@@ -62,6 +62,10 @@ struct JobSummary {
   JobProgress progress;   ///< progress at the end
   LinkCounters link;      ///< link counters of the job
   double duration_s = 0;  ///< wall time of the job, s
+  /// Index in the job's commands of the last line the printer acknowledged (nullopt: none);
+  /// after an interruption the job may continue after it, once the printer is safe.
+  std::optional<std::size_t> last_acknowledged_index;
+  std::string last_acknowledged_command;  ///< that line's command ("" when none)
 };
 
 /// Snapshot of the printer (read()).
@@ -90,7 +94,8 @@ class Printer {
   virtual void activate(CompletionHandler done) = 0;
   /// Aborts any job and closes the port.
   virtual void deactivate() = 0;
-  /// Streams `job`; `done` runs once at its end (kAborted, kPrinterReset, kPrinterHalted, ...).
+  /// Streams `job`; `done` runs once at its end: when the printer has finished moving (M400
+  /// answered), or with kAborted, kPrinterReset, kPrinterHalted, ...
   virtual ReturnType stream(GcodeJob job, JobHandler done) = 0;
   /// Sends one command (numbered, checksummed) and collects its reply.
   virtual ReturnType send(std::string command, ReplyHandler done) = 0;
@@ -98,7 +103,8 @@ class Printer {
   virtual ReturnType pause() = 0;
   /// Continues a paused job.
   virtual ReturnType resume() = 0;
-  /// Stops the job after the lines in flight; its handler gets kAborted.
+  /// Stops the job after the lines in flight (its handler gets kAborted), then makes the printer
+  /// safe: heaters off, head parked (MarlinHostOptions::abort_commands).
   virtual ReturnType abort() = 0;
   /// Sends M112 ahead of everything queued; `done` runs when it is on the wire.
   virtual void emergency_stop(CompletionHandler done) = 0;
@@ -108,6 +114,12 @@ class Printer {
   virtual void set_event_handler(EventHandler handler) = 0;
   /// Receives job progress.
   virtual void set_progress_handler(ProgressHandler handler) = 0;
+  /// Closes and reopens the link and synchronises again (after a link loss, a halt or a board
+  /// reset); `done` as for activate().
+  virtual void reconnect(CompletionHandler done) {
+    deactivate();
+    activate(std::move(done));
+  }
 };
 
 /// A readable name of a printer state ("printing").

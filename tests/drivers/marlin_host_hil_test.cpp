@@ -51,6 +51,11 @@ class DriversMarlinHostHil : public ::testing::Test {
   std::vector<std::string> executed_job_lines() {
     return testing::without_housekeeping(sim_.log_lines("printer_executed.gcode"));
   }
+  // A job's commands followed by the M400 the host sends after them.
+  static std::vector<std::string> with_drain(std::vector<std::string> commands) {
+    commands.push_back("M400");
+    return commands;
+  }
   bool saw(EventKind kind) const {
     return std::any_of(events_.begin(), events_.end(),
                        [&](const DeviceEvent& e) { return e.kind == kind; });
@@ -119,8 +124,9 @@ TEST_P(DriversMarlinHostHilBaud, SlicedFileUnderCorruptionAndLostOksIsExecutedEx
   run_until(
       io_, [&] { return executed_job_lines().size() >= job.commands.size(); }, 2s);
   const std::vector<std::string> executed = executed_job_lines();
-  ASSERT_EQ(executed.size(), job.commands.size());
-  for (std::size_t i = 0; i < executed.size(); ++i) {
+  ASSERT_EQ(executed.size(), job.commands.size() + 1);
+  EXPECT_EQ(executed.back(), "M400");  // the host's: the job ends when the moves are done
+  for (std::size_t i = 0; i < job.commands.size(); ++i) {
     ASSERT_EQ(executed[i], job.commands[i])
         << "command " << i << " (file line " << job.source_lines[i] << ")";
   }
@@ -156,7 +162,7 @@ TEST_F(DriversMarlinHostHil, AdvancedOkWindowUnderCorruptionAndLostOksKeepsEvery
   EXPECT_GT(summary.link.resend_requests, 0u);
   run_until(
       io_, [&] { return executed_job_lines().size() >= job.commands.size(); }, 2s);
-  EXPECT_EQ(executed_job_lines(), job.commands);
+  EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
 }
 
 TEST_F(DriversMarlinHostHil, PauseHoldsAtALineBoundaryAndResumeFinishes) {
@@ -183,7 +189,7 @@ TEST_F(DriversMarlinHostHil, PauseHoldsAtALineBoundaryAndResumeFinishes) {
   EXPECT_FALSE(result);
   run_until(
       io_, [&] { return executed_job_lines().size() >= job.commands.size(); }, 2s);
-  EXPECT_EQ(executed_job_lines(), job.commands);
+  EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
 }
 
 TEST_F(DriversMarlinHostHil, PrinterResetMidStreamEndsTheJobAndNothingIsRepeated) {
@@ -325,6 +331,96 @@ TEST_F(DriversMarlinHostHil, EmergencyStopCompletesWhenTheLinkClosesBeforeItsWri
       << "emergency_stop_all never reported";
   EXPECT_TRUE(report.printer.attempted);
   EXPECT_EQ(report.printer.error, make_error_code(DriverError::kAborted));
+}
+
+TEST_F(DriversMarlinHostHil, AStreamCompletesOnlyWhenThePrinterHasFinishedMoving) {
+  start_sim({"--time-scale", "1"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code result = make_error_code(DriverError::kBusy);
+  // Homing (0.5 s), then a 150 mm move at 100 mm/s: `ok` comes when it is planned, not done.
+  host.stream(make_gcode_job({"G28", "G1 X150 F6000"}),
+              [&](std::error_code ec, const JobSummary&) { result = ec; });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 10s));
+  ASSERT_FALSE(result) << result.message();
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 1500ms);
+  EXPECT_EQ(executed_job_lines(), with_drain({"G28", "G1 X150 F6000"}));
+}
+
+TEST_F(DriversMarlinHostHil, AbortTurnsTheHeatersOffAndParksTheHead) {
+  start_sim({"--time-scale", "5"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  std::error_code result = make_error_code(DriverError::kBusy);
+  host.stream(make_gcode_job({"M140 S60", "M104 S200", "M109 S200", "G28", "G1 X50 F3000"}),
+              [&](std::error_code ec, const JobSummary&) { result = ec; });
+  ASSERT_TRUE(run_until(
+      io_,
+      [&] {
+        const PrinterStatus s = host.read();
+        return s.temperatures.hotend_target_c == 200 && s.temperatures.bed_target_c == 60 &&
+               s.job && s.job->lines_done >= 2;
+      },
+      5s));
+  ASSERT_EQ(host.abort(), ReturnType::kOk);
+  ASSERT_TRUE(run_until(
+      io_,
+      [&] {
+        const auto log = executed_job_lines();
+        return std::find(log.begin(), log.end(), "G28 X Y") != log.end() &&
+               host.read().temperatures.hotend_target_c == 0 &&
+               host.read().temperatures.bed_target_c == 0;
+      },
+      5s))
+      << "heaters not off or head not parked";
+  EXPECT_EQ(result, make_error_code(DriverError::kAborted));
+  const auto log = executed_job_lines();
+  const auto heaters_off = std::find(log.begin(), log.end(), "M104 S0");
+  ASSERT_NE(heaters_off, log.end());
+  EXPECT_LT(heaters_off - log.begin(), std::find(log.begin(), log.end(), "G28 X Y") - log.begin());
+  EXPECT_EQ(std::find(log.begin(), log.end(), "G1 X50 F3000"), log.end());  // the job stopped
+  EXPECT_EQ(host.read().state, PrinterState::kIdle);
+}
+
+TEST_F(DriversMarlinHostHil, AfterABoardResetTheJobNamesItsLastLineAndReconnectWorks) {
+  start_sim({"--time-scale", "200", "--faults", "printer.reset_at_line=120"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  const GcodeJob job = sliced_part();
+  std::error_code result = make_error_code(DriverError::kBusy);
+  JobSummary summary;
+  host.stream(job, [&](std::error_code ec, const JobSummary& s) {
+    result = ec;
+    summary = s;
+  });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 30s));
+  ASSERT_EQ(result, make_error_code(DriverError::kPrinterReset));
+  ASSERT_TRUE(summary.last_acknowledged_index.has_value());
+  const std::vector<std::string> executed = executed_job_lines();
+  // Every line up to the one named was executed, in order; the job can resume after it.
+  ASSERT_GE(executed.size(), *summary.last_acknowledged_index + 1);
+  EXPECT_EQ(executed[*summary.last_acknowledged_index], summary.last_acknowledged_command);
+  EXPECT_EQ(summary.last_acknowledged_command, job.commands[*summary.last_acknowledged_index]);
+  EXPECT_EQ(summary.progress.lines_done, *summary.last_acknowledged_index + 1);
+
+  std::error_code reconnected = make_error_code(DriverError::kBusy);
+  host.reconnect([&](std::error_code ec) { reconnected = ec; });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return reconnected != make_error_code(DriverError::kBusy); }, 5s));
+  ASSERT_FALSE(reconnected) << host.read().last_error;
+  std::vector<std::string> reply;
+  std::error_code sent = make_error_code(DriverError::kBusy);
+  host.send("M105", [&](std::error_code ec, const std::vector<std::string>& lines) {
+    sent = ec;
+    reply = lines;
+  });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return sent != make_error_code(DriverError::kBusy); }, 3s));
+  ASSERT_FALSE(sent);
+  EXPECT_NE(reply.back().find("/0.00"), std::string::npos) << reply.back();  // heaters off
 }
 
 }  // namespace
