@@ -20,6 +20,9 @@ function(cell_hil_test name)
 endfunction()
 
 cell_hil_test(cell_batch_hil_test)
+cell_hil_test(cell_crash_hil_test)
+target_link_libraries(cell_crash_hil_test PRIVATE flexcast_cellctl)
+add_dependencies(cell_crash_hil_test celld)
 
 foreach(folder api cellctl)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)

@@ -42,6 +42,16 @@ inline std::map<std::string, int> journal_replicas(const std::string& path) {
   return counts;
 }
 
+/// Details of the journal's step log entries of `kind` ("restart", "reconcile", "rock", ...).
+inline std::vector<std::string> journal_steps(const std::string& path, const std::string& kind) {
+  std::vector<std::string> details;
+  Db db(path);
+  Statement s = db.prepare("SELECT detail FROM steps WHERE kind=? ORDER BY id");
+  s.bind(1, kind);
+  while (s.step()) details.push_back(s.text(0));
+  return details;
+}
+
 /// Checks the dispenser's log against the journal; returns the number of shots the device ran.
 inline int expect_shots_match(const drivers::testing::CellsimProcess& sim,
                               const std::string& journal_path, double shot_volume_ml) {

@@ -1,0 +1,87 @@
+// celld SIGKILLed at random moments of a batch, restarted on the same journal and devices each
+// time: it comes back Held (never resumed on its own), and after unhold the batch ends with the
+// same totals: exactly the target of good replicas, no shot id twice, every shot in the journal.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "helpers/cell_fixture.h"
+#include "helpers/celld_process.h"
+#include "helpers/journal_check.h"
+
+namespace flexcast::cell {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
+  testing::TempDir dir;
+  testing::write_job(dir.path / "job");
+  drivers::testing::CellsimProcess sim;
+  ASSERT_TRUE(sim.start({"--time-scale", "300", "--seed", "9", "--faults",
+                         "printer.corrupt=0.01,dispenser.drop_response=0.03"}))
+      << sim.stderr_text();
+  const std::filesystem::path state = dir.path / "state";
+  const std::vector<std::string> args = {
+      "--endpoints", (sim.state_dir / "endpoints.json").string(), "--state-dir", state.string(),
+      "--listen", "127.0.0.1:0", "--auto-operator", "20,0.1"};
+  const int target = 24;
+  const int kills = 8;
+  std::mt19937 random(20261215);
+  std::uniform_int_distribution<int> moment_ms(200, 2500);
+
+  testing::CelldProcess celld;
+  ASSERT_TRUE(celld.start(args, dir.path / "celld-0.log")) << celld.log_text();
+  ASSERT_TRUE(celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 15s)
+                  .is_object());
+  const ClientReply submitted = celld.client().post(
+      "/api/batches", nlohmann::json{{"job_dir", (dir.path / "job").string()},
+                                     {"replicas", target}, {"molds", 8}}.dump());
+  ASSERT_EQ(submitted.http_status, 202) << submitted.body;
+  ASSERT_EQ(celld.command("start"), 202);
+
+  int restarts = 0;
+  for (int k = 0; k < kills; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(moment_ms(random)));
+    const nlohmann::json before = celld.status();
+    if (before.is_object() && before["state"] == "Complete") break;
+    celld.kill_now();
+    ASSERT_TRUE(celld.start(args, dir.path / ("celld-" + std::to_string(k + 1) + ".log")))
+        << celld.log_text();
+    ++restarts;
+    const nlohmann::json back =
+        celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 20s);
+    ASSERT_TRUE(back.is_object()) << celld.log_text();
+    if (back["state"] == "Complete") break;
+    ASSERT_EQ(back["state"], "Held") << back.dump(2);
+    // Held means held: nothing moves on its own.
+    const int shots_held = back["batch"]["shots"].get<int>();
+    std::this_thread::sleep_for(300ms);
+    EXPECT_EQ(celld.status()["batch"]["shots"].get<int>(), shots_held);
+    ASSERT_EQ(celld.command("unhold"), 202);
+    ASSERT_EQ(celld.wait_status([](const nlohmann::json& s) { return s["state"] != "Held"; }, 20s)
+                  ["state"],
+              "Execute")
+        << celld.status().dump(2);
+  }
+  const nlohmann::json done = celld.wait_status(
+      [](const nlohmann::json& s) { return s["state"] == "Complete"; }, 150s);
+  ASSERT_EQ(done["state"], "Complete") << done.dump(2) << celld.log_text();
+  celld.stop();
+
+  EXPECT_GE(restarts, 3);
+  EXPECT_EQ(done["batch"]["good"], target);
+  const std::string journal = (state / "journal.sqlite").string();
+  const int shots = testing::expect_shots_match(sim, journal, 20.0);
+  EXPECT_EQ(testing::journal_replicas(journal).at("good"), target);
+  EXPECT_GE(testing::complete_prints(sim), 8);
+  EXPECT_EQ(testing::journal_steps(journal, "restart").size(), static_cast<std::size_t>(restarts));
+  for (const std::string& step : testing::journal_steps(journal, "reconcile")) std::cout << step << "\n";
+  RecordProperty("restarts", restarts);
+  RecordProperty("shots", shots);
+  std::cout << "restarts " << restarts << ", shots " << shots << ", faulty "
+            << done["batch"]["faulty"] << ", scrapped " << done["batch"]["scrapped"] << "\n";
+}
+
+}  // namespace
+}  // namespace flexcast::cell
