@@ -1,7 +1,9 @@
 #include "io/cut_layout.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,21 +12,91 @@
 
 namespace flexcast {
 
-MeshFingerprint mesh_fingerprint(const IndexedMesh& mesh_mm) {
+namespace {
+
+/// Relative precision of positions that made a round trip through text: 9 significant digits
+/// (5e-9, older patches.ply files) plus a scale factor carried with 10 digits (5e-10).
+constexpr double kPositionRelativePrecision = 1e-8;
+/// Tail bound of the sketch comparison, in standard deviations of the rounding noise: with random
+/// signs, Hoeffding's inequality puts a false refusal below 2 exp(-8^2 / 2) = 3e-14.
+constexpr double kSketchDeviations = 8.0;
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+/// A fixed pseudo-random unit direction for projection k.
+Eigen::Vector3d sketch_direction(std::size_t k) {
+  Eigen::Vector3d d;
+  for (int c = 0; c < 3; ++c)
+    d[c] = static_cast<double>(splitmix64(k * 3 + c + 0x5eed) >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+  return d.normalized();
+}
+
+std::string topology_hash(const std::vector<Triangle>& triangles) {
   std::uint64_t h = 0xcbf29ce484222325ull;
-  auto mix = [&h](std::int64_t v) {
-    for (int b = 0; b < 8; ++b) {
-      h ^= static_cast<std::uint64_t>(v >> (8 * b)) & 0xff;
-      h *= 0x100000001b3ull;
-    }
-  };
-  for (const Eigen::Vector3d& p : mesh_mm.positions)
-    for (int k = 0; k < 3; ++k) mix(std::llround(p[k] * 1000.0));
-  for (const Triangle& t : mesh_mm.triangles)
-    for (std::uint32_t v : t) mix(v);
+  for (const Triangle& t : triangles)
+    for (std::uint32_t v : t)
+      for (int b = 0; b < 4; ++b) {
+        h ^= (v >> (8 * b)) & 0xffu;
+        h *= 0x100000001b3ull;
+      }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return {mesh_mm.positions.size(), mesh_mm.triangles.size(), hex};
+  return hex;
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+}  // namespace
+
+MeshFingerprint mesh_fingerprint(const IndexedMesh& mesh_mm) {
+  MeshFingerprint f;
+  f.vertices = mesh_mm.positions.size();
+  f.faces = mesh_mm.triangles.size();
+  f.topology_hash = topology_hash(mesh_mm.triangles);
+  if (mesh_mm.positions.empty()) return f;
+  f.bbox_min_mm = f.bbox_max_mm = mesh_mm.positions.front();
+  std::array<Eigen::Vector3d, kPositionSketchSize> directions;
+  for (std::size_t k = 0; k < kPositionSketchSize; ++k) directions[k] = sketch_direction(k);
+  for (std::size_t i = 0; i < mesh_mm.positions.size(); ++i) {
+    const Eigen::Vector3d& p = mesh_mm.positions[i];
+    f.bbox_min_mm = f.bbox_min_mm.cwiseMin(p);
+    f.bbox_max_mm = f.bbox_max_mm.cwiseMax(p);
+    const std::uint64_t signs = splitmix64(i);
+    for (std::size_t k = 0; k < kPositionSketchSize; ++k)
+      f.position_sketch_mm[k] += ((signs >> k) & 1u ? 1.0 : -1.0) * p.dot(directions[k]);
+  }
+  return f;
+}
+
+bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b) {
+  if (a.vertices != b.vertices || a.faces != b.faces || a.topology_hash != b.topology_hash) return false;
+  // The largest coordinate bounds every position's rounding error.
+  const double reach_mm = std::max({a.bbox_min_mm.cwiseAbs().maxCoeff(), a.bbox_max_mm.cwiseAbs().maxCoeff(),
+                                    b.bbox_min_mm.cwiseAbs().maxCoeff(), b.bbox_max_mm.cwiseAbs().maxCoeff()});
+  const double position_tolerance_mm = kPositionRelativePrecision * reach_mm;
+  if ((a.bbox_min_mm - b.bbox_min_mm).cwiseAbs().maxCoeff() > position_tolerance_mm ||
+      (a.bbox_max_mm - b.bbox_max_mm).cwiseAbs().maxCoeff() > position_tolerance_mm)
+    return false;
+  const double sketch_tolerance_mm =
+      kSketchDeviations * position_tolerance_mm * std::sqrt(static_cast<double>(a.vertices));
+  for (std::size_t k = 0; k < kPositionSketchSize; ++k)
+    if (std::abs(a.position_sketch_mm[k] - b.position_sketch_mm[k]) > sketch_tolerance_mm) return false;
+  return true;
+}
+
+std::string describe(const MeshFingerprint& f) {
+  const Eigen::Vector3d size = f.bbox_max_mm - f.bbox_min_mm;
+  return std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) + " faces, " + number(size.x()) +
+         " x " + number(size.y()) + " x " + number(size.z()) + " mm";
 }
 
 void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path) {
@@ -45,7 +117,10 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
         {"scale_to_mm", layout.scale_to_mm},
         {"vertices", layout.mesh.vertices},
         {"faces", layout.mesh.faces},
-        {"position_hash", layout.mesh.position_hash}}},
+        {"topology_hash", layout.mesh.topology_hash},
+        {"bbox_min_mm", {layout.mesh.bbox_min_mm.x(), layout.mesh.bbox_min_mm.y(), layout.mesh.bbox_min_mm.z()}},
+        {"bbox_max_mm", {layout.mesh.bbox_max_mm.x(), layout.mesh.bbox_max_mm.y(), layout.mesh.bbox_max_mm.z()}},
+        {"position_sketch_mm", layout.mesh.position_sketch_mm}}},
       {"cuts", cuts},
       {"total_cut_length_mm", layout.total_cut_length_mm},
       {"pieces", layout.pieces},
@@ -89,7 +164,15 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
     layout.scale_to_mm = mesh.at("scale_to_mm").get<double>();
     layout.mesh.vertices = mesh.at("vertices").get<std::size_t>();
     layout.mesh.faces = mesh.at("faces").get<std::size_t>();
-    layout.mesh.position_hash = mesh.at("position_hash").get<std::string>();
+    if (!mesh.contains("position_sketch_mm"))
+      throw InvalidMesh(src + ": the layout was written by an older flexmold (no mesh.position_sketch_mm); "
+                              "run flexmold unfold again (or flexmold plan --force)");
+    layout.mesh.topology_hash = mesh.at("topology_hash").get<std::string>();
+    const auto low = mesh.at("bbox_min_mm").get<std::array<double, 3>>();
+    const auto high = mesh.at("bbox_max_mm").get<std::array<double, 3>>();
+    layout.mesh.bbox_min_mm = Eigen::Vector3d(low[0], low[1], low[2]);
+    layout.mesh.bbox_max_mm = Eigen::Vector3d(high[0], high[1], high[2]);
+    layout.mesh.position_sketch_mm = mesh.at("position_sketch_mm").get<std::array<double, kPositionSketchSize>>();
     for (const auto& c : doc.at("cuts")) {
       Cut cut;
       cut.id = c.at("id").get<std::uint32_t>();

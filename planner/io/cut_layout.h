@@ -14,17 +14,34 @@
 
 namespace flexcast {
 
-/// Identifies the mesh a layout belongs to: counts plus a hash of the millimetre positions.
+/// Number of random projections in MeshFingerprint::position_sketch_mm.
+constexpr std::size_t kPositionSketchSize = 16;
+
+/// Identifies the mesh a layout belongs to, so that MoldGen can refuse a layout made for another
+/// mesh or for the same mesh at another scale. Positions are compared with a tolerance, not
+/// hashed: a hash of rounded positions flips when a round trip through a text file (or a scale
+/// carried as text) moves a coordinate across a rounding boundary. The sketch is a set of random
+/// projections of the positions, each a sum over all vertices with a pseudo-random sign per
+/// vertex, so moving any one vertex moves it by about as much as the vertex moved, while rounding
+/// noise only adds up as the square root of the vertex count (see same_mesh).
 struct MeshFingerprint {
-  std::size_t vertices = 0;   ///< vertex count
-  std::size_t faces = 0;      ///< face count
-  std::string position_hash;  ///< FNV-1a 64 of positions rounded to 1 µm, hex
-  /// True when both describe the same mesh.
-  bool operator==(const MeshFingerprint&) const = default;
+  std::size_t vertices = 0;                ///< vertex count
+  std::size_t faces = 0;                   ///< face count
+  std::string topology_hash;               ///< FNV-1a 64 of the triangles' vertex indices, hex
+  Eigen::Vector3d bbox_min_mm{0, 0, 0};    ///< bounding box corner, mm
+  Eigen::Vector3d bbox_max_mm{0, 0, 0};    ///< opposite bounding box corner, mm
+  std::array<double, kPositionSketchSize> position_sketch_mm{};  ///< random projections, mm
 };
 
 /// Fingerprint of a mesh already in millimetres.
 MeshFingerprint mesh_fingerprint(const IndexedMesh& mesh_mm);
+
+/// True when both fingerprints describe the same mesh at the same scale: same counts and
+/// triangles, and positions equal within the precision of a 9-significant-digit text round trip.
+bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b);
+
+/// One line for people: "35002 vertices, 70000 faces, 120 x 80.5 x 60.2 mm".
+std::string describe(const MeshFingerprint& fingerprint);
 
 /// One cut: a polyline along mesh edges between two patches (or inside one piece).
 struct Cut {

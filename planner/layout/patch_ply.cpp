@@ -33,7 +33,7 @@ void write_patch_ply(const IndexedMesh& mesh_mm, const std::vector<std::int32_t>
   std::size_t edge_count = 0;
   for (const PatchBoundary& b : boundaries) edge_count += b.vertices.size() - 1;
   std::ostringstream out;
-  out.precision(9);
+  out.precision(17);  // lossless: MoldGen compares these positions with the mesh it is given
   out << "ply\nformat ascii 1.0\ncomment FlexCast PatchGen patch layout, millimetres\n"
       << "element vertex " << mesh_mm.positions.size() << "\nproperty double x\nproperty double y\nproperty double z\n"
       << "element face " << mesh_mm.triangles.size()

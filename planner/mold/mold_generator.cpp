@@ -208,20 +208,16 @@ void validate(const MoldOptions& o) {
     throw UsageError("a socket must be at least as wide as the hole under it");
 }
 
-std::string fingerprint_text(const MeshFingerprint& f) {
-  return std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) + " faces, hash " + f.position_hash;
-}
-
 }  // namespace
 
 MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   validate(options);
   const MeshFingerprint actual = mesh_fingerprint(mesh_mm);
-  if (!(layout.mesh == actual))
+  if (!same_mesh(layout.mesh, actual))
     throw UsageError("the cut layout was made for another mesh (layout: '" + layout.mesh_file + "', " +
-                     fingerprint_text(layout.mesh) + "; this mesh at scale " + std::to_string(layout.scale_to_mm) +
-                     " mm/unit: " + fingerprint_text(actual) +
+                     describe(layout.mesh) + "; this mesh at scale " + std::to_string(layout.scale_to_mm) +
+                     " mm/unit: " + describe(actual) +
                      "); pass the mesh the layout names, or run the Unfolder on this mesh again");
   if (mesh_mm.triangles.empty()) throw InvalidMesh("moldgen: the mesh has no faces");
 

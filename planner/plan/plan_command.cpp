@@ -56,9 +56,10 @@ void progress(std::size_t done, std::size_t total, const std::string& name, cons
   std::fflush(stdout);
 }
 
+// Numbers passed to a stage as text carry every digit, so the stage computes with the same double.
 std::string number(double v) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
 

@@ -5,6 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "errors.h"
@@ -33,7 +35,8 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
   const auto path = std::filesystem::temp_directory_path() / ("cut_layout_" + std::to_string(::getpid()) + ".json");
   write_cut_layout(layout, path);
   const CutLayout back = read_cut_layout(path);
-  EXPECT_EQ(back.mesh, layout.mesh);
+  EXPECT_TRUE(same_mesh(back.mesh, layout.mesh));
+  EXPECT_EQ(back.mesh.position_sketch_mm, layout.mesh.position_sketch_mm);  // JSON keeps every digit
   ASSERT_EQ(back.cuts.size(), 1u);
   EXPECT_EQ(back.cuts[0].vertices, cut.vertices);
   EXPECT_EQ(back.piece_of_face.size(), sphere.triangles.size());
@@ -41,7 +44,7 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
 
   IndexedMesh moved = sphere;
   moved.positions[3].x() += 0.01;
-  EXPECT_FALSE(mesh_fingerprint(moved) == layout.mesh);
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(moved), layout.mesh));
 
   std::ofstream(path) << R"({"format": "flexcast.cut_layout/1", "mesh": {"file": "x"}})";
   EXPECT_THROW(read_cut_layout(path), InvalidMesh);
@@ -54,6 +57,54 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
   }
   std::filesystem::remove(path);
   EXPECT_THROW(read_cut_layout(path), IoError);
+}
+
+// Rounds every coordinate to `digits` significant digits, as a text file with that precision does.
+IndexedMesh rounded(IndexedMesh mesh, int digits) {
+  for (Eigen::Vector3d& p : mesh.positions)
+    for (int k = 0; k < 3; ++k) {
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.*g", digits, p[k]);
+      p[k] = std::strtod(buf, nullptr);
+    }
+  return mesh;
+}
+
+// Issue 21: a 163,842-vertex mesh, its positions rounded as a 9-digit patches.ply did and scaled by
+// a factor carried as 10-digit text, is still the same mesh; the fingerprint used to hash the
+// positions rounded to 1 um, and a vertex near a rounding boundary flipped the hash.
+TEST(MeshFingerprint, SurvivesTextRoundTripsOfALargeMeshAtAnOddScale) {
+  IndexedMesh metres = testing::make_icosphere(0.0613, 7);
+  ASSERT_GT(metres.positions.size(), 100000u);
+  const double scale = 1000.0 * 120.0 / 122.6;  // --size-mm 120 on a 122.6 mm scan: not round
+  IndexedMesh exact = metres;
+  scale_in_place(exact, scale);
+  const MeshFingerprint moldgen_side = mesh_fingerprint(exact);
+
+  IndexedMesh via_text = metres;
+  char scale_text[32];
+  std::snprintf(scale_text, sizeof scale_text, "%.10g", scale);
+  scale_in_place(via_text, std::strtod(scale_text, nullptr));
+  EXPECT_TRUE(same_mesh(mesh_fingerprint(rounded(via_text, 9)), moldgen_side));
+  EXPECT_TRUE(same_mesh(mesh_fingerprint(rounded(exact, 17)), moldgen_side));
+}
+
+TEST(MeshFingerprint, RefusesAnotherMeshOrAnotherScale) {
+  const IndexedMesh mesh = testing::make_icosphere(60, 5);
+  const MeshFingerprint f = mesh_fingerprint(mesh);
+  IndexedMesh other_scale = mesh;
+  scale_in_place(other_scale, 1.0001);
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(other_scale), f));
+  IndexedMesh one_vertex = mesh;  // one vertex of 10,242 moved by 2 um
+  one_vertex.positions[5000] += Eigen::Vector3d(0.002, 0, 0);
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(one_vertex), f));
+  IndexedMesh shifted = mesh;  // the whole mesh moved by 1 um
+  for (Eigen::Vector3d& p : shifted.positions) p.z() += 0.001;
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(shifted), f));
+  IndexedMesh flipped = mesh;  // same positions, other triangles
+  std::swap(flipped.triangles[10][0], flipped.triangles[10][1]);
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(flipped), f));
+  EXPECT_FALSE(same_mesh(mesh_fingerprint(testing::make_icosphere(60, 4)), f));
 }
 
 TEST(CutLayout, PiecePullRoundTripsAndABadOneIsNamed) {

@@ -103,12 +103,13 @@ TEST(LayoutPatchPly, RoundTripsPatchIdsAndWritesTheCutLayoutContract) {
   const PatchPly back = read_patch_ply(dir / "patches.ply");
   EXPECT_EQ(back.patch_of_face, r.patch_of_face);
   ASSERT_EQ(back.mesh.positions.size(), torus.positions.size());
-  EXPECT_NEAR((back.mesh.positions[7] - torus.positions[7]).norm(), 0, 1e-6);
+  // Lossless: MoldGen compares these positions with the mesh it is given (issue 21).
+  EXPECT_EQ(back.mesh.positions, torus.positions);
 
   const CutLayout layout = patch_cut_layout(torus, r, o);
   write_cut_layout(layout, dir / "cut_layout.json");
   const CutLayout read = read_cut_layout(dir / "cut_layout.json");
-  EXPECT_EQ(read.mesh, mesh_fingerprint(torus));
+  EXPECT_TRUE(same_mesh(read.mesh, mesh_fingerprint(torus)));
   EXPECT_EQ(read.cuts.size(), r.boundaries.size());
   EXPECT_EQ(read.pieces, r.patches);
   double total = 0;

@@ -11,12 +11,14 @@
 
 #include "helpers/test_meshes.h"
 #include "helpers/tool_runner.h"
+#include "io/mesh_reader.h"
 #include "io/mesh_writer.h"
 
 namespace flexcast {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class PlanCommandTest : public ::testing::Test {
  protected:
@@ -66,6 +68,36 @@ TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
   EXPECT_THAT(third.out, HasSubstr("moldgen    up to date"));
   EXPECT_THAT(third.out, HasSubstr("recipe     done"));
   EXPECT_THAT(slurp(job / "recipe.json"), HasSubstr("Hydro-Stone"));
+}
+
+// Issue 21: MoldGen refused the layout of real scans as "made for another mesh" when a vertex
+// crossed a 1 um rounding boundary between the mesh it read and the 9-digit patches.ply the
+// Unfolder read, or through the scale plan passed as 10-digit text. Inputs in every format and
+// unit, at a size whose scale factor is not a round number, get through MoldGen.
+TEST_F(PlanCommandTest, GetsThroughMoldGenInEveryFormatAndUnitAtAnOddSize) {
+  struct Case {
+    const char* file;
+    const char* units;
+    double mm_per_unit;
+  };
+  for (const Case& c : {Case{"ball.stl", "m", 1000.0}, Case{"ball.obj", "cm", 10.0}, Case{"ball.ply", "mm", 1.0}}) {
+    SCOPED_TRACE(c.file);
+    IndexedMesh ball = testing::make_icosphere(31.7 / c.mm_per_unit, 2);
+    const auto mesh = dir_ / c.file;
+    write_mesh(ball, mesh);
+    const auto job = dir_ / (std::string("job_") + c.units);
+    const testing::ToolRun run = flexmold("plan " + mesh.string() + " --units " + c.units +
+                                          " --size-mm 57.31 --voxel-mm 1.0 -o " + job.string());
+    ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+    EXPECT_THAT(run.out, Not(HasSubstr("made for another mesh")));
+    EXPECT_TRUE(std::filesystem::exists(job / "flexmold.stl"));
+    const nlohmann::json layout = nlohmann::json::parse(slurp(job / "cut_layout.json"));
+    const IndexedMesh as_read = read_mesh(mesh).mesh;  // STL holds floats
+    Eigen::Vector3d low = as_read.positions[0], high = as_read.positions[0];
+    for (const Eigen::Vector3d& p : as_read.positions) low = low.cwiseMin(p), high = high.cwiseMax(p);
+    EXPECT_EQ(layout["mesh"]["scale_to_mm"].get<double>(), 57.31 / (high - low).maxCoeff())
+        << "the scale the Unfolder recorded is the one patchgen used, to the last digit";
+  }
 }
 
 TEST_F(PlanCommandTest, InvalidMeshStopsAtTheCheck) {
