@@ -18,6 +18,8 @@ CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, 
     throw UsageError("pour rate and tilt period must be positive");
   if (!(options.pot_life_margin >= 0 && options.pot_life_margin < 1))
     throw UsageError("pot-life margin must be in [0, 1)");
+  if (!(options.pour_channel_overfill >= 0))
+    throw UsageError("pour-channel overfill must be >= 0, got " + std::to_string(options.pour_channel_overfill));
   if (!(mold.cavity_volume_ml > 0)) throw UsageError("the mold summary has no cavity volume");
   CastingRecipe r;
   r.resin = library.find(options.resin);
@@ -33,6 +35,14 @@ CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, 
   r.part_a_g = r.part_a_ml * m.density_a_g_per_ml;
   r.part_b_g = r.part_b_ml * m.density_b_g_per_ml;
   r.pour_s = r.pour_volume_ml / options.pour_rate_ml_per_s;
+  if (m.metered_by_volume) {
+    r.dispense.possible = true;
+    r.dispense.shot_volume_ml = r.cavity_volume_ml + r.vent_volume_ml +
+                                r.pour_channel_volume_ml * (1 + options.pour_channel_overfill);
+    r.dispense.ratio_a = m.ratio_volume_a;
+    r.dispense.ratio_b = m.ratio_volume_b;
+    r.dispense.flow_ml_s = options.pour_rate_ml_per_s;
+  }
 
   r.tilt.amplitude_deg = options.tilt_amplitude_deg > 0 ? options.tilt_amplitude_deg
                                                         : (mold.shaking_angle_deg > 0 ? mold.shaking_angle_deg : 10.0);
@@ -93,6 +103,11 @@ void write_recipe_json(const CastingRecipe& r, const std::filesystem::path& path
         {"period_s", r.tilt.period_s},
         {"start_s", r.tilt.start_s},
         {"duration_s", r.tilt.duration_s}}},
+      {"dispense", r.dispense.possible ? nlohmann::json{{"shot_volume_ml", r.dispense.shot_volume_ml},
+                                                        {"ratio_a", r.dispense.ratio_a},
+                                                        {"ratio_b", r.dispense.ratio_b},
+                                                        {"flow_ml_s", r.dispense.flow_ml_s}}
+                                       : nlohmann::json(nullptr)},
       {"orientation_up", vec(r.orientation_up)},
       {"pour_hole_mm", vec(r.pour_hole_mm)},
       {"vents_mm", vents},

@@ -22,6 +22,17 @@ struct RecipeOptions {
   double tilt_amplitude_deg = 0;          ///< 0: the shaking angle the vents were planned for
   double tilt_period_s = 4.0;             ///< one full rock, one side and back
   double pot_life_margin = 0.2;           ///< share of the pot life left unused at the end
+  double pour_channel_overfill = 0.25;    ///< extra share of the pour channel dosed by a pump, so
+                                          ///< the channel stays full while the cast settles
+};
+
+/// One shot of a meter-mix dispenser: mixed in the nozzle, so no cup waste.
+struct DispenseShot {
+  bool possible = false;     ///< false when the maker gives no volume ratio (gypsum: weighed)
+  double shot_volume_ml = 0; ///< cavity + pour channel + vents + the pour channel's overfill
+  double ratio_a = 0;        ///< parts of A by volume
+  double ratio_b = 0;        ///< parts of B by volume
+  double flow_ml_s = 0;      ///< A+B flow rate: the pour rate the funnel takes
 };
 
 /// Tilt program for bubble release.
@@ -44,6 +55,7 @@ struct CastingRecipe {
   double part_a_g = 0, part_b_g = 0;    ///< parts by weight
   double pour_s = 0;                    ///< pouring time at the pour rate
   TiltProgram tilt;                     ///< bubble release
+  DispenseShot dispense;                ///< the same cast dosed by a meter-mix pump
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting up in the input mesh's frame
   Eigen::Vector3d pour_hole_mm{0, 0, 0};    ///< pour hole, mold frame
   std::vector<Eigen::Vector3d> vents_mm;    ///< vents, mold frame

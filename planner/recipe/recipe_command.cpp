@@ -43,6 +43,11 @@ int run_recipe_command(int argc, char** argv, int first) {
   std::printf("  tilt +-%.1f deg every %.1f s from %.0f s for %.0f s (pot life %.0f s), demold after %.0f s\n",
               r.tilt.amplitude_deg, r.tilt.period_s, r.tilt.start_s, r.tilt.duration_s, r.resin.pot_life_s,
               r.resin.demold_s);
+  if (r.dispense.possible)
+    std::printf("  meter-mix pump: one shot of %.1f ml (no cup waste, pour channel overfilled), %g:%g at %.1f ml/s\n",
+                r.dispense.shot_volume_ml, r.dispense.ratio_a, r.dispense.ratio_b, r.dispense.flow_ml_s);
+  else
+    std::printf("  meter-mix pump: not possible, the maker of %s gives no ratio by volume (weigh it)\n", r.resin.name.c_str());
   std::printf("wrote %s\n", args.get("-o", "").c_str());
   return kExitOk;
 }

@@ -52,6 +52,7 @@ Resin parse_resin(const nlohmann::json& j, const std::string& where) {
         throw UsageError(at + ": mix_ratio_by_volume must be two positive numbers [A, B]");
       r.ratio_volume_a = volume[0];
       r.ratio_volume_b = volume[1];
+      r.metered_by_volume = true;
       const double va = volume[0] / (volume[0] + volume[1]);
       r.density_a_g_per_ml = r.mixed_density_g_per_ml * fa / va;
       r.density_b_g_per_ml = r.mixed_density_g_per_ml * fb / (1 - va);

@@ -110,6 +110,26 @@ TEST(RecipeCasting, UserLibraryExtendsAndOverridesTheBundledOne) {
   EXPECT_EQ(merged.resins.size(), bundled().resins.size() + 1);
 }
 
+// A meter-mix pump mixes in its nozzle: no cup waste, but the pour channel gets its overfill.
+TEST(RecipeCasting, DispenseShotIsTheCastVolumeWithoutCupWastePlusTheChannelOverfill) {
+  RecipeOptions o;
+  o.waste_fraction = 0.10;
+  o.pour_channel_overfill = 0.25;
+  const CastingRecipe r = plan_recipe(summary(100), bundled(), o);
+  ASSERT_TRUE(r.dispense.possible);
+  EXPECT_NEAR(r.dispense.shot_volume_ml, 100 + 1.0 + 2.0 * 1.25, 1e-9);
+  EXPECT_LT(r.dispense.shot_volume_ml, r.pour_volume_ml) << "no cup waste";
+  EXPECT_EQ(r.dispense.ratio_a, 1);
+  EXPECT_EQ(r.dispense.ratio_b, 1);
+  EXPECT_DOUBLE_EQ(r.dispense.flow_ml_s, o.pour_rate_ml_per_s);
+  const CastingRecipe epoxy_like = plan_recipe(summary(100), bundled(), {.resin = "Smooth-Cast 305"});
+  EXPECT_EQ(epoxy_like.dispense.ratio_a / epoxy_like.dispense.ratio_b,
+            epoxy_like.resin.ratio_volume_a / epoxy_like.resin.ratio_volume_b);
+  EXPECT_THROW(plan_recipe(summary(100), bundled(), {.pour_channel_overfill = -0.1}), UsageError);
+  const CastingRecipe gypsum = plan_recipe(summary(100), bundled(), {.resin = "USG Hydro-Stone gypsum cement"});
+  EXPECT_FALSE(gypsum.dispense.possible) << "gypsum has no volume ratio: it is weighed, not pumped";
+}
+
 TEST(RecipeCasting, RecipeJsonHasTheDesignKeys) {
   const fs::path file = fs::temp_directory_path() / ("recipe_" + std::to_string(::getpid()) + ".json");
   write_recipe_json(plan_recipe(summary(80), bundled()), file);
@@ -122,6 +142,9 @@ TEST(RecipeCasting, RecipeJsonHasTheDesignKeys) {
   for (const char* key : {"name", "mix_ratio_by_volume", "mix_ratio_by_weight", "density_g_per_ml"})
     EXPECT_TRUE(j["resin"].contains(key)) << key;
   for (const char* key : {"amplitude_deg", "period_s", "duration_s"}) EXPECT_TRUE(j["tilt"].contains(key)) << key;
+  for (const char* key : {"shot_volume_ml", "ratio_a", "ratio_b", "flow_ml_s"})
+    EXPECT_TRUE(j["dispense"].contains(key)) << key;
+  EXPECT_NEAR(j["dispense"]["shot_volume_ml"].get<double>(), 80 + 1 + 2 * 1.25, 1e-9);
   EXPECT_EQ(j["vents_mm"].size(), 1u);
 }
 
