@@ -647,11 +647,15 @@ int cmd_estop(const CommandLine& line, std::ostream& out, std::ostream& err) {
     targets.dispenser = dispenser.get();
   }
   if (!tilt_ep.empty()) {
-    tilt_bus = std::make_unique<ModbusBus>(io, bus_options(line, tilt_ep));
-    tilt_bus->start();
+    // One RTU line carries both devices: one bus for both, as on real RS-485.
+    const bool shared = dispenser_bus && tilt_ep == dispenser_ep;
+    if (!shared) {
+      tilt_bus = std::make_unique<ModbusBus>(io, bus_options(line, tilt_ep));
+      tilt_bus->start();
+    }
     ModbusTiltTableOptions options;
     options.slave_id = tilt_slave;
-    tilt = std::make_unique<ModbusTiltTable>(io, *tilt_bus, options);
+    tilt = std::make_unique<ModbusTiltTable>(io, shared ? *dispenser_bus : *tilt_bus, options);
     targets.tilt = tilt.get();
   }
   bool done = false;

@@ -1,6 +1,7 @@
 #include "modbus/modbus_bus.h"
 
 #include <modbus/modbus.h>
+#include <sys/file.h>
 
 #include <boost/asio/post.hpp>
 #include <cerrno>
@@ -258,6 +259,14 @@ bool ModbusBus::connect() {
   }
   if (modbus_connect(as_ctx(ctx_)) != 0) {
     modbus_close(as_ctx(ctx_));
+    return false;
+  }
+  // An RTU line is one process's: a second master on it would garble every frame.
+  if (options_.endpoint.kind == ModbusEndpoint::Kind::kRtu &&
+      ::flock(modbus_get_socket(as_ctx(ctx_)), LOCK_EX | LOCK_NB) != 0) {
+    modbus_close(as_ctx(ctx_));
+    std::lock_guard lock(mutex_);
+    ++stats_.refused_in_use;
     return false;
   }
   link_up_ = true;

@@ -89,6 +89,7 @@ struct ModbusBusStats {
   std::uint64_t link_losses = 0;   ///< times the link went down
   std::uint64_t reconnects = 0;    ///< successful connections after the first
   std::uint64_t refused_full = 0;  ///< requests refused with kQueueFull
+  std::uint64_t refused_in_use = 0;  ///< RTU connections refused: another process holds the line
   std::uint64_t wire_bytes = 0;    ///< RTU: bytes of requests and replies on the line (estimate)
   double busy_s = 0;               ///< time the worker spent in transactions, s
 };

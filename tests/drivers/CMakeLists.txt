@@ -29,3 +29,5 @@ flexcast_hil_gtest(drivers_cellio_test SOURCES cellio_test.cpp
 add_dependencies(drivers_cellio_test cellio)
 flexcast_hil_gtest(drivers_modbus_dispenser_hil_test SOURCES modbus_dispenser_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
+flexcast_hil_gtest(drivers_shared_rtu_line_hil_test SOURCES shared_rtu_line_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)

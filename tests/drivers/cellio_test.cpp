@@ -185,6 +185,14 @@ TEST_F(DriversCellio, TiltRefusesMoveBeforeHomeThenMovesAndRocks) {
   EXPECT_NE(rock.output.find("rock_cycles_done: 3"), std::string::npos) << rock.output;
 }
 
+TEST_F(DriversCellio, EstopOfBothDevicesOnTheSharedRtuLineUsesOneBus) {
+  const std::string line = "rtu:" + sim_->modbus_rtu_link;
+  CellioRun run = cellio("estop --dispenser " + line + " --tilt " + line + " --timeout-s 0.3");
+  EXPECT_EQ(run.code, kCellioOk) << run.output;
+  EXPECT_NE(run.output.find("dispenser: stopped"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("tilt: stopped"), std::string::npos) << run.output;
+}
+
 TEST_F(DriversCellio, EstopReachesEveryDevice) {
   CellioRun run = cellio("estop " + endpoints_ + " --start-wait-s 0.1");
   EXPECT_EQ(run.code, kCellioOk) << run.output;

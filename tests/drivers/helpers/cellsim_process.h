@@ -69,6 +69,8 @@ class CellsimProcess {
           dispenser_unit = j["dispenser"]["unit_id"].get<int>();
           tilt_port = j["tilt"]["tcp"]["port"].get<int>();
           tilt_unit = j["tilt"]["unit_id"].get<int>();
+          if (j.contains("modbus_rtu")) modbus_rtu_link = j["modbus_rtu"]["link"].get<std::string>();
+          time_scale = j.value("time_scale", 1.0);
           return true;
         }
       }
@@ -113,6 +115,8 @@ class CellsimProcess {
   int dispenser_unit = 1;           ///< its unit id
   int tilt_port = 0;                ///< Modbus TCP port of the tilt table
   int tilt_unit = 2;                ///< its unit id
+  std::string modbus_rtu_link;      ///< symlink to the pty of the shared RTU line (both devices)
+  double time_scale = 1;            ///< device seconds per wall second
 
  private:
   void signal_and_wait(int sig) {
