@@ -55,6 +55,8 @@ ClientReply failure(ClientFailure kind, std::string error) {
 
 }  // namespace
 
+bool valid_api_url(const std::string& url) { return parse_url(url).has_value(); }
+
 ApiClient::ApiClient(ClientOptions options) : options_(std::move(options)) {}
 
 ClientReply ApiClient::get(const std::string& path) const { return request("GET", path, ""); }

@@ -34,6 +34,9 @@ struct ClientOptions {
   std::chrono::milliseconds timeout{10000};   ///< deadline of one request
 };
 
+/// True when `url` is http://HOST[:PORT][/PREFIX], the URLs ApiClient takes.
+bool valid_api_url(const std::string& url);
+
 /// A client of the cell API.
 class ApiClient {
  public:

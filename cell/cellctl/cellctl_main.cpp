@@ -26,6 +26,10 @@ struct Connection {
 };
 
 int with_client(const Connection& c, const std::function<int(const CellctlIo&)>& verb) {
+  if (!valid_api_url(c.url)) {
+    std::cerr << "cellctl: --url " << c.url << " is not http://HOST[:PORT]\n";
+    return kExitUsage;
+  }
   std::string error;
   const std::string token = resolve_token(c.token_file, c.state_dir, error);
   if (token.empty()) {

@@ -1,3 +1,8 @@
 # cellctl tests: the dry run against hand-computed timelines, and the cellctl binary driving an
 # API server (in-test MiniCell) and the real celld --sim (these hold the cell_hil lock).
 flexcast_gtest(cell_dry_run_test SOURCES dry_run_test.cpp LIBS flexcast_cell_dry_run)
+add_executable(cellctl_verbs_test cellctl_test.cpp)
+target_link_libraries(cellctl_verbs_test PRIVATE flexcast_test_mini_cell GTest::gtest_main)
+target_compile_definitions(cellctl_verbs_test PRIVATE FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(cellctl_verbs_test cellctl)
+gtest_discover_tests(cellctl_verbs_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 RESOURCE_LOCK cell_hil)
