@@ -198,6 +198,8 @@ void Controller::answer_prompt(Prompt& prompt, const std::string& answer) {
     Tray& t = b.trays.at(prompt.tray);
     if (t.phase == TrayPhase::kPrepare) t.phase = TrayPhase::kPour;
     works.push_back(save_tray(b.id, t));
+  } else if (prompt.kind == PromptKind::kRefill) {
+    refill_reservoirs();
   } else if (prompt.kind == PromptKind::kMoldChange) {
     for (int slot : prompt.molds) {
       b.molds[slot].casts = 0;
@@ -224,6 +226,30 @@ void Controller::answer_prompt(Prompt& prompt, const std::string& answer) {
     }
   }
   schedule_pump();
+}
+
+void Controller::refill_reservoirs() {
+  // The operator filled both reservoirs: the dispenser is told how much went in (to capacity).
+  const drivers::DispenserStatus s = devices_.dispenser().read();
+  const std::pair<drivers::ResinPart, double> parts[] = {
+      {drivers::ResinPart::kA, s.reservoir_capacity_ml - s.reservoir_a_ml},
+      {drivers::ResinPart::kB, s.reservoir_capacity_ml - s.reservoir_b_ml}};
+  for (const auto& [part, volume] : parts) {
+    if (!(volume > 0)) continue;
+    const std::string name = part == drivers::ResinPart::kA ? "A" : "B";
+    persist(log_step(batch_->id, "refill", name + " +" + std::to_string(volume) + " mL", clock_.now_s()),
+            [this, part = part, volume = volume, name] {
+              ++inflight_;
+              devices_.dispenser().refill(part, volume, [this, name, alive = std::weak_ptr<bool>(alive_)](
+                                                             std::error_code ec) {
+                if (alive.expired()) return;
+                --inflight_;
+                if (ec) emit({{"type", "refill_failed"}, {"part", name}, {"error", ec.message()}});
+                devices_.dispenser().refresh([](std::error_code, const drivers::DispenserStatus&) {});
+                schedule_pump();
+              });
+            });
+  }
 }
 
 void Controller::schedule_auto_answer(const Prompt& prompt) {

@@ -147,6 +147,7 @@ class Controller final : public CellApi {
   void open_prompt(Prompt prompt);
   void answer_prompt(Prompt& prompt, const std::string& answer);
   void schedule_auto_answer(const Prompt& prompt);
+  void refill_reservoirs();
   void at(double cell_s, std::function<void()> fn);
   void emit(nlohmann::json event);
   nlohmann::json prompt_json(const Prompt& prompt) const;

@@ -366,26 +366,53 @@ void Controller::on_shot_done(int tray_index, std::uint32_t shot_id, std::error_
   Shot& shot = b.shots.at(shot_id);
   Replica& replica = b.replicas.at(shot.replica_id);
   Tray& tray = b.trays.at(tray_index);
-  const double now = clock_.now_s();
-  const bool uncertain = ec && ec != drivers::make_error_code(drivers::DriverError::kDeviceAlarm) &&
-                         ec != drivers::make_error_code(drivers::DriverError::kAborted);
-  if (uncertain) {
+  using drivers::DriverError;
+  if (ec == drivers::make_error_code(DriverError::kNotEnoughResin)) {
+    // Refused before anything was written: the same id is poured after the refill.
+    suspend_for(PromptKind::kRefill, "resin low: the dispenser refused shot " +
+                                         std::to_string(shot_id) + " (" + result.message +
+                                         "). Refill, confirm, then unhold");
+    schedule_pump();
+    return;
+  }
+  if (ec == drivers::make_error_code(DriverError::kShotIdUsed)) {
+    // Another host used ids past ours: the replica gets a fresh id above the device's.
+    next_shot_id_ = std::max(next_shot_id_, result.device_last_shot_id + 1);
+    shot.state = ShotState::kNotStarted;
+    Shot fresh = shot;
+    fresh.id = next_shot_id_++;
+    fresh.state = ShotState::kJournalled;
+    b.shots[fresh.id] = fresh;
+    replica.shot_id = fresh.id;
+    persist(all_of({save_shot(b.id, shot), save_shot(b.id, fresh), save_replica(b.id, replica),
+                    log_step(b.id, "shot", "id " + std::to_string(shot_id) + " used on the device; "
+                             "replica " + std::to_string(replica.id) + " gets id " +
+                             std::to_string(fresh.id), clock_.now_s())}));
+    schedule_pump();
+    return;
+  }
+  const bool ended = !ec || ec == drivers::make_error_code(DriverError::kDeviceAlarm) ||
+                     ec == drivers::make_error_code(DriverError::kShortShot) ||
+                     ec == drivers::make_error_code(DriverError::kAborted);
+  if (!ended) {
     // Timeout or lost link: the shot may or may not have run; unhold reconciles it by its id.
     suspend_for(PromptKind::kFault, "dispenser: shot " + std::to_string(shot_id) + " did not report (" +
                                         ec.message() + "); unhold checks it against the device");
     schedule_pump();
     return;
   }
-  const double dispensed = ec ? devices_.dispenser().read().shot_dispensed_ml : result.dispensed_ml;
-  settle_shot(shot, dispensed, now, ec ? "alarm: " + ec.message() : "");
+  std::string why;
+  if (ec) why = ec.message() + (result.message.empty() ? "" : ": " + result.message);
+  settle_shot(shot, result.dispensed_ml, clock_.now_s(), why);
   b.molds[replica.slot].casts += 1;
   persist(all_of({save_shot(b.id, shot), save_replica(b.id, replica), save_tray(b.id, tray),
                   save_mold(b.id, b.molds[replica.slot])}));
-  if (ec == drivers::make_error_code(drivers::DriverError::kDeviceAlarm)) {
+  if (ec && ec != drivers::make_error_code(DriverError::kAborted)) {
     std::string names;
-    for (const std::string& a : devices_.dispenser().read().alarms) names += (names.empty() ? "" : ", ") + a;
-    suspend_for(PromptKind::kFault, "dispenser alarm during shot " + std::to_string(shot_id) + " (" +
-                                        names + "): its replica is scrapped; fix the cause, then unhold");
+    for (const std::string& a : result.alarms) names += (names.empty() ? "" : ", ") + a;
+    suspend_for(PromptKind::kFault, "dispenser: shot " + std::to_string(shot_id) + " cut short (" +
+                                        (names.empty() ? why : names) +
+                                        "): its replica is scrapped; fix the cause, then unhold");
   }
   schedule_pump();
 }

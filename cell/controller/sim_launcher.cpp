@@ -62,6 +62,7 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
     args.push_back("--faults");
     args.push_back(options.faults);
   }
+  args.insert(args.end(), options.extra_args.begin(), options.extra_args.end());
   const std::string log = (dir / "cellsim.log").string();
   const pid_t pid = fork();
   if (pid < 0) return {launch.endpoints, -1, "cannot fork cellsim"};

@@ -5,6 +5,7 @@
 #include <sys/types.h>
 
 #include <string>
+#include <vector>
 
 namespace flexcast::cell {
 
@@ -16,6 +17,7 @@ struct SimOptions {
   std::string faults;          ///< --faults ("" = none)
   long seed = 1;               ///< --seed
   double wait_s = 15;          ///< how long to wait for endpoints.json, s
+  std::vector<std::string> extra_args;  ///< more cellsim options (e.g. fixed Modbus ports)
 };
 
 /// Outcome of start_or_reuse_cellsim().

@@ -20,6 +20,7 @@ function(cell_hil_test name)
 endfunction()
 
 cell_hil_test(cell_batch_hil_test)
+cell_hil_test(cell_faults_hil_test)
 cell_hil_test(cell_crash_hil_test)
 target_link_libraries(cell_crash_hil_test PRIVATE flexcast_cellctl)
 add_dependencies(cell_crash_hil_test celld)

@@ -1,0 +1,203 @@
+// Faults during a batch, end to end against cellsim: low resin, a dispenser alarm, a printer
+// thermal runaway, a lost link and an emergency stop each put the batch in the right state, and
+// the batch (or the next one) recovers with the totals still right.
+#include <gtest/gtest.h>
+
+#include "controller/sim_launcher.h"
+#include "helpers/cell_fixture.h"
+#include "helpers/journal_check.h"
+
+namespace flexcast::cell {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::CellUnderTest;
+
+// A cellsim on a state directory of the test's, restartable on the same ports and logs.
+class RestartableSim {
+ public:
+  explicit RestartableSim(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  ~RestartableSim() { stop_cellsim(pid_); }
+  bool start(const std::string& faults) {
+    SimOptions options;
+    options.cellsim = std::string(FLEXCAST_BUILD_DIR) + "/sim/cellsim";
+    options.state_dir = dir_.string();
+    options.time_scale = 300;
+    options.faults = faults;
+    options.seed = 3;
+    if (dispenser_port_ > 0)
+      options.extra_args = {"--dispenser-port", std::to_string(dispenser_port_), "--tilt-port",
+                            std::to_string(tilt_port_)};
+    const SimLaunch launch = start_or_reuse_cellsim(options);
+    if (!launch.error.empty()) {
+      ADD_FAILURE() << launch.error;
+      return false;
+    }
+    pid_ = launch.started;
+    std::ifstream in(launch.endpoints);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    dispenser_port_ = j["dispenser"]["tcp"]["port"].get<int>();
+    tilt_port_ = j["tilt"]["tcp"]["port"].get<int>();
+    return true;
+  }
+  void kill_now() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  /// A view with the log readers of CellsimProcess.
+  drivers::testing::CellsimProcess& logs() {
+    view_.state_dir = dir_;
+    return view_;
+  }
+  CellConfig config(const std::filesystem::path& state) {
+    CellConfig c;
+    c.state_dir = state.string();
+    c.molds.slots = 8;
+    c.molds.wear_limit_casts = 1000;
+    c.tilt.tray_capacity = 4;
+    EXPECT_EQ(apply_endpoints((dir_ / "endpoints.json").string(), c), "");
+    c.modbus.response_timeout_s = 0.1;
+    c.modbus.reconnect_interval_s = 0.1;
+    return c;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  pid_t pid_ = -1;
+  int dispenser_port_ = 0;
+  int tilt_port_ = 0;
+  drivers::testing::CellsimProcess view_;
+};
+
+class CellFaultsHil : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::write_job(dir_.path / "job");
+    std::filesystem::create_directories(dir_.path / "state");
+  }
+  void TearDown() override { sim_.logs().state_dir.clear(); }
+  void start_cell(const std::string& faults) {
+    ASSERT_TRUE(sim_.start(faults));
+    config_ = sim_.config(dir_.path / "state");
+    cell_ = std::make_unique<CellUnderTest>(config_, AutoOperator{20, 0});
+    ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->ready(); }, 10s));
+  }
+  void submit_and_start(int replicas, int molds) {
+    const ApiOutcome submitted = cell_->controller->submit(
+        {{"job_dir", (dir_.path / "job").string()}, {"replicas", replicas}, {"molds", molds}});
+    ASSERT_EQ(submitted.http_status, 202) << submitted.error;
+    ASSERT_EQ(cell_->command("start"), 202);
+  }
+  nlohmann::json batch() const { return cell_->controller->status()["batch"]; }
+  std::string reason() const { return cell_->controller->status().value("reason", ""); }
+  bool open_prompt(const std::string& kind, std::string* id = nullptr) const {
+    for (const nlohmann::json& p : cell_->controller->prompts()) {
+      if (p["kind"] == kind) {
+        if (id) *id = p["id"].get<std::string>();
+        return true;
+      }
+    }
+    return false;
+  }
+  void expect_complete(int good) {
+    ASSERT_TRUE(cell_->wait_state("Complete", 90s)) << cell_->controller->status().dump(2);
+    EXPECT_EQ(batch()["good"], good);
+    testing::expect_shots_match(sim_.logs(), config_.journal_path(), 20.0);
+  }
+
+  testing::TempDir dir_;
+  RestartableSim sim_{dir_.path / "sim"};
+  CellConfig config_;
+  std::unique_ptr<CellUnderTest> cell_;
+};
+
+TEST_F(CellFaultsHil, LowResinSuspendsWithARefillPromptAndRecoversAfterTheRefill) {
+  // 90 mL of A: after five 20 mL shots (13.3 mL of A each) less than a shot plus the reserve.
+  start_cell("dispenser.reservoir_a_ml=90");
+  submit_and_start(8, 4);
+  ASSERT_TRUE(cell_->wait_state("Suspended", 60s)) << cell_->controller->status().dump(2);
+  std::string refill;
+  EXPECT_TRUE(open_prompt("refill", &refill)) << cell_->controller->prompts().dump(2);
+  EXPECT_NE(reason().find("resin low"), std::string::npos) << reason();
+  EXPECT_EQ(batch()["shots"], 5);
+  // Unhold without refilling changes nothing.
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return reason().find("unhold failed") != std::string::npos; }, 10s));
+  EXPECT_EQ(cell_->state(), "Suspended");
+  EXPECT_EQ(cell_->controller->confirm(refill, "confirm").http_status, 200);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] {
+    return cell_->devices.dispenser().read().reservoir_a_ml > 1000;
+  }, 10s));
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  expect_complete(8);
+}
+
+TEST_F(CellFaultsHil, DispenserAlarmScrapsTheShortShotAndRecoversOnUnhold) {
+  start_cell("dispenser.stall_at_shot=3");
+  submit_and_start(6, 4);
+  ASSERT_TRUE(cell_->wait_state("Suspended", 60s)) << cell_->controller->status().dump(2);
+  EXPECT_TRUE(open_prompt("fault"));
+  EXPECT_EQ(batch()["scrapped"], 1);
+  const auto shots = testing::journal_shots(config_.journal_path());
+  ASSERT_TRUE(shots.count(3));
+  EXPECT_EQ(shots.at(3).state, "short");
+  EXPECT_LT(shots.at(3).dispensed_ml, 19.0);
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  expect_complete(6);
+  EXPECT_EQ(batch()["scrapped"], 1);
+}
+
+TEST_F(CellFaultsHil, PrinterThermalRunawaySuspendsAndTheSupportIsPrintedAgain) {
+  start_cell("printer.thermal_runaway_at_s=450");
+  submit_and_start(4, 4);
+  ASSERT_TRUE(cell_->wait_state("Suspended", 60s)) << cell_->controller->status().dump(2);
+  EXPECT_NE(reason().find("printer"), std::string::npos) << reason();
+  const int printed_before = batch()["supports_ready"].get<int>();
+  EXPECT_LT(printed_before, 4);
+  // The halted printer needs a power cycle: cellsim restarts on the same ports and logs.
+  sim_.kill_now();
+  ASSERT_TRUE(sim_.start(""));
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
+      << cell_->controller->status().dump(2);
+  expect_complete(4);
+  EXPECT_EQ(testing::complete_prints(sim_.logs()), 4);
+}
+
+TEST_F(CellFaultsHil, LostLinksSuspendAndReconnectOnUnhold) {
+  start_cell("");
+  submit_and_start(8, 4);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
+  sim_.kill_now();
+  ASSERT_TRUE(cell_->wait_state("Suspended", 20s)) << cell_->controller->status().dump(2);
+  EXPECT_NE(reason().find("lost"), std::string::npos) << reason();
+  ASSERT_TRUE(sim_.start(""));
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
+      << cell_->controller->status().dump(2);
+  expect_complete(8);
+}
+
+TEST_F(CellFaultsHil, EmergencyStopAbortsScrapsPouredMoldsAndTheNextBatchReusesTheSupports) {
+  start_cell("");
+  submit_and_start(8, 4);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
+  ASSERT_EQ(cell_->command("estop"), 202);
+  ASSERT_TRUE(cell_->wait_state("Aborted", 20s)) << cell_->controller->status().dump(2);
+  EXPECT_EQ(batch()["in_progress"], 0);
+  EXPECT_GE(batch()["scrapped"].get<int>(), 2);
+  EXPECT_EQ(cell_->command("unhold"), 409);
+  ASSERT_EQ(cell_->command("reset"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
+  // The printer is halted by M112, and is not needed: the four supports are in the inventory.
+  submit_and_start(4, 4);
+  EXPECT_EQ(batch()["supports_ready"], 4);
+  expect_complete(4);
+  EXPECT_EQ(testing::started_prints(sim_.logs()), 4);
+}
+
+}  // namespace
+}  // namespace flexcast::cell
