@@ -3,7 +3,8 @@
 # share the cell_hil resource lock). tests/cell/api and tests/cell/cellctl belong to the API.
 function(cell_test name)
   flexcast_gtest(${name} SOURCES ${name}.cpp LIBS flexcast_cell)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
+                                             ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
 # A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap.
@@ -18,6 +19,11 @@ function(cell_hil_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 RESOURCE_LOCK cell_hil)
 endfunction()
+
+cell_test(cell_config_test)
+cell_test(cell_packml_test)
+cell_test(cell_schedule_test)
+cell_test(cell_journal_test)
 
 cell_hil_test(cell_batch_hil_test)
 cell_hil_test(cell_faults_hil_test)
