@@ -100,6 +100,8 @@ int main(int argc, char** argv) {
   auto* wait = app.add_subcommand("wait", "wait until the batch is Complete, Held, Aborted or Stopped");
   wait->add_option("--timeout", wait_options.timeout_s, "give up after S seconds (0: never)")->capture_default_str();
   wait->add_option("--poll", wait_options.poll_s, "seconds between status requests")->capture_default_str();
+  wait->add_flag("--ready", wait_options.until_ready,
+                 "wait only until celld has started up and takes commands (then exit 0)");
   wait->callback([&] { run([&](const CellctlIo& io) { return run_wait(io, wait_options); }); });
 
   DryRunFlags dry;

@@ -139,11 +139,14 @@ int run_wait(const CellctlIo& io, const WaitOptions& options) {
     json doc;
     if (const int code = get_json(io, "/api/status", doc); code != kExitOk) return code;
     const std::string state = doc.value("state", std::string());
-    if (!doc.contains("batch") || doc["batch"].is_null()) {
+    if (options.until_ready) {
+      if (doc.value("ready", true)) return kExitOk;
+    } else if (!doc.contains("batch") || doc["batch"].is_null()) {
       io.err << "cellctl: no batch to wait for (state " << state << ")\n";
       return kExitRefused;
     }
-    const int code = state == "Complete" ? kExitOk
+    const int code = options.until_ready ? -1
+                     : state == "Complete" ? kExitOk
                      : state == "Held"   ? kExitHeld
                      : state == "Aborted" ? kExitAborted
                      : state == "Stopped" ? kExitStopped
@@ -153,7 +156,8 @@ int run_wait(const CellctlIo& io, const WaitOptions& options) {
       return code;
     }
     if (options.timeout_s > 0 && clock::now() >= deadline) {
-      io.err << "cellctl: still " << state << " after " << options.timeout_s << " s\n";
+      io.err << "cellctl: still " << (options.until_ready ? "starting" : state) << " after "
+             << options.timeout_s << " s\n";
       return kExitWaitTimeout;
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(options.poll_s));

@@ -57,8 +57,10 @@ int run_confirm(const CellctlIo& io, const std::string& prompt_id, const std::st
 struct WaitOptions {
   double timeout_s = 0;  ///< give up after this long, s (0: wait for ever)
   double poll_s = 0.5;   ///< time between status requests, s
+  bool until_ready = false;  ///< wait only until celld has started up (status `ready`), exit 0
 };
-/// `wait [--timeout S]`: until the batch is Complete (0), Held (10), Aborted (11) or Stopped (12).
+/// `wait [--timeout S] [--ready]`: until the batch is Complete (0), Held (10), Aborted (11) or
+/// Stopped (12); with --ready, until celld has reconciled with its devices and takes commands (0).
 int run_wait(const CellctlIo& io, const WaitOptions& options);
 
 }  // namespace flexcast::cell

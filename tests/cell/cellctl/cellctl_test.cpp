@@ -164,6 +164,7 @@ TEST(CellctlVerbs, WaitExitsWithTheBatchsState) {
   ApiTestServer server;
   Cellctl cellctl(server.port());
   EXPECT_EQ(cellctl("wait --timeout 1").exit_code, 4);  // no batch to wait for
+  EXPECT_EQ(cellctl("wait --ready --timeout 1").exit_code, 0);  // but the cell is up
   ASSERT_EQ(cellctl("submit " + cellctl.job_dir().string() + " --replicas 5 --molds 1").exit_code, 0);
   ASSERT_EQ(cellctl("start").exit_code, 0);
   CellctlRun r = cellctl("wait --timeout 0.3 --poll 0.05");
