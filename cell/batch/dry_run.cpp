@@ -240,7 +240,8 @@ class DryRun {
     const OperatorConfig& op = options_.operator_timing;
     if (prompt.kind == "prepare") return op.prepare_s;
     if (prompt.kind == "demold") return op.demold_s;
-    return op.mold_change_s * static_cast<double>(prompt.molds.size());
+    // One person fits the molds one by one; the auto-operator answers any prompt in its time.
+    return op.mold_change_s * (options_.one_operator ? static_cast<double>(prompt.molds.size()) : 1.0);
   }
 
   void advance_operator() {

@@ -15,8 +15,8 @@
 //     ─► cure until last shot + demold_s ─► one demold prompt per replica (good/faulty)
 //     ─► next cycle with the replicas still needed, until the target of good replicas
 //   operator: one person answers the open prompts oldest first, each taking its operator time
-//   (or, with one_operator = false, every prompt is answered its time after it opens, as
-//   `celld --auto-operator` does).
+//   (or, with one_operator = false, every prompt is answered its time after it opens, once per
+//   prompt whatever the molds, as `celld --auto-operator` does).
 //
 // The daemon calls run_dry_run() for its planned finish time, with options from its config.
 

@@ -1,7 +1,13 @@
 # cell/cellctl: the operator's command line over the cell API, and the batch dry run it shares
-# with celld (cell/batch/dry_run.cpp, built here until flexcast_cell lists it).
-add_library(flexcast_cell_dry_run STATIC ${PROJECT_SOURCE_DIR}/cell/batch/dry_run.cpp)
-target_link_libraries(flexcast_cell_dry_run PUBLIC flexcast_cell)
+# with celld (cell/batch/dry_run.cpp: part of flexcast_cell once that lists it, built here before).
+get_target_property(flexcast_cell_sources flexcast_cell SOURCES)
+if("batch/dry_run.cpp" IN_LIST flexcast_cell_sources)
+  add_library(flexcast_cell_dry_run INTERFACE)
+  target_link_libraries(flexcast_cell_dry_run INTERFACE flexcast_cell)
+else()
+  add_library(flexcast_cell_dry_run STATIC ${PROJECT_SOURCE_DIR}/cell/batch/dry_run.cpp)
+  target_link_libraries(flexcast_cell_dry_run PUBLIC flexcast_cell)
+endif()
 
 add_library(flexcast_cellctl STATIC api_client.cpp cellctl_format.cpp cellctl_verbs.cpp cellctl_dry_run.cpp)
 target_include_directories(flexcast_cellctl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -162,6 +162,28 @@ TEST(CellDryRun, EveryPlanMeetsItsTargetAndNeverBeatsItsLowerBound) {
           }
 }
 
+TEST(CellDryRun, TheAutoOperatorAnswersEachPromptInItsTimeAtOnce) {
+  DryRunOptions o;
+  o.tilt.tray_capacity = 2;
+  o.wear_limit_casts = 1;
+  o.one_operator = false;
+  const DryRunResult r = run_dry_run(hand_job(), hand_support(), 4, 2, o);
+  ASSERT_EQ(r.error, "");
+  // Cycle 1 as in OneTrayOneCycleByHand, but both demolds run at once: 580-610. Then both molds
+  // are worn: one prompt for two molds, 300 s; prepare 910-970; the mixer idled 690 s (over the
+  // pot life): purge 970-971.5; shots 971.5-981.5; cure to 1281.5.
+  expect_timeline(r, {{"prepare", 1, 210, 210, 270, "confirm"},
+                      {"demold", 1, 580, 580, 610, "good"},
+                      {"demold", 1, 580, 580, 610, "good"},
+                      {"mold_change", 1, 610, 610, 910, "confirm"},
+                      {"prepare", 1, 910, 910, 970, "confirm"},
+                      {"demold", 1, 1281.5, 1281.5, 1311.5, "good"},
+                      {"demold", 1, 1281.5, 1281.5, 1311.5, "good"}});
+  EXPECT_DOUBLE_EQ(r.makespan_s, 1311.5);
+  EXPECT_EQ(r.purges, 1);
+  EXPECT_EQ(r.mold_changes, 2);
+}
+
 TEST(CellDryRun, BadRequestsNameTheField) {
   EXPECT_NE(run_dry_run(hand_job(), hand_support(), 0, 2).error.find("replicas"), std::string::npos);
   EXPECT_NE(run_dry_run(hand_job(), hand_support(), 2, 0).error.find("molds"), std::string::npos);
