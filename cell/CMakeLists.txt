@@ -9,6 +9,7 @@ add_library(flexcast_cell STATIC
     batch/batch_model.cpp
     batch/job.cpp
     batch/schedule.cpp
+    batch/dry_run.cpp
     controller/cell_devices.cpp
     controller/controller.cpp
     controller/controller_flow.cpp

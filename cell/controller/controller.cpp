@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "batch/dry_run.h"
 #include "batch/schedule.h"
 
 namespace flexcast::cell {
@@ -308,6 +309,40 @@ nlohmann::json Controller::prompt_json(const Prompt& p) const {
   return j;
 }
 
+double Controller::planned_finish() const {
+  const Batch& b = *batch_;
+  if (b.finished_s >= 0) return b.finished_s;
+  const int remaining = b.target - b.count(ReplicaState::kGood);
+  int supports = 0;
+  for (const Mold& m : b.molds) supports += m.support_id != 0 ? 1 : 0;
+  const std::tuple<std::int64_t, int, int, int> key{b.id, remaining, supports,
+                                                    static_cast<int>(b.state)};
+  if (finish_cache_ && finish_cache_->first == key) return finish_cache_->second;
+  // The dry run's discrete-event model of this flow (batch/dry_run.h), from the state now.
+  DryRunOptions o = dry_run_options(options_.config);
+  o.supports_in_stock = supports;
+  if (options_.auto_operator) {
+    o.one_operator = false;
+    o.faulty_fraction = options_.auto_operator->faulty_fraction;
+    o.operator_timing.prepare_s = options_.auto_operator->delay_s;
+    o.operator_timing.demold_s = options_.auto_operator->delay_s;
+    o.operator_timing.mold_change_s = options_.auto_operator->delay_s;
+  }
+  if (!support_estimate_) {
+    std::string error;
+    support_estimate_ = read_support_estimate(b.job.support_gcode, error);
+  }
+  double finish = planned_finish_s(b, options_.config, clock_.now_s());
+  if (remaining <= 0) {
+    finish = clock_.now_s();
+  } else {
+    const DryRunResult plan = run_dry_run(b.job, *support_estimate_, remaining, b.mold_count, o);
+    if (plan.error.empty()) finish = clock_.now_s() + plan.makespan_s;
+  }
+  finish_cache_ = std::make_pair(key, finish);
+  return finish;
+}
+
 nlohmann::json Controller::batch_json() const {
   if (!batch_) return nullptr;
   const Batch& b = *batch_;
@@ -342,7 +377,7 @@ nlohmann::json Controller::batch_json() const {
           {"created_s", b.created_s},
           {"started_s", b.started_s},
           {"finished_s", b.finished_s},
-          {"planned_finish_s", planned_finish_s(b, options_.config, clock_.now_s())}};
+          {"planned_finish_s", planned_finish()}};
 }
 
 nlohmann::json Controller::status() const {
@@ -504,6 +539,8 @@ void Controller::create_batch(const Job& job, int target, int molds) {
     works.push_back(save_tray(b.id, tray));
   }
   batch_ = std::move(b);
+  support_estimate_.reset();
+  finish_cache_.reset();
   persist(all_of(std::move(works)));
   emit({{"type", "batch"}, {"batch", batch_json()}});
 }

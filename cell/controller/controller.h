@@ -24,9 +24,11 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include "api/cell_api.h"
 #include "batch/batch_model.h"
+#include "batch/dry_run.h"
 #include "config/cell_config.h"
 #include "controller/async_chain.h"
 #include "controller/cell_clock.h"
@@ -152,6 +154,7 @@ class Controller final : public CellApi {
   void emit(nlohmann::json event);
   nlohmann::json prompt_json(const Prompt& prompt) const;
   nlohmann::json batch_json() const;
+  double planned_finish() const;
   void create_batch(const Job& job, int target, int molds);
   void release_supports(std::int64_t batch_id);
 
@@ -187,6 +190,8 @@ class Controller final : public CellApi {
   std::map<std::uint64_t, std::function<void(const nlohmann::json&)>> subscribers_;
   std::uint64_t next_subscription_ = 1;
   std::map<std::string, std::uint64_t> link_errors_;
+  mutable std::optional<SupportEstimate> support_estimate_;  // support.gcode's slicer comments
+  mutable std::optional<std::pair<std::tuple<std::int64_t, int, int, int>, double>> finish_cache_;
   std::shared_ptr<bool> alive_ = std::make_shared<bool>(true);
 };
 

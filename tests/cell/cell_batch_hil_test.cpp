@@ -28,6 +28,10 @@ TEST(CellBatchHil, FaultMixBatchEndsWithExactlyTheTarget) {
       {{"job_dir", (dir.path / "job").string()}, {"replicas", 24}, {"molds", 8}});
   ASSERT_EQ(submitted.http_status, 202) << submitted.error;
   ASSERT_EQ(cell.command("start"), 202);
+  const nlohmann::json at_start = cell.controller->status();
+  const double predicted_s =
+      at_start["batch"]["planned_finish_s"].get<double>() - at_start["time_s"].get<double>();
+  EXPECT_GT(predicted_s, 0);
   ASSERT_TRUE(cell.wait_state("Complete", 150s))
       << cell.controller->status().dump(2) << "\n" << cell.controller->prompts().dump(2);
 
@@ -40,8 +44,12 @@ TEST(CellBatchHil, FaultMixBatchEndsWithExactlyTheTarget) {
   EXPECT_EQ(testing::started_prints(sim), 8);
   const auto replicas = testing::journal_replicas(config.journal_path());
   EXPECT_EQ(replicas.at("good"), 24);
-  RecordProperty("makespan_cell_s", std::to_string(batch["finished_s"].get<double>() -
-                                                   batch["started_s"].get<double>()));
+  const double makespan_s = batch["finished_s"].get<double>() - batch["started_s"].get<double>();
+  EXPECT_EQ(batch["planned_finish_s"], batch["finished_s"]);
+  RecordProperty("makespan_cell_s", std::to_string(makespan_s));
+  RecordProperty("predicted_cell_s", std::to_string(predicted_s));
+  std::cout << "makespan " << makespan_s << " cell s (dry run at start: " << predicted_s
+            << " s), shots " << shots << ", faulty " << batch["faulty"] << "\n";
 }
 
 }  // namespace
