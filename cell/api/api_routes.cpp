@@ -23,6 +23,7 @@ struct Route {
   std::string_view method;
   std::string_view path;
   bool prefix;
+  std::string_view parameter;  ///< a prefix route's last segment, as openapi.yaml names it
   ApiReply (*handle)(const RouteRequest&);
 };
 
@@ -125,13 +126,13 @@ ApiReply post_prompt(const RouteRequest& r) {
 }
 
 constexpr Route kRoutes[] = {
-    {"GET", "/api/status", false, get_status},
-    {"GET", "/api/devices", false, get_devices},
-    {"GET", "/api/prompts", false, get_prompts},
-    {"GET", "/metrics", false, get_metrics},
-    {"POST", "/api/batches", false, post_batch},
-    {"POST", "/api/commands/", true, post_command},
-    {"POST", "/api/prompts/", true, post_prompt},
+    {"GET", "/api/status", false, "", get_status},
+    {"GET", "/api/devices", false, "", get_devices},
+    {"GET", "/api/prompts", false, "", get_prompts},
+    {"GET", "/metrics", false, "", get_metrics},
+    {"POST", "/api/batches", false, "", post_batch},
+    {"POST", "/api/commands/", true, "{name}", post_command},
+    {"POST", "/api/prompts/", true, "{id}", post_prompt},
 };
 
 /// Whether `path` is the route's path, with `rest` the segment after a prefix route's prefix.
@@ -149,6 +150,14 @@ const std::vector<std::string>& api_command_names() {
   static const std::vector<std::string> names = {"start", "hold",  "unhold", "suspend",
                                                  "stop",  "abort", "reset",  "estop"};
   return names;
+}
+
+std::vector<std::pair<std::string, std::string>> api_route_list() {
+  std::vector<std::pair<std::string, std::string>> routes;
+  for (const Route& r : kRoutes)
+    routes.emplace_back(std::string(r.method), std::string(r.path) + std::string(r.parameter));
+  routes.emplace_back("GET", "/api/events");  // the WebSocket, served by the HTTP session
+  return routes;
 }
 
 ApiReply api_error_reply(int http_status, std::string error, std::string field) {

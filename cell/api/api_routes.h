@@ -12,6 +12,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "cell_api.h"
@@ -28,6 +29,9 @@ struct ApiReply {
 
 /// The commands POST /api/commands/NAME accepts, in PackML order.
 const std::vector<std::string>& api_command_names();
+
+/// Every route as (method, path) with openapi.yaml's parameter names ("/api/prompts/{id}").
+std::vector<std::pair<std::string, std::string>> api_route_list();
 
 /// A 4xx/5xx reply: {"status", "error", "field"} (`field` only when given).
 ApiReply api_error_reply(int http_status, std::string error, std::string field = {});

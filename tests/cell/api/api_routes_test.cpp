@@ -139,5 +139,23 @@ TEST(CellApiRoutes, ABatchRunsToCompleteThroughTheRoutes) {
   EXPECT_NE(metrics.body.find("flexcast_api_x 1"), std::string::npos);
 }
 
+TEST(CellApiRoutes, OpenApiDocumentsEveryRouteAndCommand) {
+  std::ifstream in(FLEXCAST_SOURCE_DIR "/cell/api/openapi.yaml");
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(doc.empty());
+  for (const auto& [method, path] : api_route_list()) {
+    const auto at = doc.find("\n  " + path + ":\n");
+    ASSERT_NE(at, std::string::npos) << path << " is not in openapi.yaml";
+    const auto next = doc.find("\n  /", at + 1);
+    std::string verb = method;
+    for (char& c : verb) c = static_cast<char>(std::tolower(c));
+    const auto operation = doc.find("\n    " + verb + ":\n", at);
+    EXPECT_TRUE(operation != std::string::npos && operation < next) << method << " " << path;
+  }
+  std::string commands;
+  for (const std::string& name : api_command_names()) commands += (commands.empty() ? "" : ", ") + name;
+  EXPECT_NE(doc.find("enum: [" + commands + "]"), std::string::npos) << commands;
+}
+
 }  // namespace
 }  // namespace flexcast::cell
