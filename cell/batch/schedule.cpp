@@ -6,7 +6,7 @@
 namespace flexcast::cell {
 
 RockPlan plan_rock(const CastingRecipe& recipe, const TiltConfig& limits, double first_pour_s,
-                   double now_s) {
+                   double now_s, double start_latency_s) {
   RockPlan plan;
   plan.program.amplitude_deg = std::min(recipe.tilt.amplitude_deg, limits.max_amplitude_deg);
   plan.program.period_s = std::max(recipe.tilt.period_s, limits.min_period_s);
@@ -14,7 +14,7 @@ RockPlan plan_rock(const CastingRecipe& recipe, const TiltConfig& limits, double
   cycles = std::clamp(cycles, 1, limits.max_cycles);
   plan.deadline_s = first_pour_s + kRockPotLifeFraction * recipe.pot_life_s;
   plan.start_s = std::max(now_s, first_pour_s + recipe.tilt.start_s);
-  const double room_s = plan.deadline_s - plan.start_s;
+  const double room_s = plan.deadline_s - plan.start_s - start_latency_s;
   const int fitting = static_cast<int>(std::floor(room_s / plan.program.period_s));
   if (fitting < cycles) {
     plan.shortened = true;
@@ -22,7 +22,7 @@ RockPlan plan_rock(const CastingRecipe& recipe, const TiltConfig& limits, double
     plan.late = fitting < 1;
   }
   plan.program.cycles = cycles;
-  plan.end_s = plan.start_s + cycles * plan.program.period_s;
+  plan.end_s = plan.start_s + start_latency_s + cycles * plan.program.period_s;
   return plan;
 }
 

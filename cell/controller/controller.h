@@ -89,6 +89,7 @@ class Controller final : public CellApi {
   using Probe = std::function<void(std::function<void(bool, const std::string&)>)>;
   static constexpr double kPollWallS = 0.1;        // wall seconds between reconcile polls
   static constexpr double kHomeAllowanceS = 10;    // homing time allowed in the tray plan, s
+  static constexpr double kRockCommandLatencyWallS = 0.05;  // journal + Modbus before a rock starts
 
   // start-up and events (controller_recovery.cpp)
   void restore_batch();

@@ -458,7 +458,10 @@ void Controller::rock_step(Tray& tray) {
     return;
   }
   const double now = clock_.now_s();
-  const RockPlan plan = plan_rock(b.job.recipe, options_.config.tilt, tray.first_pour_s, now);
+  // The command reaches the table after a journal commit and a Modbus write or two.
+  const double latency_s = kRockCommandLatencyWallS * clock_.time_scale();
+  const RockPlan plan =
+      plan_rock(b.job.recipe, options_.config.tilt, tray.first_pour_s, now, latency_s);
   if (plan.start_s > now + 1e-6) {
     wake_tray_at(tray.index, plan.start_s);
     return;

@@ -27,6 +27,7 @@ cell_test(cell_journal_test)
 
 cell_hil_test(cell_batch_hil_test)
 cell_hil_test(cell_faults_hil_test)
+cell_hil_test(cell_schedule_hil_test)
 cell_hil_test(cell_crash_hil_test)
 target_link_libraries(cell_crash_hil_test PRIVATE flexcast_cellctl)
 add_dependencies(cell_crash_hil_test celld)

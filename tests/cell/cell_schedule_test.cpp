@@ -42,6 +42,9 @@ TEST(CellSchedule, TheRockEndsBefore80PercentOfThePotLifeOfTheFirstPour) {
   EXPECT_EQ(plan.program.cycles, 15);
   EXPECT_LE(plan.end_s, plan.deadline_s);
   EXPECT_FALSE(plan.late);
+  const RockPlan with_latency = plan_rock(recipe(), limits, 0, 450, 5);  // the command's way there
+  EXPECT_EQ(with_latency.program.cycles, 12);
+  EXPECT_LE(with_latency.end_s, with_latency.deadline_s);
   const RockPlan late = plan_rock(recipe(), limits, 0, 479);
   EXPECT_TRUE(late.late);
   EXPECT_EQ(late.program.cycles, 1);
