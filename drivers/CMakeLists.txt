@@ -2,6 +2,7 @@
 # printer, dispenser, tilt table) and the `cellio` commissioning console. See ../shared/DESIGN.md.
 add_library(flexcast_drivers STATIC
     device.cpp
+    device_clock.cpp
     serial/custom_baud.cpp
     serial/serial_ports.cpp
     serial/serial_link.cpp
@@ -14,7 +15,7 @@ add_library(flexcast_drivers STATIC
 target_include_directories(flexcast_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flexcast_drivers
     PUBLIC flexcast_firmware_protocols Boost::headers Threads::Threads
-    PRIVATE PkgConfig::SERIALPORT PkgConfig::MODBUS)
+    PRIVATE PkgConfig::SERIALPORT PkgConfig::MODBUS nlohmann_json::nlohmann_json)
 
 # cellio: the device console (drivers/README.md).
 add_executable(cellio cellio/cellio.cpp cellio/cellio_main.cpp)

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "device_clock.h"
 #include "dispenser/modbus_dispenser.h"
 #include "emergency_stop.h"
 #include "printer/marlin_host.h"
@@ -212,8 +213,25 @@ int cmd_ports(const CommandLine& line, std::ostream& out) {
 
 // ---------------------------------------------------------------- printer
 
+// The devices' clock: with --endpoints, device time at cellsim's time scale (a console run is
+// one command, so one clock for the process).
+const DeviceClock* cell_clock(const CommandLine& line) {
+  static std::optional<DeviceClock> clock;
+  if (!clock) {
+    double scale = 1;
+    if (line.has("--endpoints")) {
+      const TimeScaleRead read = read_time_scale(line.get("--endpoints"));
+      if (!read.error.empty()) throw UsageError{read.error};
+      scale = read.time_scale;
+    }
+    clock.emplace(scale);
+  }
+  return &*clock;
+}
+
 MarlinHostOptions printer_options(const CommandLine& line, const std::string& port) {
   MarlinHostOptions options;
+  options.clock = cell_clock(line);
   options.serial.port = port;
   options.serial.baud = static_cast<int>(line.integer("--baud", 115200, 300, 4000000));
   options.window_lines = static_cast<std::size_t>(line.integer("--window", 1, 1, 4));
@@ -439,6 +457,7 @@ int cmd_dispenser(const CommandLine& line, std::ostream& out, std::ostream& err)
   ModbusBus bus(io, bus_options(line, endpoint));
   bus.start();
   ModbusDispenserOptions options;
+  options.clock = cell_clock(line);
   options.slave_id = slave;
   options.watchdog_ms = 0;  // a console leaves the device without a host afterwards
   ModbusDispenser dispenser(io, bus, options);
@@ -559,6 +578,7 @@ int cmd_tilt(const CommandLine& line, std::ostream& out, std::ostream& err) {
   ModbusBus bus(io, bus_options(line, endpoint));
   bus.start();
   ModbusTiltTableOptions options;
+  options.clock = cell_clock(line);
   options.slave_id = slave;
   options.speed_deg_per_s = line.number("--speed-deg-s", options.speed_deg_per_s);
   ModbusTiltTable tilt(io, bus, options);

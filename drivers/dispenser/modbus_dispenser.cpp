@@ -72,7 +72,8 @@ DispenserState to_state(std::uint16_t raw) {
   return DispenserState::kAlarm;
 }
 
-DispenserStatus decode_status(const std::vector<std::uint16_t>& w) {
+DispenserStatus decode_status(const std::vector<std::uint16_t>& w,
+                              std::chrono::steady_clock::time_point time) {
   DispenserStatus s;
   s.state = to_state(w[d::kState]);
   s.alarm_bits = w[d::kAlarms];
@@ -87,18 +88,18 @@ DispenserStatus decode_status(const std::vector<std::uint16_t>& w) {
   s.pressure_bar = value_at(w, d::kPressureCbar, "bar");
   s.shot_dispensed_ml = value_at(w, d::kShotDispensedUl, "mL");
   s.reservoir_capacity_ml = value_at(w, d::kReservoirCapacityUl, "mL");
-  s.time = Clock::now();
+  s.time = time;
   return s;
 }
 
 // Reads the whole state in one transaction.
-void read_status(ModbusBus& bus, int slave, DispenserStatusHandler done,
+void read_status(ModbusBus& bus, int slave, const DeviceClock& clock, DispenserStatusHandler done,
                  ModbusRequestOptions request = {}) {
   bus.read(
       slave, 0, kBlockCount,
-      [done](std::error_code ec, std::vector<std::uint16_t> w) {
+      [done, &clock](std::error_code ec, std::vector<std::uint16_t> w) {
         if (ec) return done(ec, {});
-        done({}, decode_status(w));
+        done({}, decode_status(w, clock.now()));
       },
       request);
 }
@@ -138,13 +139,29 @@ struct ModbusDispenser::ShotJob {
   ShotRequest request;
   ShotResult result;
   ShotHandler done;
-  Clock::time_point deadline;
+  Clock::time_point deadline;       // device time: the pumping should be over
+  Clock::time_point slack_until;    // steady time: at least the margin has passed
   bool seen_running = false;
   double totals_before_ml = 0;  // purge: total A+B before it
   std::unique_ptr<boost::asio::steady_timer> timer;
 };
 
 const char* to_string(ResinPart part) { return part == ResinPart::kA ? "A" : "B"; }
+
+const DeviceClock& ModbusDispenser::clock() const {
+  return options_.clock ? *options_.clock : DeviceClock::steady();
+}
+
+// The device needs `device_s` of device time; the margin covers the host and the bus (in device
+// time, and at least as much wall time, so a fast clock never cuts the bus short).
+void ModbusDispenser::set_deadline(ShotJob& job, double device_s, double margin_s) const {
+  job.deadline = clock().now() + seconds(device_s + margin_s);
+  job.slack_until = Clock::now() + seconds(margin_s);
+}
+
+bool ModbusDispenser::past_deadline(const ShotJob& job) const {
+  return clock().now() > job.deadline && Clock::now() > job.slack_until;
+}
 
 ModbusDispenser::ModbusDispenser(boost::asio::io_context& io, ModbusBus& bus,
                                  const ModbusDispenserOptions& options)
@@ -172,7 +189,7 @@ void ModbusDispenser::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
   boost::asio::post(io_, [this, alive,
-                          event = DeviceEvent{"dispenser", kind, std::move(message), Clock::now()}] {
+                          event = DeviceEvent{"dispenser", kind, std::move(message), clock().now()}] {
     if (!alive.expired() && on_event_) on_event_(event);
   });
 }
@@ -194,7 +211,7 @@ void ModbusDispenser::activate(CompletionHandler done) {
 
 void ModbusDispenser::activate_checked(CompletionHandler done) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id,
+  read_status(bus_, options_.slave_id, clock(),
               [this, alive, done](std::error_code ec, const DispenserStatus& s) {
                 if (alive.expired()) return;
                 if (ec) return done(ec);
@@ -233,7 +250,7 @@ void ModbusDispenser::arm_and_start(CompletionHandler done) {
   bus_.write(options_.slave_id, d::kWatchdogMs, {watchdog}, [this, alive, done](std::error_code ec) {
     if (alive.expired()) return;
     if (ec) return done(ec);
-    read_status(bus_, options_.slave_id,
+    read_status(bus_, options_.slave_id, clock(),
                 [this, alive, done](std::error_code ec2, const DispenserStatus& s) {
                   if (alive.expired()) return;
                   if (ec2) return done(ec2);
@@ -266,11 +283,13 @@ void ModbusDispenser::schedule_poll() {
 }
 
 void ModbusDispenser::poll() {
-  if (poll_in_flight_) return schedule_poll();
+  // A shot or purge being waited on reads the status twice as often (and feeds the watchdog):
+  // a keep-alive poll beside it would only load the line.
+  if (poll_in_flight_ || waits_running_ > 0) return schedule_poll();
   poll_in_flight_ = true;
   std::weak_ptr<bool> alive = alive_;
   read_status(
-      bus_, options_.slave_id,
+      bus_, options_.slave_id, clock(),
       [this, alive](std::error_code ec, const DispenserStatus& s) {
         if (alive.expired()) return;
         poll_in_flight_ = false;
@@ -313,7 +332,7 @@ void ModbusDispenser::apply_status(const DispenserStatus& s) {
 
 void ModbusDispenser::refresh(DispenserStatusHandler done) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id,
+  read_status(bus_, options_.slave_id, clock(),
               [this, alive, done](std::error_code ec, const DispenserStatus& s) {
                 if (alive.expired()) return;
                 if (!ec && active_) apply_status(s);
@@ -353,12 +372,14 @@ void ModbusDispenser::shot(const ShotRequest& request, ShotHandler done) {
   job->result.shot_id = request.shot_id;
   job->result.requested_ml = request.volume_ml;
   job->timer = std::make_unique<boost::asio::steady_timer>(io_);
+  ++waits_running_;
   job->done = [this, done](std::error_code ec, const ShotResult& r) {
     shot_running_ = false;
+    --waits_running_;
     done(ec, r);
   };
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id,
+  read_status(bus_, options_.slave_id, clock(),
               [this, alive, job](std::error_code ec, const DispenserStatus& s) {
                 if (alive.expired()) return;
                 if (ec) return job->done(ec, job->result);
@@ -383,8 +404,7 @@ void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const Dispenser
   if (request.shot_id == s.last_shot_id) {
     // Poured before (e.g. by a previous run whose reply was lost): never again.
     result.already_executed = true;
-    job->deadline = Clock::now() + seconds(options_.shot_time_margin_s +
-                                           request.volume_ml / request.flow_ml_per_s);
+    set_deadline(*job, request.volume_ml / request.flow_ml_per_s, options_.shot_time_margin_s);
     return shot_wait(job);
   }
   const struct {
@@ -413,9 +433,8 @@ void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const Dispenser
   bus_.write(options_.slave_id, d::kRatioA, words, [this, alive, job](std::error_code ec) {
     if (alive.expired()) return;
     if (ec) return job->done(ec, job->result);
-    job->deadline =
-        Clock::now() + seconds(options_.prime_time_s + options_.shot_time_margin_s +
-                               job->request.volume_ml / job->request.flow_ml_per_s);
+    set_deadline(*job, options_.prime_time_s + job->request.volume_ml / job->request.flow_ml_per_s,
+                 options_.shot_time_margin_s);
     shot_start(job);
   });
 }
@@ -443,9 +462,9 @@ void ModbusDispenser::shot_start(std::shared_ptr<ShotJob> job) {
 void ModbusDispenser::shot_readback(std::shared_ptr<ShotJob> job) {
   ++job->result.readbacks;
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
-    if (ec == make_error_code(DriverError::kTimeout) && Clock::now() < job->deadline)
+    if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
       return shot_readback(job);
     if (ec) return job->done(ec, job->result);
     if (s.last_shot_id >= job->request.shot_id) return shot_wait(job);  // it started: never again
@@ -468,7 +487,7 @@ void ModbusDispenser::wait_again(std::shared_ptr<ShotJob> job,
 
 void ModbusDispenser::shot_wait(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
     if (!ec) {
       if (active_) apply_status(s);
@@ -487,7 +506,7 @@ void ModbusDispenser::shot_wait(std::shared_ptr<ShotJob> job) {
     } else if (ec != make_error_code(DriverError::kTimeout)) {
       return job->done(ec, job->result);
     }
-    if (Clock::now() > job->deadline) return stop_after_timeout(job);
+    if (past_deadline(*job)) return stop_after_timeout(job);
     wait_again(job, &ModbusDispenser::shot_wait);
   });
 }
@@ -519,7 +538,7 @@ void ModbusDispenser::stop_after_timeout(std::shared_ptr<ShotJob> job) {
       d::kCommandStop,
       [this, alive, job](std::error_code stop_ec) {
         if (alive.expired()) return;
-        read_status(bus_, options_.slave_id,
+        read_status(bus_, options_.slave_id, clock(),
                     [this, alive, job, stop_ec](std::error_code ec, const DispenserStatus& s) {
                       if (alive.expired()) return;
                       ShotResult& r = job->result;
@@ -557,9 +576,13 @@ void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
   job->is_purge = true;
   job->result.requested_ml = volume_ml;
   job->timer = std::make_unique<boost::asio::steady_timer>(io_);
-  job->done = [done](std::error_code ec, const ShotResult&) { done(ec); };
+  ++waits_running_;
+  job->done = [this, done](std::error_code ec, const ShotResult&) {
+    --waits_running_;
+    done(ec);
+  };
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
     if (ec) return job->done(ec, job->result);
     job->totals_before_ml = s.total_a_ml + s.total_b_ml;
@@ -568,8 +591,8 @@ void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
     bus_.write(options_.slave_id, d::kPurgeVolumeUl, words, [=, this](std::error_code ec2) {
       if (alive.expired()) return;
       if (ec2) return job->done(ec2, job->result);
-      job->deadline = Clock::now() + seconds(options_.shot_time_margin_s + options_.prime_time_s +
-                                             volume_ml / options_.purge_flow_ml_per_s);
+      set_deadline(*job, options_.prime_time_s + volume_ml / options_.purge_flow_ml_per_s,
+                   options_.shot_time_margin_s);
       purge_start(job);
     });
   });
@@ -597,9 +620,9 @@ void ModbusDispenser::purge_start(std::shared_ptr<ShotJob> job) {
 void ModbusDispenser::purge_readback(std::shared_ptr<ShotJob> job) {
   ++job->result.readbacks;
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
-    if (ec == make_error_code(DriverError::kTimeout) && Clock::now() < job->deadline)
+    if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
       return purge_readback(job);
     if (ec) return job->done(ec, job->result);
     const bool ran = s.state == DispenserState::kPurging ||
@@ -613,7 +636,7 @@ void ModbusDispenser::purge_readback(std::shared_ptr<ShotJob> job) {
 
 void ModbusDispenser::operation_wait(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const DispenserStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
     if (alive.expired()) return;
     if (!ec) {
       if (active_) apply_status(s);
@@ -623,7 +646,7 @@ void ModbusDispenser::operation_wait(std::shared_ptr<ShotJob> job) {
     } else if (ec != make_error_code(DriverError::kTimeout)) {
       return job->done(ec, job->result);
     }
-    if (Clock::now() > job->deadline) return stop_after_timeout(job);
+    if (past_deadline(*job)) return stop_after_timeout(job);
     wait_again(job, &ModbusDispenser::operation_wait);
   });
 }

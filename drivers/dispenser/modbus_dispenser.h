@@ -35,6 +35,7 @@
 #include <memory>
 #include <optional>
 
+#include "device_clock.h"
 #include "dispenser/dispenser.h"
 #include "modbus/modbus_bus.h"
 
@@ -50,6 +51,7 @@ struct ModbusDispenserOptions {
   double shot_time_margin_s = 5.0;  ///< slack on volume / flow before a shot times out, s
   double short_tolerance = 0.005;   ///< a shot short by more than this share is kShortShot
   double purge_flow_ml_per_s = 1.0;  ///< slowest purge flow assumed for its time limit, mL/s
+  const DeviceClock* clock = nullptr;  ///< device time of deadlines and snapshots (null: steady)
 };
 
 /// Dispenser on a Modbus bus.
@@ -95,6 +97,9 @@ class ModbusDispenser final : public Dispenser {
   void operation_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void wait_again(std::shared_ptr<ShotJob> job, void (ModbusDispenser::*step)(std::shared_ptr<ShotJob>));
   void emit(EventKind kind, std::string message);
+  const DeviceClock& clock() const;
+  void set_deadline(ShotJob& job, double device_s, double margin_s) const;
+  bool past_deadline(const ShotJob& job) const;
 
   boost::asio::io_context& io_;
   ModbusBus& bus_;
@@ -103,6 +108,7 @@ class ModbusDispenser final : public Dispenser {
   bool active_ = false;
   bool poll_in_flight_ = false;
   bool shot_running_ = false;
+  int waits_running_ = 0;  // shots and purges whose end is being polled for
   bool offline_reported_ = false;
   DispenserStatus status_;
   std::optional<ShotResult> interrupted_shot_;

@@ -194,7 +194,7 @@ ReturnType MarlinHost::stream(GcodeJob job, JobHandler done) {
   j.gcode = std::move(job);
   j.done = std::move(done);
   j.bytes_total = j.gcode.command_bytes();
-  j.started = std::chrono::steady_clock::now();
+  j.started = clock().now();
   j.link_at_start = counters_;
   job_ = std::move(j);
   paused_ = false;
@@ -269,8 +269,13 @@ void MarlinHost::emergency_stop(CompletionHandler done) {
   fail_pending(DriverError::kAborted);
 }
 
+const DeviceClock& MarlinHost::clock() const {
+  return options_.clock ? *options_.clock : DeviceClock::steady();
+}
+
 PrinterStatus MarlinHost::read() const {
   PrinterStatus status;
+  status.time = clock().now();
   status.state = state_;
   status.temperatures = temperatures_;
   if (job_) status.job = progress();
@@ -573,7 +578,7 @@ void MarlinHost::finish_job(std::error_code ec) {
   summary.progress = progress();
   summary.link = minus(counters_, job_->link_at_start);
   summary.duration_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - job_->started).count();
+      std::chrono::duration<double>(clock().now() - job_->started).count();
   summary.last_acknowledged_index = job_->last_acked_index;
   if (job_->last_acked_index)
     summary.last_acknowledged_command = job_->gcode.commands[*job_->last_acked_index];
@@ -633,7 +638,7 @@ void MarlinHost::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
   boost::asio::post(io_, [this, alive, event = DeviceEvent{"printer", kind, std::move(message),
-                                                           std::chrono::steady_clock::now()}] {
+                                                           clock().now()}] {
     if (!alive.expired() && on_event_) on_event_(event);
   });
 }
@@ -649,7 +654,7 @@ JobProgress MarlinHost::progress() const {
                   ? 100.0 * static_cast<double>(p.bytes_done) / static_cast<double>(p.bytes_total)
                   : 100.0;
   p.elapsed_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - job_->started).count();
+      std::chrono::duration<double>(clock().now() - job_->started).count();
   if (job_->m73_left_min) {
     p.time_left_s = *job_->m73_left_min * 60.0;
   } else if (job_->gcode.estimated_time_s) {

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "device_clock.h"
 #include "marlin/response_parser.h"
 #include "marlin/send_window.h"
 #include "printer/printer.h"
@@ -51,6 +52,7 @@ struct MarlinHostOptions {
   double progress_interval_s = 0.25;  ///< minimum time between progress callbacks, s
   std::size_t history_lines = 64;     ///< lines kept for late Resend requests
   bool finish_with_m400 = true;       ///< a job completes when an M400 after it is answered
+  const DeviceClock* clock = nullptr;  ///< device time of job times and events (null: steady)
   /// Sent after abort() (behind M108, which ends a heating wait): heaters off, then park.
   std::vector<std::string> abort_commands = {"M104 S0", "M140 S0", "M107", "G91",
                                              "G1 Z10 F600", "G90", "G28 X Y"};
@@ -122,6 +124,7 @@ class MarlinHost final : public Printer {
   void fail_pending(std::error_code ec);
   void link_lost(std::error_code ec, const std::string& why);
   void emit(EventKind kind, std::string message);
+  const DeviceClock& clock() const;
   void report_progress(bool force);
   JobProgress progress() const;
   long oldest_in_flight() const;

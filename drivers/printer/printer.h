@@ -3,6 +3,7 @@
 // emergency stop, state. MarlinHost (marlin_host.h) implements it over a serial link; the cell
 // never knows whether the port is a real printer or cellsim's pty.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -42,7 +43,7 @@ struct JobProgress {
   std::size_t bytes_total = 0;        ///< command bytes in the job
   std::size_t bytes_done = 0;         ///< command bytes acknowledged
   double percent = 0;                 ///< 100 × bytes_done / bytes_total
-  double elapsed_s = 0;               ///< since the job started, s (pauses included)
+  double elapsed_s = 0;               ///< since the job started, device s (pauses included)
   std::optional<double> time_left_s;  ///< from the slicer's M73 R or total estimate, s
 };
 
@@ -61,7 +62,7 @@ struct LinkCounters {
 struct JobSummary {
   JobProgress progress;   ///< progress at the end
   LinkCounters link;      ///< link counters of the job
-  double duration_s = 0;  ///< wall time of the job, s
+  double duration_s = 0;  ///< time of the job, device s (wall s unless a scaled clock is given)
   /// Index in the job's commands of the last line the printer acknowledged (nullopt: none);
   /// after an interruption the job may continue after it, once the printer is safe.
   std::optional<std::size_t> last_acknowledged_index;
@@ -75,6 +76,7 @@ struct PrinterStatus {
   std::optional<JobProgress> job;                ///< the running or paused job
   LinkCounters link;                             ///< counters since activation
   std::string last_error;                        ///< last firmware error or failure, for people
+  std::chrono::steady_clock::time_point time;    ///< when the snapshot was taken (driver clock)
 };
 
 /// Completion of a job.

@@ -48,11 +48,11 @@ double value_at(const std::vector<std::uint16_t>& w, std::uint16_t address, std:
   return modbus::value_in(s, modbus::decode(s.type, &w[address]), unit);
 }
 
-void read_status(ModbusBus& bus, int slave, TiltStatusHandler done,
+void read_status(ModbusBus& bus, int slave, const DeviceClock& clock, TiltStatusHandler done,
                  ModbusRequestOptions request = {}) {
   bus.read(
       slave, 0, kBlockCount,
-      [done](std::error_code ec, std::vector<std::uint16_t> w) {
+      [done, &clock](std::error_code ec, std::vector<std::uint16_t> w) {
         if (ec) return done(ec, {});
         TiltStatus s;
         s.state = to_state(w[t::kState]);
@@ -63,7 +63,7 @@ void read_status(ModbusBus& bus, int slave, TiltStatusHandler done,
         s.move_counter = static_cast<std::uint32_t>(
             modbus::decode(spec(t::kMoveCounter).type, &w[t::kMoveCounter]));
         s.rock_cycles_done = w[t::kRockCyclesDone];
-        s.time = Clock::now();
+        s.time = clock.now();
         done({}, s);
       },
       request);
@@ -99,11 +99,20 @@ struct ModbusTiltTable::Motion {
   std::uint16_t command = 0;
   std::uint32_t counter_before = 0;
   int attempts = 0;
-  Clock::time_point deadline;
+  Clock::time_point deadline;     // device time: the motion should be over
+  Clock::time_point slack_until;  // steady time: at least the margin has passed
   CompletionHandler done;
   boost::asio::steady_timer timer;
   explicit Motion(boost::asio::io_context& io) : timer(io) {}
 };
+
+const DeviceClock& ModbusTiltTable::clock() const {
+  return options_.clock ? *options_.clock : DeviceClock::steady();
+}
+
+bool ModbusTiltTable::past_deadline(const Motion& motion) const {
+  return clock().now() > motion.deadline && Clock::now() > motion.slack_until;
+}
 
 ModbusTiltTable::ModbusTiltTable(boost::asio::io_context& io, ModbusBus& bus,
                                  const ModbusTiltTableOptions& options)
@@ -129,7 +138,7 @@ void ModbusTiltTable::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
   boost::asio::post(io_, [this, alive,
-                          event = DeviceEvent{"tilt", kind, std::move(message), Clock::now()}] {
+                          event = DeviceEvent{"tilt", kind, std::move(message), clock().now()}] {
     if (!alive.expired() && on_event_) on_event_(event);
   });
 }
@@ -145,7 +154,7 @@ void ModbusTiltTable::activate(CompletionHandler done) {
               if (alive.expired()) return;
               if (ec) return done(ec);
               if (w[0] != t::kDeviceTypeValue) return done(DriverError::kWrongDevice);
-              read_status(bus_, options_.slave_id,
+              read_status(bus_, options_.slave_id, clock(),
                           [this, alive, done](std::error_code ec2, const TiltStatus& s) {
                             if (alive.expired()) return;
                             if (ec2) return done(ec2);
@@ -172,9 +181,10 @@ void ModbusTiltTable::schedule_poll() {
   poll_timer_.expires_after(seconds(options_.poll_interval_s));
   poll_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || !active_) return;
-    if (poll_in_flight_) return schedule_poll();
+    // A motion being waited on reads the status twice as often: no keep-alive poll beside it.
+    if (poll_in_flight_ || motion_running_) return schedule_poll();
     poll_in_flight_ = true;
-    read_status(bus_, options_.slave_id, [this, alive](std::error_code rec, const TiltStatus& s) {
+    read_status(bus_, options_.slave_id, clock(), [this, alive](std::error_code rec, const TiltStatus& s) {
       if (alive.expired()) return;
       poll_in_flight_ = false;
       if (!active_) return;
@@ -206,7 +216,7 @@ void ModbusTiltTable::apply_status(const TiltStatus& s) {
 
 void ModbusTiltTable::refresh(TiltStatusHandler done) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id,
+  read_status(bus_, options_.slave_id, clock(),
               [this, alive, done](std::error_code ec, const TiltStatus& s) {
                 if (alive.expired()) return;
                 if (!ec && active_) apply_status(s);
@@ -272,14 +282,15 @@ void ModbusTiltTable::run_motion(std::uint16_t command,
   motion_running_ = true;
   auto motion = std::make_shared<Motion>(io_);
   motion->command = command;
-  motion->deadline = Clock::now() + seconds(expected_s + options_.motion_time_margin_s);
+  motion->deadline = clock().now() + seconds(expected_s + options_.motion_time_margin_s);
+  motion->slack_until = Clock::now() + seconds(options_.motion_time_margin_s);
   motion->done = [this, done](std::error_code ec) {
     motion_running_ = false;
     done(ec);
   };
   std::weak_ptr<bool> alive = alive_;
   read_status(
-      bus_, options_.slave_id,
+      bus_, options_.slave_id, clock(),
       [=, this, points = std::move(set_points)](std::error_code ec, const TiltStatus& s) {
         if (alive.expired()) return;
         if (ec) return motion->done(ec);
@@ -323,9 +334,9 @@ void ModbusTiltTable::send_command(std::shared_ptr<Motion> motion) {
 
 void ModbusTiltTable::readback(std::shared_ptr<Motion> motion) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const TiltStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const TiltStatus& s) {
     if (alive.expired()) return;
-    if (ec == make_error_code(DriverError::kTimeout) && Clock::now() < motion->deadline)
+    if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*motion))
       return readback(motion);
     if (ec) return motion->done(ec);
     if (in_motion(s.state) || s.move_counter != motion->counter_before ||
@@ -339,7 +350,7 @@ void ModbusTiltTable::readback(std::shared_ptr<Motion> motion) {
 
 void ModbusTiltTable::wait(std::shared_ptr<Motion> motion) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, [=, this](std::error_code ec, const TiltStatus& s) {
+  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const TiltStatus& s) {
     if (alive.expired()) return;
     if (!ec) {
       if (active_) apply_status(s);
@@ -352,7 +363,7 @@ void ModbusTiltTable::wait(std::shared_ptr<Motion> motion) {
     } else if (ec != make_error_code(DriverError::kTimeout)) {
       return motion->done(ec);
     }
-    if (Clock::now() > motion->deadline) return stop_after_timeout(motion);
+    if (past_deadline(*motion)) return stop_after_timeout(motion);
     motion->timer.expires_after(seconds(options_.poll_interval_s / 2));
     motion->timer.async_wait([=, this](boost::system::error_code tec) {
       if (tec || alive.expired()) return;
@@ -366,7 +377,7 @@ void ModbusTiltTable::stop_after_timeout(std::shared_ptr<Motion> motion) {
   std::weak_ptr<bool> alive = alive_;
   stop([this, alive, motion](std::error_code stop_ec) {
     if (alive.expired()) return;
-    read_status(bus_, options_.slave_id, [this, alive, motion, stop_ec](std::error_code ec,
+    read_status(bus_, options_.slave_id, clock(), [this, alive, motion, stop_ec](std::error_code ec,
                                                                         const TiltStatus& s) {
       if (alive.expired()) return;
       if (!ec && active_) apply_status(s);

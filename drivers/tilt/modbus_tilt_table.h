@@ -14,6 +14,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <memory>
 
+#include "device_clock.h"
 #include "modbus/modbus_bus.h"
 #include "tilt/tilt_table.h"
 
@@ -27,6 +28,7 @@ struct ModbusTiltTableOptions {
   double accel_deg_per_s2 = 90;      ///< acceleration limit, °/s²
   int command_attempts = 3;          ///< command writes allowed when their replies are lost
   double motion_time_margin_s = 10;  ///< slack on the expected motion time, s
+  const DeviceClock* clock = nullptr;  ///< device time of deadlines and snapshots (null: steady)
 };
 
 /// Tilt table on a Modbus bus.
@@ -62,6 +64,8 @@ class ModbusTiltTable final : public TiltTable {
   void schedule_poll();
   void apply_status(const TiltStatus& status);
   void emit(EventKind kind, std::string message);
+  const DeviceClock& clock() const;
+  bool past_deadline(const Motion& motion) const;
 
   boost::asio::io_context& io_;
   ModbusBus& bus_;

@@ -31,3 +31,5 @@ flexcast_hil_gtest(drivers_modbus_dispenser_hil_test SOURCES modbus_dispenser_hi
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
 flexcast_hil_gtest(drivers_shared_rtu_line_hil_test SOURCES shared_rtu_line_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
+flexcast_hil_gtest(drivers_device_clock_hil_test SOURCES device_clock_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)
