@@ -199,5 +199,30 @@ TEST_F(CellFaultsHil, EmergencyStopAbortsScrapsPouredMoldsAndTheNextBatchReusesT
   EXPECT_EQ(testing::started_prints(sim_.logs()), 4);
 }
 
+TEST_F(CellFaultsHil, HoldFreezesTheBatchUnholdContinuesStopEndsItAndResetCloses) {
+  start_cell("");
+  submit_and_start(12, 4);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 1; }, 60s));
+  ASSERT_EQ(cell_->command("hold"), 202);
+  ASSERT_TRUE(cell_->wait_state("Held", 20s)) << cell_->controller->status().dump(2);
+  const int shots_held = batch()["shots"].get<int>();
+  const std::size_t rows_held = sim_.logs().log_lines("dispenser_shots.csv").size();
+  testing::run_until(cell_->io, [] { return false; }, 1500ms);  // 450 s of cell time
+  EXPECT_EQ(batch()["shots"], shots_held);
+  EXPECT_EQ(sim_.logs().log_lines("dispenser_shots.csv").size(), rows_held);
+  EXPECT_EQ(cell_->command("hold"), 409);
+  EXPECT_EQ(cell_->command("start"), 409);
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() > shots_held; }, 30s));
+  ASSERT_EQ(cell_->command("stop"), 202);
+  ASSERT_TRUE(cell_->wait_state("Stopped", 30s)) << cell_->controller->status().dump(2);
+  EXPECT_LT(batch()["good"].get<int>(), 12);
+  testing::expect_shots_match(sim_.logs(), config_.journal_path(), 20.0);
+  ASSERT_EQ(cell_->command("reset"), 202);
+  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
+  EXPECT_EQ(cell_->state(), "Idle");
+  EXPECT_EQ(cell_->command("start"), 409);  // no batch
+}
+
 }  // namespace
 }  // namespace flexcast::cell
