@@ -1,12 +1,14 @@
 // The Modbus bus against a libmodbus slave over real TCP sockets and over a real pty (RTU):
 // round trips, several slave ids on one bus, timeouts with bounded retries, exception replies,
-// link loss and reconnection, urgent requests overtaking queued ones.
+// link loss and reconnection, urgent requests overtaking queued ones, commands ahead of polls,
+// stops that do not wait for the reconnect interval.
 #include "modbus/modbus_bus.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <functional>
@@ -236,6 +238,61 @@ TEST(DriversModbusBus, UrgentRequestOvertakesQueuedOnes) {
   // At most the request already on the wire goes before the urgent one.
   const auto at = std::find(order.begin(), order.end(), 100) - order.begin();
   EXPECT_LE(at, 1);
+}
+
+TEST(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
+  ModbusTestPeer peer;
+  const int port = peer.start_tcp();
+  peer.set_reply_delay_us(5000);
+  boost::asio::io_context io;
+  ModbusBus bus(io, tcp_options(port));
+  bus.start();
+  std::vector<int> order;
+  for (int i = 0; i < 10; ++i) {
+    bus.read(
+        1, 0, 1, [&, i](std::error_code, std::vector<std::uint16_t>) { order.push_back(i); },
+        {.retry = true, .background = true});
+  }
+  bus.write(1, 1, {1}, [&](std::error_code) { order.push_back(100); });
+  bus.write(1, 2, {1}, [&](std::error_code) { order.push_back(101); });
+  run_until(io, [&] { return order.size() == 12; });
+  ASSERT_EQ(order.size(), 12u);
+  // At most the poll already on the wire goes first; the commands keep their own order.
+  const auto first = std::find(order.begin(), order.end(), 100) - order.begin();
+  EXPECT_LE(first, 1);
+  EXPECT_EQ(order[first + 1], 101);
+}
+
+TEST(DriversModbusBus, AStopDoesNotWaitForTheReconnectInterval) {
+  auto peer = std::make_unique<ModbusTestPeer>();
+  const int port = peer->start_tcp();
+  boost::asio::io_context io;
+  ModbusBusOptions options = tcp_options(port);
+  options.reconnect_interval_s = 30;  // a slow retry policy for ordinary requests
+  ModbusBus bus(io, options);
+  bus.start();
+  bool ok = false;
+  bus.write(1, 0, {1}, [&](std::error_code ec) { ok = !ec; });
+  run_until(io, [&] { return ok; });
+  ASSERT_TRUE(ok);
+  peer->stop();  // the device goes away and comes back
+  std::error_code lost;
+  bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t>) {
+    lost = ec ? ec : make_error_code(DriverError::kBusy);
+  });
+  run_until(io, [&] { return bool(lost); });
+  peer = std::make_unique<ModbusTestPeer>();
+  ASSERT_EQ(peer->start_tcp(port), port);
+  std::error_code poll = make_error_code(DriverError::kBusy);
+  bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t>) { poll = ec; });
+  run_until(io, [&] { return poll != make_error_code(DriverError::kBusy); });
+  EXPECT_EQ(poll, make_error_code(DriverError::kNotConnected));  // waits for the interval
+  std::error_code stop = make_error_code(DriverError::kBusy);
+  bus.write(
+      1, 1, {0x0F0F}, [&](std::error_code ec) { stop = ec; }, {.retry = true, .urgent = true});
+  run_until(io, [&] { return stop != make_error_code(DriverError::kBusy); }, 2000ms);
+  EXPECT_FALSE(stop) << stop.message();
+  EXPECT_EQ(peer->reg(1, 1), 0x0F0F);
 }
 
 TEST(DriversModbusBus, RtuOverAPseudoTerminal) {
