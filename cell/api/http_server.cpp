@@ -63,6 +63,8 @@ void accept_next(const std::shared_ptr<ServerState>& state) {
         boost::system::error_code ignored;
         socket.close(ignored);  // over the limit: refuse rather than queue
       } else {
+        boost::system::error_code ignored;
+        socket.set_option(tcp::no_delay(true), ignored);  // replies are small: send them now
         std::make_shared<detail::HttpSession>(std::move(socket), state)->run();
       }
     }
