@@ -1,5 +1,5 @@
 # `flexmold plan`: every stage in one resumable command, and report.html.
-add_library(flexcast_plan STATIC plan_stages.cpp plan_report.cpp plan_command.cpp)
+add_library(flexcast_plan STATIC plan_stages.cpp plan_preflight.cpp plan_summary.cpp plan_report.cpp plan_command.cpp)
 target_link_libraries(flexcast_plan
     PUBLIC flexcast_planner
     PRIVATE flexcast_layout flexcast_unfold flexcast_mold flexcast_support flexcast_recipe flexcast_render

@@ -14,7 +14,9 @@
 #include "io/mesh_reader.h"
 #include "layout/patchgen_command.h"
 #include "mold/moldgen_command.h"
+#include "plan/plan_preflight.h"
 #include "plan/plan_report.h"
+#include "plan/plan_summary.h"
 #include "plan/plan_stages.h"
 #include "recipe/recipe_command.h"
 #include "support/supportgen_command.h"
@@ -40,6 +42,7 @@ const std::map<std::string, StageRunner>& runners() {
 int run_stage(const PlanStage& stage) {
   std::vector<std::string> words = {"flexmold", stage.name};
   words.insert(words.end(), stage.arguments.begin(), stage.arguments.end());
+  words.insert(words.end(), stage.untracked_arguments.begin(), stage.untracked_arguments.end());
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
@@ -70,17 +73,25 @@ int run_plan_command(int argc, char** argv, int first) {
   args.option("-o").option("--units").option("--size-mm").option("--patches").option("--max-stretch")
       .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force");
   args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  const std::filesystem::path mesh = std::filesystem::absolute(args.positionals().front());
-  const std::filesystem::path dir = args.get("-o", "");
-  std::filesystem::create_directories(dir);
+  if (args.positionals().size() != 1 || args.get("-o", "").empty())
+    throw UsageError(std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +
+                     (args.get("-o", "").empty() ? " and no -o DIR" : "") + "\n" + kUsage);
+  validate_plan_options(args);
+  // Paths are made absolute and normal once, so the stamps do not depend on how they were typed.
+  const std::filesystem::path mesh = std::filesystem::weakly_canonical(std::filesystem::absolute(args.positionals().front()));
+  const std::filesystem::path dir = std::filesystem::weakly_canonical(std::filesystem::absolute(args.get("-o", "")));
   auto in_dir = [&](const char* name) { return (dir / name).string(); };
 
-  // The unit decision is made once here and passed to every stage that reads the mesh.
+  // The unit decision is made once here and passed to every stage that reads the mesh. The
+  // mesh is read before the job folder is made, so a missing input leaves nothing behind.
   const std::string units = args.get("--units", "m");
   const double size_mm = args.number("--size-mm", 0);
-  if (size_mm < 0) throw UsageError("--size-mm must be positive");
   ReadMeshResult read = read_mesh(mesh);
+  if (args.get("--units", "").empty() && size_mm == 0) {
+    std::string command = "flexmold plan " + args.positionals().front() + " -o " + args.get("-o", "");
+    check_default_unit_size(bounding_box(read.mesh).size().maxCoeff(), args.positionals().front(), command);
+  }
+  prepare_job_folder(dir, args.has("--force"));
   const UnitConversion conversion = convert_to_mm_in_place(read.mesh, parse_length_unit(units), size_mm,
                                                            read.declared_units);
   const std::string scale = number(conversion.scale_to_mm);
@@ -105,11 +116,11 @@ int run_plan_command(int argc, char** argv, int first) {
   {
     PlanStage s{"unfold",
                 {in_dir("patches.ply"), "-o", in_dir("cut_layout.json"), "--mesh", mesh.string(), "--scale-to-mm",
-                 scale, "--png", in_dir("cut_layout.png"), "--stretch-png", in_dir("stretch.png"), "--quiet"},
+                 scale, "--png", in_dir("cut_layout.png"), "--stretch-png", in_dir("stretch.png")},
                 {in_dir("patches.ply")},
                 {in_dir("cut_layout.json"), in_dir("cut_layout_history.csv"), in_dir("cut_layout_history.png")}};
-    for (const char* o : {"--max-stretch", "--threads"})
-      if (args.get(o, "") != "") s.arguments.insert(s.arguments.end(), {o, args.get(o, "")});
+    if (args.get("--max-stretch", "") != "") s.arguments.insert(s.arguments.end(), {"--max-stretch", args.get("--max-stretch", "")});
+    if (args.get("--threads", "") != "") s.untracked_arguments = {"--threads", args.get("--threads", "")};
     stages.push_back(s);
   }
   {
@@ -162,6 +173,7 @@ int run_plan_command(int argc, char** argv, int first) {
   std::snprintf(took, sizeof took, "wrote report.html (%.1f s in all)",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   progress(total, total, "report", took);
+  std::printf("%s", plan_summary(dir).c_str());
   return kExitOk;
 }
 

@@ -17,6 +17,8 @@ struct PlanStage {
   std::vector<std::string> arguments;            ///< argv after "flexmold"
   std::vector<std::filesystem::path> inputs;     ///< files whose contents decide a rerun
   std::vector<std::filesystem::path> outputs;    ///< files the stage must leave behind
+  std::vector<std::string> untracked_arguments;  ///< appended to argv but not hashed: options that
+                                                 ///< do not change the result (--threads)
 };
 
 /// FNV-1a 64 of the stage's name, arguments and input contents, as hex; IoError if an input is unreadable.

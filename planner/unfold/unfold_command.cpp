@@ -39,24 +39,32 @@ constexpr const char* kUsage =
     "       [--stretch-png stretch.png] [--no-gentle-pull] [--json] [--quiet]";
 
 /// A one-line progress bar on stderr; on a terminal it redraws in place.
+// The unfold progress on stderr: redrawn in place on a terminal (at most 10 times a second), and
+// one line every 5 s in a log, so `plan` shows that the minute-long stage is moving.
 class ProgressBar {
  public:
   explicit ProgressBar(bool quiet) : quiet_(quiet), tty_(isatty(2)) {}
   void update(const UnfoldProgress& p) {
     if (quiet_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (printed_ && now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000))) return;
+    printed_ = true;
+    last_ = now;
     const double done = p.initial_cut_length_mm > 0 ? 1.0 - p.cut_length_mm / p.initial_cut_length_mm : 0;
     const int filled = static_cast<int>(std::lround(30 * std::clamp(done, 0.0, 1.0)));
-    std::fprintf(stderr, "%sunfold [%.*s%*s] cut %.0f/%.0f mm, %zu pieces, abort at %.3f, %zu evaluations%s",
+    std::fprintf(stderr, "%sunfold [%.*s%*s] cut %.0f/%.0f mm, %zu pieces, %zu simulations%s",
                  tty_ ? "\r" : "", filled, "==============================", 30 - filled, "", p.cut_length_mm,
-                 p.initial_cut_length_mm, p.pieces, p.abort_threshold, p.evaluations, tty_ ? "" : "\n");
+                 p.initial_cut_length_mm, p.pieces, p.evaluations, tty_ ? "" : "\n");
     std::fflush(stderr);
   }
   void finish() {
-    if (!quiet_ && tty_) std::fprintf(stderr, "\n");
+    if (!quiet_ && tty_ && printed_) std::fprintf(stderr, "\n");
   }
 
  private:
   bool quiet_, tty_;
+  bool printed_ = false;
+  std::chrono::steady_clock::time_point last_;
 };
 
 std::filesystem::path beside(const std::filesystem::path& output, const std::string& suffix) {

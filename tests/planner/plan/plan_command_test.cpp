@@ -55,7 +55,17 @@ TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
   for (const char* section : {"1. Input mesh", "2. Cut layout", "3. Mold", "4. Support", "5. Casting recipe"})
     EXPECT_THAT(report, HasSubstr(section));
 
-  const testing::ToolRun second = flexmold(args);
+  // Issue 24: the end of plan lists the files with their sizes and the folder's total, and the
+  // unfold stage shows its progress instead of a silent minute.
+  EXPECT_THAT(first.out, HasSubstr("flexmold.stl"));
+  EXPECT_THAT(first.out, ::testing::ContainsRegex("flexmold.stl +[0-9.]+ [KM]?B, [0-9]+ triangles"));
+  EXPECT_THAT(first.out, HasSubstr("the whole folder: "));
+  EXPECT_THAT(first.err, HasSubstr("unfold ["));
+
+  // Resuming does not depend on how the folder is spelled, nor on --threads (same result).
+  const std::string respelled = "plan " + mesh.string() + " --units mm -o " + (dir_ / "job" / ".." / "job").string() +
+                                " --voxel-mm 1.0 --threads 1";
+  const testing::ToolRun second = flexmold(respelled);
   ASSERT_EQ(second.exit_code, 0) << second.err;
   for (const char* stage : {"check", "patchgen", "unfold", "moldgen", "supportgen", "recipe"})
     EXPECT_THAT(second.out, HasSubstr(std::string(stage) + std::string(10 - std::string(stage).size(), ' ') +
@@ -98,6 +108,59 @@ TEST_F(PlanCommandTest, GetsThroughMoldGenInEveryFormatAndUnitAtAnOddSize) {
     EXPECT_EQ(layout["mesh"]["scale_to_mm"].get<double>(), 57.31 / (high - low).maxCoeff())
         << "the scale the Unfolder recorded is the one patchgen used, to the last digit";
   }
+}
+
+// Issue 24: mistakes found before the first stage cost nothing and leave nothing behind.
+TEST_F(PlanCommandTest, RefusesBeforeTheFirstStage) {
+  const auto mesh = dir_ / "ball.obj";
+  write_mesh(testing::make_icosphere(30, 1), mesh);
+  const std::string ball = "plan " + mesh.string() + " --units mm -o ";
+
+  // A folder with someone else's files is not overwritten.
+  const auto busy = dir_ / "papers";
+  std::filesystem::create_directories(busy);
+  std::ofstream(busy / "report.html") << "my own report";
+  testing::ToolRun run = flexmold(ball + busy.string());
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("is not a job folder of flexmold plan"));
+  EXPECT_THAT(run.err, HasSubstr("--force"));
+  EXPECT_EQ(slurp(busy / "report.html"), "my own report");
+  EXPECT_FALSE(std::filesystem::exists(busy / "check.json"));
+
+  // A file, or a place that cannot hold a folder, is an I/O error naming the path.
+  run = flexmold(ball + mesh.string());
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("names a file, not a folder"));
+  run = flexmold(ball + "/proc/flexcast_job");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("/proc/flexcast_job: cannot create the job folder"));
+  EXPECT_THAT(run.err, Not(HasSubstr("internal error")));
+
+  // A missing input does not create the output folder.
+  run = flexmold("plan " + (dir_ / "missing.obj").string() + " --units mm -o " + (dir_ / "job_missing").string());
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "job_missing"));
+
+  // An unknown resin fails now, not at stage 6 after the whole plan.
+  run = flexmold(ball + (dir_ / "job_resin").string() + " --resin Foo");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("unknown resin 'Foo'"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "job_resin" / "check.json"));
+  run = flexmold(ball + (dir_ / "job_threads").string() + " --threads 1.5");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr("--threads must be a whole number"));
+}
+
+// Issue 24: a 120 mm scan saved in millimetres is not planned as a 120 m mold.
+TEST_F(PlanCommandTest, StopsWhenTheMetreDefaultGivesAnUnlikelySize) {
+  const auto mesh = dir_ / "scan.obj";
+  write_mesh(testing::make_icosphere(60, 1), mesh);  // 120 across: millimetres, read as metres
+  const testing::ToolRun run = flexmold("plan " + mesh.string() + " -o " + (dir_ / "job").string());
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("read in metres (the default)"));
+  EXPECT_THAT(run.err, HasSubstr("--units mm"));
+  EXPECT_THAT(run.err, HasSubstr("flexmold plan " + mesh.string() + " -o " + (dir_ / "job").string() + " --units mm"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "job"));
 }
 
 TEST_F(PlanCommandTest, InvalidMeshStopsAtTheCheck) {
