@@ -291,14 +291,16 @@ class Checker {
               std::to_string(r_.needle_faces) + " needle triangles (an angle under " +
                   format_number(o_.needle_min_angle_deg) + " deg), e.g. face " + std::to_string(first_needle_) +
                   "; consider remeshing (MeshLab: Isotropic explicit remeshing)");
+    // The largest dimension decides the scale; a thin axis (a coin, a relief) is not a size problem.
     const Eigen::Vector3d size = r_.bbox_mm.size();
+    Eigen::Index axis = 0;
+    const double largest = size.maxCoeff(&axis);
     const char* axis_names[3] = {"x", "y", "z"};
-    for (int k = 0; k < 3; ++k)
-      if (size[k] < o_.min_dimension_mm || size[k] > o_.max_dimension_mm)
-        warning("size_range", 1, std::string(axis_names[k]) + " = " + format_number(size[k]) + " mm",
-                std::string("size along ") + axis_names[k] + " is " + format_number(size[k]) +
-                    " mm, outside the castable range " + format_number(o_.min_dimension_mm) + "-" +
-                    format_number(o_.max_dimension_mm) + " mm; scale it with --size-mm");
+    if (largest < o_.min_dimension_mm || largest > o_.max_dimension_mm)
+      warning("size_range", 1, std::string(axis_names[axis]) + " = " + format_number(largest) + " mm",
+              "the largest dimension (along " + std::string(axis_names[axis]) + ") is " + format_number(largest) +
+                  " mm, outside the castable range " + format_number(o_.min_dimension_mm) + "-" +
+                  format_number(o_.max_dimension_mm) + " mm; scale it with --size-mm or read it with --units");
   }
 
   const IndexedMesh& m_;

@@ -93,12 +93,18 @@ int run_check_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("--units").option("--size-mm").option("-o").flag("--json").flag("--no-self-intersections");
   args.parse(argc, argv, first);
-  if (args.positionals().size() != 1)
-    throw UsageError("usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]");
+  constexpr const char* kUsage =
+      "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]";
+  if (args.positionals().empty()) throw UsageError(std::string("no mesh given\n") + kUsage);
+  if (args.positionals().size() > 1)
+    throw UsageError(std::to_string(args.positionals().size()) + " meshes given (" + args.positionals()[0] + ", " +
+                     args.positionals()[1] + (args.positionals().size() > 2 ? ", ..." : "") +
+                     "); check takes one\n" + kUsage);
   const std::string path = args.positionals().front();
   const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
   const double size_mm = args.number("--size-mm", 0);
-  if (size_mm < 0) throw UsageError("--size-mm must be positive, got " + args.get("--size-mm", ""));
+  if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
+    throw UsageError("--size-mm must be a positive number of millimetres, got " + args.get("--size-mm", ""));
 
   ReadMeshResult read = read_mesh(path);
   const UnitConversion units = convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);

@@ -50,12 +50,12 @@ ReadMeshResult parse_mesh(std::string_view bytes, MeshFormat format, std::string
 }
 
 ReadMeshResult read_mesh(const std::filesystem::path& path) {
-  const MeshFormat format = format_from_extension(path);
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
     throw IoError(path.string() + ": no such file");
   if (std::filesystem::is_directory(path, ec))
     throw IoError(path.string() + ": is a directory, not a mesh file");
+  const MeshFormat format = format_from_extension(path);
   if (format == MeshFormat::k3mf) {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw IoError(path.string() + ": cannot open: " + std::strerror(errno));

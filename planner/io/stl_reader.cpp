@@ -96,6 +96,14 @@ ReadMeshResult parse_ascii(std::string_view bytes, std::string_view source) {
   return finish(corners, "ascii");
 }
 
+/// True when the first bytes are printable text: a binary STL's triangle count and data are not.
+bool looks_like_text(std::string_view bytes) {
+  const std::string_view head = bytes.substr(0, 512);
+  for (unsigned char c : head)
+    if (!(c == '\n' || c == '\r' || c == '\t' || (c >= 0x20 && c < 0x7f))) return false;
+  return true;
+}
+
 }  // namespace
 
 ReadMeshResult parse_stl(std::string_view bytes, std::string_view source) {
@@ -106,6 +114,9 @@ ReadMeshResult parse_stl(std::string_view bytes, std::string_view source) {
   }
   if (starts_solid) return parse_ascii(bytes, source);
   if (bytes.empty()) throw InvalidMesh(std::string(source) + ": empty file (0 bytes), not an STL mesh");
+  if (looks_like_text(bytes))
+    throw InvalidMesh(std::string(source) + ": neither binary nor ASCII STL: the file is text, but an ASCII STL "
+                                            "starts with 'solid' (is it another format renamed .stl?)");
   if (bytes.size() < kHeaderBytes)
     throw InvalidMesh(std::string(source) + ": truncated binary STL: " +
                       std::to_string(bytes.size()) +

@@ -16,6 +16,7 @@ namespace flexcast {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class CheckCommandTest : public ::testing::Test {
  protected:
@@ -66,7 +67,19 @@ TEST_F(CheckCommandTest, UnitsAutoSaysWhatItInferred) {
 TEST_F(CheckCommandTest, SizeWarningsDoNotFailTheCheck) {
   const testing::ToolRun run = flexmold("check " + write("big.stl", testing::make_cube(1.0)));  // 1 m cube
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_THAT(run.out, HasSubstr("warning: size along x is 1000 mm, outside the castable range"));
+  EXPECT_THAT(run.out, HasSubstr("warning: the largest dimension (along x) is 1000 mm, outside the castable range"));
+}
+
+// Issue 24: a thin axis is not a size problem, and the size warning comes once, for the largest.
+TEST_F(CheckCommandTest, SizeWarningIsAboutTheLargestDimensionOnly) {
+  IndexedMesh coin = testing::make_cube(1.0);
+  for (Eigen::Vector3d& p : coin.positions) p = p.cwiseProduct(Eigen::Vector3d(100, 100, 4));
+  const testing::ToolRun run = flexmold("check " + write("coin.obj", coin) + " --units mm --size-mm 90");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.out, Not(HasSubstr("warning: ")));
+  const testing::ToolRun big = flexmold("check " + write("slab.obj", coin) + " --units mm --size-mm 400");
+  EXPECT_EQ(big.out.find("outside the castable range"), big.out.rfind("outside the castable range")) << big.out;
+  EXPECT_THAT(big.out, HasSubstr("the largest dimension (along x) is 400 mm"));
 }
 
 TEST_F(CheckCommandTest, EachDefectExitsTwoNamingCountAndExample) {
@@ -101,11 +114,24 @@ TEST_F(CheckCommandTest, BadFilesExitTwoAndMissingFilesExitOne) {
   const testing::ToolRun missing = flexmold("check " + (dir_ / "nope.obj").string());
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_THAT(missing.err, HasSubstr("no such file"));
+  // Issue 24: a folder and a text file renamed .stl are named for what they are.
+  std::filesystem::create_directories(dir_ / "scans");
+  const testing::ToolRun folder = flexmold("check " + (dir_ / "scans").string());
+  EXPECT_EQ(folder.exit_code, 1);
+  EXPECT_THAT(folder.err, HasSubstr("is a directory"));
+  const testing::ToolRun renamed = flexmold("check " + write_bytes("notes.stl", std::string(300, 'x') + "\nmore text\n"));
+  EXPECT_EQ(renamed.exit_code, 2);
+  EXPECT_THAT(renamed.err, HasSubstr("neither binary nor ASCII STL"));
 }
 
 TEST_F(CheckCommandTest, UsageErrorsExitOne) {
   EXPECT_EQ(flexmold("check").exit_code, 1);
-  EXPECT_EQ(flexmold("check a.obj b.obj").exit_code, 1);
+  const testing::ToolRun two = flexmold("check a.obj b.obj");
+  EXPECT_EQ(two.exit_code, 1);
+  EXPECT_THAT(two.err, HasSubstr("2 meshes given (a.obj, b.obj); check takes one"));
+  const testing::ToolRun zero = flexmold("check x.obj --size-mm 0");
+  EXPECT_EQ(zero.exit_code, 1);
+  EXPECT_THAT(zero.err, HasSubstr("--size-mm must be a positive number"));
   const testing::ToolRun unknown = flexmold("check x.obj --colour red");
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_THAT(unknown.err, HasSubstr("unknown option --colour"));

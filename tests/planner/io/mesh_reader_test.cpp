@@ -133,8 +133,8 @@ TEST_F(MeshReaderTest, BigEndianPlyWithExtraProperties) {
 
 TEST_F(MeshReaderTest, MissingFileIsAnIoError) {
   EXPECT_THROW(read_mesh(dir_ / "absent.obj"), IoError);
-  EXPECT_THROW(read_mesh(dir_), UsageError);  // a directory has no mesh extension
-  EXPECT_THROW(read_mesh(dir_ / "mesh.xyz"), UsageError);
+  EXPECT_THAT([&] { read_mesh(dir_); }, ::testing::ThrowsMessage<IoError>(HasSubstr("is a directory")));
+  EXPECT_THROW(read_mesh(write_bytes("mesh.xyz", "1 2 3\n")), UsageError);  // unknown extension
 }
 
 TEST_F(MeshReaderTest, EmptyFilesAreRejectedInEveryFormat) {
@@ -169,7 +169,8 @@ TEST_F(MeshReaderTest, TruncatedBinaryStlNamesTheByteOffset) {
   EXPECT_THAT(message, HasSubstr("12 triangles"));
   EXPECT_THAT(message, HasSubstr("triangle 5"));
   EXPECT_THAT(message, HasSubstr("byte offset 334"));
-  EXPECT_THAT(invalid_message(write_bytes("h.stl", std::string(40, 'x'))), HasSubstr("84-byte header"));
+  EXPECT_THAT(invalid_message(write_bytes("h.stl", std::string(40, '\x01'))), HasSubstr("84-byte header"));
+  EXPECT_THAT(invalid_message(write_bytes("x.stl", std::string(40, 'x'))), HasSubstr("neither binary nor ASCII STL"));
 }
 
 TEST_F(MeshReaderTest, FaceIndexOutOfRangeNamesTheFace) {
