@@ -53,12 +53,14 @@ MarlinHost::MarlinHost(boost::asio::io_context& io, const MarlinHostOptions& opt
       link_(io),
       window_({std::max<std::size_t>(1, options.window_lines), options.history_lines}),
       silence_timer_(io),
-      sync_timer_(io) {}
+      sync_timer_(io),
+      idle_timer_(io) {}
 
 MarlinHost::~MarlinHost() {
   *alive_ = false;
   silence_timer_.cancel();
   sync_timer_.cancel();
+  idle_timer_.cancel();
   link_.close();
 }
 
@@ -172,7 +174,27 @@ void MarlinHost::sync_done() {
     activate_done_ = nullptr;
   }
   emit(EventKind::kConnected, "printer on " + link_.path() + " synchronised");
+  schedule_idle_poll();
   pump();
+}
+
+// An idle printer is asked for its temperatures now and then: a silent one is found (by the
+// usual pokes) before the next job needs it.
+void MarlinHost::schedule_idle_poll() {
+  if (!(options_.idle_poll_s > 0)) return;
+  std::weak_ptr<bool> alive = alive_;
+  idle_timer_.expires_after(seconds(options_.idle_poll_s));
+  idle_timer_.async_wait([this, alive](boost::system::error_code ec) {
+    if (ec || alive.expired()) return;
+    if (state_ != PrinterState::kIdle && state_ != PrinterState::kPrinting &&
+        state_ != PrinterState::kPaused)
+      return;
+    if (state_ == PrinterState::kIdle && window_.in_flight() == 0 && user_queue_.empty()) {
+      user_queue_.push_back({"M105", nullptr, Origin::kHousekeeping});
+      pump();
+    }
+    schedule_idle_poll();
+  });
 }
 
 void MarlinHost::deactivate() {
@@ -180,6 +202,7 @@ void MarlinHost::deactivate() {
   fail_pending(DriverError::kAborted);
   silence_timer_.cancel();
   sync_timer_.cancel();
+  idle_timer_.cancel();
   link_.close();
   state_ = PrinterState::kInactive;
   if (activate_done_) {
@@ -618,6 +641,9 @@ void MarlinHost::fail_pending(std::error_code ec) {
 
 void MarlinHost::link_lost(std::error_code ec, const std::string& why) {
   if (state_ == PrinterState::kInactive || state_ == PrinterState::kLinkLost) return;
+  if (state_ == PrinterState::kIdle && ec == make_error_code(DriverError::kTimeout))
+    emit(EventKind::kSilent, "the idle printer stopped answering: " + why);
+  idle_timer_.cancel();
   last_error_ = why;
   state_ = PrinterState::kLinkLost;
   silence_timer_.cancel();

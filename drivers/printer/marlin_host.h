@@ -13,6 +13,7 @@
 //        │    │               ├─ `start` (reset) ─► job kPrinterReset, re-synchronise ─► idle
 //        │    │               ├─ thermal runaway / kill / M112 ─► halted (job kPrinterHalted)
 //        │    │               └─ other `Error:` ─► job aborted, idle
+//        │  idle: M105 every idle_poll_s; unanswered (pokes) ─► kSilent + link_lost
 //        │  any: EOF/EIO, or max_pokes M105 pokes unanswered ─► link_lost
 //
 // Flow control (per line): send while the window allows (1 line = ping-pong; more lines only
@@ -53,6 +54,7 @@ struct MarlinHostOptions {
   std::size_t history_lines = 64;     ///< lines kept for late Resend requests
   bool finish_with_m400 = true;       ///< a job completes when an M400 after it is answered
   const DeviceClock* clock = nullptr;  ///< device time of job times and events (null: steady)
+  double idle_poll_s = 5.0;  ///< M105 to an idle printer this often, s (0 = off); silence → kSilent
   /// Sent after abort() (behind M108, which ends a heating wait): heaters off, then park.
   std::vector<std::string> abort_commands = {"M104 S0", "M140 S0", "M107", "G91",
                                              "G1 Z10 F600", "G90", "G28 X Y"};
@@ -121,6 +123,7 @@ class MarlinHost final : public Printer {
   void on_silence();
   void finish_job(std::error_code ec);
   void make_safe();
+  void schedule_idle_poll();
   void fail_pending(std::error_code ec);
   void link_lost(std::error_code ec, const std::string& why);
   void emit(EventKind kind, std::string message);
@@ -136,6 +139,7 @@ class MarlinHost final : public Printer {
   marlin::SendWindow window_;
   boost::asio::steady_timer silence_timer_;
   boost::asio::steady_timer sync_timer_;
+  boost::asio::steady_timer idle_timer_;
   PrinterState state_ = PrinterState::kInactive;
   bool configured_ = false;
   CompletionHandler activate_done_;

@@ -423,5 +423,28 @@ TEST_F(DriversMarlinHostHil, AfterABoardResetTheJobNamesItsLastLineAndReconnectW
   EXPECT_NE(reply.back().find("/0.00"), std::string::npos) << reply.back();  // heaters off
 }
 
+TEST_F(DriversMarlinHostHil, AnIdlePrinterIsPolledAndASilentOneIsReported) {
+  start_sim({"--time-scale", "10"});
+  MarlinHostOptions options = host_options();
+  options.idle_poll_s = 0.3;
+  options.response_timeout_s = 0.2;
+  options.max_pokes = 2;
+  MarlinHost host(io_, options);
+  activate(host);
+  const auto polls = [&] {
+    const auto log = sim_.log_lines("printer_executed.gcode");
+    return std::count(log.begin(), log.end(), "M105");
+  };
+  ASSERT_TRUE(run_until(
+      io_, [&] { return polls() >= 2; }, 3s))
+      << "an idle printer is polled with M105";
+  sim_.freeze();  // powered but hung: the port stays open, nothing answers
+  ASSERT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kSilent); }, 5s))
+      << "a silent idle printer must be reported";
+  EXPECT_EQ(host.read().state, PrinterState::kLinkLost);
+  sim_.thaw();
+}
+
 }  // namespace
 }  // namespace flexcast::drivers

@@ -86,6 +86,14 @@ class CellsimProcess {
 
   /// Kills the simulator at once (a link cut as the host sees it).
   void kill_now() { signal_and_wait(SIGKILL); }
+  /// Freezes the simulator (SIGSTOP): its devices stay connected but answer nothing.
+  void freeze() {
+    if (pid_ > 0) ::kill(pid_, SIGSTOP);
+  }
+  /// Lets a frozen simulator run again (SIGCONT).
+  void thaw() {
+    if (pid_ > 0) ::kill(pid_, SIGCONT);
+  }
   /// Stops the simulator cleanly.
   void stop() { signal_and_wait(SIGTERM); }
 
@@ -121,6 +129,7 @@ class CellsimProcess {
  private:
   void signal_and_wait(int sig) {
     if (pid_ <= 0) return;
+    ::kill(pid_, SIGCONT);  // a frozen simulator must be able to handle the signal
     ::kill(pid_, sig);
     int status = 0;
     waitpid(pid_, &status, 0);
