@@ -266,11 +266,35 @@ void ModbusDispenser::arm_and_start(CompletionHandler done) {
 }
 
 void ModbusDispenser::deactivate() {
-  if (!active_) return;
+  deactivate([](std::error_code) {});
+}
+
+// The disarm is read back: a watchdog left armed would stop the pump once no host polls.
+void ModbusDispenser::deactivate(CompletionHandler done) {
+  if (!active_) {
+    boost::asio::post(io_, [done] { done({}); });
+    return;
+  }
   active_ = false;
   poll_timer_.cancel();
-  bus_.write(options_.slave_id, d::kWatchdogMs, {0}, [](std::error_code) {});
   status_.state = DispenserState::kOffline;
+  std::weak_ptr<bool> alive = alive_;
+  const int slave = options_.slave_id;
+  auto report = [this, alive, done](std::error_code ec) {
+    if (ec && !alive.expired())
+      emit(EventKind::kAlarm,
+           "the dispenser's watchdog could not be disarmed (" + ec.message() +
+               "): it stops the pump once no host polls it");
+    done(ec);
+  };
+  bus_.write(slave, d::kWatchdogMs, {0}, [this, alive, slave, report](std::error_code ec) {
+    if (ec || alive.expired()) return report(ec);
+    bus_.read(slave, d::kWatchdogMs, 1,
+              [report](std::error_code ec2, std::vector<std::uint16_t> w) {
+                if (!ec2 && w[0] != 0) ec2 = DriverError::kProtocolError;
+                report(ec2);
+              });
+  });
 }
 
 void ModbusDispenser::schedule_poll() {

@@ -65,6 +65,9 @@ class ModbusDispenser final : public Dispenser {
   ReturnType configure() override;
   void activate(CompletionHandler done) override;
   void deactivate() override;
+  /// Disarms the watchdog and reads it back, then stops polling; `done` gets an error (and a
+  /// kAlarm event is raised) when the disarm is not confirmed.
+  void deactivate(CompletionHandler done);
   void shot(const ShotRequest& request, ShotHandler done) override;
   void prime(double volume_ml, CompletionHandler done) override;
   void purge(double volume_ml, CompletionHandler done) override;

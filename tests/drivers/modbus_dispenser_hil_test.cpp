@@ -40,6 +40,7 @@ class DriversModbusDispenserHil : public ::testing::Test {
   }
   // A bus and an activated dispenser on it.
   void connect(ModbusDispenserOptions options) {
+    dispenser_.reset();  // before the bus it uses
     bus_ = std::make_unique<ModbusBus>(io_, bus_options());
     bus_->start();
     dispenser_ = std::make_unique<ModbusDispenser>(io_, *bus_, options);
@@ -224,6 +225,34 @@ TEST_F(DriversModbusDispenserHil, AWatchdogTripWhileTheHostWasGoneIsReportedAndC
   ASSERT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kAlarm, "last shot 1 dispensed"); }, 2s));
   EXPECT_FALSE(shot(2, 2, 20).ec);  // and the pump works again
+}
+
+TEST_F(DriversModbusDispenserHil, DeactivateConfirmsTheWatchdogIsDisarmed) {
+  start_sim({"--time-scale", "10"});
+  ModbusDispenserOptions options = dispenser_options();
+  options.watchdog_ms = 300;
+  connect(options);
+  EXPECT_FALSE(wait([&](CompletionHandler h) { dispenser_->deactivate(h); }));
+  // Without a host for well over the watchdog time the pump stays out of alarm.
+  testing::run_for(io_, 800ms);
+  std::vector<std::uint16_t> words;
+  std::error_code read = make_error_code(DriverError::kBusy);
+  bus_->read(sim_.dispenser_unit, 2, 2, [&](std::error_code ec, std::vector<std::uint16_t> w) {
+    read = ec;
+    words = w;
+  });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return read != make_error_code(DriverError::kBusy); }, 2s));
+  ASSERT_FALSE(read);
+  EXPECT_EQ(words[0], 0);  // idle
+  EXPECT_EQ(words[1], 0);  // no watchdog alarm
+
+  connect(options);
+  bus_->stop();  // the line is gone: the disarm cannot be confirmed, and that is reported
+  EXPECT_EQ(wait([&](CompletionHandler h) { dispenser_->deactivate(h); }),
+            make_error_code(DriverError::kNotConnected));
+  ASSERT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kAlarm, "could not be disarmed"); }, 1s));
 }
 
 TEST_F(DriversModbusDispenserHil, AShotThatWouldRunDryIsRefusedBeforeItStartsThenRefillHelps) {
