@@ -42,6 +42,20 @@ set_target_properties(lib3mf::lib3mf PROPERTIES IMPORTED_LOCATION ${LIB3MF_LIBRA
                       INTERFACE_INCLUDE_DIRECTORIES ${LIB3MF_INCLUDE_DIR})
 
 
+# flexcast_version.h: the version and commit each tool prints with --version.
+find_package(Git QUIET)
+set(FLEXCAST_GIT_COMMIT unknown)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=12
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE FLEXCAST_GIT_COMMIT
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT FLEXCAST_GIT_COMMIT)
+    set(FLEXCAST_GIT_COMMIT unknown)
+  endif()
+endif()
+configure_file(tools/cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/flexcast_version.h @ONLY)
+include_directories(${PROJECT_BINARY_DIR}/generated)
+
 enable_testing()
 include(GoogleTest)
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli/check_command.h"
+#include "flexcast_version.h"
 #include "errors.h"
 #include "layout/patchgen_command.h"
 #include "mold/moldgen_command.h"
@@ -42,7 +43,7 @@ constexpr Subcommand kSubcommands[] = {
 };
 
 int usage(FILE* out) {
-  std::fprintf(out, "usage: flexmold COMMAND ...\n");
+  std::fprintf(out, "usage: flexmold COMMAND ...   (flexmold --version: version and commit)\n");
   for (const Subcommand& s : kSubcommands) std::fprintf(out, "  flexmold %s\n", s.summary);
   std::fprintf(out, "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh\n");
   return out == stdout ? 0 : flexcast::kExitUsageOrIo;
@@ -53,6 +54,10 @@ int usage(FILE* out) {
 int main(int argc, char** argv) {
   if (argc < 2) return usage(stderr);
   if (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) return usage(stdout);
+  if (!std::strcmp(argv[1], "--version")) {
+    std::printf("flexmold %s (commit %s)\n", FLEXCAST_VERSION, FLEXCAST_GIT_COMMIT);
+    return flexcast::kExitOk;
+  }
   for (const Subcommand& s : kSubcommands) {
     if (std::strcmp(argv[1], s.name) != 0) continue;
     try {

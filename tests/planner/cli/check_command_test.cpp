@@ -138,6 +138,9 @@ TEST_F(CheckCommandTest, UsageErrorsExitOne) {
   EXPECT_THAT(flexmold("check x.obj --units furlong").err, HasSubstr("expected auto, m, cm or mm"));
   EXPECT_EQ(flexmold("frobnicate").exit_code, 1);
   EXPECT_EQ(flexmold("--help").exit_code, 0);
+  const testing::ToolRun version = flexmold("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_THAT(version.out, ::testing::MatchesRegex("flexmold [0-9]+\\.[0-9]+.* \\(commit [0-9a-f]+(-dirty)?\\)\n"));
 }
 
 }  // namespace
