@@ -5,8 +5,10 @@
 
 namespace flexcast::cell {
 
-CellDevices::CellDevices(boost::asio::io_context& io, const CellConfig& config) {
+CellDevices::CellDevices(boost::asio::io_context& io, const CellConfig& config)
+    : clock_(config.time_scale) {
   drivers::MarlinHostOptions printer;
+  printer.clock = &clock_;
   printer.serial.port = config.printer.port;
   printer.serial.baud = config.printer.baud;
   printer.response_timeout_s = config.printer.response_timeout_s;
@@ -14,10 +16,12 @@ CellDevices::CellDevices(boost::asio::io_context& io, const CellConfig& config) 
   printer_ = std::make_unique<drivers::MarlinHost>(io, printer);
   drivers::ModbusDispenserOptions dispenser;
   dispenser.slave_id = config.dispenser.slave;
+  dispenser.clock = &clock_;
   dispenser_ = std::make_unique<drivers::ModbusDispenser>(
       io, bus_for(io, config.dispenser_line(), config.modbus), dispenser);
   drivers::ModbusTiltTableOptions tilt;
   tilt.slave_id = config.tilt.slave;
+  tilt.clock = &clock_;
   tilt_ = std::make_unique<drivers::ModbusTiltTable>(
       io, bus_for(io, config.tilt_line(), config.modbus), tilt);
 }

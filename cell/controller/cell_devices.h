@@ -9,13 +9,14 @@
 #include <vector>
 
 #include "config/cell_config.h"
+#include "device_clock.h"
 #include "dispenser/modbus_dispenser.h"
 #include "printer/marlin_host.h"
 #include "tilt/modbus_tilt_table.h"
 
 namespace flexcast::cell {
 
-/// The drivers of one cell.
+/// The drivers of one cell, all on one device clock (wall time × the config's time_scale).
 class CellDevices {
  public:
   /// Builds (does not open) the drivers of `config` on `io`.
@@ -39,6 +40,7 @@ class CellDevices {
  private:
   drivers::ModbusBus& bus_for(boost::asio::io_context& io, const std::string& line,
                               const ModbusConfig& timing);
+  drivers::DeviceClock clock_;  // device time (wall × time_scale) for every driver
   std::vector<std::string> lines_;
   std::vector<std::unique_ptr<drivers::ModbusBus>> buses_;
   std::unique_ptr<drivers::MarlinHost> printer_;
