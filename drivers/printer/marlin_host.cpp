@@ -8,6 +8,8 @@
 namespace flexcast::drivers {
 namespace {
 
+using namespace std::chrono_literals;
+
 LinkCounters minus(const LinkCounters& a, const LinkCounters& b) {
   LinkCounters d;
   d.lines_sent = a.lines_sent - b.lines_sent;
@@ -110,6 +112,9 @@ void MarlinHost::activate(CompletionHandler done) {
   pokes_outstanding_ = 0;
   pokes_in_a_row_ = 0;
   credit_limit_ = options_.window_lines;
+  stale_suspected_ = false;
+  probe_sent_ = false;
+  busy_while_connecting_ = false;
   state_ = PrinterState::kConnecting;
   activate_done_ = std::move(done);
   std::weak_ptr<bool> alive = alive_;
@@ -154,16 +159,46 @@ void MarlinHost::send_sync_line() {
   link_.write(framed);
   ++counters_.lines_sent;
   std::weak_ptr<bool> alive = alive_;
+  arm_sync_timer();
+}
+
+// A printer that reports being busy (a previous host's M109, G28, ...) is alive: its silence is
+// not a failed attempt, so the wait is extended instead of sending M110 again.
+void MarlinHost::arm_sync_timer() {
+  std::weak_ptr<bool> alive = alive_;
   sync_timer_.expires_after(seconds(options_.sync_timeout_s));
   sync_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || state_ != PrinterState::kConnecting) return;
+    // Marlin says busy every 2 s and reports heating every 1 s: a printer heard from within
+    // 3 s is still working through an earlier command.
+    if (busy_while_connecting_ && std::chrono::steady_clock::now() - last_busy_seen_ < 3s)
+      return arm_sync_timer();
+    busy_while_connecting_ = false;
     send_sync_line();
   });
+}
+
+// While connecting behind a busy printer, the oks of commands a previous host queued arrive
+// before ours: the first ok sends an unnumbered M105, and only its `ok T:` (after our M110 in
+// the firmware's FIFO) completes the synchronisation.
+bool MarlinHost::on_connecting_ok(const marlin::Response& r) {
+  if (!stale_suspected_) return false;
+  if (!probe_sent_) {
+    probe_sent_ = true;
+    link_.write("M105\n");
+    arm_sync_timer();
+    return true;
+  }
+  if (!r.temperature) return true;  // stale, or our M110's own ok
+  window_.on_ok();
+  acknowledge_through(oldest_in_flight());
+  return true;
 }
 
 void MarlinHost::sync_done() {
   sync_timer_.cancel();
   sync_attempt_ = 0;
+  stale_suspected_ = probe_sent_ = busy_while_connecting_ = false;
   state_ = PrinterState::kIdle;
   if (options_.temperature_interval_s > 0) {
     user_queue_.push_front({"M155 S" + std::to_string(options_.temperature_interval_s), nullptr,
@@ -343,6 +378,11 @@ void MarlinHost::on_line(const std::string& line) {
     case marlin::ResponseKind::kBusy:
     case marlin::ResponseKind::kPausedForUser:
       ++counters_.busy_seen;
+      if (state_ == PrinterState::kConnecting) {
+        stale_suspected_ = busy_while_connecting_ = true;
+        last_busy_seen_ = std::chrono::steady_clock::now();
+        break;
+      }
       arm_silence_timer();
       break;
     case marlin::ResponseKind::kError:
@@ -353,7 +393,14 @@ void MarlinHost::on_line(const std::string& line) {
       break;
     case marlin::ResponseKind::kTemperature:
       // M109/M190 report while heating ("W:"); auto-reports come regardless and prove nothing.
-      if (r.temperature && r.temperature->heating_wait) arm_silence_timer();
+      if (r.temperature && r.temperature->heating_wait) {
+        if (state_ == PrinterState::kConnecting) {
+          stale_suspected_ = busy_while_connecting_ = true;
+          last_busy_seen_ = std::chrono::steady_clock::now();
+          break;
+        }
+        arm_silence_timer();
+      }
       break;
     case marlin::ResponseKind::kWait:
       break;
@@ -373,6 +420,7 @@ long MarlinHost::oldest_in_flight() const {
 }
 
 void MarlinHost::on_ok(const marlin::Response& r) {
+  if (state_ == PrinterState::kConnecting && on_connecting_ok(r)) return;
   if (r.temperature && pokes_outstanding_ > 0) {
     // The answer to our unnumbered M105 poke. If the line in flight when we poked is still in
     // flight, the firmware processed it (FIFO) and only its `ok` was lost.

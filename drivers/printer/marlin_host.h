@@ -4,6 +4,8 @@
 //
 //   inactive ─activate─► connecting: open port, wait ≤ start_wait_s for `start`,
 //        │                 send N0 M110 N0 (retried sync_attempts times) ─ok─► M155 S<n> ─ok─┐
+//        │                 │ busy/heating seen (a previous host's M109): wait on; stale oks
+//        │                 │ are skipped until the `ok T:` of an unnumbered M105 probe
 //        │                 └─ no answer ─► kTimeout, inactive                                 │
 //        │    ┌────────────────────────────────────────────────────────────────────────────┘
 //        │    ▼
@@ -117,6 +119,8 @@ class MarlinHost final : public Printer {
   void begin_sync();
   void send_sync_line();
   void sync_done();
+  void arm_sync_timer();
+  bool on_connecting_ok(const marlin::Response& r);
   void pump();
   void send_numbered(const std::string& command, Sent sent);
   void arm_silence_timer();
@@ -145,6 +149,10 @@ class MarlinHost final : public Printer {
   CompletionHandler activate_done_;
   int sync_attempt_ = 0;
   bool synced_once_ = false;
+  bool stale_suspected_ = false;        // a busy printer may still answer a previous host
+  bool probe_sent_ = false;             // the M105 whose `ok T:` ends the synchronisation
+  bool busy_while_connecting_ = false;  // busy/heating seen while connecting
+  std::chrono::steady_clock::time_point last_busy_seen_{};
   bool paused_ = false;
   std::map<long, Sent> unacked_;
   std::deque<UserCommand> user_queue_;

@@ -446,5 +446,29 @@ TEST_F(DriversMarlinHostHil, AnIdlePrinterIsPolledAndASilentOneIsReported) {
   sim_.thaw();
 }
 
+TEST_F(DriversMarlinHostHil, AHostRestartedDuringAnM109SynchronisesPastTheStaleOks) {
+  start_sim({"--time-scale", "30"});  // heating to 200 °C takes about 3 s of wall time
+  auto first = std::make_unique<MarlinHost>(io_, host_options());
+  activate(*first);
+  first->stream(make_gcode_job({"M104 S200", "M109 S200", "G28", "G1 X40 F3000"}),
+                [](std::error_code, const JobSummary&) {});
+  ASSERT_TRUE(run_until(
+      io_, [&] { return first->read().job && first->read().job->lines_done >= 1; }, 3s));
+  testing::run_for(io_, 300ms);  // M109 is blocking the firmware
+  first.reset();                 // the host dies with M109 in the printer's queue
+
+  MarlinHost second(io_, host_options());
+  activate(second);  // waits out the M109 and skips its stale ok
+  const GcodeJob job = make_gcode_job({"G28", "G1 X10 F3000", "G1 X20", "G1 Y10"});
+  std::error_code result = make_error_code(DriverError::kBusy);
+  second.stream(job, [&](std::error_code ec, const JobSummary&) { result = ec; });
+  ASSERT_TRUE(run_until(
+      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 10s));
+  ASSERT_FALSE(result) << result.message() << ": " << second.read().last_error;
+  std::vector<std::string> expected = {"M104 S200", "M109 S200"};
+  for (const std::string& c : with_drain(job.commands)) expected.push_back(c);
+  EXPECT_EQ(executed_job_lines(), expected);
+}
+
 }  // namespace
 }  // namespace flexcast::drivers
