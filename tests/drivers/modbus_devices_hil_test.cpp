@@ -62,15 +62,8 @@ class DriversModbusDevicesHil : public ::testing::Test {
   }
   std::error_code wait(const std::function<void(CompletionHandler)>& start,
                        std::chrono::milliseconds limit = 10s) {
-    std::error_code result = make_error_code(DriverError::kBusy);
-    bool done = false;
-    start([&](std::error_code ec) {
-      result = ec;
-      done = true;
-    });
-    EXPECT_TRUE(run_until(
-        io_, [&] { return done; }, limit))
-        << "no completion";
+    const std::error_code result = testing::complete(io_, start, limit);
+    EXPECT_NE(result, std::make_error_code(std::errc::timed_out)) << "no completion";
     return result;
   }
   bool saw(EventKind kind, const std::string& text = "") const {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace flexcast::drivers::testing {
@@ -19,6 +20,23 @@ inline bool run_until(boost::asio::io_context& io, const std::function<bool()>& 
     if (io.stopped()) io.restart();
   }
   return done();
+}
+
+/// Starts an operation that takes a completion handler and runs `io` until it completes or
+/// `limit` passes; its error, or std::errc::timed_out when it never completed.
+inline std::error_code complete(
+    boost::asio::io_context& io,
+    const std::function<void(std::function<void(std::error_code)>)>& start,
+    std::chrono::milliseconds limit) {
+  std::error_code result = std::make_error_code(std::errc::timed_out);
+  bool done = false;
+  start([&](std::error_code ec) {
+    result = ec;
+    done = true;
+  });
+  run_until(
+      io, [&] { return done; }, limit);
+  return result;
 }
 
 /// Runs `io` for `duration` (handlers keep firing).
