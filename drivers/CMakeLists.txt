@@ -11,7 +11,8 @@ add_library(flexcast_drivers STATIC
     printer/marlin_host.cpp
     dispenser/modbus_dispenser.cpp
     tilt/modbus_tilt_table.cpp
-    emergency_stop.cpp)
+    emergency_stop.cpp
+    cell_watch.cpp)
 target_include_directories(flexcast_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(flexcast_drivers
     PUBLIC flexcast_firmware_protocols Boost::headers Threads::Threads

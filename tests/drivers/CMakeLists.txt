@@ -33,3 +33,5 @@ flexcast_hil_gtest(drivers_shared_rtu_line_hil_test SOURCES shared_rtu_line_hil_
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
 flexcast_hil_gtest(drivers_device_clock_hil_test SOURCES device_clock_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
+flexcast_hil_gtest(drivers_cell_watch_hil_test SOURCES cell_watch_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)
