@@ -83,5 +83,48 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
             << done["batch"]["faulty"] << ", scrapped " << done["batch"]["scrapped"] << "\n";
 }
 
+// The pid cellsim wrote into its endpoints.json.
+pid_t cellsim_pid(const std::filesystem::path& state) {
+  std::ifstream in(state / "endpoints.json");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_object() ? j.value("pid", -1) : -1;
+}
+
+TEST(CellCrashHil, CelldSimReusesTheLiveCellsimAfterAKill) {
+  testing::TempDir dir;
+  testing::write_job(dir.path / "job");
+  const std::filesystem::path state = dir.path / "state";
+  const std::vector<std::string> args = {"--sim", "--state-dir", state.string(), "--time-scale",
+                                         "300", "--listen", "127.0.0.1:0", "--auto-operator", "20"};
+  testing::CelldProcess celld;
+  ASSERT_TRUE(celld.start(args, dir.path / "celld-0.log")) << celld.log_text();
+  const pid_t sim = cellsim_pid(state);
+  ASSERT_GT(sim, 0);
+  ASSERT_TRUE(celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 15s)
+                  .is_object());
+  ASSERT_EQ(celld.client()
+                .post("/api/batches", nlohmann::json{{"job_dir", (dir.path / "job").string()},
+                                                     {"replicas", 4}, {"molds", 2}}.dump())
+                .http_status,
+            202);
+  ASSERT_EQ(celld.command("start"), 202);
+  celld.wait_status([](const nlohmann::json& s) { return s["batch"]["shots"].get<int>() >= 1; }, 30s);
+  celld.kill_now();
+  ASSERT_EQ(::kill(sim, 0), 0) << "cellsim died with celld";
+  ASSERT_TRUE(celld.start(args, dir.path / "celld-1.log")) << celld.log_text();
+  EXPECT_EQ(cellsim_pid(state), sim);  // the same devices, not a new simulator
+  const nlohmann::json back =
+      celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 20s);
+  ASSERT_EQ(back["state"], "Held") << back.dump(2);
+  ASSERT_EQ(celld.command("unhold"), 202);
+  const nlohmann::json done = celld.wait_status(
+      [](const nlohmann::json& s) { return s["state"] == "Complete"; }, 60s);
+  EXPECT_EQ(done["state"], "Complete") << done.dump(2);
+  EXPECT_EQ(done["batch"]["good"], 4);
+  celld.stop();
+  ::kill(sim, SIGTERM);  // the second celld reused it, so it leaves it running
+  for (int i = 0; i < 100 && ::kill(sim, 0) == 0; ++i) std::this_thread::sleep_for(20ms);
+}
+
 }  // namespace
 }  // namespace flexcast::cell
