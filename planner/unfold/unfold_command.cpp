@@ -52,9 +52,10 @@ class ProgressBar {
     last_ = now;
     const double done = p.initial_cut_length_mm > 0 ? 1.0 - p.cut_length_mm / p.initial_cut_length_mm : 0;
     const int filled = static_cast<int>(std::lround(30 * std::clamp(done, 0.0, 1.0)));
-    std::fprintf(stderr, "%sunfold [%.*s%*s] cut %.0f/%.0f mm, %zu pieces, %zu simulations%s",
+    std::fprintf(stderr, "%sunfold [%.*s%*s] cut %.0f/%.0f mm, %zu %s, %zu simulations%s",
                  tty_ ? "\r" : "", filled, "==============================", 30 - filled, "", p.cut_length_mm,
-                 p.initial_cut_length_mm, p.pieces, p.evaluations, tty_ ? "" : "\n");
+                 p.initial_cut_length_mm, p.pieces, p.pieces == 1 ? "piece" : "pieces", p.evaluations,
+                 tty_ ? "" : "\n");
     std::fflush(stderr);
   }
   void finish() {
