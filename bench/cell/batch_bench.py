@@ -150,6 +150,10 @@ def main():
     s = celld.wait(lambda s: s["state"] == "Complete", 3600)
     wall = time.time() - wall0
     celld.kill(signal.SIGTERM)
+    try:  # a restarted celld reused the first one's cellsim and leaves it running
+        os.kill(json.load(open(os.path.join(state, "endpoints.json")))["pid"], signal.SIGTERM)
+    except (OSError, KeyError, ValueError):
+        pass
     shots, prints = check(state, a.replicas, a.molds)
     b = s["batch"]
     makespan = b["finished_s"] - b["started_s"]

@@ -96,8 +96,8 @@ std::string build_cell_config(const CelldOptions& options, CellConfig& config) {
   if (!options.state_dir.empty()) {
     config.state_dir = options.state_dir;
   } else if (!options.endpoints_path.empty() && options.config_path.empty()) {
-    config.state_dir = std::filesystem::path(options.endpoints_path).parent_path().string();
-    if (config.state_dir.empty()) config.state_dir = ".";
+    const std::filesystem::path parent = std::filesystem::path(options.endpoints_path).parent_path();
+    config.state_dir = (parent.empty() ? std::filesystem::path(".") : parent).string();
   }
   if (!options.listen.empty()) config.listen = options.listen;
   return "";
