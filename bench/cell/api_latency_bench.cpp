@@ -7,14 +7,14 @@
 //         a running celld (--url, --token-file; run a batch on it to make events)
 //
 // Prints p50/p99/max in ms as one JSON line. Never run by ctest.
-#include <boost/asio/steady_timer.hpp>
-#include <boost/beast/websocket.hpp>
+#include <sys/socket.h>
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <iostream>
-#include <sys/socket.h>
 #include <thread>
 
 #include "api_test_server.h"
@@ -61,7 +61,8 @@ void pump_events(testing::ApiTestServer& server, double per_s, std::atomic<bool>
     next += std::chrono::duration_cast<clock_type::duration>(period);
     std::this_thread::sleep_until(next);
     server.on_cell([&] {
-      server.cell().emit({{"type", "shot"}, {"shot_id", ++n}, {"state", "done"}, {"dispensed_ml", 20.0}});
+      server.cell().emit(
+          {{"type", "shot"}, {"shot_id", ++n}, {"state", "done"}, {"dispensed_ml", 20.0}});
       return 0;
     });
   }
@@ -99,7 +100,8 @@ int main(int argc, char** argv) {
   unsigned short url_port = 0;
   app.add_option("--rate", rate, "requests per second")->capture_default_str();
   app.add_option("--seconds", seconds, "how long to measure")->capture_default_str();
-  app.add_option("--events-per-s", events_per_s, "MiniCell events per second (in-process cell)")->capture_default_str();
+  app.add_option("--events-per-s", events_per_s, "MiniCell events per second (in-process cell)")
+      ->capture_default_str();
   app.add_option("--host", url_host, "a running celld's host (default: an in-process MiniCell)");
   app.add_option("--port", url_port, "a running celld's port");
   app.add_option("--token-file", token_file, "the running celld's token file");
@@ -126,18 +128,21 @@ int main(int argc, char** argv) {
   boost::asio::io_context ws_io;
   beast::websocket::stream<tcp::socket> ws(ws_io);
   std::thread reader([&] { read_events(ws, t, stop, events); });
-  std::thread emitter([&] { if (server) pump_events(*server, events_per_s, stop); });
+  std::thread emitter([&] {
+    if (server) pump_events(*server, events_per_s, stop);
+  });
 
   boost::asio::io_context io;
   tcp::socket socket(io);
   socket.connect({boost::asio::ip::make_address(t.host), t.port});
   beast::flat_buffer buffer;
   const std::pair<http::verb, const char*> mix[] = {
-      {http::verb::get, "/api/status"},  {http::verb::get, "/api/prompts"},
-      {http::verb::get, "/api/status"},  {http::verb::get, "/api/devices"},
-      {http::verb::get, "/api/status"},  {http::verb::post, "/api/commands/unhold"},  // 409
-      {http::verb::get, "/api/status"},  {http::verb::get, "/metrics"}};
-  const auto period = std::chrono::duration_cast<clock_type::duration>(std::chrono::duration<double>(1.0 / rate));
+      {http::verb::get, "/api/status"}, {http::verb::get, "/api/prompts"},
+      {http::verb::get, "/api/status"}, {http::verb::get, "/api/devices"},
+      {http::verb::get, "/api/status"}, {http::verb::post, "/api/commands/unhold"},  // 409
+      {http::verb::get, "/api/status"}, {http::verb::get, "/metrics"}};
+  const auto period =
+      std::chrono::duration_cast<clock_type::duration>(std::chrono::duration<double>(1.0 / rate));
   const long total = static_cast<long>(rate * seconds);
   std::vector<double> latency_ms;
   latency_ms.reserve(total);
@@ -148,19 +153,25 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_until(due);
     int status = 0;
     const auto& [verb, target] = mix[i % std::size(mix)];
-    if (!request(socket, buffer, t, verb, target, status) || (status != 200 && status != 409)) ++failures;
-    latency_ms.push_back(std::chrono::duration<double, std::milli>(clock_type::now() - due).count());
+    if (!request(socket, buffer, t, verb, target, status) || (status != 200 && status != 409))
+      ++failures;
+    latency_ms.push_back(
+        std::chrono::duration<double, std::milli>(clock_type::now() - due).count());
   }
   stop = true;
   emitter.join();
   ::shutdown(ws.next_layer().native_handle(), SHUT_RDWR);  // ends the reader's blocking read
   reader.join();
-  const nlohmann::json result = {{"rate_per_s", rate}, {"requests", total}, {"failures", failures},
-                                 {"events_received", events.load()},
-                                 {"p50_ms", percentile(latency_ms, 0.50)},
-                                 {"p99_ms", percentile(latency_ms, 0.99)},
-                                 {"max_ms", percentile(latency_ms, 1.0)},
-                                 {"cell", server ? "in-process MiniCell" : "celld at " + t.host + ":" + std::to_string(t.port)}};
+  const nlohmann::json result = {
+      {"rate_per_s", rate},
+      {"requests", total},
+      {"failures", failures},
+      {"events_received", events.load()},
+      {"p50_ms", percentile(latency_ms, 0.50)},
+      {"p99_ms", percentile(latency_ms, 0.99)},
+      {"max_ms", percentile(latency_ms, 1.0)},
+      {"cell",
+       server ? "in-process MiniCell" : "celld at " + t.host + ":" + std::to_string(t.port)}};
   std::cout << result.dump() << std::endl;
   return failures == 0 ? 0 : 2;
 }

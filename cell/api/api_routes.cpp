@@ -13,7 +13,8 @@ using nlohmann::json;
 /// What a route's handler sees.
 struct RouteRequest {
   CellApi& api;
-  std::string_view rest;  ///< the path after a prefix route's prefix ("start" of /api/commands/start)
+  std::string_view
+      rest;  ///< the path after a prefix route's prefix ("start" of /api/commands/start)
   std::string_view body;
   std::string_view server_metrics;
 };
@@ -59,18 +60,26 @@ std::optional<ApiReply> check_count(const json& document, const char* key, long 
   const auto it = document.find(key);
   if (it == document.end()) return api_error_reply(400, std::string(key) + " is missing", key);
   if (!it->is_number_integer())
-    return api_error_reply(400, std::string(key) + " must be a whole number, got " + it->dump(), key);
+    return api_error_reply(400, std::string(key) + " must be a whole number, got " + it->dump(),
+                           key);
   const long value = it->get<long>();
   if (value < low || value > high)
-    return api_error_reply(400, std::string(key) + " must be in [" + std::to_string(low) + ", " +
-                                    std::to_string(high) + "], got " + std::to_string(value),
+    return api_error_reply(400,
+                           std::string(key) + " must be in [" + std::to_string(low) + ", " +
+                               std::to_string(high) + "], got " + std::to_string(value),
                            key);
   return std::nullopt;
 }
 
-ApiReply get_status(const RouteRequest& r) { return json_reply(r.api.status()); }
-ApiReply get_devices(const RouteRequest& r) { return json_reply(r.api.devices()); }
-ApiReply get_prompts(const RouteRequest& r) { return json_reply(r.api.prompts()); }
+ApiReply get_status(const RouteRequest& r) {
+  return json_reply(r.api.status());
+}
+ApiReply get_devices(const RouteRequest& r) {
+  return json_reply(r.api.devices());
+}
+ApiReply get_prompts(const RouteRequest& r) {
+  return json_reply(r.api.prompts());
+}
 
 ApiReply get_metrics(const RouteRequest& r) {
   ApiReply reply;
@@ -99,16 +108,16 @@ ApiReply post_command(const RouteRequest& r) {
   if (std::find(names.begin(), names.end(), r.rest) == names.end()) {
     std::string known;
     for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-    return api_error_reply(404, "unknown command '" + std::string(r.rest) + "' (one of " + known +
-                                    ")");
+    return api_error_reply(404,
+                           "unknown command '" + std::string(r.rest) + "' (one of " + known + ")");
   }
   return outcome_reply(r.api.command(std::string(r.rest)));
 }
 
 bool valid_prompt_id(std::string_view id) {
   return !id.empty() && id.size() <= 128 && std::all_of(id.begin(), id.end(), [](char c) {
-           return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
-         });
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
+  });
 }
 
 ApiReply post_prompt(const RouteRequest& r) {
@@ -119,9 +128,8 @@ ApiReply post_prompt(const RouteRequest& r) {
   const auto answer = request.find("answer");
   if (answer == request.end()) return api_error_reply(400, "answer is missing", "answer");
   if (!answer->is_string() || (*answer != "confirm" && *answer != "good" && *answer != "faulty"))
-    return api_error_reply(400, "answer must be \"confirm\", \"good\" or \"faulty\", got " +
-                                    answer->dump(),
-                           "answer");
+    return api_error_reply(
+        400, "answer must be \"confirm\", \"good\" or \"faulty\", got " + answer->dump(), "answer");
   return outcome_reply(r.api.confirm(std::string(r.rest), answer->get<std::string>()));
 }
 

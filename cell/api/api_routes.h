@@ -21,10 +21,10 @@ namespace flexcast::cell {
 
 /// One reply of the API.
 struct ApiReply {
-  int http_status = 200;                        ///< HTTP status code
+  int http_status = 200;                          ///< HTTP status code
   std::string content_type = "application/json";  ///< media type of `body`
-  std::string body;                             ///< the document
-  std::string allow;                            ///< with 405: the methods the path accepts
+  std::string body;                               ///< the document
+  std::string allow;                              ///< with 405: the methods the path accepts
 };
 
 /// The commands POST /api/commands/NAME accepts, in PackML order.

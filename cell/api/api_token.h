@@ -4,7 +4,8 @@
 //
 //   celld: token file configured? ── yes ──► read it (error if missing or empty)
 //                                  └─ no ──► STATE_DIR/token exists? ── yes ──► read it
-//                                                                     └─ no ──► write 32 random bytes (hex), 0600
+//                                                                     └─ no ──► write 32 random
+//                                                                     bytes (hex), 0600
 //   cellctl: --token-file, else $FLEXCAST_TOKEN, else STATE_DIR/token
 
 #include <filesystem>

@@ -26,7 +26,8 @@ void EventSession::run(beast::http::request<beast::http::string_body> upgrade) {
   }));
   ws_.read_message_max(64 * 1024);
   ws_.text(true);
-  ws_.async_accept(upgrade, [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
+  ws_.async_accept(upgrade,
+                   [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
 }
 
 void EventSession::close() {
@@ -69,10 +70,9 @@ void EventSession::write_next() {
       self->close();
     }
   });
-  ws_.async_write(boost::asio::buffer(*queue_.front()),
-                  [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                    self->on_write(ec);
-                  });
+  ws_.async_write(
+      boost::asio::buffer(*queue_.front()),
+      [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_write(ec); });
 }
 
 void EventSession::on_write(beast::error_code ec) {

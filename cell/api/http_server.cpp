@@ -25,20 +25,24 @@ std::string ServerState::metrics_text() const {
   text +=
       "# HELP flexcast_api_connections Open API connections (HTTP and WebSocket).\n"
       "# TYPE flexcast_api_connections gauge\n"
-      "flexcast_api_connections " + std::to_string(sessions.size()) + "\n" +
+      "flexcast_api_connections " +
+      std::to_string(sessions.size()) + "\n" +
       "# HELP flexcast_api_event_streams Open WebSocket event streams.\n"
       "# TYPE flexcast_api_event_streams gauge\n"
-      "flexcast_api_event_streams " + std::to_string(streams.size()) + "\n" +
+      "flexcast_api_event_streams " +
+      std::to_string(streams.size()) + "\n" +
       "# HELP flexcast_api_events_sent_total Events written to WebSocket clients.\n"
       "# TYPE flexcast_api_events_sent_total counter\n"
-      "flexcast_api_events_sent_total " + std::to_string(counters.events_sent) + "\n" +
+      "flexcast_api_events_sent_total " +
+      std::to_string(counters.events_sent) + "\n" +
       "# HELP flexcast_api_slow_streams_closed_total WebSockets closed for falling behind.\n"
       "# TYPE flexcast_api_slow_streams_closed_total counter\n"
-      "flexcast_api_slow_streams_closed_total " + std::to_string(counters.slow_streams_closed) +
-      "\n" +
+      "flexcast_api_slow_streams_closed_total " +
+      std::to_string(counters.slow_streams_closed) + "\n" +
       "# HELP flexcast_api_timeouts_total Connections closed on a read or write deadline.\n"
       "# TYPE flexcast_api_timeouts_total counter\n"
-      "flexcast_api_timeouts_total " + std::to_string(counters.timeouts) + "\n";
+      "flexcast_api_timeouts_total " +
+      std::to_string(counters.timeouts) + "\n";
   return text;
 }
 
@@ -97,7 +101,9 @@ bool parse_listen_address(const std::string& host_port, ApiServerOptions& option
 ApiServer::ApiServer(asio::io_context& io, CellApi& api, ApiServerOptions options)
     : state_(std::make_shared<detail::ServerState>(io, api, std::move(options))) {}
 
-ApiServer::~ApiServer() { stop(); }
+ApiServer::~ApiServer() {
+  stop();
+}
 
 void ApiServer::start(boost::system::error_code& ec) {
   ec.clear();
@@ -148,8 +154,12 @@ std::uint16_t ApiServer::port() const {
   return ec ? 0 : endpoint.port();
 }
 
-std::size_t ApiServer::open_connections() const { return state_->sessions.size(); }
+std::size_t ApiServer::open_connections() const {
+  return state_->sessions.size();
+}
 
-std::size_t ApiServer::open_event_streams() const { return state_->streams.size(); }
+std::size_t ApiServer::open_event_streams() const {
+  return state_->streams.size();
+}
 
 }  // namespace flexcast::cell

@@ -27,10 +27,10 @@ struct ServerState;
 
 /// Options of ApiServer.
 struct ApiServerOptions {
-  std::string listen_address = "127.0.0.1";  ///< IP address to bind (loopback by default)
-  std::uint16_t port = 8480;                 ///< TCP port; 0 picks a free one (see port())
-  std::string token;                         ///< bearer token every request must carry
-  std::size_t max_body_bytes = 1 << 20;      ///< larger request bodies get 413
+  std::string listen_address = "127.0.0.1";          ///< IP address to bind (loopback by default)
+  std::uint16_t port = 8480;                         ///< TCP port; 0 picks a free one (see port())
+  std::string token;                                 ///< bearer token every request must carry
+  std::size_t max_body_bytes = 1 << 20;              ///< larger request bodies get 413
   std::chrono::milliseconds request_timeout{30000};  ///< a whole request (or keep-alive idle)
   std::chrono::milliseconds write_timeout{10000};    ///< writing one reply or event
   std::size_t max_connections = 256;                 ///< more are answered 503 and closed

@@ -60,10 +60,9 @@ void HttpSession::read_request() {
   parser_.emplace();
   parser_->body_limit(state_->options.max_body_bytes);
   stream_.expires_after(state_->options.request_timeout);
-  http::async_read(stream_, buffer_, *parser_,
-                   [self = shared_from_this()](beast::error_code ec, std::size_t) {
-                     self->on_read(ec);
-                   });
+  http::async_read(
+      stream_, buffer_, *parser_,
+      [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
 }
 
 void HttpSession::on_read(beast::error_code ec) {
@@ -92,8 +91,9 @@ void HttpSession::serve(Request& request) {
   if (!authorised(std::string_view(authorization.data(), authorization.size()),
                   state_->options.token)) {
     state_->count_reply(401);
-    return reply(api_error_reply(401, "missing or wrong bearer token (Authorization: Bearer "
-                                      "TOKEN; the token is in the state directory's token file)"),
+    return reply(api_error_reply(401,
+                                 "missing or wrong bearer token (Authorization: Bearer "
+                                 "TOKEN; the token is in the state directory's token file)"),
                  keep_alive);
   }
   const std::string_view target(request.target().data(), request.target().size());
@@ -122,10 +122,8 @@ void HttpSession::reply(const ApiReply& api_reply, bool keep_alive) {
   response_.prepare_payload();
   stream_.expires_after(state_->options.write_timeout);
   http::async_write(stream_, response_,
-                    [self = shared_from_this(), close_after = !keep_alive](beast::error_code ec,
-                                                                          std::size_t) {
-                      self->on_write(ec, close_after);
-                    });
+                    [self = shared_from_this(), close_after = !keep_alive](
+                        beast::error_code ec, std::size_t) { self->on_write(ec, close_after); });
 }
 
 void HttpSession::on_write(beast::error_code ec, bool close_after) {
@@ -147,12 +145,12 @@ void HttpSession::drain_then_close() {
 
 void HttpSession::drain_some(std::size_t drained_bytes) {
   if (drained_bytes > kMaxDrainBytes) return close();
-  stream_.async_read_some(boost::asio::buffer(drain_buffer_),
-                          [self = shared_from_this(), drained_bytes](beast::error_code ec,
-                                                                     std::size_t n) {
-                            if (ec) return self->close();
-                            self->drain_some(drained_bytes + n);
-                          });
+  stream_.async_read_some(
+      boost::asio::buffer(drain_buffer_),
+      [self = shared_from_this(), drained_bytes](beast::error_code ec, std::size_t n) {
+        if (ec) return self->close();
+        self->drain_some(drained_bytes + n);
+      });
 }
 
 void HttpSession::upgrade_to_event_stream(Request request) {

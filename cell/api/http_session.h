@@ -2,15 +2,16 @@
 // Internal to the API server: one HTTP/1.1 connection.
 //
 //   read request (deadline: request_timeout) ──► token? ── no ──► 401
-//        │ body over the limit ─► 413, drain, close        └ yes ─► /api/events upgrade? ─► EventSession
-//        │ timeout / EOF / error ─► close                            └ route_api_request ─► reply
+//        │ body over the limit ─► 413, drain, close        └ yes ─► /api/events upgrade? ─►
+//        EventSession │ timeout / EOF / error ─► close                            └
+//        route_api_request ─► reply
 //   write reply (deadline: write_timeout) ──► keep-alive ? read the next request : close
 
+#include <array>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http.hpp>
-#include <array>
 #include <memory>
 #include <optional>
 

@@ -18,11 +18,11 @@ namespace flexcast::cell::detail {
 
 /// Counters the server reports under /metrics.
 struct ServerCounters {
-  std::uint64_t requests_total = 0;          ///< requests answered
-  std::map<int, std::uint64_t> by_status;    ///< requests answered, by HTTP status
-  std::uint64_t events_sent = 0;             ///< events written to WebSockets
-  std::uint64_t slow_streams_closed = 0;     ///< WebSockets closed for falling behind
-  std::uint64_t timeouts = 0;                ///< connections closed on a deadline
+  std::uint64_t requests_total = 0;        ///< requests answered
+  std::map<int, std::uint64_t> by_status;  ///< requests answered, by HTTP status
+  std::uint64_t events_sent = 0;           ///< events written to WebSockets
+  std::uint64_t slow_streams_closed = 0;   ///< WebSockets closed for falling behind
+  std::uint64_t timeouts = 0;              ///< connections closed on a deadline
 };
 
 /// One open connection, as the server sees it (to close it on stop()).

@@ -45,8 +45,12 @@ class DryRun {
  public:
   DryRun(const Job& job, const SupportEstimate& support, int replicas, int molds,
          const DryRunOptions& options)
-      : recipe_(job.recipe), support_(support), target_(replicas), options_(options),
-        has_support_(molds, false), casts_(molds, 0) {
+      : recipe_(job.recipe),
+        support_(support),
+        target_(replicas),
+        options_(options),
+        has_support_(molds, false),
+        casts_(molds, 0) {
     for (int slot = 0; slot < std::min(molds, options.supports_in_stock); ++slot)
       has_support_[slot] = true;
     result_.molds_per_tray = molds_per_tray(recipe_, options_.tilt, options_.home_s);
@@ -81,7 +85,8 @@ class DryRun {
     result_.replicas_good = good_;
     result_.replicas_faulty = faulty_;
     const double a = recipe_.ratio_a / (recipe_.ratio_a + recipe_.ratio_b);
-    const double resin_ml = result_.shots * recipe_.shot_volume_ml + result_.purges * options_.purge_volume_ml;
+    const double resin_ml =
+        result_.shots * recipe_.shot_volume_ml + result_.purges * options_.purge_volume_ml;
     result_.resin_a_ml = resin_ml * a;
     result_.resin_b_ml = resin_ml - result_.resin_a_ml;
     result_.print_s = result_.supports_printed * support_.print_s;
@@ -130,12 +135,19 @@ class DryRun {
     if (tray.busy) return;
     switch (tray.phase) {
       case Phase::kSupports:
-        if (std::all_of(tray.slots.begin(), tray.slots.end(), [&](int s) { return has_support_[s]; }))
+        if (std::all_of(tray.slots.begin(), tray.slots.end(),
+                        [&](int s) { return has_support_[s]; }))
           begin_cycle(tray);
         break;
-      case Phase::kPour: pour_step(tray); break;
-      case Phase::kRock: rock_step(tray); break;
-      case Phase::kCure: cure_step(tray); break;
+      case Phase::kPour:
+        pour_step(tray);
+        break;
+      case Phase::kRock:
+        rock_step(tray);
+        break;
+      case Phase::kCure:
+        cure_step(tray);
+        break;
       case Phase::kDemold:
         if (tray.unjudged == 0) begin_cycle(tray);
         break;
@@ -143,7 +155,8 @@ class DryRun {
         if (needed_now() > 0) begin_cycle(tray);
         break;
       case Phase::kMoldChange:
-      case Phase::kPrepare: break;  // the operator's answer moves on
+      case Phase::kPrepare:
+        break;  // the operator's answer moves on
     }
   }
 
@@ -241,7 +254,8 @@ class DryRun {
     if (prompt.kind == "prepare") return op.prepare_s;
     if (prompt.kind == "demold") return op.demold_s;
     // One person fits the molds one by one; the auto-operator answers any prompt in its time.
-    return op.mold_change_s * (options_.one_operator ? static_cast<double>(prompt.molds.size()) : 1.0);
+    return op.mold_change_s *
+           (options_.one_operator ? static_cast<double>(prompt.molds.size()) : 1.0);
   }
 
   void advance_operator() {
@@ -325,13 +339,13 @@ double lower_bound_s(const Job& job, const SupportEstimate& support, int target,
   // One mold's cycles: the most loaded mold casts ceil(shots / molds) times.
   const int casts = (shots + molds - 1) / molds;
   const double cycle_s = op.prepare_s + shot_duration_s(r) + r.demold_s + op.demold_s;
-  const double chain_s = first_tray_ready_s + casts * cycle_s +
-                         ((casts - 1) / o.wear_limit_casts) * op.mold_change_s;
+  const double chain_s =
+      first_tray_ready_s + casts * cycle_s + ((casts - 1) / o.wear_limit_casts) * op.mold_change_s;
   // The table is a tray's from its first shot to the end of its rock.
   double rock_s = 1e300;
   for (int n = 1; n <= per_tray; ++n)
-    rock_s = std::min(rock_s, plan_rock(r, o.tilt, 0, n * shot_duration_s(r)).end_s -
-                                  n * shot_duration_s(r));
+    rock_s = std::min(
+        rock_s, plan_rock(r, o.tilt, 0, n * shot_duration_s(r)).end_s - n * shot_duration_s(r));
   const int tray_cycles = (shots + per_tray - 1) / per_tray;
   const double table_s = first_tray_ready_s + op.prepare_s + shots * shot_duration_s(r) +
                          tray_cycles * rock_s + op.demold_s;
@@ -347,15 +361,19 @@ std::string check_request(const Job& job, int replicas, int molds, const DryRunO
   const OperatorConfig& op = o.operator_timing;
   if (replicas < 1) return "replicas: must be at least 1";
   if (molds < 1) return "molds: must be at least 1";
-  if (!(o.faulty_fraction >= 0 && o.faulty_fraction < 1)) return "faulty_fraction: must be in [0, 1)";
+  if (!(o.faulty_fraction >= 0 && o.faulty_fraction < 1))
+    return "faulty_fraction: must be in [0, 1)";
   if (o.tilt.tray_capacity < 1) return "tray_capacity: must be at least 1";
   if (o.wear_limit_casts < 1) return "wear_limit_casts: must be at least 1";
   if (!(op.prepare_s >= 0) || !(op.demold_s >= 0) || !(op.mold_change_s >= 0))
     return "operator timing: prepare_s, demold_s and mold_change_s must be 0 or more";
-  if (!(o.home_s >= 0) || !(o.purge_volume_ml >= 0)) return "home_s and purge_volume_ml must be 0 or more";
+  if (!(o.home_s >= 0) || !(o.purge_volume_ml >= 0))
+    return "home_s and purge_volume_ml must be 0 or more";
   const CastingRecipe& r = job.recipe;
-  if (!(r.shot_volume_ml > 0) || !(r.flow_ml_s > 0)) return "dispense: shot_volume_ml and flow_ml_s must be positive";
-  if (!(r.demold_s > 0) || !(r.pot_life_s > 0)) return "recipe: pot_life_s and demold_s must be positive";
+  if (!(r.shot_volume_ml > 0) || !(r.flow_ml_s > 0))
+    return "dispense: shot_volume_ml and flow_ml_s must be positive";
+  if (!(r.demold_s > 0) || !(r.pot_life_s > 0))
+    return "recipe: pot_life_s and demold_s must be positive";
   return "";
 }
 
@@ -434,9 +452,15 @@ nlohmann::json dry_run_to_json(const DryRunResult& r) {
   if (!r.error.empty()) return {{"error", r.error}};
   json prompts = json::array();
   for (const PlannedPrompt& p : r.prompts)
-    prompts.push_back({{"number", p.number}, {"kind", p.kind}, {"tray", p.tray},
-                       {"cycle", p.cycle}, {"molds", p.molds}, {"open_s", p.open_s},
-                       {"begin_s", p.begin_s}, {"done_s", p.done_s}, {"answer", p.answer}});
+    prompts.push_back({{"number", p.number},
+                       {"kind", p.kind},
+                       {"tray", p.tray},
+                       {"cycle", p.cycle},
+                       {"molds", p.molds},
+                       {"open_s", p.open_s},
+                       {"begin_s", p.begin_s},
+                       {"done_s", p.done_s},
+                       {"answer", p.answer}});
   return {{"makespan_s", r.makespan_s},
           {"lower_bound_s", r.lower_bound_s},
           {"replicas", {{"good", r.replicas_good}, {"faulty", r.replicas_faulty}}},
@@ -444,10 +468,15 @@ nlohmann::json dry_run_to_json(const DryRunResult& r) {
           {"purges", r.purges},
           {"resin", {{"a_ml", r.resin_a_ml}, {"b_ml", r.resin_b_ml}}},
           {"support",
-           {{"prints", r.supports_printed}, {"print_s", r.print_s},
-            {"filament_mm", r.filament_mm}, {"filament_g", r.filament_g}}},
-          {"trays", {{"count", r.trays}, {"molds_per_tray", r.molds_per_tray},
-                     {"cycles", r.tray_cycles}, {"rocks_shortened", r.rocks_shortened}}},
+           {{"prints", r.supports_printed},
+            {"print_s", r.print_s},
+            {"filament_mm", r.filament_mm},
+            {"filament_g", r.filament_g}}},
+          {"trays",
+           {{"count", r.trays},
+            {"molds_per_tray", r.molds_per_tray},
+            {"cycles", r.tray_cycles},
+            {"rocks_shortened", r.rocks_shortened}}},
           {"mold_changes", r.mold_changes},
           {"operator", {{"busy_s", r.operator_busy_s}, {"prompts", prompts}}},
           {"warnings", r.warnings}};

@@ -31,14 +31,15 @@ namespace flexcast::cell {
 
 /// Options of run_dry_run; the defaults are the config file's.
 struct DryRunOptions {
-  OperatorConfig operator_timing;  ///< prepare_s per tray, demold_s per replica, mold_change_s per mold
-  TiltConfig tilt;                 ///< tray_capacity and the table's limits
-  int wear_limit_casts = 50;       ///< casts before a mold retires (a mold change prompt)
-  double faulty_fraction = 0;      ///< share of demolded replicas judged faulty (auto_faulty)
-  double home_s = 10;              ///< homing the table while Starting, s
-  double purge_volume_ml = 15;     ///< pushed through the mixer after idling past the pot life, mL
-  int supports_in_stock = 0;       ///< supports already printed for this support.gcode
-  bool one_operator = true;        ///< prompts answered one at a time by one person
+  OperatorConfig
+      operator_timing;         ///< prepare_s per tray, demold_s per replica, mold_change_s per mold
+  TiltConfig tilt;             ///< tray_capacity and the table's limits
+  int wear_limit_casts = 50;   ///< casts before a mold retires (a mold change prompt)
+  double faulty_fraction = 0;  ///< share of demolded replicas judged faulty (auto_faulty)
+  double home_s = 10;          ///< homing the table while Starting, s
+  double purge_volume_ml = 15;  ///< pushed through the mixer after idling past the pot life, mL
+  int supports_in_stock = 0;    ///< supports already printed for this support.gcode
+  bool one_operator = true;     ///< prompts answered one at a time by one person
 };
 
 /// The dry-run options of a cell configuration.
@@ -46,10 +47,10 @@ DryRunOptions dry_run_options(const CellConfig& config);
 
 /// What support.gcode says about one print (PrusaSlicer's comments).
 struct SupportEstimate {
-  double print_s = 0;       ///< `; estimated printing time (normal mode)`, s (0 when absent)
-  double filament_mm = 0;   ///< `; filament used [mm]`
-  double filament_cm3 = 0;  ///< `; filament used [cm3]`
-  double filament_g = 0;    ///< `; total filament used [g]` (or `filament used [g]`)
+  double print_s = 0;         ///< `; estimated printing time (normal mode)`, s (0 when absent)
+  double filament_mm = 0;     ///< `; filament used [mm]`
+  double filament_cm3 = 0;    ///< `; filament used [cm3]`
+  double filament_g = 0;      ///< `; total filament used [g]` (or `filament used [g]`)
   bool has_estimate = false;  ///< the print-time comment was found
 };
 
@@ -71,25 +72,25 @@ struct PlannedPrompt {
 
 /// The plan of a batch.
 struct DryRunResult {
-  std::string error;              ///< why there is no plan ("" when planned), naming the field
-  double makespan_s = 0;          ///< start to Complete, s
-  double lower_bound_s = 0;       ///< no schedule finishes sooner (resource loads, one mold's chain), s
-  int replicas_good = 0;          ///< good replicas at Complete (the target)
-  int replicas_faulty = 0;        ///< judged faulty on the way
-  int shots = 0;                  ///< shots poured
-  int purges = 0;                 ///< mixer purges
-  double resin_a_ml = 0;          ///< component A, shots and purges, mL
-  double resin_b_ml = 0;          ///< component B, shots and purges, mL
-  int supports_printed = 0;       ///< support prints
-  double print_s = 0;             ///< printer time of all support prints, s
-  double filament_mm = 0;         ///< filament of all support prints, mm
-  double filament_g = 0;          ///< filament of all support prints, g
-  int trays = 0;                  ///< trays
-  int molds_per_tray = 0;         ///< molds a tray pours back to back
-  int tray_cycles = 0;            ///< casting cycles over all trays
-  int mold_changes = 0;           ///< molds retired at their wear limit and replaced
-  int rocks_shortened = 0;        ///< rocks cut to meet 80 % of the pot life
-  double operator_busy_s = 0;     ///< operator time over all prompts, s
+  std::string error;         ///< why there is no plan ("" when planned), naming the field
+  double makespan_s = 0;     ///< start to Complete, s
+  double lower_bound_s = 0;  ///< no schedule finishes sooner (resource loads, one mold's chain), s
+  int replicas_good = 0;     ///< good replicas at Complete (the target)
+  int replicas_faulty = 0;   ///< judged faulty on the way
+  int shots = 0;             ///< shots poured
+  int purges = 0;            ///< mixer purges
+  double resin_a_ml = 0;     ///< component A, shots and purges, mL
+  double resin_b_ml = 0;     ///< component B, shots and purges, mL
+  int supports_printed = 0;  ///< support prints
+  double print_s = 0;        ///< printer time of all support prints, s
+  double filament_mm = 0;    ///< filament of all support prints, mm
+  double filament_g = 0;     ///< filament of all support prints, g
+  int trays = 0;             ///< trays
+  int molds_per_tray = 0;    ///< molds a tray pours back to back
+  int tray_cycles = 0;       ///< casting cycles over all trays
+  int mold_changes = 0;      ///< molds retired at their wear limit and replaced
+  int rocks_shortened = 0;   ///< rocks cut to meet 80 % of the pot life
+  double operator_busy_s = 0;          ///< operator time over all prompts, s
   std::vector<PlannedPrompt> prompts;  ///< the operator's timeline
   std::vector<std::string> warnings;   ///< what the plan assumed (no estimate, ...)
 };

@@ -55,11 +55,15 @@ ClientReply failure(ClientFailure kind, std::string error) {
 
 }  // namespace
 
-bool valid_api_url(const std::string& url) { return parse_url(url).has_value(); }
+bool valid_api_url(const std::string& url) {
+  return parse_url(url).has_value();
+}
 
 ApiClient::ApiClient(ClientOptions options) : options_(std::move(options)) {}
 
-ClientReply ApiClient::get(const std::string& path) const { return request("GET", path, ""); }
+ClientReply ApiClient::get(const std::string& path) const {
+  return request("GET", path, "");
+}
 
 ClientReply ApiClient::post(const std::string& path, const std::string& json_body) const {
   return request("POST", path, json_body);
@@ -86,31 +90,32 @@ ClientReply ApiClient::request(const char* method, const std::string& path,
   beast::error_code failed;
   const char* step = "connect to";
   tcp::resolver resolver(io);
-  resolver.async_resolve(url->host, url->port, [&](beast::error_code ec, tcp::resolver::results_type found) {
-    if (ec) return void(failed = ec);
-    stream.expires_after(options_.timeout);
-    stream.async_connect(found, [&](beast::error_code ec, const tcp::endpoint&) {
-      if (ec) return void(failed = ec);
-      step = "send to";
-      http::async_write(stream, req, [&](beast::error_code ec, std::size_t) {
+  resolver.async_resolve(
+      url->host, url->port, [&](beast::error_code ec, tcp::resolver::results_type found) {
         if (ec) return void(failed = ec);
-        step = "read the reply of";
-        http::async_read(stream, buffer, parser, [&](beast::error_code ec, std::size_t) {
-          failed = ec;
+        stream.expires_after(options_.timeout);
+        stream.async_connect(found, [&](beast::error_code ec, const tcp::endpoint&) {
+          if (ec) return void(failed = ec);
+          step = "send to";
+          http::async_write(stream, req, [&](beast::error_code ec, std::size_t) {
+            if (ec) return void(failed = ec);
+            step = "read the reply of";
+            http::async_read(stream, buffer, parser,
+                             [&](beast::error_code ec, std::size_t) { failed = ec; });
+          });
         });
       });
-    });
-  });
   io.run();
   const std::string where = std::string(step) + " " + options_.url;
   if (failed == beast::error::timeout)
-    return failure(ClientFailure::kTimeout, "no reply within " +
-                                                std::to_string(options_.timeout.count()) +
-                                                " ms: cannot " + where);
+    return failure(
+        ClientFailure::kTimeout,
+        "no reply within " + std::to_string(options_.timeout.count()) + " ms: cannot " + where);
   if (failed && std::string(step) == "connect to")
-    return failure(ClientFailure::kConnect, "cannot " + where + ": " + failed.message() +
-                                                " (is celld running? see --url)");
-  if (failed) return failure(ClientFailure::kConnection, "cannot " + where + ": " + failed.message());
+    return failure(ClientFailure::kConnect,
+                   "cannot " + where + ": " + failed.message() + " (is celld running? see --url)");
+  if (failed)
+    return failure(ClientFailure::kConnection, "cannot " + where + ": " + failed.message());
   ClientReply reply;
   reply.http_status = static_cast<int>(parser.get().result_int());
   reply.body = parser.get().body();

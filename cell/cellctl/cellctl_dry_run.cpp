@@ -54,16 +54,21 @@ void add_dry_run_flags(CLI::App& command, DryRunFlags& f) {
   command.add_option("--replicas", f.replicas, "good replicas wanted")->required();
   command.add_option("--molds", f.molds, "molds to cast with")->required();
   command.add_flag("--json", f.as_json, "print the plan as JSON");
-  command.add_option("--config", f.config, "celld's cell.toml, for tray capacity, wear limit and operator timings");
+  command.add_option("--config", f.config,
+                     "celld's cell.toml, for tray capacity, wear limit and operator timings");
   command.add_option("--tray-capacity", f.tray_capacity, "molds rocked together (default 4)");
   command.add_option("--wear-limit", f.wear_limit, "casts before a mold is replaced (default 50)");
   command.add_option("--faulty", f.faulty_fraction, "share of replicas judged faulty (default 0)");
   command.add_option("--prepare-s", f.prepare_s, "operator seconds to prepare a tray (default 60)");
-  command.add_option("--demold-s", f.demold_s, "operator seconds to demold one replica (default 30)");
-  command.add_option("--mold-change-s", f.mold_change_s, "operator seconds to fit a new mold (default 300)");
-  command.add_option("--supports-in-stock", f.supports_in_stock, "supports already printed (default 0)");
-  command.add_option("--auto-operator", f.auto_operator_s,
-                     "plan as celld --auto-operator S does: every prompt answered S s after it opens");
+  command.add_option("--demold-s", f.demold_s,
+                     "operator seconds to demold one replica (default 30)");
+  command.add_option("--mold-change-s", f.mold_change_s,
+                     "operator seconds to fit a new mold (default 300)");
+  command.add_option("--supports-in-stock", f.supports_in_stock,
+                     "supports already printed (default 0)");
+  command.add_option(
+      "--auto-operator", f.auto_operator_s,
+      "plan as celld --auto-operator S does: every prompt answered S s after it opens");
 }
 
 std::string format_dry_run(const DryRunResult& r) {
@@ -73,7 +78,8 @@ std::string format_dry_run(const DryRunResult& r) {
     std::snprintf(line, sizeof line, "%-16s %s\n", label, value.c_str());
     text += line;
   };
-  add("makespan", format_duration(r.makespan_s) + " (" + std::to_string(std::lround(r.makespan_s)) + " s)");
+  add("makespan",
+      format_duration(r.makespan_s) + " (" + std::to_string(std::lround(r.makespan_s)) + " s)");
   std::snprintf(line, sizeof line, "%s (%ld s; the plan is %+.1f %% over it)",
                 format_duration(r.lower_bound_s).c_str(), std::lround(r.lower_bound_s),
                 r.lower_bound_s > 0 ? 100 * (r.makespan_s / r.lower_bound_s - 1) : 0.0);
@@ -83,8 +89,9 @@ std::string format_dry_run(const DryRunResult& r) {
                       std::to_string(r.purges) + " purges");
   std::snprintf(line, sizeof line, "A %.1f mL, B %.1f mL", r.resin_a_ml, r.resin_b_ml);
   add("resin", line);
-  std::snprintf(line, sizeof line, "%d prints, %s, %.0f mm (%.1f g) of filament", r.supports_printed,
-                format_duration(r.print_s).c_str(), r.filament_mm, r.filament_g);
+  std::snprintf(line, sizeof line, "%d prints, %s, %.0f mm (%.1f g) of filament",
+                r.supports_printed, format_duration(r.print_s).c_str(), r.filament_mm,
+                r.filament_g);
   add("supports", line);
   add("trays", std::to_string(r.trays) + " of up to " + std::to_string(r.molds_per_tray) +
                    " molds, " + std::to_string(r.tray_cycles) + " cycles, " +
@@ -126,8 +133,10 @@ int run_dry_run_verb(const DryRunFlags& flags, std::ostream& out, std::ostream& 
     err << "cellctl: cannot plan " << flags.job_dir << ": " << result.error << "\n";
     return kExitJob;
   }
-  if (flags.as_json) out << dry_run_to_json(result).dump(2) << "\n";
-  else out << format_dry_run(result);
+  if (flags.as_json)
+    out << dry_run_to_json(result).dump(2) << "\n";
+  else
+    out << format_dry_run(result);
   return kExitOk;
 }
 

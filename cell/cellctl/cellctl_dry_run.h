@@ -17,19 +17,19 @@ namespace flexcast::cell {
 
 /// The flags of `dry-run`.
 struct DryRunFlags {
-  std::string job_dir;                         ///< the job folder
-  int replicas = 0;                            ///< good replicas wanted
-  int molds = 0;                               ///< molds
-  bool as_json = false;                        ///< print JSON instead of the table
-  std::string config;                          ///< celld's configuration file, for its timings
-  std::optional<int> tray_capacity;            ///< molds rocked together
-  std::optional<int> wear_limit;               ///< casts before a mold retires
-  std::optional<double> faulty_fraction;       ///< share judged faulty
-  std::optional<double> prepare_s;             ///< operator: prepare a tray, s
-  std::optional<double> demold_s;              ///< operator: demold one replica, s
-  std::optional<double> mold_change_s;         ///< operator: fit one new mold, s
-  std::optional<int> supports_in_stock;        ///< supports already printed
-  std::optional<double> auto_operator_s;       ///< every prompt answered after S s, in parallel
+  std::string job_dir;                    ///< the job folder
+  int replicas = 0;                       ///< good replicas wanted
+  int molds = 0;                          ///< molds
+  bool as_json = false;                   ///< print JSON instead of the table
+  std::string config;                     ///< celld's configuration file, for its timings
+  std::optional<int> tray_capacity;       ///< molds rocked together
+  std::optional<int> wear_limit;          ///< casts before a mold retires
+  std::optional<double> faulty_fraction;  ///< share judged faulty
+  std::optional<double> prepare_s;        ///< operator: prepare a tray, s
+  std::optional<double> demold_s;         ///< operator: demold one replica, s
+  std::optional<double> mold_change_s;    ///< operator: fit one new mold, s
+  std::optional<int> supports_in_stock;   ///< supports already printed
+  std::optional<double> auto_operator_s;  ///< every prompt answered after S s, in parallel
 };
 
 /// Declares the flags on the `dry-run` subcommand.

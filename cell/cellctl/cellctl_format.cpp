@@ -31,8 +31,10 @@ std::string joined(const json& list) {
 void flatten(const json& object, const std::string& prefix, std::string& line) {
   for (const auto& [key, value] : object.items()) {
     const std::string name = prefix.empty() ? key : prefix + "." + key;
-    if (value.is_object()) flatten(value, name, line);
-    else line += " " + name + "=" + (value.is_array() ? joined(value) : scalar(value));
+    if (value.is_object())
+      flatten(value, name, line);
+    else
+      line += " " + name + "=" + (value.is_array() ? joined(value) : scalar(value));
   }
 }
 
@@ -43,9 +45,12 @@ std::string format_duration(double seconds) {
   long total = std::lround(std::max(0.0, seconds));
   const long h = total / 3600, m = total % 3600 / 60, s = total % 60;
   char text[48];
-  if (h > 0) std::snprintf(text, sizeof text, "%ld h %02ld min %02ld s", h, m, s);
-  else if (m > 0) std::snprintf(text, sizeof text, "%ld min %02ld s", m, s);
-  else std::snprintf(text, sizeof text, "%ld s", s);
+  if (h > 0)
+    std::snprintf(text, sizeof text, "%ld h %02ld min %02ld s", h, m, s);
+  else if (m > 0)
+    std::snprintf(text, sizeof text, "%ld min %02ld s", m, s);
+  else
+    std::snprintf(text, sizeof text, "%ld s", s);
   return text;
 }
 
@@ -67,8 +72,8 @@ std::string format_status(const json& status) {
   out << "molds            " << (b.contains("molds") ? joined(b["molds"]) : "-") << "\n";
   if (b.contains("planned_finish_s") && b["planned_finish_s"].is_number()) {
     const double finish_s = b["planned_finish_s"].get<double>();
-    out << "planned finish   " << scalar(b["planned_finish_s"]) << " s (" << format_duration(finish_s)
-        << ")\n";
+    out << "planned finish   " << scalar(b["planned_finish_s"]) << " s ("
+        << format_duration(finish_s) << ")\n";
   }
   return out.str();
 }
@@ -78,8 +83,10 @@ std::string format_devices(const json& devices) {
   if (!devices.is_object()) return devices.dump(2) + "\n";
   for (const auto& [name, device] : devices.items()) {
     std::string line;
-    if (device.is_object()) flatten(device, "", line);
-    else line = " " + scalar(device);
+    if (device.is_object())
+      flatten(device, "", line);
+    else
+      line = " " + scalar(device);
     char head[32];
     std::snprintf(head, sizeof head, "%-10s", name.c_str());
     text += head + line + "\n";

@@ -57,21 +57,25 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", c.state_dir,
                  "celld's state directory, for its token file (default: $FLEXCAST_STATE_DIR, else "
                  "/var/lib/flexcast)");
-  app.add_option("--request-timeout", c.timeout_s, "seconds one request may take")->capture_default_str();
+  app.add_option("--request-timeout", c.timeout_s, "seconds one request may take")
+      ->capture_default_str();
   int code = kExitOk;
   auto run = [&](std::function<int(const CellctlIo&)> verb) { code = with_client(c, verb); };
 
   std::string job_dir;
   int replicas = 0, molds = 0;
-  auto* submit = app.add_subcommand("submit", "submit a batch: JOB_DIR (from `flexmold plan`), replicas, molds");
+  auto* submit = app.add_subcommand(
+      "submit", "submit a batch: JOB_DIR (from `flexmold plan`), replicas, molds");
   submit->add_option("JOB_DIR", job_dir, "job folder")->required();
   submit->add_option("--replicas", replicas, "good replicas wanted")->required();
   submit->add_option("--molds", molds, "molds to cast with")->required();
-  submit->callback([&] { run([&](const CellctlIo& io) { return run_submit(io, job_dir, replicas, molds); }); });
+  submit->callback(
+      [&] { run([&](const CellctlIo& io) { return run_submit(io, job_dir, replicas, molds); }); });
 
   bool as_json = false;
   auto* status = app.add_subcommand("status", "the cell's state and the batch's counts");
-  status->add_flag("--json", as_json, "print the API's document (state, batch.{id,target,good,...})");
+  status->add_flag("--json", as_json,
+                   "print the API's document (state, batch.{id,target,good,...})");
   status->callback([&] { run([&](const CellctlIo& io) { return run_status(io, as_json); }); });
   auto* devices = app.add_subcommand("devices", "the printer, dispenser and tilt table");
   devices->add_flag("--json", as_json, "print the API's document");
@@ -82,12 +86,14 @@ int main(int argc, char** argv) {
 
   for (const std::string& name : api_command_names()) {
     auto* command = app.add_subcommand(name, "send the " + name + " command to the batch");
-    command->callback([&, name] { run([&](const CellctlIo& io) { return run_command(io, name); }); });
+    command->callback(
+        [&, name] { run([&](const CellctlIo& io) { return run_command(io, name); }); });
   }
 
   std::string prompt_id;
   bool good = false, faulty = false;
-  auto* confirm = app.add_subcommand("confirm", "answer an operator prompt (demold prompts: --good or --faulty)");
+  auto* confirm = app.add_subcommand(
+      "confirm", "answer an operator prompt (demold prompts: --good or --faulty)");
   confirm->add_option("ID", prompt_id, "prompt id (see `cellctl prompts`)")->required();
   auto* good_flag = confirm->add_flag("--good", good, "the demolded replica is good");
   confirm->add_flag("--faulty", faulty, "the demolded replica is faulty")->excludes(good_flag);
@@ -97,15 +103,19 @@ int main(int argc, char** argv) {
   });
 
   WaitOptions wait_options;
-  auto* wait = app.add_subcommand("wait", "wait until the batch is Complete, Held, Aborted or Stopped");
-  wait->add_option("--timeout", wait_options.timeout_s, "give up after S seconds (0: never)")->capture_default_str();
-  wait->add_option("--poll", wait_options.poll_s, "seconds between status requests")->capture_default_str();
+  auto* wait =
+      app.add_subcommand("wait", "wait until the batch is Complete, Held, Aborted or Stopped");
+  wait->add_option("--timeout", wait_options.timeout_s, "give up after S seconds (0: never)")
+      ->capture_default_str();
+  wait->add_option("--poll", wait_options.poll_s, "seconds between status requests")
+      ->capture_default_str();
   wait->add_flag("--ready", wait_options.until_ready,
                  "wait only until celld has started up and takes commands (then exit 0)");
   wait->callback([&] { run([&](const CellctlIo& io) { return run_wait(io, wait_options); }); });
 
   DryRunFlags dry;
-  auto* dry_run = app.add_subcommand("dry-run", "plan a batch without the cell: makespan, resin, filament, operator timeline");
+  auto* dry_run = app.add_subcommand(
+      "dry-run", "plan a batch without the cell: makespan, resin, filament, operator timeline");
   add_dry_run_flags(*dry_run, dry);
   dry_run->callback([&] { code = run_dry_run_verb(dry, std::cout, std::cerr); });
 

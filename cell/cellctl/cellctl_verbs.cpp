@@ -22,11 +22,18 @@ namespace {
 /// Maps a reply that is not a 2xx to an exit code, with one line on `err`; kExitOk for a 2xx.
 int check_reply(const ClientReply& reply, std::ostream& err) {
   switch (reply.failure) {
-    case ClientFailure::kNone: break;
-    case ClientFailure::kBadUrl: err << "cellctl: " << reply.error << "\n"; return kExitUsage;
+    case ClientFailure::kNone:
+      break;
+    case ClientFailure::kBadUrl:
+      err << "cellctl: " << reply.error << "\n";
+      return kExitUsage;
     case ClientFailure::kConnect:
-    case ClientFailure::kTimeout: err << "cellctl: " << reply.error << "\n"; return kExitConnect;
-    case ClientFailure::kConnection: err << "cellctl: " << reply.error << "\n"; return kExitServer;
+    case ClientFailure::kTimeout:
+      err << "cellctl: " << reply.error << "\n";
+      return kExitConnect;
+    case ClientFailure::kConnection:
+      err << "cellctl: " << reply.error << "\n";
+      return kExitServer;
   }
   if (reply.http_status >= 200 && reply.http_status < 300) return kExitOk;
   const json doc = json::parse(reply.body, nullptr, false);
@@ -51,6 +58,15 @@ int get_json(const CellctlIo& io, const std::string& path, json& doc) {
   return kExitOk;
 }
 
+/// GETs `path` and prints it as JSON or through `format`.
+int show(const CellctlIo& io, const std::string& path, bool as_json,
+         std::string (*format)(const json&)) {
+  json doc;
+  if (const int code = get_json(io, path, doc); code != kExitOk) return code;
+  io.out << (as_json ? doc.dump(2) + "\n" : format(doc));
+  return kExitOk;
+}
+
 /// POSTs and prints the state the cell reports afterwards.
 int post_and_report(const CellctlIo& io, const std::string& path, const json& body,
                     const std::string& done) {
@@ -72,7 +88,8 @@ std::string resolve_token(const std::string& token_file, const std::string& stat
   std::filesystem::path file = token_file;
   if (file.empty()) {
     if (const char* env = std::getenv("FLEXCAST_TOKEN"); env && *env) return env;
-    file = token_path_in(state_dir.empty() ? default_state_dir() : std::filesystem::path(state_dir));
+    file =
+        token_path_in(state_dir.empty() ? default_state_dir() : std::filesystem::path(state_dir));
   }
   std::error_code ec;
   std::string token = read_token_file(file, ec);
@@ -83,43 +100,30 @@ std::string resolve_token(const std::string& token_file, const std::string& stat
 }
 
 int run_status(const CellctlIo& io, bool as_json) {
-  json doc;
-  if (const int code = get_json(io, "/api/status", doc); code != kExitOk) return code;
-  if (as_json) io.out << doc.dump(2) << "\n";
-  else io.out << format_status(doc);
-  return kExitOk;
+  return show(io, "/api/status", as_json, format_status);
 }
 
 int run_devices(const CellctlIo& io, bool as_json) {
-  json doc;
-  if (const int code = get_json(io, "/api/devices", doc); code != kExitOk) return code;
-  if (as_json) io.out << doc.dump(2) << "\n";
-  else io.out << format_devices(doc);
-  return kExitOk;
+  return show(io, "/api/devices", as_json, format_devices);
 }
 
 int run_prompts(const CellctlIo& io, bool as_json) {
-  json doc;
-  if (const int code = get_json(io, "/api/prompts", doc); code != kExitOk) return code;
-  if (as_json) io.out << doc.dump(2) << "\n";
-  else io.out << format_prompts(doc);
-  return kExitOk;
+  return show(io, "/api/prompts", as_json, format_prompts);
 }
 
 int run_submit(const CellctlIo& io, const std::string& job_dir, int replicas, int molds) {
   std::error_code ec;
   const auto absolute = std::filesystem::absolute(job_dir, ec).lexically_normal();
-  const json body = {{"job_dir", ec ? job_dir : absolute.string()},
-                     {"replicas", replicas},
-                     {"molds", molds}};
+  const json body = {
+      {"job_dir", ec ? job_dir : absolute.string()}, {"replicas", replicas}, {"molds", molds}};
   const ClientReply reply = io.client.post("/api/batches", body.dump());
   if (const int code = check_reply(reply, io.err); code != kExitOk) return code;
   const json doc = json::parse(reply.body, nullptr, false);
   io.out << "submitted";
   if (doc.is_object() && doc.contains("batch") && doc["batch"].is_object())
     io.out << " batch " << doc["batch"].value("id", json()).dump();
-  io.out << ": " << replicas << " replicas on " << molds << " molds from " << body["job_dir"].get<std::string>()
-         << "\n";
+  io.out << ": " << replicas << " replicas on " << molds << " molds from "
+         << body["job_dir"].get<std::string>() << "\n";
   return kExitOk;
 }
 
@@ -145,12 +149,12 @@ int run_wait(const CellctlIo& io, const WaitOptions& options) {
       io.err << "cellctl: no batch to wait for (state " << state << ")\n";
       return kExitRefused;
     }
-    const int code = options.until_ready ? -1
+    const int code = options.until_ready   ? -1
                      : state == "Complete" ? kExitOk
-                     : state == "Held"   ? kExitHeld
-                     : state == "Aborted" ? kExitAborted
-                     : state == "Stopped" ? kExitStopped
-                                          : -1;
+                     : state == "Held"     ? kExitHeld
+                     : state == "Aborted"  ? kExitAborted
+                     : state == "Stopped"  ? kExitStopped
+                                           : -1;
     if (code >= 0) {
       io.out << format_status(doc);
       return code;

@@ -55,8 +55,8 @@ int run_confirm(const CellctlIo& io, const std::string& prompt_id, const std::st
 
 /// Options of `wait`.
 struct WaitOptions {
-  double timeout_s = 0;  ///< give up after this long, s (0: wait for ever)
-  double poll_s = 0.5;   ///< time between status requests, s
+  double timeout_s = 0;      ///< give up after this long, s (0: wait for ever)
+  double poll_s = 0.5;       ///< time between status requests, s
   bool until_ready = false;  ///< wait only until celld has started up (status `ready`), exit 0
 };
 /// `wait [--timeout S] [--ready]`: until the batch is Complete (0), Held (10), Aborted (11) or

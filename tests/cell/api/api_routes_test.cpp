@@ -7,24 +7,15 @@
 #include <filesystem>
 #include <fstream>
 
+#include "job_folder.h"
 #include "mini_cell.h"
 
 namespace flexcast::cell {
 namespace {
 
 using nlohmann::json;
+using testing::JobFolder;
 using testing::MiniCell;
-
-/// A job folder with a recipe.json, removed at the end.
-struct JobFolder {
-  std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("api_routes_job_" + std::to_string(::getpid()));
-  JobFolder() {
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "recipe.json") << "{}";
-  }
-  ~JobFolder() { std::filesystem::remove_all(dir); }
-};
 
 std::string batch_body(const std::string& dir, int replicas = 10, int molds = 2) {
   return json{{"job_dir", dir}, {"replicas", replicas}, {"molds", molds}}.dump();
@@ -36,12 +27,15 @@ void expect_refused(MiniCell& cell, const char* method, const char* target, cons
   const json before = cell.status();
   const int changes = cell.changes();
   const ApiReply reply = route_api_request(cell, method, target, body);
-  EXPECT_EQ(reply.http_status, status) << method << " " << target << " " << body << ": " << reply.body;
+  EXPECT_EQ(reply.http_status, status)
+      << method << " " << target << " " << body << ": " << reply.body;
   const json doc = json::parse(reply.body);
   EXPECT_EQ(doc.value("status", 0), status);
   EXPECT_FALSE(doc.value("error", "").empty());
-  if (field.empty()) EXPECT_FALSE(doc.contains("field")) << reply.body;
-  else EXPECT_EQ(doc.value("field", ""), field) << reply.body;
+  if (field.empty())
+    EXPECT_FALSE(doc.contains("field")) << reply.body;
+  else
+    EXPECT_EQ(doc.value("field", ""), field) << reply.body;
   EXPECT_EQ(cell.status(), before);
   EXPECT_EQ(cell.changes(), changes);
 }
@@ -53,8 +47,10 @@ TEST(CellApiRoutes, MalformedAndWrongBatchBodiesNameTheField) {
   expect_refused(cell, "POST", "/api/batches", "{\"job_dir\": ", 400, "body");
   expect_refused(cell, "POST", "/api/batches", "[1, 2]", 400, "body");
   expect_refused(cell, "POST", "/api/batches", "", 400, "body");
-  expect_refused(cell, "POST", "/api/batches", json{{"replicas", 3}, {"molds", 1}}.dump(), 400, "job_dir");
-  expect_refused(cell, "POST", "/api/batches", json{{"job_dir", 7}, {"replicas", 3}, {"molds", 1}}.dump(), 400, "job_dir");
+  expect_refused(cell, "POST", "/api/batches", json{{"replicas", 3}, {"molds", 1}}.dump(), 400,
+                 "job_dir");
+  expect_refused(cell, "POST", "/api/batches",
+                 json{{"job_dir", 7}, {"replicas", 3}, {"molds", 1}}.dump(), 400, "job_dir");
   expect_refused(cell, "POST", "/api/batches", batch_body(dir, 0), 400, "replicas");
   expect_refused(cell, "POST", "/api/batches", batch_body(dir, -5), 400, "replicas");
   expect_refused(cell, "POST", "/api/batches",
@@ -62,7 +58,8 @@ TEST(CellApiRoutes, MalformedAndWrongBatchBodiesNameTheField) {
   expect_refused(cell, "POST", "/api/batches",
                  json{{"job_dir", dir}, {"replicas", "10"}, {"molds", 1}}.dump(), 400, "replicas");
   expect_refused(cell, "POST", "/api/batches", batch_body(dir, 10, 0), 400, "molds");
-  expect_refused(cell, "POST", "/api/batches", json{{"job_dir", dir}, {"replicas", 3}}.dump(), 400, "molds");
+  expect_refused(cell, "POST", "/api/batches", json{{"job_dir", dir}, {"replicas", 3}}.dump(), 400,
+                 "molds");
   // The cell's own refusal (no recipe.json there) keeps its field too.
   expect_refused(cell, "POST", "/api/batches", batch_body("/nonexistent/job"), 400, "job_dir");
 }
@@ -86,7 +83,9 @@ TEST(CellApiRoutes, CommandsNotAllowedNowAre409) {
   JobFolder job;
   for (const char* command : {"start", "hold", "unhold", "stop", "reset", "abort"})
     expect_refused(cell, "POST", (std::string("/api/commands/") + command).c_str(), "", 409, "");
-  ASSERT_EQ(route_api_request(cell, "POST", "/api/batches", batch_body(job.dir.string())).http_status, 201);
+  ASSERT_EQ(
+      route_api_request(cell, "POST", "/api/batches", batch_body(job.dir.string())).http_status,
+      201);
   expect_refused(cell, "POST", "/api/commands/hold", "", 409, "");
   ASSERT_EQ(route_api_request(cell, "POST", "/api/commands/start", "").http_status, 200);
   expect_refused(cell, "POST", "/api/commands/start", "", 409, "");
@@ -98,7 +97,9 @@ TEST(CellApiRoutes, CommandsNotAllowedNowAre409) {
 TEST(CellApiRoutes, PromptAnswersAreCheckedBeforeTheCellSeesThem) {
   MiniCell cell;
   JobFolder job;
-  ASSERT_EQ(route_api_request(cell, "POST", "/api/batches", batch_body(job.dir.string(), 1, 1)).http_status, 201);
+  ASSERT_EQ(route_api_request(cell, "POST", "/api/batches", batch_body(job.dir.string(), 1, 1))
+                .http_status,
+            201);
   ASSERT_EQ(route_api_request(cell, "POST", "/api/commands/start", "").http_status, 200);
   const std::string id = cell.prompts().at(0).at("id");
   const std::string target = "/api/prompts/" + id;
@@ -106,7 +107,8 @@ TEST(CellApiRoutes, PromptAnswersAreCheckedBeforeTheCellSeesThem) {
   expect_refused(cell, "POST", target.c_str(), "{}", 400, "answer");
   expect_refused(cell, "POST", target.c_str(), R"({"answer": "maybe"})", 400, "answer");
   expect_refused(cell, "POST", target.c_str(), R"({"answer": 1})", 400, "answer");
-  expect_refused(cell, "POST", target.c_str(), R"({"answer": "good"})", 400, "answer");  // a prepare prompt
+  expect_refused(cell, "POST", target.c_str(), R"({"answer": "good"})", 400,
+                 "answer");  // a prepare prompt
   expect_refused(cell, "POST", "/api/prompts/p99", R"({"answer": "confirm"})", 404, "");
   expect_refused(cell, "POST", "/api/prompts/..%2F", R"({"answer": "confirm"})", 400, "id");
   // Held: answering is not allowed now.
@@ -125,8 +127,9 @@ TEST(CellApiRoutes, ABatchRunsToCompleteThroughTheRoutes) {
   for (int answered = 0; answered < 20 && cell.status()["state"] == "Execute"; ++answered) {
     const json prompt = json::parse(route_api_request(cell, "GET", "/api/prompts", "").body).at(0);
     const std::string answer = prompt["buttons"][0];
-    const ApiReply r = route_api_request(cell, "POST", "/api/prompts/" + prompt["id"].get<std::string>(),
-                                         json{{"answer", answer}}.dump());
+    const ApiReply r =
+        route_api_request(cell, "POST", "/api/prompts/" + prompt["id"].get<std::string>(),
+                          json{{"answer", answer}}.dump());
     ASSERT_EQ(r.http_status, 200) << r.body;
   }
   const json status = json::parse(route_api_request(cell, "GET", "/api/status", "").body);
@@ -153,7 +156,8 @@ TEST(CellApiRoutes, OpenApiDocumentsEveryRouteAndCommand) {
     EXPECT_TRUE(operation != std::string::npos && operation < next) << method << " " << path;
   }
   std::string commands;
-  for (const std::string& name : api_command_names()) commands += (commands.empty() ? "" : ", ") + name;
+  for (const std::string& name : api_command_names())
+    commands += (commands.empty() ? "" : ", ") + name;
   EXPECT_NE(doc.find("enum: [" + commands + "]"), std::string::npos) << commands;
 }
 

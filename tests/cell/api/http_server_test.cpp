@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "api_test_server.h"
+#include "job_folder.h"
 
 namespace flexcast::cell {
 namespace {
@@ -18,20 +19,11 @@ namespace {
 using nlohmann::json;
 using testing::ApiTestServer;
 using testing::http_request;
+using testing::JobFolder;
 using testing::kTestToken;
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 using tcp = boost::asio::ip::tcp;
-
-struct JobFolder {
-  std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("http_server_job_" + std::to_string(::getpid()));
-  JobFolder() {
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "recipe.json") << "{}";
-  }
-  ~JobFolder() { std::filesystem::remove_all(dir); }
-};
 
 /// A WebSocket client of /api/events.
 struct EventClient {
@@ -55,7 +47,8 @@ struct EventClient {
 
 TEST(CellApiServer, EveryRouteWantsTheToken) {
   ApiTestServer server;
-  for (const char* target : {"/api/status", "/api/devices", "/api/prompts", "/metrics", "/nowhere"}) {
+  for (const char* target :
+       {"/api/status", "/api/devices", "/api/prompts", "/metrics", "/nowhere"}) {
     for (const std::string& token : {std::string(), std::string("wrong")}) {
       auto reply = http_request(server.port(), "GET", target, "", token);
       EXPECT_EQ(reply.status, 401) << target;
@@ -64,9 +57,11 @@ TEST(CellApiServer, EveryRouteWantsTheToken) {
     }
   }
   JobFolder job;
-  const std::string body = json{{"job_dir", job.dir.string()}, {"replicas", 5}, {"molds", 1}}.dump();
+  const std::string body =
+      json{{"job_dir", job.dir.string()}, {"replicas", 5}, {"molds", 1}}.dump();
   EXPECT_EQ(http_request(server.port(), "POST", "/api/batches", body, "").status, 401);
-  EXPECT_EQ(http_request(server.port(), "POST", "/api/batches", body, kTestToken + "x").status, 401);
+  EXPECT_EQ(http_request(server.port(), "POST", "/api/batches", body, kTestToken + "x").status,
+            401);
   EXPECT_EQ(server.on_cell([&] { return server.cell().changes(); }), 0);
   auto status = http_request(server.port(), "GET", "/api/status");
   EXPECT_EQ(status.status, 200);
@@ -80,9 +75,9 @@ TEST(CellApiServer, BadRequestsOverTheWireChangeNothing) {
   const auto malformed = http_request(server.port(), "POST", "/api/batches", "{\"replicas\": 3,");
   EXPECT_EQ(malformed.status, 400);
   EXPECT_EQ(json::parse(malformed.body)["field"], "body");
-  const auto bad_value = http_request(
-      server.port(), "POST", "/api/batches",
-      json{{"job_dir", job.dir.string()}, {"replicas", 4}, {"molds", -1}}.dump());
+  const auto bad_value =
+      http_request(server.port(), "POST", "/api/batches",
+                   json{{"job_dir", job.dir.string()}, {"replicas", 4}, {"molds", -1}}.dump());
   EXPECT_EQ(bad_value.status, 400);
   EXPECT_EQ(json::parse(bad_value.body)["field"], "molds");
   EXPECT_EQ(http_request(server.port(), "GET", "/api/unknown").status, 404);
@@ -96,9 +91,9 @@ TEST(CellApiServer, BadRequestsOverTheWireChangeNothing) {
   // Exactly at the limit is served (and accepted: the padding is a key the cell ignores).
   std::string at_limit = json{{"job_dir", job.dir.string()}, {"replicas", 4}, {"molds", 1}}.dump();
   const std::string pad_key = ", \"pad\": \"\"";
-  at_limit.insert(at_limit.size() - 1, ", \"pad\": \"" +
-                                           std::string((1 << 20) - at_limit.size() - pad_key.size(), 'x') +
-                                           "\"");
+  at_limit.insert(
+      at_limit.size() - 1,
+      ", \"pad\": \"" + std::string((1 << 20) - at_limit.size() - pad_key.size(), 'x') + "\"");
   ASSERT_EQ(at_limit.size(), 1u << 20);
   EXPECT_EQ(http_request(server.port(), "POST", "/api/batches", at_limit).status, 201);
   EXPECT_EQ(server.on_cell([&] { return server.cell().changes(); }), 1);
@@ -154,7 +149,9 @@ TEST(CellApiServer, AWebSocketReceivesTheEventsInOrder) {
   EXPECT_EQ(prompt["type"], "prompt");
   EXPECT_EQ(prompt["kind"], "prepare");
   const std::string id = prompt["id"];
-  ASSERT_EQ(http_request(server.port(), "POST", "/api/prompts/" + id, R"({"answer":"confirm"})").status, 200);
+  ASSERT_EQ(
+      http_request(server.port(), "POST", "/api/prompts/" + id, R"({"answer":"confirm"})").status,
+      200);
   EXPECT_EQ(client.read()["type"], "prompt_closed");
   EXPECT_EQ(client.read()["kind"], "demold");
   const auto metrics = http_request(server.port(), "GET", "/metrics");
@@ -182,7 +179,8 @@ TEST(CellApiServer, AStalledClientNeitherBlocksOthersNorStaysForever) {
   EXPECT_GE(waited, std::chrono::milliseconds(250));
   EXPECT_LT(waited, std::chrono::seconds(3));
   const auto metrics = http_request(server.port(), "GET", "/metrics");
-  EXPECT_NE(metrics.body.find("flexcast_api_timeouts_total 1\n"), std::string::npos) << metrics.body;
+  EXPECT_NE(metrics.body.find("flexcast_api_timeouts_total 1\n"), std::string::npos)
+      << metrics.body;
 }
 
 TEST(CellApiServer, AnEventStreamThatFallsBehindIsClosedNotWaitedFor) {
@@ -197,7 +195,9 @@ TEST(CellApiServer, AnEventStreamThatFallsBehindIsClosedNotWaitedFor) {
   const std::string payload(256 * 1024, 'e');
   const auto t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < 256; ++i)
-    server.on_cell([&] { server.cell().emit({{"type", "flood"}, {"n", i}, {"payload", payload}}); });
+    server.on_cell([&] {
+      server.cell().emit({{"type", "flood"}, {"n", i}, {"payload", payload}});
+    });
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
   EXPECT_EQ(server.on_cell([&] { return server.server().open_event_streams(); }), 0u);
   const auto metrics = http_request(server.port(), "GET", "/metrics");
@@ -249,7 +249,8 @@ TEST(CellApiServer, ListenAddressesParse) {
   EXPECT_EQ(options.port, 9000);
   EXPECT_TRUE(parse_listen_address("[::1]:8480", options));
   EXPECT_EQ(options.listen_address, "::1");
-  for (const char* bad : {"127.0.0.1", "127.0.0.1:", ":80", "localhost:80", "1.2.3.4:70000", "1.2.3.4:8x"})
+  for (const char* bad :
+       {"127.0.0.1", "127.0.0.1:", ":80", "localhost:80", "1.2.3.4:70000", "1.2.3.4:8x"})
     EXPECT_FALSE(parse_listen_address(bad, options)) << bad;
 }
 

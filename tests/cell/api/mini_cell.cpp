@@ -33,14 +33,16 @@ json MiniCell::status() const {
     return doc;
   }
   const int remaining = std::max(0, target_ - good_);
-  doc["batch"] = {{"id", batch_id_},     {"job_dir", job_dir_}, {"target", target_},
-                  {"good", good_},       {"faulty", faulty_},   {"shots", shots_},
-                  {"molds", molds_},     {"planned_finish_s", time_s_ + 60.0 * remaining}};
+  doc["batch"] = {{"id", batch_id_},   {"job_dir", job_dir_},
+                  {"target", target_}, {"good", good_},
+                  {"faulty", faulty_}, {"shots", shots_},
+                  {"molds", molds_},   {"planned_finish_s", time_s_ + 60.0 * remaining}};
   return doc;
 }
 
 json MiniCell::devices() const {
-  return {{"printer", {{"link", "up"}, {"state", "idle"}, {"supports_printed", has_batch_ ? molds_ : 0}}},
+  return {{"printer",
+           {{"link", "up"}, {"state", "idle"}, {"supports_printed", has_batch_ ? molds_ : 0}}},
           {"dispenser", {{"link", "up"}, {"state", "idle"}, {"shots", shots_}}},
           {"tilt", {{"link", "up"}, {"state", "homed"}}}};
 }
@@ -49,12 +51,13 @@ json MiniCell::prompts() const {
   json list = json::array();
   for (const Prompt& p : prompts_) {
     const bool demold = p.kind == "demold";
-    list.push_back({{"id", p.id},
-                    {"kind", p.kind},
-                    {"text", demold ? "demold mold " + std::to_string(p.mold) + " and judge it"
-                                    : "prepare, seal and seat the molds"},
-                    {"molds", demold ? json::array({p.mold}) : json::array()},
-                    {"buttons", demold ? json::array({"good", "faulty"}) : json::array({"confirm"})}});
+    list.push_back(
+        {{"id", p.id},
+         {"kind", p.kind},
+         {"text", demold ? "demold mold " + std::to_string(p.mold) + " and judge it"
+                         : "prepare, seal and seat the molds"},
+         {"molds", demold ? json::array({p.mold}) : json::array()},
+         {"buttons", demold ? json::array({"good", "faulty"}) : json::array({"confirm"})}});
   }
   return list;
 }
@@ -103,9 +106,10 @@ ApiOutcome MiniCell::confirm(const std::string& prompt_id, const std::string& an
   const Prompt prompt = *it;
   const bool demold = prompt.kind == "demold";
   if (demold == (answer == "confirm"))
-    return refuse(400, std::string("prompt ") + prompt_id + " takes " +
-                           (demold ? "good or faulty" : "confirm"),
-                  "answer");
+    return refuse(
+        400,
+        std::string("prompt ") + prompt_id + " takes " + (demold ? "good or faulty" : "confirm"),
+        "answer");
   prompts_.erase(it);
   ++changes_;
   ++time_s_;
@@ -147,7 +151,9 @@ std::uint64_t MiniCell::subscribe(std::function<void(const json&)> on_event) {
   return next_subscription_++;
 }
 
-void MiniCell::unsubscribe(std::uint64_t subscription) { subscribers_.erase(subscription); }
+void MiniCell::unsubscribe(std::uint64_t subscription) {
+  subscribers_.erase(subscription);
+}
 
 void MiniCell::emit(json event) {
   if (!event.contains("time_s")) event["time_s"] = time_s_;

@@ -4,9 +4,11 @@
 // counts, refusals with the statuses the controller gives (400 naming the field, 404, 409), and
 // events for every change. No devices: a confirmed prepare pours one shot per mold at once.
 //
-//   (no batch) ─submit─► Idle ─start─► Execute ─(prepare confirmed)─► demold prompts ─(good ≥ target)─► Complete
+//   (no batch) ─submit─► Idle ─start─► Execute ─(prepare confirmed)─► demold prompts ─(good ≥
+//   target)─► Complete
 //                                      hold/suspend ─► Held/Suspended ─unhold─► Execute
-//                  stop ─► Stopped   abort/estop ─► Aborted   reset (Complete/Stopped/Aborted) ─► no batch
+//                  stop ─► Stopped   abort/estop ─► Aborted   reset (Complete/Stopped/Aborted) ─►
+//                  no batch
 
 #include <cstdint>
 #include <functional>

@@ -1,33 +1,19 @@
 // The cellctl binary against a real API server (over a MiniCell): every verb's round trip, the
 // exit codes of each failure, and wait's state codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "api_test_server.h"
+#include "cellctl_runner.h"
 
 namespace flexcast::cell {
 namespace {
 
 using nlohmann::json;
 using testing::ApiTestServer;
-
-/// What a cellctl run printed and returned.
-struct CellctlRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using testing::CellctlRun;
 
 /// A scratch folder with a token file and a job folder, and a way to run cellctl against `port`.
 class Cellctl {
@@ -42,17 +28,12 @@ class Cellctl {
   std::filesystem::path job_dir() const { return dir_ / "job"; }
   std::filesystem::path token_file() const { return dir_ / "token"; }
   /// Runs `cellctl --url ... --token-file ... ARGS` (or `raw` arguments only).
-  CellctlRun operator()(const std::string& args, bool raw = false, const std::string& env = "") const {
-    const std::string base =
-        raw ? "" : "--url http://127.0.0.1:" + std::to_string(port_) + " --token-file " + token_file().string() + " ";
-    const std::string command = env + " " FLEXCAST_BUILD_DIR "/cell/cellctl/cellctl " + base + args +
-                                " >" + (dir_ / "out").string() + " 2>" + (dir_ / "err").string();
-    const int status = std::system(command.c_str());
-    CellctlRun run;
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    run.out = slurp(dir_ / "out");
-    run.err = slurp(dir_ / "err");
-    return run;
+  CellctlRun operator()(const std::string& args, bool raw = false,
+                        const std::string& env = "") const {
+    const std::string base = raw ? ""
+                                 : "--url http://127.0.0.1:" + std::to_string(port_) +
+                                       " --token-file " + token_file().string() + " ";
+    return testing::run_cellctl(dir_, base + args, env);
   }
 
  private:
@@ -116,7 +97,9 @@ TEST(CellctlVerbs, RefusalsCarryTheServersMessageAndExitFour) {
   EXPECT_EQ(r.err, "cellctl: 409: cannot hold in state Idle\n");
   r = cellctl("submit " + cellctl.job_dir().string() + " --replicas 0 --molds 1");
   EXPECT_EQ(r.exit_code, 4);
-  EXPECT_NE(r.err.find("400: replicas must be in [1, 1000000], got 0 (field replicas)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("400: replicas must be in [1, 1000000], got 0 (field replicas)"),
+            std::string::npos)
+      << r.err;
   r = cellctl("submit /nonexistent/job --replicas 3 --molds 1");
   EXPECT_EQ(r.exit_code, 4);
   EXPECT_NE(r.err.find("(field job_dir)"), std::string::npos) << r.err;
@@ -131,13 +114,15 @@ TEST(CellctlVerbs, TokenConnectionAndUsageFailuresHaveTheirOwnCodes) {
   Cellctl cellctl(server.port());
   const std::string url = "--url http://127.0.0.1:" + std::to_string(server.port());
   std::ofstream(cellctl.token_file().string() + ".wrong") << "not-the-token\n";
-  CellctlRun r = cellctl(url + " --token-file " + cellctl.token_file().string() + ".wrong status", true);
+  CellctlRun r =
+      cellctl(url + " --token-file " + cellctl.token_file().string() + ".wrong status", true);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("401"), std::string::npos) << r.err;
   r = cellctl(url + " --state-dir /nonexistent status", true);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("/nonexistent/token"), std::string::npos) << r.err;
-  r = cellctl(url + " --state-dir /nonexistent status", true, "FLEXCAST_TOKEN=" + testing::kTestToken);
+  r = cellctl(url + " --state-dir /nonexistent status", true,
+              "FLEXCAST_TOKEN=" + testing::kTestToken);
   EXPECT_EQ(r.exit_code, 0) << r.err;  // the environment's token
   // A port nobody listens on: bind one, note it, close it.
   unsigned short closed_port = 0;
@@ -163,9 +148,10 @@ TEST(CellctlVerbs, TokenConnectionAndUsageFailuresHaveTheirOwnCodes) {
 TEST(CellctlVerbs, WaitExitsWithTheBatchsState) {
   ApiTestServer server;
   Cellctl cellctl(server.port());
-  EXPECT_EQ(cellctl("wait --timeout 1").exit_code, 4);  // no batch to wait for
+  EXPECT_EQ(cellctl("wait --timeout 1").exit_code, 4);          // no batch to wait for
   EXPECT_EQ(cellctl("wait --ready --timeout 1").exit_code, 0);  // but the cell is up
-  ASSERT_EQ(cellctl("submit " + cellctl.job_dir().string() + " --replicas 5 --molds 1").exit_code, 0);
+  ASSERT_EQ(cellctl("submit " + cellctl.job_dir().string() + " --replicas 5 --molds 1").exit_code,
+            0);
   ASSERT_EQ(cellctl("start").exit_code, 0);
   CellctlRun r = cellctl("wait --timeout 0.3 --poll 0.05");
   EXPECT_EQ(r.exit_code, 13);
@@ -175,7 +161,8 @@ TEST(CellctlVerbs, WaitExitsWithTheBatchsState) {
   ASSERT_EQ(cellctl("stop").exit_code, 0);
   EXPECT_EQ(cellctl("wait").exit_code, 12);
   ASSERT_EQ(cellctl("reset").exit_code, 0);
-  ASSERT_EQ(cellctl("submit " + cellctl.job_dir().string() + " --replicas 5 --molds 1").exit_code, 0);
+  ASSERT_EQ(cellctl("submit " + cellctl.job_dir().string() + " --replicas 5 --molds 1").exit_code,
+            0);
   ASSERT_EQ(cellctl("start").exit_code, 0);
   ASSERT_EQ(cellctl("estop").exit_code, 0);
   r = cellctl("wait");

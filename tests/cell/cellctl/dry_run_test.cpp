@@ -59,9 +59,10 @@ TEST(CellDryRun, OneTrayOneCycleByHand) {
   const DryRunResult r = run_dry_run(hand_job(), hand_support(), 2, 2, options);
   ASSERT_EQ(r.error, "");
   EXPECT_DOUBLE_EQ(r.makespan_s, 640);
-  expect_timeline(r, {{"prepare", 1, 210, 210, 270, "confirm"},
-                      {"demold", 1, 580, 580, 610, "good"},
-                      {"demold", 1, 580, 610, 640, "good"}});  // opens with the first, waits for the operator
+  expect_timeline(
+      r, {{"prepare", 1, 210, 210, 270, "confirm"},
+          {"demold", 1, 580, 580, 610, "good"},
+          {"demold", 1, 580, 610, 640, "good"}});  // opens with the first, waits for the operator
   EXPECT_EQ(r.trays, 1);
   EXPECT_EQ(r.molds_per_tray, 2);
   EXPECT_EQ(r.shots, 2);
@@ -145,7 +146,8 @@ TEST(CellDryRun, EveryPlanMeetsItsTargetAndNeverBeatsItsLowerBound) {
             EXPECT_LE(r.lower_bound_s, r.makespan_s + 1e-9);
             EXPECT_GT(r.lower_bound_s, 0);
             EXPECT_EQ(r.supports_printed, molds - molds / 2);
-            EXPECT_NEAR(r.resin_a_ml + r.resin_b_ml, r.shots * 50.0 + r.purges * o.purge_volume_ml, 1e-9);
+            EXPECT_NEAR(r.resin_a_ml + r.resin_b_ml, r.shots * 50.0 + r.purges * o.purge_volume_ml,
+                        1e-9);
             int demolds = 0;
             double operator_free_s = 0;
             for (const PlannedPrompt& p : r.prompts) {
@@ -185,7 +187,8 @@ TEST(CellDryRun, TheAutoOperatorAnswersEachPromptInItsTimeAtOnce) {
 }
 
 TEST(CellDryRun, BadRequestsNameTheField) {
-  EXPECT_NE(run_dry_run(hand_job(), hand_support(), 0, 2).error.find("replicas"), std::string::npos);
+  EXPECT_NE(run_dry_run(hand_job(), hand_support(), 0, 2).error.find("replicas"),
+            std::string::npos);
   EXPECT_NE(run_dry_run(hand_job(), hand_support(), 2, 0).error.find("molds"), std::string::npos);
   DryRunOptions o;
   o.faulty_fraction = 1;
