@@ -394,9 +394,21 @@ void ModbusTiltTable::stop(CompletionHandler done) {
              {.retry = true, .urgent = true});
 }
 
+// An acknowledged E-STOP is latched on the table (un-homed): read() says so at once, before
+// the next poll, so whoever acts on the completion sees the state it reports.
 void ModbusTiltTable::emergency_stop(CompletionHandler done) {
-  bus_.write(options_.slave_id, t::kCommand, {t::kCommandEstop}, std::move(done),
-             {.retry = true, .urgent = true});
+  std::weak_ptr<bool> alive = alive_;
+  bus_.write(
+      options_.slave_id, t::kCommand, {t::kCommandEstop},
+      [this, alive, done](std::error_code ec) {
+        if (!ec && !alive.expired() && active_) {
+          status_.state = TiltState::kEstopped;
+          status_.homed = false;
+          status_.time = clock().now();
+        }
+        if (done) done(ec);
+      },
+      {.retry = true, .urgent = true});
 }
 
 void ModbusTiltTable::clear(CompletionHandler done) {

@@ -87,7 +87,8 @@ TEST_F(DriversMarlinHostHil, SynchronisesAndAnswersASingleCommand) {
   testing::run_for(io_, 1500ms);
   EXPECT_TRUE(host.read().temperatures.valid);
   EXPECT_NEAR(host.read().temperatures.hotend_c, 25, 1);
-  EXPECT_TRUE(saw(EventKind::kConnected));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kConnected); }, 1s));  // events are posted
 }
 
 class DriversMarlinHostHilBaud : public DriversMarlinHostHil,
@@ -138,7 +139,8 @@ TEST_P(DriversMarlinHostHilBaud, SlicedFileUnderCorruptionAndLostOksIsExecutedEx
   EXPECT_TRUE(std::any_of(progress.begin(), progress.end(), [](const JobProgress& p) {
     return p.time_left_s && *p.time_left_s > 0;
   }));
-  EXPECT_TRUE(saw(EventKind::kJobFinished));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kJobFinished); }, 1s));  // events are posted
 }
 
 INSTANTIATE_TEST_SUITE_P(DriversLineRates, DriversMarlinHostHilBaud,
@@ -227,7 +229,8 @@ TEST_F(DriversMarlinHostHil, ThermalRunawayAbortsTheJobAndRaisesAnAlarm) {
   ASSERT_TRUE(run_until(
       io_, [&] { return result != make_error_code(DriverError::kBusy); }, 30s));
   EXPECT_EQ(result, make_error_code(DriverError::kPrinterHalted));
-  EXPECT_TRUE(saw(EventKind::kThermalRunaway));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kThermalRunaway); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
   // Runaway at 1.2 s wall; reported well within the silence timeout after it.
   EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
@@ -250,7 +253,8 @@ TEST_F(DriversMarlinHostHil, SimulatorKilledIsReportedAsLinkLost) {
       io_, [&] { return result != make_error_code(DriverError::kBusy); }, 5s));
   EXPECT_LT(std::chrono::steady_clock::now() - killed, 1s);
   EXPECT_EQ(result, make_error_code(DriverError::kLinkLost));
-  EXPECT_TRUE(saw(EventKind::kLinkLost));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kLinkLost); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kLinkLost);
 }
 

@@ -195,14 +195,16 @@ TEST_F(DriversModbusDevicesHil, StalledShotRaisesAnAlarmAndIsNotRepeated) {
   EXPECT_EQ(pour(2, &stalled), make_error_code(DriverError::kDeviceAlarm));
   // 0.5 s priming + half of a 1 s shot at time scale 20, then one poll: well under a second.
   EXPECT_LT(std::chrono::steady_clock::now() - before, 1s);
-  EXPECT_TRUE(saw(EventKind::kAlarm, "motor stall"));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kAlarm, "motor stall"); }, 1s));  // events are posted
   EXPECT_NEAR(stalled.dispensed_ml, 10, 0.5);
   EXPECT_EQ(dispenser.read().state, DispenserState::kAlarm);
   // No new shot while the alarm is latched.
   EXPECT_EQ(pour(3), make_error_code(DriverError::kDeviceAlarm));
   EXPECT_FALSE(wait([&](CompletionHandler h) { dispenser.clear_alarms(h); }));
   EXPECT_EQ(dispenser.read().state, DispenserState::kIdle);
-  EXPECT_TRUE(saw(EventKind::kAlarmCleared));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kAlarmCleared); }, 1s));  // events are posted
   EXPECT_FALSE(pour(4));
   const auto rows = read_csv(sim_, "dispenser_shots.csv");
   ASSERT_EQ(rows.size(), 3u);
@@ -334,7 +336,8 @@ TEST_F(DriversModbusDevicesHil, KeepAlivePollingFeedsTheWatchdog) {
   ModbusDispenser probe(io_, bus, options);
   probe.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
   ASSERT_FALSE(wait([&](CompletionHandler h) { probe.activate(h); }));
-  EXPECT_TRUE(saw(EventKind::kAlarm, "watchdog"));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kAlarm, "watchdog"); }, 1s));  // events are posted
 }
 
 TEST_F(DriversModbusDevicesHil, TiltHomesMovesRocksAndStops) {
@@ -373,6 +376,27 @@ TEST_F(DriversModbusDevicesHil, TiltHomesMovesRocksAndStops) {
   EXPECT_EQ(kinds, (std::vector<std::string>{"home", "move", "rock", "move", "rock"}));
 }
 
+TEST_F(DriversModbusDevicesHil, AnAcknowledgedTiltEstopIsInTheStateItsCompletionSees) {
+  start_sim({"--time-scale", "10"});
+  ModbusBus bus(io_, bus_options(sim_.tilt_port));
+  bus.start();
+  ModbusTiltTableOptions options;
+  options.slave_id = sim_.tilt_unit;
+  options.poll_interval_s = 1.0;  // slow polls: the state must not wait for one
+  ModbusTiltTable tilt(io_, bus, options);
+  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
+  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
+  TiltStatus seen;
+  ASSERT_FALSE(wait([&](CompletionHandler h) {
+    tilt.emergency_stop([&, h](std::error_code ec) {
+      seen = tilt.read();
+      h(ec);
+    });
+  }));
+  EXPECT_EQ(seen.state, TiltState::kEstopped);  // a reset acting on it clears the latch
+  EXPECT_FALSE(seen.homed);
+}
+
 TEST_F(DriversModbusDevicesHil, TiltDriveFaultIsAnEventAndClearNeedsAHome) {
   start_sim({"--time-scale", "10", "--faults", "tilt.fault_at_move=2"});
   ModbusBus bus(io_, bus_options(sim_.tilt_port));
@@ -389,7 +413,8 @@ TEST_F(DriversModbusDevicesHil, TiltDriveFaultIsAnEventAndClearNeedsAHome) {
   EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(-30, h); }),
             make_error_code(DriverError::kDeviceAlarm));
   EXPECT_LT(std::chrono::steady_clock::now() - before, 2s);
-  EXPECT_TRUE(saw(EventKind::kFault));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return saw(EventKind::kFault); }, 1s));  // events are posted
   EXPECT_EQ(tilt.read().state, TiltState::kFault);
   EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(0, h); }),
             make_error_code(DriverError::kRejected));
