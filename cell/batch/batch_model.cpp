@@ -3,23 +3,10 @@
 #include <array>
 #include <utility>
 
+#include "batch/enum_names.h"
+
 namespace flexcast::cell {
 namespace {
-
-template <typename E, std::size_t N>
-const char* name_of(const std::array<std::pair<E, const char*>, N>& names, E value) {
-  for (const auto& [e, name] : names)
-    if (e == value) return name;
-  return "?";
-}
-
-template <typename E, std::size_t N>
-std::optional<E> parse_name(const std::array<std::pair<E, const char*>, N>& names,
-                            const std::string& text) {
-  for (const auto& [e, name] : names)
-    if (text == name) return e;
-  return std::nullopt;
-}
 
 constexpr std::array<std::pair<TrayPhase, const char*>, 8> kTrayPhases = {{
     {TrayPhase::kSupports, "supports"},

@@ -3,6 +3,8 @@
 #include <array>
 #include <utility>
 
+#include "batch/enum_names.h"
+
 namespace flexcast::cell {
 namespace {
 
@@ -91,28 +93,16 @@ bool blocks_new_steps(PackmlState state) {
   return state != S::kStarting && state != S::kExecute;
 }
 
-const char* to_string(PackmlState state) {
-  for (const auto& [s, name] : kStateNames)
-    if (s == state) return name;
-  return "?";
-}
+const char* to_string(PackmlState state) { return name_of(kStateNames, state); }
 
 std::optional<PackmlState> parse_state(const std::string& text) {
-  for (const auto& [s, name] : kStateNames)
-    if (text == name) return s;
-  return std::nullopt;
+  return parse_name(kStateNames, text);
 }
 
 std::optional<PackmlCommand> parse_command(const std::string& text) {
-  for (const auto& [c, name] : kCommandNames)
-    if (text == name) return c;
-  return std::nullopt;
+  return parse_name(kCommandNames, text);
 }
 
-const char* to_string(PackmlCommand command) {
-  for (const auto& [c, name] : kCommandNames)
-    if (c == command) return name;
-  return "?";
-}
+const char* to_string(PackmlCommand command) { return name_of(kCommandNames, command); }
 
 }  // namespace flexcast::cell

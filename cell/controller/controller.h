@@ -104,6 +104,7 @@ class Controller final : public CellApi {
   ChainStep wait_table_still();
   ChainStep settle_journalled_rocks();
   ChainStep ready_table();
+  void ready_table_from(const drivers::TiltStatus& table, ChainNext next);
   ChainStep ready_printer();
   ChainStep check_resin();
   void mark_prints_interrupted();

@@ -231,30 +231,38 @@ void Controller::reconcile(std::function<void(const std::string&)> done) {
 
 ChainStep Controller::ready_table() {
   return [this](ChainNext next) {
-    const drivers::TiltStatus t = devices_.tilt().read();
-    if (t.state == TiltState::kOffline) return next("tilt table: offline");
-    auto home = [this, next] {
-      persist(log_step(batch_->id, "home", "tilt table", clock_.now_s()), [this, next] {
-        devices_.tilt().home([next, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
-          if (alive.expired()) return;
-          next(ec ? "tilt table: homing failed: " + ec.message() : "");
-        });
-      });
-    };
-    if (t.state == TiltState::kFault || t.state == TiltState::kEstopped) {
-      persist(log_step(batch_->id, "clear", std::string("tilt table ") + to_string(t.state), clock_.now_s()),
-              [this, next, home] {
-                devices_.tilt().clear([next, home, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
-                  if (alive.expired()) return;
-                  if (ec) return next("tilt table: clear failed: " + ec.message());
-                  home();
-                });
-              });
-      return;
-    }
-    if (!t.homed) return home();
-    next("");
+    devices_.tilt().refresh([this, next, alive = std::weak_ptr<bool>(alive_)](
+                                std::error_code ec, const drivers::TiltStatus& t) {
+      if (alive.expired()) return;
+      if (ec) return next("tilt table: " + ec.message());
+      ready_table_from(t, next);
+    });
   };
+}
+
+void Controller::ready_table_from(const drivers::TiltStatus& t, ChainNext next) {
+  if (t.state == TiltState::kOffline) return next("tilt table: offline");
+  auto home = [this, next] {
+    persist(log_step(batch_->id, "home", "tilt table", clock_.now_s()), [this, next] {
+      devices_.tilt().home([next, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+        if (alive.expired()) return;
+        next(ec ? "tilt table: homing failed: " + ec.message() : "");
+      });
+    });
+  };
+  if (t.state == TiltState::kFault || t.state == TiltState::kEstopped) {
+    persist(log_step(batch_->id, "clear", std::string("tilt table ") + to_string(t.state), clock_.now_s()),
+            [this, next, home] {
+              devices_.tilt().clear([next, home, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+                if (alive.expired()) return;
+                if (ec) return next("tilt table: clear failed: " + ec.message());
+                home();
+              });
+            });
+    return;
+  }
+  if (!t.homed) return home();
+  next("");
 }
 
 ChainStep Controller::ready_printer() {
@@ -404,9 +412,12 @@ void Controller::begin_reset() {
   set_state(PackmlState::kResetting);
   run_chain({wait_dispenser_quiet(), clear_dispenser_alarms(false),
              [this](ChainNext next) {
-               const TiltState s = devices_.tilt().read().state;
-               if (s != TiltState::kFault && s != TiltState::kEstopped) return next("");
-               devices_.tilt().clear([next](std::error_code) { next(""); });
+               devices_.tilt().refresh([this, next, alive = std::weak_ptr<bool>(alive_)](
+                                           std::error_code, const drivers::TiltStatus& t) {
+                 if (alive.expired()) return;
+                 if (t.state != TiltState::kFault && t.state != TiltState::kEstopped) return next("");
+                 devices_.tilt().clear([next](std::error_code) { next(""); });
+               });
              }},
             [this](const std::string& error) {
               Batch& b = *batch_;

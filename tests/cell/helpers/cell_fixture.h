@@ -20,6 +20,7 @@
 #include "controller/cell_devices.h"
 #include "controller/controller.h"
 #include "helpers/cellsim_process.h"
+#include "helpers/hil.h"
 
 namespace flexcast::cell::testing {
 
@@ -109,16 +110,7 @@ inline CellConfig sim_config(const drivers::testing::CellsimProcess& sim,
   return config;
 }
 
-/// Runs `io` until `done()` or `limit`; returns done().
-inline bool run_until(boost::asio::io_context& io, const std::function<bool()>& done,
-                      std::chrono::milliseconds limit) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done() && std::chrono::steady_clock::now() < deadline) {
-    io.run_for(std::chrono::milliseconds(5));
-    if (io.stopped()) io.restart();
-  }
-  return done();
-}
+using drivers::testing::run_until;
 
 /// A controller with its devices on one io_context.
 struct CellUnderTest {
