@@ -263,7 +263,11 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   MarlinHost host(io_, host_options());
   activate(host);
   std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) { result = ec; });
+  JobSummary summary;
+  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary& s) {
+    result = ec;
+    summary = s;
+  });
   // At time scale 1 the printer heats (M109) and then fills its planner: a full queue.
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done > 5; }, 10s));
@@ -280,10 +284,12 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   const double latency_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - before).count();
   EXPECT_TRUE(on_wire);
-  // The bench (bench/drivers) holds the 50 ms target; here a loaded CI machine gets slack.
-  EXPECT_LT(latency_ms, 250.0);
+  // The latency target (50 ms) is the bench's (bench/drivers); a test on shared cores only
+  // records it. What the test holds is the order: M112 ran ahead of the job's queued lines.
   RecordProperty("estop_latency_ms", std::to_string(latency_ms));
   EXPECT_EQ(result, make_error_code(DriverError::kAborted));
+  ASSERT_TRUE(run_until(io_, [&] { return summary.progress.lines_total > 0; }, 2s));
+  EXPECT_LT(summary.progress.lines_done, summary.progress.lines_total) << "the job ran to its end before M112";
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
   // Nothing more is executed.
   const std::size_t executed = sim_.log_lines("printer_executed.gcode").size();

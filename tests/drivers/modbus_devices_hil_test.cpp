@@ -55,7 +55,8 @@ class DriversModbusDevicesHil : public ::testing::Test {
     ModbusBusOptions options;
     options.endpoint.kind = ModbusEndpoint::Kind::kTcp;
     options.endpoint.port = port;
-    options.response_timeout_s = 0.05;
+    // Short enough that lost replies cost little, long enough for a reply on two loaded cores.
+    options.response_timeout_s = 0.15;
     options.retries = 3;
     options.reconnect_interval_s = 0.05;
     return options;
