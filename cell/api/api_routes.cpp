@@ -107,7 +107,7 @@ ApiReply post_command(const RouteRequest& r) {
   const auto& names = api_command_names();
   if (std::find(names.begin(), names.end(), r.rest) == names.end()) {
     std::string known;
-    for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+    for (const std::string& n : names) known.append(known.empty() ? "" : ", ").append(n);
     return api_error_reply(404,
                            "unknown command '" + std::string(r.rest) + "' (one of " + known + ")");
   }
@@ -182,7 +182,7 @@ ApiReply route_api_request(CellApi& api, std::string_view method, std::string_vi
     std::string_view rest;
     if (!matches(route, path, rest)) continue;
     if (route.method == method) return route.handle(RouteRequest{api, rest, body, server_metrics});
-    allow += (allow.empty() ? "" : ", ") + std::string(route.method);
+    allow.append(allow.empty() ? "" : ", ").append(route.method);
   }
   if (allow.empty()) return api_error_reply(404, "no route " + std::string(path));
   ApiReply reply = api_error_reply(405, std::string(method) + " is not allowed on " +

@@ -1,6 +1,5 @@
 #include "http_session.h"
 
-#include <boost/asio/dispatch.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "api_token.h"

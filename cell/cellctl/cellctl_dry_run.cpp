@@ -21,7 +21,7 @@ std::string clock_time(double seconds) {
 
 std::string slots(const std::vector<int>& molds) {
   std::string text;
-  for (int m : molds) text += (text.empty() ? "" : ",") + std::to_string(m);
+  for (int m : molds) text.append(text.empty() ? "" : ",").append(std::to_string(m));
   return text;
 }
 

@@ -23,7 +23,7 @@ std::string scalar(const json& value) {
 std::string joined(const json& list) {
   if (!list.is_array()) return list.is_null() ? "-" : scalar(list);
   std::string text;
-  for (const json& item : list) text += (text.empty() ? "" : ",") + scalar(item);
+  for (const json& item : list) text.append(text.empty() ? "" : ",").append(scalar(item));
   return text.empty() ? "-" : text;
 }
 
@@ -34,7 +34,8 @@ void flatten(const json& object, const std::string& prefix, std::string& line) {
     if (value.is_object())
       flatten(value, name, line);
     else
-      line += " " + name + "=" + (value.is_array() ? joined(value) : scalar(value));
+      line.append(" ").append(name).append("=").append(value.is_array() ? joined(value)
+                                                                        : scalar(value));
   }
 }
 
@@ -86,10 +87,10 @@ std::string format_devices(const json& devices) {
     if (device.is_object())
       flatten(device, "", line);
     else
-      line = " " + scalar(device);
+      line.append(" ").append(scalar(device));
     char head[32];
     std::snprintf(head, sizeof head, "%-10s", name.c_str());
-    text += head + line + "\n";
+    text.append(head).append(line).append("\n");
   }
   return text;
 }
