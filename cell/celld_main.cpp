@@ -81,11 +81,15 @@ int run(const CelldOptions& options) {
   boost::system::error_code bind_error;
   api.start(bind_error);
   if (bind_error) {
-    std::cerr << "celld: cannot listen on " << config.listen << ": " << bind_error.message() << "\n";
+    std::cerr << "celld: cannot listen on " << config.listen << ": " << bind_error.message()
+              << "\n";
     return 2;
   }
-  std::cout << nlohmann::json{{"type", "celld"}, {"journal", config.journal_path()},
-                              {"state_dir", config.state_dir}, {"listen", config.listen}, {"port", api.port()},
+  std::cout << nlohmann::json{{"type", "celld"},
+                              {"journal", config.journal_path()},
+                              {"state_dir", config.state_dir},
+                              {"listen", config.listen},
+                              {"port", api.port()},
                               {"time_scale", config.time_scale}}
                    .dump()
             << std::endl;

@@ -57,23 +57,33 @@ int Batch::count(ReplicaState state) const {
   return n;
 }
 
-const char* to_string(TrayPhase phase) { return name_of(kTrayPhases, phase); }
+const char* to_string(TrayPhase phase) {
+  return name_of(kTrayPhases, phase);
+}
 std::optional<TrayPhase> parse_tray_phase(const std::string& text) {
   return parse_name(kTrayPhases, text);
 }
-const char* to_string(ReplicaState state) { return name_of(kReplicaStates, state); }
+const char* to_string(ReplicaState state) {
+  return name_of(kReplicaStates, state);
+}
 std::optional<ReplicaState> parse_replica_state(const std::string& text) {
   return parse_name(kReplicaStates, text);
 }
-const char* to_string(ShotState state) { return name_of(kShotStates, state); }
+const char* to_string(ShotState state) {
+  return name_of(kShotStates, state);
+}
 std::optional<ShotState> parse_shot_state(const std::string& text) {
   return parse_name(kShotStates, text);
 }
-const char* to_string(PromptKind kind) { return name_of(kPromptKinds, kind); }
+const char* to_string(PromptKind kind) {
+  return name_of(kPromptKinds, kind);
+}
 std::optional<PromptKind> parse_prompt_kind(const std::string& text) {
   return parse_name(kPromptKinds, text);
 }
-const char* to_string(SupportState state) { return name_of(kSupportStates, state); }
+const char* to_string(SupportState state) {
+  return name_of(kSupportStates, state);
+}
 std::optional<SupportState> parse_support_state(const std::string& text) {
   return parse_name(kSupportStates, text);
 }

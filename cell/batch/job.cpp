@@ -23,8 +23,9 @@ double positive(const nlohmann::json& object, const char* key, const std::string
 // The dispense block, or the pump's dose from the cast volumes and the resin's volume ratio.
 void read_dispense(const nlohmann::json& doc, CastingRecipe& r) {
   if (doc.contains("dispense") && doc.at("dispense").is_null())
-    throw std::string("dispense: null: the material is weighed, not metered by volume; the "
-                      "dispenser cannot pour it (choose a two-part resin)");
+    throw std::string(
+        "dispense: null: the material is weighed, not metered by volume; the "
+        "dispenser cannot pour it (choose a two-part resin)");
   if (doc.contains("dispense")) {
     const nlohmann::json& d = doc.at("dispense");
     r.shot_volume_ml = positive(d, "shot_volume_ml", "dispense.");

@@ -33,11 +33,11 @@ struct CastingRecipe {
 
 /// A job folder.
 struct Job {
-  std::string dir;              ///< the folder
-  CastingRecipe recipe;         ///< from recipe.json
-  std::string support_gcode;    ///< path of support.gcode
-  std::string support_hash;     ///< FNV-1a 64 of support.gcode, hex
-  double support_print_s = 0;   ///< the slicer's print-time estimate (0 when absent), s
+  std::string dir;             ///< the folder
+  CastingRecipe recipe;        ///< from recipe.json
+  std::string support_gcode;   ///< path of support.gcode
+  std::string support_hash;    ///< FNV-1a 64 of support.gcode, hex
+  double support_print_s = 0;  ///< the slicer's print-time estimate (0 when absent), s
 };
 
 /// Outcome of load_job().

@@ -74,13 +74,20 @@ std::optional<PackmlState> command_target(PackmlState state, PackmlCommand comma
 
 std::optional<PackmlState> state_complete(PackmlState state) {
   switch (state) {
-    case S::kStarting: return S::kExecute;
-    case S::kHolding: return S::kHeld;
-    case S::kSuspending: return S::kSuspended;
-    case S::kStopping: return S::kStopped;
-    case S::kAborting: return S::kAborted;
-    case S::kResetting: return S::kIdle;
-    default: return std::nullopt;
+    case S::kStarting:
+      return S::kExecute;
+    case S::kHolding:
+      return S::kHeld;
+    case S::kSuspending:
+      return S::kSuspended;
+    case S::kStopping:
+      return S::kStopped;
+    case S::kAborting:
+      return S::kAborted;
+    case S::kResetting:
+      return S::kIdle;
+    default:
+      return std::nullopt;
   }
 }
 
@@ -93,7 +100,9 @@ bool blocks_new_steps(PackmlState state) {
   return state != S::kStarting && state != S::kExecute;
 }
 
-const char* to_string(PackmlState state) { return name_of(kStateNames, state); }
+const char* to_string(PackmlState state) {
+  return name_of(kStateNames, state);
+}
 
 std::optional<PackmlState> parse_state(const std::string& text) {
   return parse_name(kStateNames, text);
@@ -103,6 +112,8 @@ std::optional<PackmlCommand> parse_command(const std::string& text) {
   return parse_name(kCommandNames, text);
 }
 
-const char* to_string(PackmlCommand command) { return name_of(kCommandNames, command); }
+const char* to_string(PackmlCommand command) {
+  return name_of(kCommandNames, command);
+}
 
 }  // namespace flexcast::cell

@@ -4,16 +4,14 @@
 // controller has finished the work they stand for (state_complete()).
 //
 //               reset                     start
-//   ┌────────► Resetting ──► Idle ───────────────► Starting ──► Execute ──(target reached)──► Complete
-//   │                                                  ▲           │  │
-//   │                                        unhold    │     hold  │  │ suspend / device alarm / low resin
-//   │                  Held ◄── Holding ◄──────────────┼───────────┘  │
-//   │                   └────────────────────────────► │              ▼
-//   │                  Suspended ◄── Suspending ◄──────┼──────────────┘
-//   │                   └───── unhold ────────────────►┘ (Execute again)
-//   │   stop (from Starting, Execute, Holding, Held, Suspending, Suspended) ─► Stopping ─► Stopped
-//   │   abort / e-stop (from any state but Aborting, Aborted) ──────────────► Aborting ─► Aborted
-//   └── reset from Complete, Stopped, Aborted
+//   ┌────────► Resetting ──► Idle ───────────────► Starting ──► Execute ──(target reached)──►
+//   Complete │                                                  ▲           │  │ │ unhold    │ hold
+//   │  │ suspend / device alarm / low resin │                  Held ◄── Holding
+//   ◄──────────────┼───────────┘  │ │                   └────────────────────────────► │ ▼ │
+//   Suspended ◄── Suspending ◄──────┼──────────────┘ │                   └───── unhold
+//   ────────────────►┘ (Execute again) │   stop (from Starting, Execute, Holding, Held, Suspending,
+//   Suspended) ─► Stopping ─► Stopped │   abort / e-stop (from any state but Aborting, Aborted)
+//   ──────────────► Aborting ─► Aborted └── reset from Complete, Stopped, Aborted
 //
 // A batch that was running when celld died comes back Held (controller recovery), never Execute.
 

@@ -35,8 +35,8 @@ int molds_per_tray(const CastingRecipe& recipe, const TiltConfig& limits, double
   const double rock_s =
       std::clamp(std::round(recipe.tilt.duration_s / period_s), 1.0, double(limits.max_cycles)) *
       period_s;
-  const double budget_s = kRockPotLifeFraction * recipe.pot_life_s - home_s -
-                          std::max(rock_s, recipe.tilt.start_s);
+  const double budget_s =
+      kRockPotLifeFraction * recipe.pot_life_s - home_s - std::max(rock_s, recipe.tilt.start_s);
   // The first shot starts the pot-life clock; the others are poured before the rock starts.
   const int fitting = 1 + static_cast<int>(std::floor(budget_s / shot_duration_s(recipe)));
   return std::clamp(fitting, 1, limits.tray_capacity);
@@ -61,8 +61,8 @@ double planned_finish_s(const Batch& batch, const CellConfig& config, double now
   const double print_s = unprinted * batch.job.support_print_s;
   const std::size_t tray_molds = batch.trays.empty() ? 1 : batch.trays.front().slots.size();
   const double rock_s = std::max(r.tilt.start_s, r.tilt.duration_s);
-  const double tray_cycle_s = op.prepare_s + tray_molds * (shot_duration_s(r) + op.demold_s) +
-                              rock_s + r.demold_s;
+  const double tray_cycle_s =
+      op.prepare_s + tray_molds * (shot_duration_s(r) + op.demold_s) + rock_s + r.demold_s;
   // Trays share the dispenser and the table; the rest of a cycle (cure, demold) overlaps.
   const double pour_rock_s = tray_molds * shot_duration_s(r) + rock_s;
   const int trays = std::max<int>(1, static_cast<int>(batch.trays.size()));

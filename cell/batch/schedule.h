@@ -23,8 +23,9 @@ struct RockPlan {
   bool late = false;             ///< even one cycle ends after the deadline
 };
 
-/// Plans the rock of a tray whose first shot was at `first_pour_s`, starting no sooner than `now_s`;
-/// `start_latency_s` is how long the command takes to reach the table (it is planned to end in time).
+/// Plans the rock of a tray whose first shot was at `first_pour_s`, starting no sooner than
+/// `now_s`; `start_latency_s` is how long the command takes to reach the table (it is planned to
+/// end in time).
 RockPlan plan_rock(const CastingRecipe& recipe, const TiltConfig& limits, double first_pour_s,
                    double now_s, double start_latency_s = 0);
 /// Seconds one shot takes on the pump (volume / flow), s.

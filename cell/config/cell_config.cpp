@@ -2,13 +2,13 @@
 
 #define TOML_HEADER_ONLY 1
 #define TOML_EXCEPTIONS 0
+#include <toml++/toml.h>
 #include <cmath>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "modbus/modbus_bus.h"
 
@@ -55,8 +55,8 @@ class Section {
       if (!value) fail(*node, key, "must be a whole number");
       if (*value < min || *value > max) {
         fail(*node, key,
-             "must be between " + std::to_string(min) + " and " + std::to_string(max) +
-                 ", got " + std::to_string(*value));
+             "must be between " + std::to_string(min) + " and " + std::to_string(max) + ", got " +
+                 std::to_string(*value));
       }
       out = static_cast<int>(*value);
     }

@@ -26,55 +26,57 @@ struct ModbusConfig {
 
 /// The two-part resin dispenser (slave on the Modbus line).
 struct DispenserConfig {
-  int slave = 1;                 ///< Modbus unit id
-  std::string line;              ///< own Modbus line ("" = modbus.line)
-  double purge_volume_ml = 15;   ///< pushed through the mixer after idling past the pot life, mL
-  double reserve_ml = 20;        ///< per component kept in reserve below a shot's need, mL
+  int slave = 1;                ///< Modbus unit id
+  std::string line;             ///< own Modbus line ("" = modbus.line)
+  double purge_volume_ml = 15;  ///< pushed through the mixer after idling past the pot life, mL
+  double reserve_ml = 20;       ///< per component kept in reserve below a shot's need, mL
 };
 
 /// The tilt table (slave on the Modbus line) and its tray.
 struct TiltConfig {
-  int slave = 2;                    ///< Modbus unit id
-  std::string line;                 ///< own Modbus line ("" = modbus.line)
-  int tray_capacity = 4;            ///< molds rocked together
-  double max_amplitude_deg = 20;    ///< largest swing either side the table allows, °
-  double min_period_s = 0.5;        ///< shortest rocking period the table allows, s
-  int max_cycles = 1000;            ///< most cycles of one rocking program
+  int slave = 2;                  ///< Modbus unit id
+  std::string line;               ///< own Modbus line ("" = modbus.line)
+  int tray_capacity = 4;          ///< molds rocked together
+  double max_amplitude_deg = 20;  ///< largest swing either side the table allows, °
+  double min_period_s = 0.5;      ///< shortest rocking period the table allows, s
+  int max_cycles = 1000;          ///< most cycles of one rocking program
 };
 
 /// The mold slots.
 struct MoldConfig {
-  int slots = 8;               ///< molds the cell can hold
-  int wear_limit_casts = 50;   ///< casts before a mold retires (prompt to fit a new one)
+  int slots = 8;              ///< molds the cell can hold
+  int wear_limit_casts = 50;  ///< casts before a mold retires (prompt to fit a new one)
 };
 
 /// How long the operator's hand steps take (for the planned finish time), cell s.
 struct OperatorConfig {
-  double prepare_s = 60;      ///< prepare, seal and seat the molds of a tray
-  double demold_s = 30;       ///< demold one replica and judge it
-  double mold_change_s = 300; ///< fit a new mold on a support
-  double refill_s = 300;      ///< refill a resin reservoir
+  double prepare_s = 60;       ///< prepare, seal and seat the molds of a tray
+  double demold_s = 30;        ///< demold one replica and judge it
+  double mold_change_s = 300;  ///< fit a new mold on a support
+  double refill_s = 300;       ///< refill a resin reservoir
 };
 
 /// Everything celld needs.
 struct CellConfig {
   std::string state_dir = "/var/lib/flexcast";  ///< journal, token and (with --sim) cellsim's state
-  std::string journal;     ///< SQLite journal path ("" = STATE_DIR/journal.sqlite)
+  std::string journal;                    ///< SQLite journal path ("" = STATE_DIR/journal.sqlite)
   std::string listen = "127.0.0.1:8480";  ///< API address HOST:PORT
-  std::string token_file;  ///< bearer token file ("" = STATE_DIR/token, written when missing)
-  double time_scale = 1;   ///< device seconds per wall second (cellsim's time_scale)
-  PrinterConfig printer;        ///< [printer]
-  ModbusConfig modbus;          ///< [modbus]
-  DispenserConfig dispenser;    ///< [dispenser]
-  TiltConfig tilt;              ///< [tilt]
-  MoldConfig molds;             ///< [molds]
+  std::string token_file;     ///< bearer token file ("" = STATE_DIR/token, written when missing)
+  double time_scale = 1;      ///< device seconds per wall second (cellsim's time_scale)
+  PrinterConfig printer;      ///< [printer]
+  ModbusConfig modbus;        ///< [modbus]
+  DispenserConfig dispenser;  ///< [dispenser]
+  TiltConfig tilt;            ///< [tilt]
+  MoldConfig molds;           ///< [molds]
   OperatorConfig operator_timing;  ///< [operator]
   /// The journal path with the default applied.
   std::string journal_path() const;
   /// The token file path with the default applied.
   std::string token_path() const;
   /// The Modbus line of the dispenser (its own or the shared one).
-  std::string dispenser_line() const { return dispenser.line.empty() ? modbus.line : dispenser.line; }
+  std::string dispenser_line() const {
+    return dispenser.line.empty() ? modbus.line : dispenser.line;
+  }
   /// The Modbus line of the tilt table (its own or the shared one).
   std::string tilt_line() const { return tilt.line.empty() ? modbus.line : tilt.line; }
 };

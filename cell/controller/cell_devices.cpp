@@ -26,7 +26,9 @@ CellDevices::CellDevices(boost::asio::io_context& io, const CellConfig& config)
       io, bus_for(io, config.tilt_line(), config.modbus), tilt);
 }
 
-CellDevices::~CellDevices() { deactivate(); }
+CellDevices::~CellDevices() {
+  deactivate();
+}
 
 drivers::ModbusBus& CellDevices::bus_for(boost::asio::io_context& io, const std::string& line,
                                          const ModbusConfig& timing) {

@@ -16,9 +16,8 @@ std::string parse_auto_operator(const std::string& text, AutoOperator& out) {
   const auto comma = text.find(',');
   if (!parse_double(text.substr(0, comma), out.delay_s) || out.delay_s < 0)
     return "--auto-operator S[,FAULTY]: S must be seconds >= 0, got '" + text + "'";
-  if (comma != std::string::npos &&
-      (!parse_double(text.substr(comma + 1), out.faulty_fraction) || out.faulty_fraction < 0 ||
-       out.faulty_fraction >= 1)) {
+  if (comma != std::string::npos && (!parse_double(text.substr(comma + 1), out.faulty_fraction) ||
+                                     out.faulty_fraction < 0 || out.faulty_fraction >= 1)) {
     return "--auto-operator S,FAULTY: FAULTY must be a fraction 0 <= f < 1, got '" + text + "'";
   }
   return "";
@@ -30,7 +29,8 @@ const char* celld_usage() {
   return "usage: celld --config cell.toml [--state-dir DIR] [--listen HOST:PORT]\n"
          "       celld --sim --state-dir DIR [--time-scale K] [--faults SPEC] [--seed N]\n"
          "             [--auto-operator S[,FAULTY]] [--listen HOST:PORT]\n"
-         "       celld --endpoints DIR/endpoints.json [--state-dir DIR] [--auto-operator S[,FAULTY]]\n";
+         "       celld --endpoints DIR/endpoints.json [--state-dir DIR] [--auto-operator "
+         "S[,FAULTY]]\n";
 }
 
 CelldOptionsParse parse_celld_options(int argc, char** argv) {
@@ -96,7 +96,8 @@ std::string build_cell_config(const CelldOptions& options, CellConfig& config) {
   if (!options.state_dir.empty()) {
     config.state_dir = options.state_dir;
   } else if (!options.endpoints_path.empty() && options.config_path.empty()) {
-    const std::filesystem::path parent = std::filesystem::path(options.endpoints_path).parent_path();
+    const std::filesystem::path parent =
+        std::filesystem::path(options.endpoints_path).parent_path();
     config.state_dir = (parent.empty() ? std::filesystem::path(".") : parent).string();
   }
   if (!options.listen.empty()) config.listen = options.listen;

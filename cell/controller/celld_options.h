@@ -12,16 +12,16 @@ namespace flexcast::cell {
 
 /// What celld was asked to do.
 struct CelldOptions {
-  std::string config_path;      ///< --config FILE ("" = built-in defaults)
-  bool sim = false;             ///< --sim: start (or reuse) cellsim on the state directory
-  std::string endpoints_path;   ///< --endpoints FILE: attach to a running cellsim
-  std::string state_dir;        ///< --state-dir DIR (overrides the configuration)
-  std::string listen;           ///< --listen HOST:PORT (overrides the configuration)
-  double time_scale = 1;        ///< --time-scale K (with --sim)
-  std::string faults;           ///< --faults SPEC (with --sim)
-  long seed = 1;                ///< --seed N (with --sim)
+  std::string config_path;     ///< --config FILE ("" = built-in defaults)
+  bool sim = false;            ///< --sim: start (or reuse) cellsim on the state directory
+  std::string endpoints_path;  ///< --endpoints FILE: attach to a running cellsim
+  std::string state_dir;       ///< --state-dir DIR (overrides the configuration)
+  std::string listen;          ///< --listen HOST:PORT (overrides the configuration)
+  double time_scale = 1;       ///< --time-scale K (with --sim)
+  std::string faults;          ///< --faults SPEC (with --sim)
+  long seed = 1;               ///< --seed N (with --sim)
   std::optional<AutoOperator> auto_operator;  ///< --auto-operator S[,FAULTY]
-  bool help = false;            ///< --help
+  bool help = false;                          ///< --help
 };
 
 /// Outcome of parse_celld_options().

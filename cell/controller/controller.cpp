@@ -14,7 +14,9 @@ Controller::Controller(boost::asio::io_context& io, CellDevices& devices,
                        const ControllerOptions& options)
     : io_(io), devices_(devices), options_(options), journal_(io) {}
 
-Controller::~Controller() { close(); }
+Controller::~Controller() {
+  close();
+}
 
 bool Controller::open(std::string& error) {
   if (!journal_.open(options_.config.journal_path(), journal_schema())) {
@@ -135,8 +137,7 @@ void Controller::suspend_for(PromptKind kind, const std::string& text) {
 }
 
 void Controller::pause_print() {
-  if (print_running_ && !print_paused_ &&
-      devices_.printer().pause() == drivers::ReturnType::kOk) {
+  if (print_running_ && !print_paused_ && devices_.printer().pause() == drivers::ReturnType::kOk) {
     print_paused_ = true;
   }
 }
@@ -179,7 +180,8 @@ ApiOutcome Controller::confirm(const std::string& prompt_id, const std::string& 
   if (std::find(prompt.buttons.begin(), prompt.buttons.end(), answer) == prompt.buttons.end()) {
     std::string allowed;
     for (const std::string& b : prompt.buttons) allowed += (allowed.empty() ? "" : ", ") + b;
-    return {400, "answer", "prompt " + prompt_id + " takes " + allowed + ", got '" + answer + "'", {}};
+    return {
+        400, "answer", "prompt " + prompt_id + " takes " + allowed + ", got '" + answer + "'", {}};
   }
   answer_prompt(prompt, answer);
   return {200, "", "", prompt_json(prompt)};
@@ -221,8 +223,8 @@ void Controller::answer_prompt(Prompt& prompt, const std::string& answer) {
       prepare.tray = t.index;
       prepare.molds = t.cycle_slots;
       prepare.buttons = {"confirm"};
-      prepare.text = "tray " + std::to_string(t.index + 1) + ", cycle " +
-                     std::to_string(t.cycle) + ": prepare, seal and seat the molds, then confirm";
+      prepare.text = "tray " + std::to_string(t.index + 1) + ", cycle " + std::to_string(t.cycle) +
+                     ": prepare, seal and seat the molds, then confirm";
       open_prompt(prepare);
     }
   }
@@ -238,17 +240,21 @@ void Controller::refill_reservoirs() {
   for (const auto& [part, volume] : parts) {
     if (!(volume > 0)) continue;
     const std::string name = part == drivers::ResinPart::kA ? "A" : "B";
-    persist(log_step(batch_->id, "refill", name + " +" + std::to_string(volume) + " mL", clock_.now_s()),
+    persist(log_step(batch_->id, "refill", name + " +" + std::to_string(volume) + " mL",
+                     clock_.now_s()),
             [this, part = part, volume = volume, name] {
               ++inflight_;
-              devices_.dispenser().refill(part, volume, [this, name, alive = std::weak_ptr<bool>(alive_)](
-                                                             std::error_code ec) {
-                if (alive.expired()) return;
-                --inflight_;
-                if (ec) emit({{"type", "refill_failed"}, {"part", name}, {"error", ec.message()}});
-                devices_.dispenser().refresh([](std::error_code, const drivers::DispenserStatus&) {});
-                schedule_pump();
-              });
+              devices_.dispenser().refill(
+                  part, volume,
+                  [this, name, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+                    if (alive.expired()) return;
+                    --inflight_;
+                    if (ec)
+                      emit({{"type", "refill_failed"}, {"part", name}, {"error", ec.message()}});
+                    devices_.dispenser().refresh(
+                        [](std::error_code, const drivers::DispenserStatus&) {});
+                    schedule_pump();
+                  });
             });
   }
 }
@@ -277,8 +283,8 @@ void Controller::schedule_auto_answer(const Prompt& prompt) {
 void Controller::at(double cell_s, std::function<void()> fn) {
   auto timer = std::make_shared<boost::asio::steady_timer>(io_, clock_.wall_until(cell_s));
   timers_.insert(timer);
-  timer->async_wait([this, timer, fn = std::move(fn), alive = std::weak_ptr<bool>(alive_)](
-                        boost::system::error_code ec) {
+  timer->async_wait([this, timer, fn = std::move(fn),
+                     alive = std::weak_ptr<bool>(alive_)](boost::system::error_code ec) {
     if (alive.expired()) return;
     timers_.erase(timer);
     if (!ec) fn();
@@ -295,15 +301,21 @@ std::uint64_t Controller::subscribe(std::function<void(const nlohmann::json&)> o
   return next_subscription_++;
 }
 
-void Controller::unsubscribe(std::uint64_t subscription) { subscribers_.erase(subscription); }
+void Controller::unsubscribe(std::uint64_t subscription) {
+  subscribers_.erase(subscription);
+}
 
 // ---------------------------------------------------------------- documents
 
 nlohmann::json Controller::prompt_json(const Prompt& p) const {
   std::vector<int> molds;
   for (int slot : p.molds) molds.push_back(slot + 1);
-  nlohmann::json j = {{"id", std::to_string(p.id)}, {"kind", to_string(p.kind)}, {"text", p.text},
-                      {"molds", molds}, {"buttons", p.buttons}, {"open", p.open},
+  nlohmann::json j = {{"id", std::to_string(p.id)},
+                      {"kind", to_string(p.kind)},
+                      {"text", p.text},
+                      {"molds", molds},
+                      {"buttons", p.buttons},
+                      {"open", p.open},
                       {"created_s", p.created_s}};
   if (!p.open) j["answer"] = p.answer;
   return j;
@@ -356,7 +368,9 @@ nlohmann::json Controller::batch_json() const {
   for (const Tray& t : b.trays) {
     std::vector<int> molds;
     for (int slot : t.slots) molds.push_back(slot + 1);
-    trays.push_back({{"index", t.index + 1}, {"molds", molds}, {"phase", to_string(t.phase)},
+    trays.push_back({{"index", t.index + 1},
+                     {"molds", molds},
+                     {"phase", to_string(t.phase)},
                      {"cycle", t.cycle}});
   }
   int supports = 0;
@@ -404,7 +418,8 @@ nlohmann::json Controller::prompts() const {
 
 nlohmann::json Controller::devices() const {
   const drivers::PrinterStatus p = devices_.printer().read();
-  nlohmann::json printer = {{"state", to_string(p.state)}, {"last_error", p.last_error},
+  nlohmann::json printer = {{"state", to_string(p.state)},
+                            {"last_error", p.last_error},
                             {"lines_sent", p.link.lines_sent},
                             {"resend_requests", p.link.resend_requests},
                             {"timeouts", p.link.timeouts}};
@@ -415,14 +430,16 @@ nlohmann::json Controller::devices() const {
   if (p.job) printer["job_percent"] = p.job->percent;
   const drivers::DispenserStatus d = devices_.dispenser().read();
   const nlohmann::json dispenser = {
-      {"state", to_string(d.state)},       {"alarms", d.alarms},
-      {"last_shot_id", d.last_shot_id},    {"shot_counter", d.shot_counter},
-      {"total_a_ml", d.total_a_ml},        {"total_b_ml", d.total_b_ml},
+      {"state", to_string(d.state)},        {"alarms", d.alarms},
+      {"last_shot_id", d.last_shot_id},     {"shot_counter", d.shot_counter},
+      {"total_a_ml", d.total_a_ml},         {"total_b_ml", d.total_b_ml},
       {"reservoir_a_ml", d.reservoir_a_ml}, {"reservoir_b_ml", d.reservoir_b_ml},
       {"pressure_bar", d.pressure_bar}};
   const drivers::TiltStatus t = devices_.tilt().read();
-  const nlohmann::json tilt = {{"state", to_string(t.state)}, {"homed", t.homed},
-                               {"angle_deg", t.angle_deg},   {"move_counter", t.move_counter},
+  const nlohmann::json tilt = {{"state", to_string(t.state)},
+                               {"homed", t.homed},
+                               {"angle_deg", t.angle_deg},
+                               {"move_counter", t.move_counter},
                                {"fault_code", t.fault_code}};
   return {{"printer", printer}, {"dispenser", dispenser}, {"tilt", tilt}};
 }
@@ -439,7 +456,8 @@ std::string Controller::metrics() const {
   const ReplicaState states[] = {ReplicaState::kPouring, ReplicaState::kPoured, ReplicaState::kGood,
                                  ReplicaState::kFaulty, ReplicaState::kScrapped};
   for (ReplicaState s : states)
-    m << "celld_replicas{state=\"" << to_string(s) << "\"} " << (batch_ ? batch_->count(s) : 0) << "\n";
+    m << "celld_replicas{state=\"" << to_string(s) << "\"} " << (batch_ ? batch_->count(s) : 0)
+      << "\n";
   double a = 0, b = 0;
   int shots = 0;
   if (batch_) {
@@ -453,9 +471,10 @@ std::string Controller::metrics() const {
   }
   m << "# HELP celld_shots_total Shots poured in the batch\n# TYPE celld_shots_total counter\n"
     << "celld_shots_total " << shots << "\n";
-  m << "# HELP celld_resin_ml_total Resin dispensed in the batch, mL\n# TYPE celld_resin_ml_total counter\n"
-    << "celld_resin_ml_total{component=\"a\"} " << a << "\ncelld_resin_ml_total{component=\"b\"} " << b
-    << "\n";
+  m << "# HELP celld_resin_ml_total Resin dispensed in the batch, mL\n# TYPE celld_resin_ml_total "
+       "counter\n"
+    << "celld_resin_ml_total{component=\"a\"} " << a << "\ncelld_resin_ml_total{component=\"b\"} "
+    << b << "\n";
   m << "# HELP celld_device_link_errors_total Link losses seen per device\n"
        "# TYPE celld_device_link_errors_total counter\n";
   for (const char* device : {"printer", "dispenser", "tilt"}) {
@@ -465,7 +484,8 @@ std::string Controller::metrics() const {
   }
   const JournalStats j = journal_.stats();
   m << "# HELP celld_journal_writes_total Journal transactions committed\n"
-       "# TYPE celld_journal_writes_total counter\ncelld_journal_writes_total " << j.writes << "\n"
+       "# TYPE celld_journal_writes_total counter\ncelld_journal_writes_total "
+    << j.writes << "\n"
     << "# HELP celld_journal_latency_ms Journal queue-to-commit latency, ms\n"
        "# TYPE celld_journal_latency_ms gauge\n"
     << "celld_journal_latency_ms{stat=\"last\"} " << j.last_latency_ms << "\n"
@@ -480,7 +500,8 @@ std::string Controller::metrics() const {
 ApiOutcome Controller::submit(const nlohmann::json& request) {
   if (!ready_) return {409, "", "celld is still starting (reconciling with the devices)", {}};
   if (batch_ && batch_->state != PackmlState::kIdle)
-    return {409, "", std::string("a batch is ") + to_string(batch_->state) + "; reset it first", {}};
+    return {
+        409, "", std::string("a batch is ") + to_string(batch_->state) + "; reset it first", {}};
   if (!request.is_object()) return {400, "", "the request must be a JSON object", {}};
   if (!request.contains("job_dir") || !request["job_dir"].is_string())
     return {400, "job_dir", "job_dir must be the path of a job folder", {}};
@@ -534,7 +555,8 @@ void Controller::create_batch(const Job& job, int target, int molds) {
   for (int first = 0; first < molds; first += per_tray) {
     Tray tray;
     tray.index = static_cast<int>(b.trays.size());
-    for (int slot = first; slot < std::min(molds, first + per_tray); ++slot) tray.slots.push_back(slot);
+    for (int slot = first; slot < std::min(molds, first + per_tray); ++slot)
+      tray.slots.push_back(slot);
     b.trays.push_back(tray);
     works.push_back(save_tray(b.id, tray));
   }
@@ -567,7 +589,10 @@ ApiOutcome Controller::command(const std::string& name) {
     return {409, "", std::string("cannot ") + name + " in state " + to_string(batch_->state), {}};
   }
   if (acting_ && *command != PackmlCommand::kAbort)
-    return {409, "", std::string("cannot ") + name + " while the cell is busy with " + acting_what_, {}};
+    return {409,
+            "",
+            std::string("cannot ") + name + " while the cell is busy with " + acting_what_,
+            {}};
   if (journal_failed_ && (*command == PackmlCommand::kStart || *command == PackmlCommand::kUnhold))
     return {409, "", "the journal failed; restart celld", {}};
   switch (*command) {

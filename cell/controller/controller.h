@@ -40,8 +40,8 @@ namespace flexcast::cell {
 
 /// The operator stand-in of --auto-operator.
 struct AutoOperator {
-  double delay_s = 30;          ///< cell seconds before a prompt is answered
-  double faulty_fraction = 0;   ///< fraction of demolded replicas marked faulty
+  double delay_s = 30;         ///< cell seconds before a prompt is answered
+  double faulty_fraction = 0;  ///< fraction of demolded replicas marked faulty
 };
 
 /// How the controller runs.
@@ -87,8 +87,8 @@ class Controller final : public CellApi {
  private:
   // A probe reports (finished, error); poll_until repeats it every kPollWallS until finished.
   using Probe = std::function<void(std::function<void(bool, const std::string&)>)>;
-  static constexpr double kPollWallS = 0.1;        // wall seconds between reconcile polls
-  static constexpr double kHomeAllowanceS = 10;    // homing time allowed in the tray plan, s
+  static constexpr double kPollWallS = 0.1;      // wall seconds between reconcile polls
+  static constexpr double kHomeAllowanceS = 10;  // homing time allowed in the tray plan, s
   static constexpr double kRockCommandLatencyWallS = 0.05;  // journal + Modbus before a rock starts
 
   // start-up and events (controller_recovery.cpp)

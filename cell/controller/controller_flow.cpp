@@ -79,38 +79,39 @@ void Controller::start_print(int slot) {
   inventory_batch_.push_back(b.id);
   print_running_ = true;
   print_paused_ = false;
-  persist(all_of({save_support(b.id, support),
-                  log_step(b.id, "print", "support " + std::to_string(support.id) + " for mold " +
-                                              std::to_string(slot + 1) + " started",
-                           clock_.now_s())}),
-          [this, id = support.id, slot] {
-            if (blocks_new_steps(batch_->state) && batch_->state != PackmlState::kHolding &&
-                batch_->state != PackmlState::kSuspending) {
-              on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kAborted));
-              return;
-            }
-            drivers::GcodeLoadResult loaded = drivers::load_gcode_file(batch_->job.support_gcode);
-            if (!loaded.error.empty()) {
-              on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kBadArgument),
-                            loaded.error);
-              return;
-            }
-            const auto started = devices_.printer().stream(
-                std::move(loaded.job),
-                [this, id, slot, alive = std::weak_ptr<bool>(alive_)](
-                    std::error_code ec, const drivers::JobSummary&) {
-                  if (!alive.expired()) on_print_done(id, slot, ec);
-                });
-            if (started != drivers::ReturnType::kOk) {
-              on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kNotConnected),
-                            "the printer is not ready (" +
-                                std::string(to_string(devices_.printer().read().state)) + ")");
-              return;
-            }
-            if (batch_->state == PackmlState::kHolding || batch_->state == PackmlState::kSuspending) {
-              if (devices_.printer().pause() == drivers::ReturnType::kOk) print_paused_ = true;
-            }
-          });
+  persist(
+      all_of({save_support(b.id, support),
+              log_step(b.id, "print",
+                       "support " + std::to_string(support.id) + " for mold " +
+                           std::to_string(slot + 1) + " started",
+                       clock_.now_s())}),
+      [this, id = support.id, slot] {
+        if (blocks_new_steps(batch_->state) && batch_->state != PackmlState::kHolding &&
+            batch_->state != PackmlState::kSuspending) {
+          on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kAborted));
+          return;
+        }
+        drivers::GcodeLoadResult loaded = drivers::load_gcode_file(batch_->job.support_gcode);
+        if (!loaded.error.empty()) {
+          on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kBadArgument),
+                        loaded.error);
+          return;
+        }
+        const auto started = devices_.printer().stream(
+            std::move(loaded.job), [this, id, slot, alive = std::weak_ptr<bool>(alive_)](
+                                       std::error_code ec, const drivers::JobSummary&) {
+              if (!alive.expired()) on_print_done(id, slot, ec);
+            });
+        if (started != drivers::ReturnType::kOk) {
+          on_print_done(id, slot, drivers::make_error_code(drivers::DriverError::kNotConnected),
+                        "the printer is not ready (" +
+                            std::string(to_string(devices_.printer().read().state)) + ")");
+          return;
+        }
+        if (batch_->state == PackmlState::kHolding || batch_->state == PackmlState::kSuspending) {
+          if (devices_.printer().pause() == drivers::ReturnType::kOk) print_paused_ = true;
+        }
+      });
 }
 
 void Controller::on_print_done(std::int64_t support_id, int slot, std::error_code ec,
@@ -132,17 +133,18 @@ void Controller::on_print_done(std::int64_t support_id, int slot, std::error_cod
   }
   works.push_back(save_support(b.id, *it));
   const std::string detail = "support " + std::to_string(support_id) + " for mold " +
-                             std::to_string(slot + 1) + (ec ? " interrupted: " + ec.message() : " printed");
+                             std::to_string(slot + 1) +
+                             (ec ? " interrupted: " + ec.message() : " printed");
   works.push_back(log_step(b.id, "print", detail, clock_.now_s()));
   persist(all_of(std::move(works)));
   emit({{"type", "print"}, {"support", support_id}, {"mold", slot + 1}, {"ok", !ec}});
   if (ec && b.state != PackmlState::kStopping && b.state != PackmlState::kAborting &&
       b.state != PackmlState::kAborted) {
     std::string reason = why.empty() ? devices_.printer().read().last_error : why;
-    suspend_for(PromptKind::kFault, "printer: the support print for mold " +
-                                        std::to_string(slot + 1) + " stopped (" + ec.message() +
-                                        (reason.empty() ? "" : ": " + reason) +
-                                        "); it will be printed again. Fix the printer, then unhold");
+    suspend_for(PromptKind::kFault,
+                "printer: the support print for mold " + std::to_string(slot + 1) + " stopped (" +
+                    ec.message() + (reason.empty() ? "" : ": " + reason) +
+                    "); it will be printed again. Fix the printer, then unhold");
   }
   schedule_pump();
 }
@@ -258,7 +260,8 @@ void Controller::pour_step(Tray& tray) {
 bool Controller::dispenser_ready_for_shot() {
   const drivers::DispenserStatus status = devices_.dispenser().read();
   if (status.state == drivers::DispenserState::kOffline) {
-    suspend_for(PromptKind::kFault, "dispenser: offline (no answer on its Modbus line); check it, then unhold");
+    suspend_for(PromptKind::kFault,
+                "dispenser: offline (no answer on its Modbus line); check it, then unhold");
     return false;
   }
   if (status.state == drivers::DispenserState::kAlarm) {
@@ -270,12 +273,14 @@ bool Controller::dispenser_ready_for_shot() {
   if (status.state != drivers::DispenserState::kIdle) return false;  // still finishing something
   const CastingRecipe& r = batch_->job.recipe;
   const double reserve = options_.config.dispenser.reserve_ml;
-  if (status.reservoir_a_ml < r.shot_a_ml() + reserve || status.reservoir_b_ml < r.shot_b_ml() + reserve) {
+  if (status.reservoir_a_ml < r.shot_a_ml() + reserve ||
+      status.reservoir_b_ml < r.shot_b_ml() + reserve) {
     std::ostringstream text;
     text.precision(1);
     text << std::fixed << "resin low: A " << status.reservoir_a_ml << " mL, B "
          << status.reservoir_b_ml << " mL left; a shot needs A " << r.shot_a_ml() << " + B "
-         << r.shot_b_ml() << " mL (reserve " << reserve << " mL each). Refill, confirm, then unhold";
+         << r.shot_b_ml() << " mL (reserve " << reserve
+         << " mL each). Refill, confirm, then unhold";
     suspend_for(PromptKind::kRefill, text.str());
     return false;
   }
@@ -286,21 +291,24 @@ void Controller::purge_mixer() {
   Batch& b = *batch_;
   dispenser_busy_ = true;
   const double volume = options_.config.dispenser.purge_volume_ml;
-  persist(log_step(b.id, "purge", "mixer idle past the pot life: purge " + std::to_string(volume) + " mL",
+  persist(log_step(b.id, "purge",
+                   "mixer idle past the pot life: purge " + std::to_string(volume) + " mL",
                    clock_.now_s()),
           [this, volume] {
             ++inflight_;
-            devices_.dispenser().purge(volume, [this, alive = std::weak_ptr<bool>(alive_)](
-                                                   std::error_code ec) {
-              if (alive.expired()) return;
-              --inflight_;
-              dispenser_busy_ = false;
-              if (!ec) last_dispense_s_ = clock_.now_s();
-              persist(log_step(batch_->id, "purge", ec ? "failed: " + ec.message() : "done",
-                               clock_.now_s()));
-              if (ec) suspend_for(PromptKind::kFault, "dispenser: purge failed (" + ec.message() + "); unhold to retry");
-              schedule_pump();
-            });
+            devices_.dispenser().purge(
+                volume, [this, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+                  if (alive.expired()) return;
+                  --inflight_;
+                  dispenser_busy_ = false;
+                  if (!ec) last_dispense_s_ = clock_.now_s();
+                  persist(log_step(batch_->id, "purge", ec ? "failed: " + ec.message() : "done",
+                                   clock_.now_s()));
+                  if (ec)
+                    suspend_for(PromptKind::kFault,
+                                "dispenser: purge failed (" + ec.message() + "); unhold to retry");
+                  schedule_pump();
+                });
           });
 }
 
@@ -347,16 +355,16 @@ void Controller::issue_shot(int tray_index, std::uint32_t shot_id) {
   busy_trays_.insert(tray_index);
   shots_in_flight_.insert(shot_id);
   ++inflight_;
-  devices_.dispenser().shot(request, [this, tray_index, shot_id,
-                                      alive = std::weak_ptr<bool>(alive_)](
-                                         std::error_code ec, const drivers::ShotResult& result) {
-    if (alive.expired()) return;
-    --inflight_;
-    dispenser_busy_ = false;
-    busy_trays_.erase(tray_index);
-    shots_in_flight_.erase(shot_id);
-    on_shot_done(tray_index, shot_id, ec, result);
-  });
+  devices_.dispenser().shot(request,
+                            [this, tray_index, shot_id, alive = std::weak_ptr<bool>(alive_)](
+                                std::error_code ec, const drivers::ShotResult& result) {
+                              if (alive.expired()) return;
+                              --inflight_;
+                              dispenser_busy_ = false;
+                              busy_trays_.erase(tray_index);
+                              shots_in_flight_.erase(shot_id);
+                              on_shot_done(tray_index, shot_id, ec, result);
+                            });
 }
 
 void Controller::on_shot_done(int tray_index, std::uint32_t shot_id, std::error_code ec,
@@ -384,10 +392,14 @@ void Controller::on_shot_done(int tray_index, std::uint32_t shot_id, std::error_
     fresh.state = ShotState::kJournalled;
     b.shots[fresh.id] = fresh;
     replica.shot_id = fresh.id;
-    persist(all_of({save_shot(b.id, shot), save_shot(b.id, fresh), save_replica(b.id, replica),
-                    log_step(b.id, "shot", "id " + std::to_string(shot_id) + " used on the device; "
-                             "replica " + std::to_string(replica.id) + " gets id " +
-                             std::to_string(fresh.id), clock_.now_s())}));
+    persist(
+        all_of({save_shot(b.id, shot), save_shot(b.id, fresh), save_replica(b.id, replica),
+                log_step(b.id, "shot",
+                         "id " + std::to_string(shot_id) +
+                             " used on the device; "
+                             "replica " +
+                             std::to_string(replica.id) + " gets id " + std::to_string(fresh.id),
+                         clock_.now_s())}));
     schedule_pump();
     return;
   }
@@ -396,8 +408,9 @@ void Controller::on_shot_done(int tray_index, std::uint32_t shot_id, std::error_
                      ec == drivers::make_error_code(DriverError::kAborted);
   if (!ended) {
     // Timeout or lost link: the shot may or may not have run; unhold reconciles it by its id.
-    suspend_for(PromptKind::kFault, "dispenser: shot " + std::to_string(shot_id) + " did not report (" +
-                                        ec.message() + "); unhold checks it against the device");
+    suspend_for(PromptKind::kFault, "dispenser: shot " + std::to_string(shot_id) +
+                                        " did not report (" + ec.message() +
+                                        "); unhold checks it against the device");
     schedule_pump();
     return;
   }
@@ -417,7 +430,8 @@ void Controller::on_shot_done(int tray_index, std::uint32_t shot_id, std::error_
   schedule_pump();
 }
 
-void Controller::settle_shot(Shot& shot, double dispensed_ml, double now_s, const std::string& why) {
+void Controller::settle_shot(Shot& shot, double dispensed_ml, double now_s,
+                             const std::string& why) {
   Batch& b = *batch_;
   Replica& replica = b.replicas.at(shot.replica_id);
   shot.dispensed_ml = dispensed_ml;
@@ -439,8 +453,12 @@ void Controller::settle_shot(Shot& shot, double dispensed_ml, double now_s, cons
          << shot.volume_ml << " mL" << (why.empty() ? "" : " (" + why + ")");
     replica.note = note.str();
   }
-  emit({{"type", "shot"}, {"shot_id", shot.id}, {"state", to_string(shot.state)},
-        {"dispensed_ml", dispensed_ml}, {"replica", replica.id}, {"mold", replica.slot + 1}});
+  emit({{"type", "shot"},
+        {"shot_id", shot.id},
+        {"state", to_string(shot.state)},
+        {"dispensed_ml", dispensed_ml},
+        {"replica", replica.id},
+        {"mold", replica.slot + 1}});
 }
 
 void Controller::rock_step(Tray& tray) {
@@ -493,13 +511,14 @@ void Controller::home_table(int tray_index) {
   persist(log_step(batch_->id, "home", "tilt table homed before the rock", clock_.now_s()),
           [this, tray_index] {
             ++inflight_;
-            devices_.tilt().home([this, tray_index, alive = std::weak_ptr<bool>(alive_)](
-                                     std::error_code ec) {
+            devices_.tilt().home([this, tray_index,
+                                  alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
               if (alive.expired()) return;
               --inflight_;
               busy_trays_.erase(tray_index);
               if (ec && batch_ && batch_->state != PackmlState::kAborting)
-                suspend_for(PromptKind::kFault, "tilt table: homing failed (" + ec.message() + "); unhold to retry");
+                suspend_for(PromptKind::kFault,
+                            "tilt table: homing failed (" + ec.message() + "); unhold to retry");
               schedule_pump();
             });
           });
@@ -511,8 +530,9 @@ void Controller::on_rock_done(int tray_index, std::error_code ec) {
   Tray& tray = b.trays.at(tray_index);
   if (ec) {
     if (b.state != PackmlState::kAborting && b.state != PackmlState::kAborted)
-      suspend_for(PromptKind::kFault, "tilt table: the rock of tray " + std::to_string(tray_index + 1) +
-                                          " stopped (" + ec.message() + "); unhold to rock again");
+      suspend_for(PromptKind::kFault, "tilt table: the rock of tray " +
+                                          std::to_string(tray_index + 1) + " stopped (" +
+                                          ec.message() + "); unhold to rock again");
     schedule_pump();
     return;
   }

@@ -35,7 +35,7 @@ void Controller::activate_devices() {
   if (!error.empty()) emit({{"type", "device_error"}, {"error", error}});
   auto pending = std::make_shared<int>(3);
   auto one_done = [this, pending, alive = std::weak_ptr<bool>(alive_)](const char* device,
-                                                                         std::error_code ec) {
+                                                                       std::error_code ec) {
     if (alive.expired()) return;
     if (ec) emit({{"type", "device_error"}, {"device", device}, {"error", ec.message()}});
     if (--*pending == 0) after_activation();
@@ -69,21 +69,25 @@ void Controller::after_activation() {
 }
 
 void Controller::on_device_event(const drivers::DeviceEvent& e) {
-  emit({{"type", "device"}, {"device", e.device}, {"event", to_string(e.kind)}, {"message", e.message}});
+  emit({{"type", "device"},
+        {"device", e.device},
+        {"event", to_string(e.kind)},
+        {"message", e.message}});
   if (e.kind == drivers::EventKind::kLinkLost) ++link_errors_[e.device];
   if (!batch_ || !ready_) return;
   switch (e.kind) {
     case drivers::EventKind::kThermalRunaway:
     case drivers::EventKind::kHalted:
-      suspend_for(PromptKind::kFault, "printer halted (" + e.message +
-                                          "): reset or power-cycle it, then unhold");
+      suspend_for(PromptKind::kFault,
+                  "printer halted (" + e.message + "): reset or power-cycle it, then unhold");
       break;
     case drivers::EventKind::kLinkLost:
-      suspend_for(PromptKind::kFault, e.device + ": link lost (" + e.message +
-                                          "); reconnect it, then unhold");
+      suspend_for(PromptKind::kFault,
+                  e.device + ": link lost (" + e.message + "); reconnect it, then unhold");
       break;
     case drivers::EventKind::kAlarm:
-      suspend_for(PromptKind::kFault, "dispenser alarm: " + e.message + "; fix the cause, then unhold");
+      suspend_for(PromptKind::kFault,
+                  "dispenser alarm: " + e.message + "; fix the cause, then unhold");
       break;
     case drivers::EventKind::kFault:
       suspend_for(PromptKind::kFault, "tilt table fault: " + e.message + "; fix it, then unhold");
@@ -111,7 +115,8 @@ ChainStep Controller::wait_dispenser_quiet() {
     Probe probe = [this](std::function<void(bool, const std::string&)> report) {
       devices_.dispenser().refresh([report](std::error_code ec, const drivers::DispenserStatus& s) {
         const bool moving = s.state == DispenserState::kPriming ||
-                            s.state == DispenserState::kDosing || s.state == DispenserState::kPurging;
+                            s.state == DispenserState::kDosing ||
+                            s.state == DispenserState::kPurging;
         if (ec) return report(false, "dispenser: " + ec.message());
         report(!moving, moving ? "dispenser: still busy after 30 s" : "");
       });
@@ -152,20 +157,23 @@ ChainStep Controller::clear_dispenser_alarms(bool watchdog_only) {
   return [this, watchdog_only](ChainNext next) {
     const drivers::DispenserStatus s = devices_.dispenser().read();
     if (s.state != DispenserState::kAlarm) return next("");
-    const bool only_watchdog = s.alarms.size() == 1 && s.alarms[0].find("watchdog") != std::string::npos;
+    const bool only_watchdog =
+        s.alarms.size() == 1 && s.alarms[0].find("watchdog") != std::string::npos;
     if (watchdog_only && !only_watchdog) return next("");
     std::string names;
     for (const std::string& a : s.alarms) names += (names.empty() ? "" : ", ") + a;
-    persist(log_step(batch_ ? batch_->id : 0, "clear_alarms", "dispenser: " + names, clock_.now_s()),
-            [this, next, names] {
-              devices_.dispenser().clear_alarms([this, next, names, alive = std::weak_ptr<bool>(alive_)](
-                                                    std::error_code ec) {
+    persist(
+        log_step(batch_ ? batch_->id : 0, "clear_alarms", "dispenser: " + names, clock_.now_s()),
+        [this, next, names] {
+          devices_.dispenser().clear_alarms(
+              [this, next, names, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
                 if (alive.expired()) return;
-                if (ec) return next("dispenser alarm still latched (" + names + "): " + ec.message());
+                if (ec)
+                  return next("dispenser alarm still latched (" + names + "): " + ec.message());
                 devices_.dispenser().refresh(
                     [next](std::error_code, const drivers::DispenserStatus&) { next(""); });
               });
-            });
+        });
   };
 }
 
@@ -188,7 +196,8 @@ ChainStep Controller::settle_journalled_rocks() {
     const drivers::TiltStatus t = devices_.tilt().read();
     Batch& b = *batch_;
     for (Tray& tray : b.trays) {
-      if (tray.phase != TrayPhase::kRock || !tray.rock_started || busy_trays_.count(tray.index)) continue;
+      if (tray.phase != TrayPhase::kRock || !tray.rock_started || busy_trays_.count(tray.index))
+        continue;
       const bool done = t.move_counter > tray.rock_counter_before && t.state == TiltState::kIdle;
       persist(log_step(b.id, "reconcile",
                        "tray " + std::to_string(tray.index + 1) + " rock: move counter " +
@@ -213,10 +222,11 @@ void Controller::mark_prints_interrupted() {
     if (inventory_batch_[i] != batch_->id || s.state != SupportState::kPrinting) continue;
     if (print_running_) continue;
     s.state = SupportState::kInterrupted;
-    persist(all_of({save_support(batch_->id, s),
-                    log_step(batch_->id, "reconcile",
-                             "support " + std::to_string(s.id) + " was printing: interrupted, printed again",
-                             clock_.now_s())}));
+    persist(all_of(
+        {save_support(batch_->id, s),
+         log_step(batch_->id, "reconcile",
+                  "support " + std::to_string(s.id) + " was printing: interrupted, printed again",
+                  clock_.now_s())}));
   }
 }
 
@@ -251,13 +261,15 @@ void Controller::ready_table_from(const drivers::TiltStatus& t, ChainNext next) 
     });
   };
   if (t.state == TiltState::kFault || t.state == TiltState::kEstopped) {
-    persist(log_step(batch_->id, "clear", std::string("tilt table ") + to_string(t.state), clock_.now_s()),
+    persist(log_step(batch_->id, "clear", std::string("tilt table ") + to_string(t.state),
+                     clock_.now_s()),
             [this, next, home] {
-              devices_.tilt().clear([next, home, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
-                if (alive.expired()) return;
-                if (ec) return next("tilt table: clear failed: " + ec.message());
-                home();
-              });
+              devices_.tilt().clear(
+                  [next, home, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+                    if (alive.expired()) return;
+                    if (ec) return next("tilt table: clear failed: " + ec.message());
+                    home();
+                  });
             });
     return;
   }
@@ -275,13 +287,14 @@ ChainStep Controller::ready_printer() {
     bool needed = false;
     for (const Mold& m : batch_->molds) needed = needed || m.support_id == 0;
     devices_.printer().deactivate();
-    devices_.printer().activate([next, needed, this, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
-      if (alive.expired()) return;
-      if (ec && needed)
-        return next("printer: cannot reconnect (" + ec.message() + ": " +
-                    devices_.printer().read().last_error + ")");
-      next("");
-    });
+    devices_.printer().activate(
+        [next, needed, this, alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+          if (alive.expired()) return;
+          if (ec && needed)
+            return next("printer: cannot reconnect (" + ec.message() + ": " +
+                        devices_.printer().read().last_error + ")");
+          next("");
+        });
   };
 }
 
@@ -334,7 +347,8 @@ void Controller::begin_unhold() {
               }
               std::vector<Journal::Work> works;
               for (auto& [id, p] : b.prompts) {
-                if (!p.open || (p.kind != PromptKind::kFault && p.kind != PromptKind::kRefill)) continue;
+                if (!p.open || (p.kind != PromptKind::kFault && p.kind != PromptKind::kRefill))
+                  continue;
                 p.open = false;
                 p.answer = "resolved";
                 p.answered_s = clock_.now_s();
@@ -351,13 +365,16 @@ void Controller::begin_unhold() {
 
 void Controller::begin_abort(bool estop) {
   if (estop) {
-    drivers::EmergencyStopTargets targets{&devices_.printer(), &devices_.dispenser(), &devices_.tilt()};
+    drivers::EmergencyStopTargets targets{&devices_.printer(), &devices_.dispenser(),
+                                          &devices_.tilt()};
     ++inflight_;
     drivers::emergency_stop_all(targets, [this, alive = std::weak_ptr<bool>(alive_)](
                                              const drivers::EmergencyStopReport& report) {
       if (alive.expired()) return;
       --inflight_;
-      emit({{"type", "estop"}, {"delivered", report.all_delivered()}, {"total_ms", report.total_ms}});
+      emit({{"type", "estop"},
+            {"delivered", report.all_delivered()},
+            {"total_ms", report.total_ms}});
       schedule_pump();
     });
   } else {
@@ -378,7 +395,8 @@ void Controller::begin_abort(bool estop) {
   if (!batch_ || batch_->state == PackmlState::kAborting || batch_->state == PackmlState::kAborted)
     return;
   acting_ = false;
-  set_state(PackmlState::kAborting, estop ? "emergency stop: poured molds scrapped" : "aborted by the operator: poured molds scrapped");
+  set_state(PackmlState::kAborting, estop ? "emergency stop: poured molds scrapped"
+                                          : "aborted by the operator: poured molds scrapped");
   scrap_poured(estop ? "emergency stop" : "batch aborted");
 }
 
@@ -415,7 +433,8 @@ void Controller::begin_reset() {
                devices_.tilt().refresh([this, next, alive = std::weak_ptr<bool>(alive_)](
                                            std::error_code, const drivers::TiltStatus& t) {
                  if (alive.expired()) return;
-                 if (t.state != TiltState::kFault && t.state != TiltState::kEstopped) return next("");
+                 if (t.state != TiltState::kFault && t.state != TiltState::kEstopped)
+                   return next("");
                  devices_.tilt().clear([next](std::error_code) { next(""); });
                });
              }},
@@ -428,7 +447,8 @@ void Controller::begin_reset() {
                 s.state = ShotState::kNotStarted;
                 works.push_back(save_shot(b.id, s));
               }
-              works.push_back(log_step(b.id, "reset", error.empty() ? "devices cleared" : error, clock_.now_s()));
+              works.push_back(log_step(b.id, "reset", error.empty() ? "devices cleared" : error,
+                                       clock_.now_s()));
               b.state = PackmlState::kIdle;
               works.push_back(save_batch(b));
               works.push_back(close_batch(b.id));

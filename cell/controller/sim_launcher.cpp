@@ -36,8 +36,8 @@ std::string find_cellsim() {
   std::error_code ec;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    for (const auto& candidate : {self.parent_path().parent_path() / "sim" / "cellsim",
-                                  self.parent_path() / "cellsim"}) {
+    for (const auto& candidate :
+         {self.parent_path().parent_path() / "sim" / "cellsim", self.parent_path() / "cellsim"}) {
       if (std::filesystem::exists(candidate)) return candidate.string();
     }
   }
@@ -57,7 +57,7 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
   scale << options.time_scale;
   seed << options.seed;
   std::vector<std::string> args = {options.cellsim, "--state-dir", dir.string(), "--time-scale",
-                                   scale.str(), "--seed", seed.str()};
+                                   scale.str(),     "--seed",      seed.str()};
   if (!options.faults.empty()) {
     args.push_back("--faults");
     args.push_back(options.faults);
@@ -87,7 +87,8 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
       launch.started = -1;
-      launch.error = "cellsim exited (status " + std::to_string(WEXITSTATUS(status)) + "); see " + log;
+      launch.error =
+          "cellsim exited (status " + std::to_string(WEXITSTATUS(status)) + "); see " + log;
       return launch;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

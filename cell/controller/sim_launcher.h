@@ -11,12 +11,12 @@ namespace flexcast::cell {
 
 /// How cellsim is started.
 struct SimOptions {
-  std::string cellsim;         ///< the binary
-  std::string state_dir;       ///< --state-dir
-  double time_scale = 1;       ///< --time-scale
-  std::string faults;          ///< --faults ("" = none)
-  long seed = 1;               ///< --seed
-  double wait_s = 15;          ///< how long to wait for endpoints.json, s
+  std::string cellsim;                  ///< the binary
+  std::string state_dir;                ///< --state-dir
+  double time_scale = 1;                ///< --time-scale
+  std::string faults;                   ///< --faults ("" = none)
+  long seed = 1;                        ///< --seed
+  double wait_s = 15;                   ///< how long to wait for endpoints.json, s
   std::vector<std::string> extra_args;  ///< more cellsim options (e.g. fixed Modbus ports)
 };
 

@@ -90,8 +90,8 @@ std::int64_t max_id(Db& db, const char* table) {
 }
 
 void load_children(Db& db, Batch& b) {
-  Statement molds =
-      db.prepare("SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot");
+  Statement molds = db.prepare(
+      "SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot");
   molds.bind(1, b.id);
   while (molds.step())
     b.molds.push_back({static_cast<int>(molds.integer(0)), molds.integer(1),
@@ -115,7 +115,8 @@ void load_children(Db& db, Batch& b) {
     b.trays.push_back(t);
   }
   Statement replicas = db.prepare(
-      "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE batch_id=?");
+      "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE "
+      "batch_id=?");
   replicas.bind(1, b.id);
   while (replicas.step()) {
     Replica r;
@@ -167,7 +168,9 @@ void load_children(Db& db, Batch& b) {
 
 }  // namespace
 
-const std::string& journal_schema() { return kSchema; }
+const std::string& journal_schema() {
+  return kSchema;
+}
 
 Journal::Work save_batch(const Batch& batch) {
   return [b = batch](Db& db) {

@@ -38,15 +38,15 @@ Journal::Work all_of(std::vector<Journal::Work> works);
 
 /// What the journal holds at start-up.
 struct LoadedCell {
-  std::optional<Batch> batch;            ///< the open batch (not yet reset), if any
-  std::vector<Support> supports;         ///< the inventory (every support ever printed)
+  std::optional<Batch> batch;               ///< the open batch (not yet reset), if any
+  std::vector<Support> supports;            ///< the inventory (every support ever printed)
   std::vector<std::int64_t> support_batch;  ///< the batch holding each support (0 = free)
-  std::uint32_t max_shot_id = 0;         ///< highest shot id ever journalled
-  std::int64_t max_replica_id = 0;       ///< highest replica id
-  std::int64_t max_prompt_id = 0;        ///< highest prompt id
-  std::int64_t max_support_id = 0;       ///< highest support id
-  std::int64_t max_batch_id = 0;         ///< highest batch id
-  double epoch_unix_s = 0;               ///< the cell clock's origin (0 = new journal)
+  std::uint32_t max_shot_id = 0;            ///< highest shot id ever journalled
+  std::int64_t max_replica_id = 0;          ///< highest replica id
+  std::int64_t max_prompt_id = 0;           ///< highest prompt id
+  std::int64_t max_support_id = 0;          ///< highest support id
+  std::int64_t max_batch_id = 0;            ///< highest batch id
+  double epoch_unix_s = 0;                  ///< the cell clock's origin (0 = new journal)
 };
 
 /// Reads the open batch, the inventory and the id high-water marks.

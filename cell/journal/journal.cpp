@@ -7,7 +7,9 @@ namespace flexcast::cell {
 
 Journal::Journal(boost::asio::io_context& io) : io_(io) {}
 
-Journal::~Journal() { close(); }
+Journal::~Journal() {
+  close();
+}
 
 bool Journal::open(const std::string& path, const std::string& schema) {
   try {

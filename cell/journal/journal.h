@@ -34,12 +34,12 @@ namespace flexcast::cell {
 
 /// Journal write latency and counts (for /metrics).
 struct JournalStats {
-  std::uint64_t writes = 0;       ///< transactions committed
-  std::uint64_t failures = 0;     ///< transactions that failed
-  double last_latency_ms = 0;     ///< queue-to-commit time of the last write, ms
-  double max_latency_ms = 0;      ///< worst queue-to-commit time, ms
-  double total_latency_ms = 0;    ///< sum of queue-to-commit times, ms
-  std::size_t queued = 0;         ///< writes waiting for the journal thread
+  std::uint64_t writes = 0;     ///< transactions committed
+  std::uint64_t failures = 0;   ///< transactions that failed
+  double last_latency_ms = 0;   ///< queue-to-commit time of the last write, ms
+  double max_latency_ms = 0;    ///< worst queue-to-commit time, ms
+  double total_latency_ms = 0;  ///< sum of queue-to-commit times, ms
+  std::size_t queued = 0;       ///< writes waiting for the journal thread
 };
 
 /// The SQLite journal with its own thread.

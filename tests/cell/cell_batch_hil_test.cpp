@@ -23,7 +23,8 @@ TEST(CellBatchHil, FaultMixBatchEndsWithExactlyTheTarget) {
   const CellConfig config = testing::sim_config(sim, dir.path / "state");
   std::filesystem::create_directories(config.state_dir);
   CellUnderTest cell(config, AutoOperator{20, 0.1});
-  ASSERT_TRUE(testing::run_until(cell.io, [&] { return cell.controller->ready(); }, 10s));
+  ASSERT_TRUE(testing::run_until(
+      cell.io, [&] { return cell.controller->ready(); }, 10s));
   const ApiOutcome submitted = cell.controller->submit(
       {{"job_dir", (dir.path / "job").string()}, {"replicas", 24}, {"molds", 8}});
   ASSERT_EQ(submitted.http_status, 202) << submitted.error;
@@ -32,8 +33,8 @@ TEST(CellBatchHil, FaultMixBatchEndsWithExactlyTheTarget) {
   const double predicted_s =
       at_start["batch"]["planned_finish_s"].get<double>() - at_start["time_s"].get<double>();
   EXPECT_GT(predicted_s, 0);
-  ASSERT_TRUE(cell.wait_state("Complete", 150s))
-      << cell.controller->status().dump(2) << "\n" << cell.controller->prompts().dump(2);
+  ASSERT_TRUE(cell.wait_state("Complete", 150s)) << cell.controller->status().dump(2) << "\n"
+                                                 << cell.controller->prompts().dump(2);
 
   const nlohmann::json batch = cell.controller->status()["batch"];
   EXPECT_EQ(batch["good"], 24);

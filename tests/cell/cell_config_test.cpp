@@ -57,20 +57,22 @@ TEST(CellConfig, DevicesAreRequiredUnlessCellsimProvidesThem) {
   EXPECT_EQ(parse_cell_config("[printer]\nport = \"/dev/x\"\n", "c.toml").error,
             "c.toml: modbus.line: required (or dispenser.line)");
   EXPECT_EQ(parse_cell_config("", "c.toml", false).error, "");
-  EXPECT_NE(parse_cell_config("[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"serial:x\"\n", "c.toml")
-                .error.find("dispenser Modbus line"),
-            std::string::npos);
+  EXPECT_NE(
+      parse_cell_config("[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"serial:x\"\n", "c.toml")
+          .error.find("dispenser Modbus line"),
+      std::string::npos);
 }
 
 TEST(CellConfig, TheSameSlaveTwiceOnOneLineIsAnError) {
   const ConfigResult r = parse_cell_config(
-      "[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"tcp:h:502\"\n[tilt]\nslave = 1\n", "c.toml");
+      "[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"tcp:h:502\"\n[tilt]\nslave = 1\n",
+      "c.toml");
   EXPECT_EQ(r.error, "c.toml: tilt.slave: must differ from dispenser.slave on a shared line");
 }
 
 TEST(CelldOptions, StateDirAndListenOverrideTheConfiguration) {
-  std::vector<std::string> text = {"celld", "--config", kExample, "--state-dir", "/tmp/s",
-                                   "--listen", "127.0.0.1:9000"};
+  std::vector<std::string> text = {"celld",  "--config", kExample,        "--state-dir",
+                                   "/tmp/s", "--listen", "127.0.0.1:9000"};
   std::vector<char*> argv;
   for (std::string& t : text) argv.push_back(t.data());
   const CelldOptionsParse parsed = parse_celld_options(static_cast<int>(argv.size()), argv.data());

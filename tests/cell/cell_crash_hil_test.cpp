@@ -23,8 +23,10 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
       << sim.stderr_text();
   const std::filesystem::path state = dir.path / "state";
   const std::vector<std::string> args = {
-      "--endpoints", (sim.state_dir / "endpoints.json").string(), "--state-dir", state.string(),
-      "--listen", "127.0.0.1:0", "--auto-operator", "20,0.1"};
+      "--endpoints",     (sim.state_dir / "endpoints.json").string(),
+      "--state-dir",     state.string(),
+      "--listen",        "127.0.0.1:0",
+      "--auto-operator", "20,0.1"};
   const int target = 24;
   const int kills = 8;
   std::mt19937 random(20261215);
@@ -35,8 +37,9 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
   ASSERT_TRUE(celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 15s)
                   .is_object());
   const ClientReply submitted = celld.client().post(
-      "/api/batches", nlohmann::json{{"job_dir", (dir.path / "job").string()},
-                                     {"replicas", target}, {"molds", 8}}.dump());
+      "/api/batches",
+      nlohmann::json{{"job_dir", (dir.path / "job").string()}, {"replicas", target}, {"molds", 8}}
+          .dump());
   ASSERT_EQ(submitted.http_status, 202) << submitted.body;
   ASSERT_EQ(celld.command("start"), 202);
 
@@ -59,13 +62,13 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
     std::this_thread::sleep_for(300ms);
     EXPECT_EQ(celld.status()["batch"]["shots"].get<int>(), shots_held);
     ASSERT_EQ(celld.command("unhold"), 202);
-    ASSERT_EQ(celld.wait_status([](const nlohmann::json& s) { return s["state"] != "Held"; }, 20s)
-                  ["state"],
+    ASSERT_EQ(celld.wait_status([](const nlohmann::json& s) { return s["state"] != "Held"; },
+                                20s)["state"],
               "Execute")
         << celld.status().dump(2);
   }
-  const nlohmann::json done = celld.wait_status(
-      [](const nlohmann::json& s) { return s["state"] == "Complete"; }, 150s);
+  const nlohmann::json done =
+      celld.wait_status([](const nlohmann::json& s) { return s["state"] == "Complete"; }, 150s);
   ASSERT_EQ(done["state"], "Complete") << done.dump(2) << celld.log_text();
   celld.stop();
 
@@ -76,7 +79,8 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
   EXPECT_EQ(testing::journal_replicas(journal).at("good"), target);
   EXPECT_GE(testing::complete_prints(sim), 8);
   EXPECT_EQ(testing::journal_steps(journal, "restart").size(), static_cast<std::size_t>(restarts));
-  for (const std::string& step : testing::journal_steps(journal, "reconcile")) std::cout << step << "\n";
+  for (const std::string& step : testing::journal_steps(journal, "reconcile"))
+    std::cout << step << "\n";
   RecordProperty("restarts", restarts);
   RecordProperty("shots", shots);
   std::cout << "restarts " << restarts << ", shots " << shots << ", faulty "
@@ -95,7 +99,8 @@ TEST(CellCrashHil, CelldSimReusesTheLiveCellsimAfterAKill) {
   testing::write_job(dir.path / "job");
   const std::filesystem::path state = dir.path / "state";
   const std::vector<std::string> args = {"--sim", "--state-dir", state.string(), "--time-scale",
-                                         "300", "--listen", "127.0.0.1:0", "--auto-operator", "20"};
+                                         "300",   "--listen",    "127.0.0.1:0",  "--auto-operator",
+                                         "20"};
   testing::CelldProcess celld;
   ASSERT_TRUE(celld.start(args, dir.path / "celld-0.log")) << celld.log_text();
   const pid_t sim = cellsim_pid(state);
@@ -103,12 +108,15 @@ TEST(CellCrashHil, CelldSimReusesTheLiveCellsimAfterAKill) {
   ASSERT_TRUE(celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 15s)
                   .is_object());
   ASSERT_EQ(celld.client()
-                .post("/api/batches", nlohmann::json{{"job_dir", (dir.path / "job").string()},
-                                                     {"replicas", 4}, {"molds", 2}}.dump())
+                .post("/api/batches",
+                      nlohmann::json{
+                          {"job_dir", (dir.path / "job").string()}, {"replicas", 4}, {"molds", 2}}
+                          .dump())
                 .http_status,
             202);
   ASSERT_EQ(celld.command("start"), 202);
-  celld.wait_status([](const nlohmann::json& s) { return s["batch"]["shots"].get<int>() >= 1; }, 30s);
+  celld.wait_status([](const nlohmann::json& s) { return s["batch"]["shots"].get<int>() >= 1; },
+                    30s);
   celld.kill_now();
   ASSERT_EQ(::kill(sim, 0), 0) << "cellsim died with celld";
   ASSERT_TRUE(celld.start(args, dir.path / "celld-1.log")) << celld.log_text();
@@ -117,8 +125,8 @@ TEST(CellCrashHil, CelldSimReusesTheLiveCellsimAfterAKill) {
       celld.wait_status([](const nlohmann::json& s) { return s["ready"] == true; }, 20s);
   ASSERT_EQ(back["state"], "Held") << back.dump(2);
   ASSERT_EQ(celld.command("unhold"), 202);
-  const nlohmann::json done = celld.wait_status(
-      [](const nlohmann::json& s) { return s["state"] == "Complete"; }, 60s);
+  const nlohmann::json done =
+      celld.wait_status([](const nlohmann::json& s) { return s["state"] == "Complete"; }, 60s);
   EXPECT_EQ(done["state"], "Complete") << done.dump(2);
   EXPECT_EQ(done["batch"]["good"], 4);
   celld.stop();

@@ -83,7 +83,8 @@ class CellFaultsHil : public ::testing::Test {
     ASSERT_TRUE(sim_.start(faults));
     config_ = sim_.config(dir_.path / "state");
     cell_ = std::make_unique<CellUnderTest>(config_, AutoOperator{20, 0});
-    ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->ready(); }, 10s));
+    ASSERT_TRUE(testing::run_until(
+        cell_->io, [&] { return cell_->controller->ready(); }, 10s));
   }
   void submit_and_start(int replicas, int molds) {
     const ApiOutcome submitted = cell_->controller->submit(
@@ -125,12 +126,12 @@ TEST_F(CellFaultsHil, LowResinSuspendsWithARefillPromptAndRecoversAfterTheRefill
   EXPECT_EQ(batch()["shots"], 5);
   // Unhold without refilling changes nothing.
   ASSERT_EQ(cell_->command("unhold"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return reason().find("unhold failed") != std::string::npos; }, 10s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return reason().find("unhold failed") != std::string::npos; }, 10s));
   EXPECT_EQ(cell_->state(), "Suspended");
   EXPECT_EQ(cell_->controller->confirm(refill, "confirm").http_status, 200);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] {
-    return cell_->devices.dispenser().read().reservoir_a_ml > 1000;
-  }, 10s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->devices.dispenser().read().reservoir_a_ml > 1000; }, 10s));
   ASSERT_EQ(cell_->command("unhold"), 202);
   expect_complete(8);
 }
@@ -161,7 +162,8 @@ TEST_F(CellFaultsHil, PrinterThermalRunawaySuspendsAndTheSupportIsPrintedAgain) 
   sim_.kill_now();
   ASSERT_TRUE(sim_.start(""));
   ASSERT_EQ(cell_->command("unhold"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
       << cell_->controller->status().dump(2);
   expect_complete(4);
   EXPECT_EQ(testing::complete_prints(sim_.logs()), 4);
@@ -170,13 +172,15 @@ TEST_F(CellFaultsHil, PrinterThermalRunawaySuspendsAndTheSupportIsPrintedAgain) 
 TEST_F(CellFaultsHil, LostLinksSuspendAndReconnectOnUnhold) {
   start_cell("");
   submit_and_start(8, 4);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
   sim_.kill_now();
   ASSERT_TRUE(cell_->wait_state("Suspended", 20s)) << cell_->controller->status().dump(2);
   EXPECT_NE(reason().find("lost"), std::string::npos) << reason();
   ASSERT_TRUE(sim_.start(""));
   ASSERT_EQ(cell_->command("unhold"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
       << cell_->controller->status().dump(2);
   expect_complete(8);
 }
@@ -184,14 +188,16 @@ TEST_F(CellFaultsHil, LostLinksSuspendAndReconnectOnUnhold) {
 TEST_F(CellFaultsHil, EmergencyStopAbortsScrapsPouredMoldsAndTheNextBatchReusesTheSupports) {
   start_cell("");
   submit_and_start(8, 4);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
   ASSERT_EQ(cell_->command("estop"), 202);
   ASSERT_TRUE(cell_->wait_state("Aborted", 20s)) << cell_->controller->status().dump(2);
   EXPECT_EQ(batch()["in_progress"], 0);
   EXPECT_GE(batch()["scrapped"].get<int>(), 2);
   EXPECT_EQ(cell_->command("unhold"), 409);
   ASSERT_EQ(cell_->command("reset"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
   // The printer is halted by M112, and is not needed: the four supports are in the inventory.
   submit_and_start(4, 4);
   EXPECT_EQ(batch()["supports_ready"], 4);
@@ -202,24 +208,28 @@ TEST_F(CellFaultsHil, EmergencyStopAbortsScrapsPouredMoldsAndTheNextBatchReusesT
 TEST_F(CellFaultsHil, HoldFreezesTheBatchUnholdContinuesStopEndsItAndResetCloses) {
   start_cell("");
   submit_and_start(12, 4);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() >= 1; }, 60s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return batch()["shots"].get<int>() >= 1; }, 60s));
   ASSERT_EQ(cell_->command("hold"), 202);
   ASSERT_TRUE(cell_->wait_state("Held", 20s)) << cell_->controller->status().dump(2);
   const int shots_held = batch()["shots"].get<int>();
   const std::size_t rows_held = sim_.logs().log_lines("dispenser_shots.csv").size();
-  testing::run_until(cell_->io, [] { return false; }, 1500ms);  // 450 s of cell time
+  testing::run_until(
+      cell_->io, [] { return false; }, 1500ms);  // 450 s of cell time
   EXPECT_EQ(batch()["shots"], shots_held);
   EXPECT_EQ(sim_.logs().log_lines("dispenser_shots.csv").size(), rows_held);
   EXPECT_EQ(cell_->command("hold"), 409);
   EXPECT_EQ(cell_->command("start"), 409);
   ASSERT_EQ(cell_->command("unhold"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return batch()["shots"].get<int>() > shots_held; }, 30s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return batch()["shots"].get<int>() > shots_held; }, 30s));
   ASSERT_EQ(cell_->command("stop"), 202);
   ASSERT_TRUE(cell_->wait_state("Stopped", 30s)) << cell_->controller->status().dump(2);
   EXPECT_LT(batch()["good"].get<int>(), 12);
   testing::expect_shots_match(sim_.logs(), config_.journal_path(), 20.0);
   ASSERT_EQ(cell_->command("reset"), 202);
-  ASSERT_TRUE(testing::run_until(cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->controller->batch() == nullptr; }, 20s));
   EXPECT_EQ(cell_->state(), "Idle");
   EXPECT_EQ(cell_->command("start"), 409);  // no batch
 }

@@ -65,7 +65,8 @@ TEST(CellJournal, ABatchComesBackAsItWasWrittenAfterAReopen) {
       result = ec;
       done = true;
     });
-    ASSERT_TRUE(testing::run_until(io, [&] { return done; }, 5s));
+    ASSERT_TRUE(testing::run_until(
+        io, [&] { return done; }, 5s));
     EXPECT_FALSE(result);
     ASSERT_TRUE(journal.read_now(save_epoch(1.5e9)));
   }
@@ -126,7 +127,8 @@ TEST(CellJournal, AFailedWriteIsReportedAndRolledBack) {
                   result = ec;
                   done = true;
                 });
-  ASSERT_TRUE(testing::run_until(io, [&] { return done; }, 5s));
+  ASSERT_TRUE(testing::run_until(
+      io, [&] { return done; }, 5s));
   EXPECT_TRUE(result);
   EXPECT_NE(journal.error().find("nowhere"), std::string::npos) << journal.error();
   LoadedCell loaded;
@@ -143,8 +145,9 @@ TEST(CellJournal, WritesCommitInOrderWhileTheIoContextKeepsRunning) {
   const int writes = 200;
   std::vector<int> completed;
   for (int i = 0; i < writes; ++i) {
-    journal.write(log_step(1, "test", std::to_string(i), i),
-                  [&completed, i](std::error_code ec) { if (!ec) completed.push_back(i); });
+    journal.write(log_step(1, "test", std::to_string(i), i), [&completed, i](std::error_code ec) {
+      if (!ec) completed.push_back(i);
+    });
   }
   // A 1 ms timer keeps ticking on the io_context while the fsync'ed commits run elsewhere.
   int ticks = 0;
@@ -152,11 +155,14 @@ TEST(CellJournal, WritesCommitInOrderWhileTheIoContextKeepsRunning) {
   std::function<void()> tick = [&] {
     ++ticks;
     timer.expires_after(1ms);
-    timer.async_wait([&](boost::system::error_code ec) { if (!ec) tick(); });
+    timer.async_wait([&](boost::system::error_code ec) {
+      if (!ec) tick();
+    });
   };
   tick();
   const auto start = std::chrono::steady_clock::now();
-  ASSERT_TRUE(testing::run_until(io, [&] { return completed.size() == writes; }, 30s));
+  ASSERT_TRUE(testing::run_until(
+      io, [&] { return completed.size() == writes; }, 30s));
   const double elapsed_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   timer.cancel();

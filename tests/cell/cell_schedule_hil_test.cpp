@@ -16,9 +16,9 @@ using testing::CellUnderTest;
 TEST(CellScheduleHil, RockDeadlinePurgeAndMoldWear) {
   testing::TempDir dir;
   testing::TestRecipe recipe;
-  recipe.pot_life_s = 250;        // rock deadline 200 s after the first shot
-  recipe.tilt_duration_s = 600;   // longer than that: the rock is shortened
-  recipe.demold_s = 500;          // the mixer idles past the pot life between cycles
+  recipe.pot_life_s = 250;       // rock deadline 200 s after the first shot
+  recipe.tilt_duration_s = 600;  // longer than that: the rock is shortened
+  recipe.demold_s = 500;         // the mixer idles past the pot life between cycles
   recipe.support_moves = 5;
   testing::write_job(dir.path / "job", recipe);
   drivers::testing::CellsimProcess sim;
@@ -28,9 +28,12 @@ TEST(CellScheduleHil, RockDeadlinePurgeAndMoldWear) {
   config.molds.wear_limit_casts = 1;  // every mold retires after one cast
   std::filesystem::create_directories(config.state_dir);
   CellUnderTest cell(config, AutoOperator{10, 0});
-  ASSERT_TRUE(testing::run_until(cell.io, [&] { return cell.controller->ready(); }, 10s));
-  ASSERT_EQ(cell.controller->submit({{"job_dir", (dir.path / "job").string()}, {"replicas", 4},
-                                     {"molds", 2}}).http_status, 202);
+  ASSERT_TRUE(testing::run_until(
+      cell.io, [&] { return cell.controller->ready(); }, 10s));
+  ASSERT_EQ(cell.controller
+                ->submit({{"job_dir", (dir.path / "job").string()}, {"replicas", 4}, {"molds", 2}})
+                .http_status,
+            202);
   ASSERT_EQ(cell.command("start"), 202);
   ASSERT_TRUE(cell.wait_state("Complete", 90s)) << cell.controller->status().dump(2);
   EXPECT_EQ(cell.controller->status()["batch"]["good"], 4);

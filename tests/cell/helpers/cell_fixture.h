@@ -31,15 +31,15 @@ inline constexpr const char* kSupportEnd = "M117 FlexCast support done";
 
 /// Timings of the test recipe.
 struct TestRecipe {
-  double shot_volume_ml = 20;  ///< A+B per shot, mL
-  double ratio_a = 2;          ///< parts of A
-  double ratio_b = 1;          ///< parts of B
-  double flow_ml_s = 10;       ///< mL/s
-  double pot_life_s = 1800;    ///< s
-  double demold_s = 600;       ///< s
-  double tilt_period_s = 2;    ///< s
-  double tilt_duration_s = 40; ///< s
-  int support_moves = 20;      ///< G1 lines in support.gcode
+  double shot_volume_ml = 20;   ///< A+B per shot, mL
+  double ratio_a = 2;           ///< parts of A
+  double ratio_b = 1;           ///< parts of B
+  double flow_ml_s = 10;        ///< mL/s
+  double pot_life_s = 1800;     ///< s
+  double demold_s = 600;        ///< s
+  double tilt_period_s = 2;     ///< s
+  double tilt_duration_s = 40;  ///< s
+  int support_moves = 20;       ///< G1 lines in support.gcode
 };
 
 /// A fresh temporary directory, removed with the object.
@@ -67,10 +67,16 @@ inline void write_job(const std::filesystem::path& dir, const TestRecipe& r = {}
       {"resin", {{"name", "test resin"}, {"mix_ratio_by_volume", {r.ratio_a, r.ratio_b}}}},
       {"pot_life_s", r.pot_life_s},
       {"demold_s", r.demold_s},
-      {"tilt", {{"amplitude_deg", 5.0}, {"period_s", r.tilt_period_s}, {"start_s", 0.0},
-                {"duration_s", r.tilt_duration_s}}},
-      {"dispense", {{"shot_volume_ml", r.shot_volume_ml}, {"ratio_a", r.ratio_a},
-                    {"ratio_b", r.ratio_b}, {"flow_ml_s", r.flow_ml_s}}}};
+      {"tilt",
+       {{"amplitude_deg", 5.0},
+        {"period_s", r.tilt_period_s},
+        {"start_s", 0.0},
+        {"duration_s", r.tilt_duration_s}}},
+      {"dispense",
+       {{"shot_volume_ml", r.shot_volume_ml},
+        {"ratio_a", r.ratio_a},
+        {"ratio_b", r.ratio_b},
+        {"flow_ml_s", r.flow_ml_s}}}};
   std::ofstream(dir / "recipe.json") << recipe.dump(2);
   std::ofstream gcode(dir / "support.gcode");
   gcode << "; estimated printing time (normal mode) = 1m 0s\n"
@@ -134,15 +140,16 @@ struct CellUnderTest {
   std::string state() const { return controller->status()["state"].get<std::string>(); }
   /// Runs until the state is `name` (or the limit passes).
   bool wait_state(const std::string& name, std::chrono::milliseconds limit) {
-    return run_until(io, [&] { return controller->ready() && state() == name; }, limit);
+    return run_until(
+        io, [&] { return controller->ready() && state() == name; }, limit);
   }
   /// Sends a command and returns its HTTP-like status.
   int command(const std::string& name) { return controller->command(name).http_status; }
 
-  boost::asio::io_context io;                ///< the cell's one io_context
-  CellDevices devices;                       ///< the drivers
-  std::unique_ptr<Controller> controller;    ///< the controller under test
-  std::vector<nlohmann::json> events;        ///< every event seen
+  boost::asio::io_context io;              ///< the cell's one io_context
+  CellDevices devices;                     ///< the drivers
+  std::unique_ptr<Controller> controller;  ///< the controller under test
+  std::vector<nlohmann::json> events;      ///< every event seen
 };
 
 }  // namespace flexcast::cell::testing

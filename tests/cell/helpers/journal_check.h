@@ -29,7 +29,8 @@ inline std::map<std::uint32_t, JournalShot> journal_shots(const std::string& pat
   Db db(path);
   Statement s = db.prepare("SELECT id, state, volume_ml, dispensed_ml, replica_id FROM shots");
   while (s.step())
-    shots[static_cast<std::uint32_t>(s.integer(0))] = {s.text(1), s.real(2), s.real(3), s.integer(4)};
+    shots[static_cast<std::uint32_t>(s.integer(0))] = {s.text(1), s.real(2), s.real(3),
+                                                       s.integer(4)};
   return shots;
 }
 
@@ -80,8 +81,8 @@ inline int expect_shots_match(const drivers::testing::CellsimProcess& sim,
       EXPECT_TRUE(seen.count(id)) << "journal shot " << id << " (" << shot.state
                                   << ") never ran on the dispenser";
     else
-      EXPECT_FALSE(seen.count(id)) << "journal shot " << id << " is " << shot.state
-                                   << " but ran on the dispenser";
+      EXPECT_FALSE(seen.count(id))
+          << "journal shot " << id << " is " << shot.state << " but ran on the dispenser";
   }
   return static_cast<int>(rows.size());
 }
