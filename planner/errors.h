@@ -48,6 +48,13 @@ class UsageError : public PlannerError {
   explicit UsageError(const std::string& message) : PlannerError(message, kExitUsageOrIo) {}
 };
 
+/// A generated mold failed its own check (a cut not open, pieces joined or loose).
+class InvalidMold : public PlannerError {
+ public:
+  /// Builds the error; the message names the cut or piece and the place.
+  explicit InvalidMold(const std::string& message) : PlannerError(message, kExitInvalidMesh) {}
+};
+
 /// A numerical solver did not converge or a factorisation failed.
 class SolverFailed : public PlannerError {
  public:

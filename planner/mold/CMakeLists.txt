@@ -3,6 +3,9 @@
 add_library(flexcast_mold STATIC
     distance_field.cpp
     vent_planner.cpp
+    mold_geometry.cpp
+    cut_sheet.cpp
+    mold_check.cpp
     mold_generator.cpp
     mold_summary.cpp
     moldgen_command.cpp)

@@ -7,6 +7,7 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <mutex>
 
@@ -48,6 +49,44 @@ IndexedMesh mesh_from_grid(const openvdb::FloatGrid& grid) {
   return mesh;
 }
 
+// OpenVDB grows the band outward giving each new voxel the distance to the nearest of the
+// triangles its neighbours found. Where the nearest triangle changes (around concave parts) that
+// misses the true nearest triangle and overestimates the distance, by up to a few tenths of a
+// millimetre at a wall's distance: the mold's outer surface, an offset fifteen voxels out,
+// wrinkled there into single-voxel bubbles and crumbs (loose fragments of the mold). A distance
+// cannot grow faster than the way travelled, and every value is either exact or too large, so
+// lowering each outside voxel to its 26 neighbours' value plus their spacing removes the excess
+// and never goes below the true distance.
+void relax_exterior(openvdb::FloatGrid& grid, double voxel_mm, double from_mm, int iterations) {
+  std::array<openvdb::Coord, 26> offsets;
+  std::array<float, 26> spacing;
+  int n = 0;
+  for (int x = -1; x <= 1; ++x)
+    for (int y = -1; y <= 1; ++y)
+      for (int z = -1; z <= 1; ++z) {
+        if (x == 0 && y == 0 && z == 0) continue;
+        offsets[n] = openvdb::Coord(x, y, z);
+        spacing[n++] = static_cast<float>(voxel_mm * std::sqrt(double(x * x + y * y + z * z)));
+      }
+  const auto from = static_cast<float>(from_mm);
+  for (int i = 0; i < iterations; ++i) {
+    const openvdb::FloatGrid::Ptr before = grid.deepCopy();
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree());
+    leaves.foreach([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+      openvdb::FloatGrid::ConstAccessor read = before->getConstAccessor();
+      for (auto it = leaf.beginValueOn(); it; ++it) {
+        float value = *it;
+        if (value < from) continue;
+        for (int k = 0; k < 26; ++k) {
+          const openvdb::Coord c = it.getCoord() + offsets[k];
+          if (read.isValueOn(c)) value = std::min(value, read.getValue(c) + spacing[k]);
+        }
+        it.setValue(value);
+      }
+    });
+  }
+}
+
 }  // namespace
 
 struct DistanceField::Impl {
@@ -75,7 +114,11 @@ DistanceField::DistanceField(const IndexedMesh& mesh_mm, double voxel_mm, double
   const auto xform = openvdb::math::Transform::createLinearTransform(voxel_mm);
   const float ex = static_cast<float>(std::max(3.0, outside_band_mm / voxel_mm));
   const float in = static_cast<float>(std::max(3.0, inside_band_mm / voxel_mm));
-  impl_->grid = openvdb::tools::meshToSignedDistanceField<openvdb::FloatGrid>(*xform, points, triangles, {}, ex, in);
+  for (openvdb::Vec3s& p : points) p = xform->worldToIndex(p);
+  const openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(points, triangles);
+  impl_->grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, *xform, ex, in,
+                                                                 openvdb::tools::DISABLE_RENORMALIZATION);
+  relax_exterior(*impl_->grid, voxel_mm, 3 * voxel_mm, 3);
 }
 
 DistanceField::~DistanceField() = default;
@@ -119,7 +162,9 @@ std::size_t DistanceField::active_voxels() const { return impl_->grid->activeVox
 
 IndexedMesh DistanceField::zero_surface() const { return mesh_from_grid(*impl_->grid); }
 
-IndexedMesh DistanceField::contour_derived(const std::vector<Box3>& extra_boxes_mm, const DerivedField& field) const {
+IndexedMesh DistanceField::contour_derived(const std::vector<Box3>& extra_boxes_mm, const DerivedField& field,
+                                           const std::vector<Eigen::Vector3d>& probes_mm,
+                                           std::vector<double>* probe_values) const {
   const openvdb::FloatGrid& base = *impl_->grid;
   const float background = std::max(base.background(), static_cast<float>(4 * impl_->voxel));
   openvdb::FloatGrid::Ptr out = openvdb::FloatGrid::create(background);
@@ -141,6 +186,12 @@ IndexedMesh DistanceField::contour_derived(const std::vector<Box3>& extra_boxes_
       it.setValue(field(Eigen::Vector3d(w.x(), w.y(), w.z()), base_access.getValue(ijk)));
     }
   });
+  if (probe_values) {
+    probe_values->clear();
+    openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(*out);
+    for (const Eigen::Vector3d& p : probes_mm)
+      probe_values->push_back(sampler.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z())));
+  }
   return mesh_from_grid(*out);
 }
 

@@ -45,8 +45,12 @@ class DistanceField {
   /// The zero level as an outward-oriented closed triangle mesh.
   IndexedMesh zero_surface() const;
   /// Contours `field` at 0 over the band plus the voxels inside `extra_boxes_mm`; the field
-  /// must be positive at the edge of that region. Returns an outward-oriented mesh.
-  IndexedMesh contour_derived(const std::vector<Box3>& extra_boxes_mm, const DerivedField& field) const;
+  /// must be positive at the edge of that region. Returns an outward-oriented mesh. When
+  /// `probe_values` is given, it receives the sampled field, trilinearly interpolated as the
+  /// contour sees it, at every point of `probes_mm` (positive: outside the solid).
+  IndexedMesh contour_derived(const std::vector<Box3>& extra_boxes_mm, const DerivedField& field,
+                              const std::vector<Eigen::Vector3d>& probes_mm = {},
+                              std::vector<double>* probe_values = nullptr) const;
 
  private:
   struct Impl;

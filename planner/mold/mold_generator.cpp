@@ -2,68 +2,29 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <array>
 #include <limits>
 #include <numbers>
 #include <unordered_map>
 
 #include "errors.h"
+#include "mold/cut_sheet.h"
 #include "mold/distance_field.h"
+#include "mold/mold_geometry.h"
 
 namespace flexcast {
 namespace {
 
+using mold_detail::inflate;
+using mold_detail::PrimitiveGrid;
+using mold_detail::segment_box;
+using mold_detail::segment_distance;
+
 constexpr double kPi = std::numbers::pi;
-
-// Uniform hash grid of primitive ids by bounding box, to find the few primitives near a voxel.
-class PrimitiveGrid {
- public:
-  explicit PrimitiveGrid(double cell_mm) : cell_(cell_mm) {}
-  void insert(const Box3& box, std::uint32_t id) {
-    const Eigen::Vector3i lo = cell_of(box.min), hi = cell_of(box.max);
-    for (int x = lo.x(); x <= hi.x(); ++x)
-      for (int y = lo.y(); y <= hi.y(); ++y)
-        for (int z = lo.z(); z <= hi.z(); ++z) cells_[key(x, y, z)].push_back(id);
-  }
-  const std::vector<std::uint32_t>* near(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3i c = cell_of(p);
-    const auto it = cells_.find(key(c.x(), c.y(), c.z()));
-    return it == cells_.end() ? nullptr : &it->second;
-  }
-
- private:
-  Eigen::Vector3i cell_of(const Eigen::Vector3d& p) const {
-    return {static_cast<int>(std::floor(p.x() / cell_)), static_cast<int>(std::floor(p.y() / cell_)),
-            static_cast<int>(std::floor(p.z() / cell_))};
-  }
-  static std::int64_t key(int x, int y, int z) {
-    constexpr std::int64_t o = 1 << 20;
-    return ((x + o) << 42) | ((y + o) << 21) | (z + o);
-  }
-  double cell_;
-  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
-};
-
-Box3 inflate(Box3 b, double r) {
-  b.min.array() -= r;
-  b.max.array() += r;
-  return b;
-}
-
-Box3 segment_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
-  return inflate({a.cwiseMin(b), a.cwiseMax(b)}, r);
-}
-
-double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
 
 // Solid cylinder along unit `axis` through `base`, radius r, heights [z0, z1] along the axis.
 struct Cylinder {
@@ -97,46 +58,8 @@ struct Socket {
   Cylinder solid, hole, seat;
 };
 
-// Removes connected components enclosing less than `min_mm3` (slivers the contour can leave
-// where a cut slot crosses a socket); real mold pieces are far larger.
-IndexedMesh drop_fragments(const IndexedMesh& mesh, double min_mm3, std::size_t* dropped,
-                           std::vector<double>* kept_ml) {
-  std::vector<std::uint32_t> parent(mesh.positions.size());
-  for (std::uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
-  auto find = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Triangle& t : mesh.triangles) {
-    parent[find(t[1])] = find(t[0]);
-    parent[find(t[2])] = find(t[0]);
-  }
-  std::unordered_map<std::uint32_t, double> six_volume;
-  for (const Triangle& t : mesh.triangles)
-    six_volume[find(t[0])] += mesh.positions[t[0]].dot(mesh.positions[t[1]].cross(mesh.positions[t[2]]));
-  *dropped = 0;
-  for (const auto& [root, v6] : six_volume) {
-    if (std::abs(v6) / 6.0 < min_mm3) ++*dropped;
-    else kept_ml->push_back(v6 / 6000.0);
-  }
-  std::sort(kept_ml->rbegin(), kept_ml->rend());
-  if (*dropped == 0) return mesh;
-  IndexedMesh out;
-  std::vector<std::int64_t> remap(mesh.positions.size(), -1);
-  for (const Triangle& t : mesh.triangles) {
-    if (std::abs(six_volume[find(t[0])]) / 6.0 < min_mm3) continue;
-    Triangle n;
-    for (int k = 0; k < 3; ++k) {
-      if (remap[t[k]] < 0) {
-        remap[t[k]] = static_cast<std::int64_t>(out.positions.size());
-        out.positions.push_back(mesh.positions[t[k]]);
-      }
-      n[k] = static_cast<std::uint32_t>(remap[t[k]]);
-    }
-    out.triangles.push_back(n);
-  }
-  return out;
-}
+// Height of a socket column from `z` (along up, from the base) to the rim.
+double z1_minus(const Socket& s, double z) { return std::max(0.0, s.solid.z1 - z); }
 
 // Merges vertices that are the same point once written in single precision (as every STL reader
 // will weld them), then removes faces that became degenerate and pairs of coincident opposite
@@ -208,114 +131,100 @@ void validate(const MoldOptions& o) {
     throw UsageError("a socket must be at least as wide as the hole under it");
 }
 
-}  // namespace
 
-MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  validate(options);
-  const MeshFingerprint actual = mesh_fingerprint(mesh_mm);
-  if (!same_mesh(layout.mesh, actual))
-    throw UsageError("the cut layout was made for another mesh (layout: '" + layout.mesh_file + "', " +
-                     describe(layout.mesh) + "; this mesh at scale " + std::to_string(layout.scale_to_mm) +
-                     " mm/unit: " + describe(actual) +
-                     "); pass the mesh the layout names, or run the Unfolder on this mesh again");
-  if (mesh_mm.triangles.empty()) throw InvalidMesh("moldgen: the mesh has no faces");
-
-  MoldResult result;
-  const double t = options.shell_thickness_mm;
-  const double largest = bounding_box(mesh_mm).size().maxCoeff();
+// The voxel must let the thinnest slot, the cut gap at the inner surface, separate the two sides
+// whatever its direction: a slot of width w keeps every grid edge, face diagonal and cube
+// diagonal from joining solid voxels on both sides when w > sqrt(3) voxels (1.8 with margin).
+void choose_voxel(const MoldOptions& options, MoldResult* result) {
   if (options.voxel_mm > 0) {
-    result.voxel_mm = options.voxel_mm;
-    result.voxel_reason = "given by --voxel-mm";
+    result->voxel_mm = options.voxel_mm;
+    result->voxel_reason = "given by --voxel-mm";
   } else {
-    const double for_gap = options.cut_gap_mm / 1.2, for_wall = t / 8.0;
-    result.voxel_mm = std::min(for_gap, for_wall);
-    char reason[160];
-    std::snprintf(reason, sizeof reason, "%s (cut gap %.2f mm / 1.2 = %.3f mm, wall %.2f mm / 8 = %.3f mm)",
-                  for_gap <= for_wall ? "the cut gap must hold a voxel centre" : "eight voxels across the wall",
-                  options.cut_gap_mm, for_gap, t, for_wall);
-    result.voxel_reason = reason;
+    const double for_gap = options.cut_gap_mm / 1.8, for_wall = options.shell_thickness_mm / 8.0;
+    result->voxel_mm = std::min(for_gap, for_wall);
+    char reason[200];
+    std::snprintf(reason, sizeof reason, "%s (cut gap %.2f mm / 1.8 = %.3f mm, wall %.2f mm / 8 = %.3f mm)",
+                  for_gap <= for_wall ? "a slot of the cut gap must separate voxels in any direction"
+                                      : "eight voxels across the wall",
+                  options.cut_gap_mm, for_gap, options.shell_thickness_mm, for_wall);
+    result->voxel_reason = reason;
   }
-  const double v = result.voxel_mm;
-  if (options.openings && !layout.cuts.empty() && v >= options.cut_gap_mm)
-    result.warnings.push_back("voxel " + std::to_string(v) + " mm is not finer than the cut gap " +
-                              std::to_string(options.cut_gap_mm) + " mm: cuts may come out closed");
+  if (options.openings && result->voxel_mm * std::sqrt(3.0) >= options.cut_gap_mm)
+    result->warnings.push_back("voxel " + std::to_string(result->voxel_mm) + " mm is too coarse for the cut gap " +
+                               std::to_string(options.cut_gap_mm) + " mm (needs gap > 1.73 voxels): cuts may close");
+}
 
-  // Orientation, pour hole and vents, on a coarser copy of the cavity surface.
-  result.analysis_voxel_mm = options.analysis_voxel_mm > 0 ? options.analysis_voxel_mm : std::max(v, largest / 48.0);
+// Orientation, pour hole and vents, on a coarser copy of the cavity surface.
+void plan_orientation(const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options,
+                      MoldResult* result) {
+  const double largest = bounding_box(mesh_mm).size().maxCoeff();
+  result->analysis_voxel_mm =
+      options.analysis_voxel_mm > 0 ? options.analysis_voxel_mm : std::max(result->voxel_mm, largest / 48.0);
   {
-    const double av = result.analysis_voxel_mm;
+    const double av = result->analysis_voxel_mm;
     const DistanceField coarse(mesh_mm, av, 3 * av, 3 * av);
-    result.analysis_surface_mm = coarse.zero_surface();
+    result->analysis_surface_mm = coarse.zero_surface();
   }
   VentPlanOptions vent_options = options.vents;
   vent_options.preferred_up = layout.orientation_up.norm() > 0 ? layout.orientation_up : Eigen::Vector3d(0, 0, 1);
-  result.vent_plan = plan_vents(result.analysis_surface_mm, vent_options);
-  const Eigen::Vector3d up = result.vent_plan.up;
-  result.up_mesh_frame = up;
-  result.maxima = result.vent_plan.fewest_maxima;
-  result.most_maxima = result.vent_plan.most_maxima;
-  result.rotation = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  result->vent_plan = plan_vents(result->analysis_surface_mm, vent_options);
+  const Eigen::Vector3d up = result->vent_plan.up;
+  result->up_mesh_frame = up;
+  result->maxima = result->vent_plan.fewest_maxima;
+  result->most_maxima = result->vent_plan.most_maxima;
+  result->rotation = Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
 
-  // The fine field: outside band deep enough for the wall plus a margin.
-  const DistanceField field(mesh_mm, v, t + 4 * v, 4 * v);
-  result.band_voxels = field.active_voxels();
-  result.cavity_volume_ml = field.inside_volume_ml();
-  result.mesh_volume_ml = signed_volume_ml(mesh_mm);
-  if (result.cavity_volume_ml <= 0) throw InvalidMesh("moldgen: the mesh encloses no volume; is it closed?");
-
-  // Openings: pour hole at the best maximum, vents at the others (casting order: pour first).
+// Openings: pour hole at the best maximum, vents at the others (casting order: pour first), and
+// the resin they hold up to the funnel seat's rim.
+std::vector<Socket> make_sockets(const DistanceField& field, const MoldOptions& options, MoldResult* result) {
+  const double t = options.shell_thickness_mm, shoulder = options.socket_shoulder_mm;
+  const Eigen::Vector3d up = result->up_mesh_frame;
   std::vector<Socket> sockets;
-  std::vector<std::uint32_t> opening_vertices{result.vent_plan.pour_vertex};
-  opening_vertices.insert(opening_vertices.end(), result.vent_plan.vent_vertices.begin(),
-                          result.vent_plan.vent_vertices.end());
-  std::vector<std::size_t> cover_count(result.vent_plan.maxima.size(), 0);
-  for (const auto& r : result.vent_plan.reachable)
+  std::vector<std::uint32_t> opening_vertices{result->vent_plan.pour_vertex};
+  opening_vertices.insert(opening_vertices.end(), result->vent_plan.vent_vertices.begin(),
+                          result->vent_plan.vent_vertices.end());
+  std::vector<std::size_t> cover_count(result->vent_plan.maxima.size(), 0);
+  for (const auto& r : result->vent_plan.reachable)
     for (std::uint32_t m : r) ++cover_count[m];
-  const double shoulder = options.socket_shoulder_mm;
   for (std::size_t i = 0; i < opening_vertices.size(); ++i) {
     const bool pour = i == 0;
-    const Eigen::Vector3d o = field.project_to_surface(result.analysis_surface_mm.positions[opening_vertices[i]]);
+    const Eigen::Vector3d o = field.project_to_surface(result->analysis_surface_mm.positions[opening_vertices[i]]);
     const double hole_r = 0.5 * (pour ? options.pour_hole_diameter_mm : options.vent_hole_diameter_mm);
     const double seat_r = 0.5 * (pour ? options.funnel_socket_diameter_mm : options.straw_socket_diameter_mm);
     const double outer_r = seat_r + options.socket_wall_mm;
     const double top = t + options.socket_height_mm;
     Socket s;
-    s.solid = {o, up, outer_r, 0.0, top};
+    s.solid = {o, up, outer_r, -t, top};  // from a wall below: its rim never grazes the shell
     s.hole = {o, up, hole_r, -t, top + 1.0};
     s.seat = {o, up, seat_r, t + shoulder, top + 1.0};
     sockets.push_back(s);
     MoldOpening opening;
     opening.pour = pour;
-    opening.cavity_point_mm = result.rotation * o;
+    opening.cavity_point_mm = result->rotation * o;
     opening.hole_diameter_mm = 2 * hole_r;
     opening.socket_diameter_mm = 2 * seat_r;
     opening.socket_outer_diameter_mm = 2 * outer_r;
     opening.socket_top_z_mm = opening.cavity_point_mm.z() + top;
-    const auto it = std::find(result.vent_plan.maxima.begin(), result.vent_plan.maxima.end(), opening_vertices[i]);
-    opening.covered_vertices = cover_count[static_cast<std::size_t>(it - result.vent_plan.maxima.begin())];
-    result.openings.push_back(opening);
+    const auto& maxima = result->vent_plan.maxima;
+    const auto it = std::find(maxima.begin(), maxima.end(), opening_vertices[i]);
+    if (it != maxima.end()) opening.covered_vertices = cover_count[static_cast<std::size_t>(it - maxima.begin())];
+    result->openings.push_back(opening);
   }
-  // Resin fills the cavity, the holes and the seats up to the funnel seat's rim.
-  const double fill_z = result.openings.front().socket_top_z_mm;
+  const double fill_z = result->openings.front().socket_top_z_mm;
   const double pour_r = 0.5 * options.pour_hole_diameter_mm, funnel_r = 0.5 * options.funnel_socket_diameter_mm;
-  result.pour_channel_volume_ml = kPi * (pour_r * pour_r * (t + shoulder) +
-                                         funnel_r * funnel_r * (options.socket_height_mm - shoulder)) / 1000.0;
-  for (std::size_t i = 1; i < result.openings.size(); ++i) {
+  result->pour_channel_volume_ml =
+      kPi * (pour_r * pour_r * (t + shoulder) + funnel_r * funnel_r * (options.socket_height_mm - shoulder)) / 1000.0;
+  for (std::size_t i = 1; i < result->openings.size(); ++i) {
     const double vent_r = 0.5 * options.vent_hole_diameter_mm, straw_r = 0.5 * options.straw_inner_diameter_mm;
-    const double straw_len = std::max(0.0, fill_z - (result.openings[i].cavity_point_mm.z() + t + shoulder));
-    result.vent_volume_ml += kPi * (vent_r * vent_r * (t + shoulder) + straw_r * straw_r * straw_len) / 1000.0;
+    const double straw_len = std::max(0.0, fill_z - (result->openings[i].cavity_point_mm.z() + t + shoulder));
+    result->vent_volume_ml += kPi * (vent_r * vent_r * (t + shoulder) + straw_r * straw_r * straw_len) / 1000.0;
   }
-  result.cast_volume_ml = result.cavity_volume_ml + result.pour_channel_volume_ml + result.vent_volume_ml;
+  result->cast_volume_ml = result->cavity_volume_ml + result->pour_channel_volume_ml + result->vent_volume_ml;
+  return sockets;
+}
 
-  // Cut prisms as segments; pegs on both sides, every peg_spacing_mm along each cut.
-  const double tan_half = std::tan(0.5 * options.cut_angle_deg * kPi / 180.0);
-  const double half_gap = 0.5 * options.cut_gap_mm;
-  const double reach = half_gap + (t + 2 * v) * tan_half + 2 * v;
-  struct Segment {
-    Eigen::Vector3d a, b;
-  };
-  std::vector<Segment> segments;
+std::vector<std::vector<Eigen::Vector3d>> cut_polylines(const IndexedMesh& mesh_mm, const CutLayout& layout) {
   std::vector<std::vector<Eigen::Vector3d>> polylines;
   for (const Cut& cut : layout.cuts) {
     std::vector<Eigen::Vector3d> pts = cut.points_mm;
@@ -326,31 +235,29 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
                             " but the mesh has " + std::to_string(mesh_mm.positions.size()));
         pts.push_back(mesh_mm.positions[vi]);
       }
-    for (std::size_t i = 1; i < pts.size(); ++i) segments.push_back({pts[i - 1], pts[i]});
     polylines.push_back(std::move(pts));
   }
-  // Cuts that pass under a socket also split the socket, along the casting "up".
-  std::vector<std::vector<std::uint32_t>> socket_segments(sockets.size());
-  for (std::size_t k = 0; k < sockets.size(); ++k)
-    for (std::uint32_t i = 0; i < segments.size(); ++i)
-      if (segment_distance(sockets[k].solid.base, segments[i].a, segments[i].b) <
-          sockets[k].solid.radius + options.shell_thickness_mm + 2.0)
-        socket_segments[k].push_back(i);
-  PrimitiveGrid segment_grid(4.0);
-  for (std::uint32_t i = 0; i < segments.size(); ++i)
-    segment_grid.insert(segment_box(segments[i].a, segments[i].b, options.peg_offset_mm), i);
-  // A peg whose head would reach into the slot of another cut, or near a socket, would be sliced.
-  const double slot_half_width = half_gap + (t + v) * tan_half;
-  const double peg_keep_out = std::min(options.peg_offset_mm - 0.05, slot_half_width + options.peg_head_radius_mm + 0.1);
-  auto peg_fits = [&](const Eigen::Vector3d& b) {
-    if (const auto* near = segment_grid.near(b))
-      for (std::uint32_t id : *near)
-        if (segment_distance(b, segments[id].a, segments[id].b) < peg_keep_out) return false;
-    for (const Socket& s : sockets)
-      if ((b - s.solid.base).norm() < s.solid.radius + options.peg_head_radius_mm + 1.0) return false;
-    return true;
-  };
+  return polylines;
+}
+
+// A peg stands clear of every slot (it is added after the slots, so a peg in a slot would close
+// the cut) and of every socket.
+bool peg_fits(const Peg& peg, const CutSheets& sheets, const std::vector<Socket>& sockets, double voxel_mm) {
+  for (int i = 0; i <= 8; ++i) {
+    const Eigen::Vector3d x = peg.a + (i / 8.0) * (peg.b - peg.a);
+    if (sheets.slot_value(x, 1e9) > -(peg.head_radius + 2 * voxel_mm)) return false;
+  }
+  for (const Socket& s : sockets)
+    if (s.solid.sdf(peg.b) < peg.head_radius + 1.0) return false;
+  return true;
+}
+
+// Pegs on both sides of every cut, every peg_spacing_mm along it.
+std::vector<Peg> place_pegs(const std::vector<std::vector<Eigen::Vector3d>>& polylines, const DistanceField& field,
+                            const CutSheets& sheets, const std::vector<Socket>& sockets, const MoldOptions& options,
+                            double voxel_mm) {
   std::vector<Peg> pegs;
+  const double t = options.shell_thickness_mm;
   for (const std::vector<Eigen::Vector3d>& pts : polylines) {
     if (!options.pegs || pts.size() < 2) continue;
     double length = 0;
@@ -367,97 +274,252 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
       const double len = seg.norm();
       if (len == 0) continue;
       const Eigen::Vector3d q = pts[i - 1] + std::clamp((s - walked) / len, 0.0, 1.0) * seg;
-      const Eigen::Vector3d n = field.gradient(q);
-      const Eigen::Vector3d side = n.cross(seg / len).normalized();
+      const Eigen::Vector3d side = field.gradient(q).cross(seg / len).normalized();
       for (double sign : {1.0, -1.0}) {
         const Eigen::Vector3d b = field.project_to_surface(q + sign * options.peg_offset_mm * side);
-        if (!peg_fits(b)) continue;
         const Eigen::Vector3d nb = field.gradient(b);
         Peg peg;
         peg.a = b + 0.5 * t * nb;
         peg.b = b + (t + options.peg_height_mm - options.peg_head_radius_mm) * nb;
         peg.radius = options.peg_radius_mm;
         peg.head_radius = options.peg_head_radius_mm;
-        pegs.push_back(peg);
+        if (peg_fits(peg, sheets, sockets, voxel_mm)) pegs.push_back(peg);
       }
     }
   }
-  if (!options.openings) {
-    segments.clear();
-    pegs.clear();
-    sockets.clear();
+  return pegs;
+}
+
+// The mold solid: shell, sockets, slots, holes, pegs; negative inside.
+struct MoldField {
+  const DistanceField& field;
+  const CutSheets& sheets;
+  const std::vector<Socket>& sockets;
+  const std::vector<Peg>& pegs;
+  double wall_mm;
+  PrimitiveGrid grid{4.0};  // ids: pegs, then sockets
+  std::vector<Box3> boxes;  // region beyond the band the contour must cover
+
+  MoldField(const DistanceField& f, const CutSheets& s, const std::vector<Socket>& so, const std::vector<Peg>& p,
+            double t)
+      : field(f), sheets(s), sockets(so), pegs(p), wall_mm(t) {
+    const double v = field.voxel_mm();
+    for (std::uint32_t i = 0; i < pegs.size(); ++i) {
+      grid.insert(inflate(pegs[i].box(), 2 * v), i);
+      boxes.push_back(pegs[i].box());
+    }
+    for (std::uint32_t i = 0; i < sockets.size(); ++i) {
+      const Box3 box = sockets[i].solid.box(), hole = sockets[i].hole.box();
+      const Box3 all{box.min.cwiseMin(hole.min), box.max.cwiseMax(hole.max)};
+      grid.insert(inflate(all, 2 * v), static_cast<std::uint32_t>(pegs.size()) + i);
+      boxes.push_back(all);
+    }
   }
+  float operator()(const Eigen::Vector3d& p, float phi_f) const {
+    const double phi = phi_f;
+    double value = std::max(phi - wall_mm, -phi);
+    const std::vector<std::uint32_t>* near = grid.near(p);
+    double peg = std::numeric_limits<double>::max();
+    if (near)
+      for (std::uint32_t id : *near)
+        if (id >= pegs.size()) value = std::min(value, std::max(sockets[id - pegs.size()].solid.sdf(p), -phi));
+    value = std::max(value, sheets.slot_value(p, phi));
+    if (near)
+      for (std::uint32_t id : *near) {
+        if (id < pegs.size()) {
+          peg = std::min(peg, pegs[id].sdf(p));
+          continue;
+        }
+        const Socket& s = sockets[id - pegs.size()];
+        value = std::max({value, -s.hole.sdf(p), -s.seat.sdf(p)});
+      }
+    return static_cast<float>(std::min(value, std::max(peg, -phi)));
+  }
+};
+
+std::string point_text(const Eigen::Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f, %.2f) mm", p.x(), p.y(), p.z());
+  return buf;
+}
+
+// Self-check, part 1: every cut open at every probe (positions given in the casting frame).
+void check_cuts(const std::vector<CutOpening>& openings, const Eigen::Matrix3d& rotation, MoldResult* result) {
+  for (const CutOpening& c : openings) {
+    if (!c.closed_somewhere) continue;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "cut %u is closed at %.1f mm of its %.1f mm, %.0f %% into the wall, at %s in the mold frame "
+                  "(open along %.1f mm)",
+                  c.cut, c.first_closed_along_mm, c.length_mm, 100 * c.first_closed_depth_fraction,
+                  point_text(rotation * c.first_closed_point_mm).c_str(), c.open_length_mm);
+    result->check_failures.push_back(buf);
+  }
+}
+
+// Self-check, part 2: one component per layout piece, with the piece's volume.
+void check_pieces(const std::vector<MoldComponent>& components, const std::vector<double>& expected_ml,
+                  const MoldOptions& options, MoldResult* result) {
+  std::vector<std::size_t> count(expected_ml.size(), 0);
+  std::size_t voids = 0, specks = 0;
+  double void_mm3 = 0, speck_mm3 = 0;
+  const double voxel_mm3 = std::pow(result->voxel_mm, 3);
+  for (const MoldComponent& c : components) {
+    const std::string where = point_text(result->rotation * c.centroid_mm);
+    if (c.volume_ml < 0) {  // a closed void inside the wall, not a piece (see below)
+      ++voids, void_mm3 -= 1000 * c.volume_ml;
+      continue;
+    }
+    if (1000 * c.volume_ml < voxel_mm3) {  // below what the voxels resolve: kept, reported
+      ++specks, speck_mm3 += 1000 * c.volume_ml;
+      continue;
+    }
+    if (c.piece < 0) {
+      result->check_failures.push_back("a loose fragment of " + std::to_string(c.volume_ml * 1000) +
+                                       " mm3 touches no cavity surface, around " + where + " in the mold frame");
+      continue;
+    }
+    ++count[c.piece];
+    if (c.other_piece >= 0 && c.other_piece_samples * 50 > c.inner_samples)
+      result->check_failures.push_back("pieces " + std::to_string(c.piece) + " and " + std::to_string(c.other_piece) +
+                                       " are one mold component (joined across a closed cut; it reaches piece " +
+                                       std::to_string(c.other_piece) + " at " +
+                                       point_text(result->rotation * c.other_piece_point_mm) + " in the mold frame)");
+    const double want = expected_ml[c.piece];
+    if (std::abs(c.volume_ml - want) > options.volume_tolerance * want)
+      result->check_failures.push_back("piece " + std::to_string(c.piece) + " has " + std::to_string(c.volume_ml) +
+                                       " ml of TPU, expected " + std::to_string(want) + " ml within " +
+                                       std::to_string(100 * options.volume_tolerance) + " % (component around " +
+                                       where + ")");
+  }
+  // Where the wall is a wall thickness from several parts of the object at once (the medial axis
+  // of a concave region), the distance can peak just above the wall: the offset closes over a
+  // pocket a voxel wide. It is inside the solid, adds no piece and changes no volume measurably.
+  if (voids)
+    result->warnings.push_back(std::to_string(voids) + " closed pocket(s) of " + std::to_string(void_mm3) +
+                               " mm3 in all inside the wall (where the offset closes over a concave region)");
+  if (specks)
+    result->warnings.push_back(std::to_string(specks) + " speck(s) smaller than a voxel, " + std::to_string(speck_mm3) +
+                               " mm3 in all, left by the contouring");
+  for (std::size_t k = 0; k < count.size(); ++k)
+    if (count[k] != 1)
+      result->check_failures.push_back("layout piece " + std::to_string(k) + " came out as " +
+                                       std::to_string(count[k]) + " mold components");
+}
+
+// Material the shell does not account for, placed where it stands: pegs, and the sockets as
+// columns from the shell's outer surface (phi = wall) up to the rim, less the seat and the hole.
+std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs, const std::vector<Socket>& sockets,
+                                             const DistanceField& field, const MoldOptions& o, const Eigen::Vector3d& up) {
+  std::vector<AttachedVolume> out;
+  const double head = o.peg_head_radius_mm, t = o.shell_thickness_mm, v = field.voxel_mm();
+  const double peg_mm3 = 4.0 / 3.0 * kPi * head * head * head +
+                         kPi * o.peg_radius_mm * o.peg_radius_mm * std::max(0.0, o.peg_height_mm - 2 * head);
+  for (const Peg& p : pegs) out.push_back({p.a, peg_mm3});
+  const Eigen::Vector3d e1 = up.unitOrthogonal(), e2 = up.cross(e1);
+  constexpr int kAngles = 32, kRadii = 8;
+  for (const Socket& s : sockets) {
+    const double r0 = s.hole.radius, r1 = s.solid.radius, dr = (r1 - r0) / kRadii;
+    for (int i = 0; i < kRadii; ++i)
+      for (int j = 0; j < kAngles; ++j) {
+        const double r = r0 + (i + 0.5) * dr, a = 2 * kPi * (j + 0.5) / kAngles;
+        const Eigen::Vector3d top = s.solid.base + r * (std::cos(a) * e1 + std::sin(a) * e2) + s.solid.z1 * up;
+        double z = s.solid.z1;  // down from the rim until the column enters the wall
+        while (z > s.solid.z0 && field.signed_distance_mm(top - (s.solid.z1 - z) * up) > t) z -= 0.5 * v;
+        double height = z1_minus(s, z);
+        if (r < s.seat.radius) height = std::max(0.0, std::min(height, s.seat.z0 - z));
+        out.push_back({top - (s.solid.z1 - z) * up, height * r * dr * (2 * kPi / kAngles)});
+      }
+    out.push_back({s.solid.base, -kPi * r0 * r0 * t});  // the hole through the shell
+  }
+  return out;
+}
+
+void record_pieces(const std::vector<MoldComponent>& components, const std::vector<double>& expected_ml,
+                   const IndexedMesh& mesh_mm, const CutLayout& layout, MoldResult* result) {
+  const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
+  std::vector<double> area_mm2(expected_ml.size(), 0);
+  for (std::size_t f = 0; f < mesh_mm.triangles.size(); ++f) {
+    const Triangle& t = mesh_mm.triangles[f];
+    area_mm2[piece[f]] +=
+        0.5 * (mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]]).cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]]).norm();
+  }
+  for (const MoldComponent& c : components) {
+    if (1000 * c.volume_ml < std::pow(result->voxel_mm, 3)) continue;  // pockets and specks (check_pieces)
+    MoldPiece p;
+    p.piece = c.piece;
+    p.volume_ml = c.volume_ml;
+    if (c.piece >= 0) p.expected_volume_ml = expected_ml[c.piece], p.area_cm2 = area_mm2[c.piece] / 100.0;
+    result->pieces.push_back(p);
+    result->piece_volumes_ml.push_back(c.volume_ml);
+  }
+}
+
+void throw_if_failed(const MoldOptions& options, const MoldResult& result) {
+  if (!options.check || result.check_failures.empty()) return;
+  std::string message = "moldgen: the mold failed its own check (" + std::to_string(result.check_failures.size()) +
+                        " problem(s)): " + result.check_failures.front();
+  for (std::size_t i = 1; i < std::min<std::size_t>(result.check_failures.size(), 4); ++i)
+    message += "; " + result.check_failures[i];
+  message += "; a finer --voxel-mm or a wider --gap-mm may help, or re-run the Unfolder";
+  throw InvalidMold(message);
+}
+
+}  // namespace
+
+MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  validate(options);
+  const MeshFingerprint actual = mesh_fingerprint(mesh_mm);
+  if (!same_mesh(layout.mesh, actual))
+    throw UsageError("the cut layout was made for another mesh (layout: '" + layout.mesh_file + "', " +
+                     describe(layout.mesh) + "; this mesh at scale " + std::to_string(layout.scale_to_mm) +
+                     " mm/unit: " + describe(actual) +
+                     "); pass the mesh the layout names, or run the Unfolder on this mesh again");
+  if (mesh_mm.triangles.empty()) throw InvalidMesh("moldgen: the mesh has no faces");
+
+  MoldResult result;
+  const double t = options.shell_thickness_mm;
+  choose_voxel(options, &result);
+  const double v = result.voxel_mm;
+  plan_orientation(mesh_mm, layout, options, &result);
+  const DistanceField field(mesh_mm, v, t + 4 * v, 4 * v);  // outside band: the wall plus a margin
+  result.band_voxels = field.active_voxels();
+  result.cavity_volume_ml = field.inside_volume_ml();
+  result.mesh_volume_ml = signed_volume_ml(mesh_mm);
+  if (result.cavity_volume_ml <= 0) throw InvalidMesh("moldgen: the mesh encloses no volume; is it closed?");
+  std::vector<Socket> sockets = make_sockets(field, options, &result);
+
+  CutLayout cuts = layout;
+  if (!options.openings) cuts.cuts.clear();
+  std::vector<SheetSocket> sheet_sockets;
+  for (const Socket& s : sockets) sheet_sockets.push_back({s.solid.base, s.solid.radius, s.solid.z1, -s.solid.z0});
+  const CutSheets sheets(mesh_mm, cuts, field, result.up_mesh_frame, sheet_sockets,
+                         {options.cut_gap_mm, options.cut_angle_deg, t, v});
+  std::vector<Peg> pegs = place_pegs(cut_polylines(mesh_mm, cuts), field, sheets, sockets, options, v);
+  if (!options.openings) sockets.clear();
   result.pegs = pegs.size();
 
-  // Primitive ids: [0, segments) cut segments, then pegs, then sockets.
-  PrimitiveGrid grid(std::max(2.0, 4 * reach));
-  const auto n_seg = static_cast<std::uint32_t>(segments.size());
-  const auto n_peg = static_cast<std::uint32_t>(pegs.size());
-  for (std::uint32_t i = 0; i < n_seg; ++i) grid.insert(segment_box(segments[i].a, segments[i].b, t + reach), i);  // the whole wall above it
-  std::vector<Box3> extra_boxes;
-  for (std::uint32_t i = 0; i < n_peg; ++i) {
-    grid.insert(inflate(pegs[i].box(), 2 * v), n_seg + i);
-    extra_boxes.push_back(pegs[i].box());
-  }
-  for (std::uint32_t i = 0; i < sockets.size(); ++i) {
-    const Box3 box = sockets[i].solid.box();
-    const Box3 hole_box = sockets[i].hole.box();
-    const Box3 all{box.min.cwiseMin(hole_box.min), box.max.cwiseMax(hole_box.max)};
-    grid.insert(inflate(all, 2 * v), n_seg + n_peg + i);
-    extra_boxes.push_back(all);
-  }
+  const std::vector<SheetProbe> probes = sheets.probes();
+  std::vector<Eigen::Vector3d> probe_points;
+  for (const SheetProbe& p : probes) probe_points.push_back(p.point_mm);
+  std::vector<double> probe_values;
+  const MoldField mold_field(field, sheets, sockets, pegs, t);
+  IndexedMesh mold = field.contour_derived(
+      mold_field.boxes, [&](const Eigen::Vector3d& p, float phi) { return mold_field(p, phi); }, probe_points,
+      &probe_values);
+  result.welded_faces_removed = weld_single_precision(mold);
 
-  const DerivedField mold_field = [&](const Eigen::Vector3d& p, float phi_f) -> float {
-    const double phi = phi_f;
-    double value = std::max(phi - t, -phi);
-    const std::vector<std::uint32_t>* near = grid.near(p);
-    if (!near) return static_cast<float>(value);
-    double socket = std::numeric_limits<double>::max(), peg = std::numeric_limits<double>::max();
-    for (std::uint32_t id : *near) {
-      if (id < n_seg) continue;
-      if (id < n_seg + n_peg) peg = std::min(peg, pegs[id - n_seg].sdf(p));
-      else socket = std::min(socket, sockets[id - n_seg - n_peg].solid.sdf(p));
-    }
-    value = std::min(value, std::max(socket, -phi));
-    // Cut prism: the lateral distance is measured on the surface, from the foot point of p
-    // (p moved down the distance gradient onto the object) to the cut polyline.
-    const double h = std::max(phi, 0.0);
-    const double half_width = half_gap + std::min(h, t + v) * tan_half;
-    bool have_foot = false;
-    Eigen::Vector3d foot;
-    for (std::uint32_t id : *near) {
-      if (id < n_seg) {
-        if (segment_distance(p, segments[id].a, segments[id].b) > h + half_width + v) continue;
-        if (!have_foot) {
-          foot = p - phi * field.gradient(p);
-          have_foot = true;
-        }
-        value = std::max(value, half_width - segment_distance(foot, segments[id].a, segments[id].b));
-      } else if (id >= n_seg + n_peg) {
-        const std::size_t k = id - n_seg - n_peg;
-        const Socket& s = sockets[k];
-        if (!socket_segments[k].empty() && s.solid.sdf(p) < 2 * v && phi > 0.5 * t) {
-          auto flat = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return x - x.dot(up) * up; };
-          for (std::uint32_t seg : socket_segments[k])
-            value = std::max(value, slot_half_width -
-                                        segment_distance(flat(p), flat(segments[seg].a), flat(segments[seg].b)));
-        }
-        value = std::max(value, -s.hole.sdf(p));
-        value = std::max(value, -s.seat.sdf(p));
-      }
-    }
-    // Pegs last: the slot of their own cut may brush a peg's head where the surface is convex
-    // (a cut would slice it off), but a peg never reaches across the cut's centre line.
-    return static_cast<float>(std::min(value, std::max(peg, -phi)));
-  };
-  IndexedMesh contoured = field.contour_derived(extra_boxes, mold_field);
-  result.welded_faces_removed = weld_single_precision(contoured);
-  IndexedMesh mold =
-      drop_fragments(contoured, options.min_fragment_mm3, &result.dropped_fragments, &result.piece_volumes_ml);
-  if (result.dropped_fragments)
-    result.warnings.push_back("dropped " + std::to_string(result.dropped_fragments) +
-                              " loose fragment(s) smaller than " + std::to_string(options.min_fragment_mm3) +
-                              " mm3 (slivers between crossing cuts, slots and sockets)");
+  result.cut_openings = measure_cut_openings(cuts, probes, probe_values);
+  check_cuts(result.cut_openings, result.rotation, &result);
+  const std::vector<double> expected_ml =
+      expected_piece_volumes_ml(mesh_mm, cuts, t, options.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),
+                                attached_volumes(pegs, sockets, field, options, result.up_mesh_frame));
+  const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
+  record_pieces(components, expected_ml, mesh_mm, cuts, &result);
+  check_pieces(components, expected_ml, options, &result);
+  throw_if_failed(options, result);
+
   for (Eigen::Vector3d& p : mold.positions) p = result.rotation * p;
   result.mold_mm = std::move(mold);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,11 +1,13 @@
 #pragma once
 // MoldGen (seed 2.3 and 3.3): from the object and its cut layout to a printable FlexMold. The
 // object's signed distance field is offset outward by the shell thickness and the object is
-// subtracted; V-shaped prisms along every cut (the gap at the inner surface, widening outward)
-// are subtracted; pegs for rubber bands or thread are added on both sides of every cut; the
-// casting orientation, pour hole and air vents come from plan_vents; the pour hole gets a funnel
-// socket and every vent a socket for a drinking straw. The mold is returned in the casting frame
-// (casting "up" = +z), in millimetres, as a closed manifold triangle mesh.
+// subtracted; a V-shaped slot around the ruled sheet of every cut (the gap at the inner surface,
+// widening outward; see cut_sheet.h) is subtracted; pegs for rubber bands or thread are added on
+// both sides of every cut, clear of every slot; the casting orientation, pour hole and air vents
+// come from plan_vents; the pour hole gets a funnel socket and every vent a socket for a drinking
+// straw. Before returning, MoldGen checks its own mold (mold_check.h): every cut open along its
+// whole length, and one mold component per layout piece with the piece's volume. The mold is
+// returned in the casting frame (casting "up" = +z), in millimetres, as a closed manifold mesh.
 
 #include <Eigen/Core>
 #include <string>
@@ -13,6 +15,7 @@
 
 #include "io/cut_layout.h"
 #include "mesh/indexed_mesh.h"
+#include "mold/mold_check.h"
 #include "mold/vent_planner.h"
 
 namespace flexcast {
@@ -20,7 +23,7 @@ namespace flexcast {
 /// Options of run_moldgen; lengths in millimetres.
 struct MoldOptions {
   double shell_thickness_mm = 2.5;        ///< wall thickness (seed: 2–3 mm)
-  double voxel_mm = 0;                    ///< 0: min(cut gap / 1.2, thickness / 8)
+  double voxel_mm = 0;                    ///< 0: min(cut gap / 1.8, thickness / 8) (see voxel_reason)
   double analysis_voxel_mm = 0;           ///< vent analysis grid; 0: max(voxel, largest size / 48)
   double cut_gap_mm = 0.3;                ///< cut gap at the inner surface (seed: SLS tolerance)
   double cut_angle_deg = 30.0;            ///< full opening angle of the V profile
@@ -38,7 +41,8 @@ struct MoldOptions {
   double socket_wall_mm = 1.6;            ///< wall of the funnel and straw sockets
   double socket_height_mm = 8.0;          ///< socket length above the shell
   double socket_shoulder_mm = 1.0;        ///< solid shell the straw or funnel rests on
-  double min_fragment_mm3 = 2.0;          ///< loose pieces smaller than this are dropped
+  bool check = true;                      ///< throw InvalidMold when the self-check fails
+  double volume_tolerance = 0.05;         ///< self-check: piece volume vs expected, relative
   bool openings = true;                   ///< false: closed shell only (no cuts, holes, pegs)
   VentPlanOptions vents;                  ///< orientation search and shaking angle α
 };
@@ -52,6 +56,14 @@ struct MoldOpening {
   double socket_outer_diameter_mm = 0;    ///< outside of the socket tube
   double socket_top_z_mm = 0;             ///< height of the socket's rim
   std::size_t covered_vertices = 0;       ///< analysis vertices whose air it takes
+};
+
+/// One connected piece of the printed mold, matched to its layout piece.
+struct MoldPiece {
+  std::int32_t piece = -1;                ///< layout piece (-1: lies on no piece's faces)
+  double volume_ml = 0;                   ///< TPU volume of the component
+  double expected_volume_ml = 0;          ///< the layout piece's expected volume (mold_check.h)
+  double area_cm2 = 0;                    ///< cavity area of the layout piece
 };
 
 /// What run_moldgen made and measured.
@@ -71,9 +83,11 @@ struct MoldResult {
   std::size_t maxima = 0;                 ///< air-trapping maxima in the chosen orientation
   std::size_t most_maxima = 0;            ///< worst sampled orientation
   std::size_t pegs = 0;                   ///< pegs added
-  std::vector<double> piece_volumes_ml;   ///< material of each separate mold piece, largest first
+  std::vector<double> piece_volumes_ml;   ///< material of each mold component, largest first
+  std::vector<MoldPiece> pieces;          ///< every mold component with its layout piece
+  std::vector<CutOpening> cut_openings;   ///< open length of every cut (self-check)
+  std::vector<std::string> check_failures;///< what the self-check found wrong (empty: passed)
   std::size_t welded_faces_removed = 0;   ///< faces gone when welding as single precision
-  std::size_t dropped_fragments = 0;      ///< slivers removed (see min_fragment_mm3)
   std::size_t band_voxels = 0;            ///< active voxels of the fine distance field
   IndexedMesh analysis_surface_mm;        ///< cavity surface the vents were planned on, mesh frame
   VentPlan vent_plan;                     ///< the plan on that surface (mesh frame)
@@ -82,7 +96,8 @@ struct MoldResult {
 };
 
 /// Builds the FlexMold of `mesh_mm` (closed, outward, mm) for `layout`; UsageError for bad
-/// options or a layout made for another mesh, InvalidMesh if the mesh has no inside.
+/// options or a layout made for another mesh, InvalidMesh if the mesh has no inside,
+/// InvalidMold (naming the cut and the place) when options.check and the self-check fails.
 MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options = {});
 
 }  // namespace flexcast

@@ -34,6 +34,8 @@ MoldSummary summarize_mold(const MoldResult& r, const MoldOptions& o, const std:
   s.openings = r.openings;
   s.maxima = r.maxima;
   s.pegs = r.pegs;
+  s.pieces = r.pieces;
+  s.cuts = r.cut_openings;
   return s;
 }
 
@@ -52,6 +54,15 @@ void write_mold_summary(const MoldSummary& s, const std::filesystem::path& path)
                         {"socket_outer_diameter_mm", o.socket_outer_diameter_mm},
                         {"socket_top_z_mm", o.socket_top_z_mm},
                         {"covered_vertices", o.covered_vertices}});
+  nlohmann::json pieces = nlohmann::json::array();
+  for (const MoldPiece& p : s.pieces)
+    pieces.push_back({{"piece", p.piece},
+                      {"volume_ml", p.volume_ml},
+                      {"expected_volume_ml", p.expected_volume_ml},
+                      {"cavity_area_cm2", p.area_cm2}});
+  nlohmann::json cuts = nlohmann::json::array();
+  for (const CutOpening& c : s.cuts)
+    cuts.push_back({{"id", c.cut}, {"length_mm", c.length_mm}, {"open_length_mm", c.open_length_mm}});
   nlohmann::json rotation = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rotation.push_back({s.rotation(i, 0), s.rotation(i, 1), s.rotation(i, 2)});
   const nlohmann::json doc = {{"format", "flexcast.mold/1"},
@@ -68,7 +79,9 @@ void write_mold_summary(const MoldSummary& s, const std::filesystem::path& path)
                               {"rotation_to_mold_frame", rotation},
                               {"openings", openings},
                               {"maxima", s.maxima},
-                              {"pegs", s.pegs}};
+                              {"pegs", s.pegs},
+                              {"pieces", pieces},
+                              {"cuts", cuts}};
   std::filesystem::path temporary = path;
   temporary += ".partial";
   {
@@ -124,6 +137,16 @@ MoldSummary read_mold_summary(const std::filesystem::path& path) {
     }
     s.maxima = get("maxima").get<std::size_t>();
     s.pegs = get("pegs").get<std::size_t>();
+    for (const nlohmann::json& p : doc.value("pieces", nlohmann::json::array()))
+      s.pieces.push_back({p.at("piece").get<std::int32_t>(), p.at("volume_ml").get<double>(),
+                          p.at("expected_volume_ml").get<double>(), p.at("cavity_area_cm2").get<double>()});
+    for (const nlohmann::json& c : doc.value("cuts", nlohmann::json::array())) {
+      CutOpening o;
+      o.cut = c.at("id").get<std::uint32_t>();
+      o.length_mm = c.at("length_mm").get<double>();
+      o.open_length_mm = c.at("open_length_mm").get<double>();
+      s.cuts.push_back(o);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InvalidMesh(path.string() + ": key '" + key + "' missing or malformed: " + e.what());
   }

@@ -28,6 +28,8 @@ struct MoldSummary {
   std::vector<MoldOpening> openings;       ///< pour hole first, then vents
   std::size_t maxima = 0;                  ///< air-trapping maxima before the shaking reduction
   std::size_t pegs = 0;                    ///< pegs on the mold
+  std::vector<MoldPiece> pieces;           ///< every mold component with its layout piece and volume
+  std::vector<CutOpening> cuts;            ///< every cut with its open length (MoldGen's check)
 };
 
 /// The summary of a MoldGen run whose mold was written to `mold_file`.

@@ -68,9 +68,11 @@ int run_moldgen_command(int argc, char** argv, int first) {
                 o.cavity_point_mm.z(), o.hole_diameter_mm, o.socket_diameter_mm, o.covered_vertices);
   std::printf("%zu cuts, %zu pegs; mold %zu vertices, %zu faces; %.1f s\n", layout.cuts.size(), r.pegs,
               r.mold_mm.positions.size(), r.mold_mm.triangles.size(), r.seconds);
-  std::printf("%zu mold piece(s) of TPU:", r.piece_volumes_ml.size());
-  for (double v : r.piece_volumes_ml) std::printf(" %.2f ml", v);
-  std::printf("\n");
+  std::printf("%zu mold piece(s) of TPU:", r.pieces.size());
+  for (const MoldPiece& p : r.pieces) std::printf(" %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
+  double cut_mm = 0, open_mm = 0;
+  for (const CutOpening& c : r.cut_openings) cut_mm += c.length_mm, open_mm += c.open_length_mm;
+  std::printf("\ncuts open along %.1f of %.1f mm\n", open_mm, cut_mm);
   for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
 
   write_mesh(r.mold_mm, out);

@@ -2,3 +2,10 @@
 add_executable(moldgen_bench moldgen_bench.cpp)
 target_link_libraries(moldgen_bench PRIVATE flexcast_support flexcast_mold flexcast_planner)
 target_compile_definitions(moldgen_bench PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# MoldGen's self-check and the tests' independent cut probe on a real layout (issue 23).
+add_executable(moldgen_probe moldgen_probe.cpp ${PROJECT_SOURCE_DIR}/tests/planner/mold/mold_test_support.cpp
+               ${PROJECT_SOURCE_DIR}/tests/planner/helpers/test_meshes.cpp)
+target_include_directories(moldgen_probe PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner)
+target_link_libraries(moldgen_probe PRIVATE flexcast_mold flexcast_planner)
+target_compile_definitions(moldgen_probe PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,6 +4,7 @@ flexcast_gtest(planner_mold_tests
     mold_test_support.cpp
     vent_planner_test.cpp
     mold_generator_test.cpp
+    mold_cuts_test.cpp
     moldgen_command_test.cpp
   LIBS flexcast_mold flexcast_planner)
 add_dependencies(planner_mold_tests flexmold)

@@ -41,7 +41,7 @@ Eigen::Vector3d to_mesh_frame(const MoldResult& r, const Eigen::Vector3d& p) { r
 
 TEST(MoldGenerator, MoldIsClosedManifoldOrientedAndFreeOfSelfIntersections) {
   const MoldResult& r = sphere_case().result;
-  EXPECT_NEAR(r.voxel_mm, 0.25, 1e-12) << r.voxel_reason;
+  EXPECT_NEAR(r.voxel_mm, 0.3 / 1.8, 1e-12) << r.voxel_reason;
   const MeshCheckResult check = run_mesh_check(r.mold_mm);
   EXPECT_TRUE(check.watertight);
   EXPECT_TRUE(check.manifold);
@@ -147,6 +147,7 @@ TEST(MoldGenerator, CavityVolumeEqualsMeshVolumeWithinHalfAPercent) {
   // The printed cavity: mesh the closed shell and measure its inner wall.
   MoldOptions closed = c.options;
   closed.openings = false;
+  closed.check = false;  // a closed shell: outer wall and cavity wall are two surfaces
   closed.vents.directions = 50;
   const MoldResult shell = run_moldgen(c.mesh, c.layout, closed);
   std::size_t count = 0;
@@ -169,6 +170,7 @@ TEST(MoldGenerator, EveryAirTrapIsReachedByAVentOrThePourHole) {
   options.voxel_mm = 0.6;
   options.shell_thickness_mm = 2.0;
   options.vents.directions = 1000;
+  options.check = false;  // overlapping boxes: no piece volume to expect
   const MoldResult r = run_moldgen(urchin, testing::make_layout(urchin, {}), options);
   ASSERT_GE(r.openings.size(), 2u) << "arms rising away from the centre need vents";
   EXPECT_EQ(r.openings.size(), 1 + r.vent_plan.vent_vertices.size());
@@ -224,7 +226,7 @@ TEST(MoldGenerator, CutsMeetingAtAJunctionSplitTheMoldIntoPiecesAndStayManifold)
   }
   MoldOptions options;
   options.vents.directions = 200;
-  const MoldResult r = run_moldgen(mesh, testing::make_layout(mesh, cuts), options);
+  const MoldResult r = run_moldgen(mesh, testing::make_layout_with_pieces(mesh, cuts), options);
   const MeshCheckResult check = run_mesh_check(r.mold_mm, {.find_self_intersections = false});
   EXPECT_TRUE(check.watertight);
   EXPECT_TRUE(check.manifold);

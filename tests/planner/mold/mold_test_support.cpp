@@ -6,6 +6,8 @@
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <map>
+#include <unordered_map>
 
 #include "helpers/test_meshes.h"
 
@@ -149,6 +151,244 @@ std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t*
   }
   if (count) *count = next;
   return out;
+}
+
+}  // namespace flexcast::testing
+
+namespace flexcast::testing {
+namespace {
+
+std::uint64_t undirected(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+// Closest point on a triangle by projecting onto the plane and, when outside, onto the edges.
+Eigen::Vector3d nearest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double n2 = n.squaredNorm();
+  if (n2 > 0) {
+    const Eigen::Vector3d x = p - n * ((p - a).dot(n) / n2);
+    const double u = (b - x).cross(c - x).dot(n), v = (c - x).cross(a - x).dot(n), w = (a - x).cross(b - x).dot(n);
+    if (u >= 0 && v >= 0 && w >= 0) return x;
+  }
+  Eigen::Vector3d best = a;
+  for (const auto& [s, e] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+    const Eigen::Vector3d d = e - s;
+    const double len2 = d.squaredNorm();
+    const Eigen::Vector3d x = s + (len2 > 0 ? std::clamp((p - s).dot(d) / len2, 0.0, 1.0) : 0.0) * d;
+    if ((x - p).squaredNorm() < (best - p).squaredNorm()) best = x;
+  }
+  return best;
+}
+
+// Mold faces bucketed in 1 mm cells, only those near the cuts.
+class MoldFaces {
+ public:
+  MoldFaces(const IndexedMesh& mold, const std::vector<Eigen::Vector3d>& near_points, double reach_mm)
+      : mold_(mold) {
+    std::unordered_map<std::int64_t, char> wanted;
+    for (const Eigen::Vector3d& p : near_points) {
+      const Eigen::Vector3i c = cell(p);
+      const int r = static_cast<int>(std::ceil(reach_mm)) + 1;
+      for (int x = -r; x <= r; ++x)
+        for (int y = -r; y <= r; ++y)
+          for (int z = -r; z <= r; ++z) wanted[key(c + Eigen::Vector3i(x, y, z))] = 1;
+    }
+    for (std::uint32_t f = 0; f < mold.triangles.size(); ++f) {
+      const Triangle& t = mold.triangles[f];
+      const Eigen::Vector3d lo = mold.positions[t[0]].cwiseMin(mold.positions[t[1]]).cwiseMin(mold.positions[t[2]]);
+      const Eigen::Vector3d hi = mold.positions[t[0]].cwiseMax(mold.positions[t[1]]).cwiseMax(mold.positions[t[2]]);
+      const Eigen::Vector3i a = cell(lo), b = cell(hi);
+      for (int x = a.x(); x <= b.x(); ++x)
+        for (int y = a.y(); y <= b.y(); ++y)
+          for (int z = a.z(); z <= b.z(); ++z)
+            if (wanted.count(key({x, y, z}))) cells_[key({x, y, z})].push_back(f);
+    }
+  }
+  // True when p is inside the solid: behind the plane of the nearest face (of the faces about as
+  // near, the one seen most squarely decides, which settles points nearest an edge or corner).
+  bool inside(const Eigen::Vector3d& p) const {
+    double best = 1e18, best_dot = 0;
+    const Eigen::Vector3i c = cell(p);
+    for (int x = -2; x <= 2; ++x)
+      for (int y = -2; y <= 2; ++y)
+        for (int z = -2; z <= 2; ++z) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(x, y, z)));
+          if (it == cells_.end()) continue;
+          for (std::uint32_t f : it->second) {
+            const Triangle& t = mold_.triangles[f];
+            const Eigen::Vector3d &a = mold_.positions[t[0]], &b = mold_.positions[t[1]], &cc = mold_.positions[t[2]];
+            const Eigen::Vector3d q = nearest_on_triangle(p, a, b, cc);
+            const double d = (p - q).norm();
+            const Eigen::Vector3d n = (b - a).cross(cc - a).normalized();
+            const double dot = d > 0 ? (p - q).dot(n) / d : 0;
+            if (d < best - 1e-9 || (d < best + 1e-9 && std::abs(dot) > std::abs(best_dot))) best = d, best_dot = dot;
+          }
+        }
+    return best_dot < 0;
+  }
+
+ private:
+  static Eigen::Vector3i cell(const Eigen::Vector3d& p) {
+    return {static_cast<int>(std::floor(p.x())), static_cast<int>(std::floor(p.y())), static_cast<int>(std::floor(p.z()))};
+  }
+  static std::int64_t key(const Eigen::Vector3i& c) {
+    constexpr std::int64_t o = 1 << 20;
+    return ((c.x() + o) << 42) | ((c.y() + o) << 21) | (c.z() + o);
+  }
+  const IndexedMesh& mold_;
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
+};
+
+}  // namespace
+
+CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh_mm,
+                    const CutLayout& layout, double wall_mm) {
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normal;
+  for (const Triangle& t : mesh_mm.triangles) {
+    const Eigen::Vector3d n =
+        (mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]]).cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]]).normalized();
+    for (int k = 0; k < 3; ++k) {
+      auto [it, added] = edge_normal.emplace(undirected(t[k], t[(k + 1) % 3]), n);
+      if (!added) it->second = (it->second + n).normalized();
+    }
+  }
+  struct Station {
+    std::uint32_t cut;
+    Eigen::Vector3d q;
+    double length;
+    std::array<Eigen::Vector3d, 3> probes;
+  };
+  std::vector<Station> stations;
+  std::vector<Eigen::Vector3d> near;
+  for (const Cut& cut : layout.cuts)
+    for (std::size_t i = 1; i < cut.vertices.size(); ++i) {
+      const Eigen::Vector3d a = mesh_mm.positions[cut.vertices[i - 1]], b = mesh_mm.positions[cut.vertices[i]];
+      const Eigen::Vector3d n = edge_normal.at(undirected(cut.vertices[i - 1], cut.vertices[i]));
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.5)));
+      for (int j = 0; j < steps; ++j) {
+        const Eigen::Vector3d q = a + ((j + 0.5) / steps) * (b - a);
+        Station s{cut.id, q, (b - a).norm() / steps, {}};
+        for (int k = 0; k < 3; ++k) s.probes[k] = rotation * (q + (0.25 * (k + 1)) * wall_mm * n);
+        stations.push_back(s);
+        near.push_back(rotation * q);
+      }
+    }
+  const MoldFaces faces(mold_mm, near, wall_mm + 2);
+  CutProbe out;
+  for (const Station& s : stations) {
+    ++out.stations;
+    out.length_mm += s.length;
+    int closed_at = 0;
+    for (int k = 2; k >= 0; --k)
+      if (faces.inside(s.probes[k])) closed_at = k + 1;
+    if (closed_at == 0) {
+      out.open_mm += s.length;
+      continue;
+    }
+    if (out.closed_stations++ == 0) {
+      out.first_closed_cut = s.cut;
+      out.first_closed_mm = s.q;
+    }
+    out.closed_mm.push_back(s.q);
+    out.closed_depth.push_back(closed_at);
+  }
+  return out;
+}
+
+bool open_through_wall(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& point_mm,
+                       const Eigen::Vector3d& normal, double wall_mm) {
+  const MoldFaces faces(mold_mm, {rotation * point_mm}, wall_mm + 2);
+  for (int k = 1; k <= 3; ++k)
+    if (faces.inside(rotation * (point_mm + 0.25 * k * wall_mm * normal.normalized()))) return false;
+  return true;
+}
+
+IndexedMesh make_grid_cube(double size_mm, int n) {
+  IndexedMesh mesh;
+  std::map<std::array<int, 3>, std::uint32_t> index;
+  auto vertex = [&](std::array<int, 3> c) {
+    const auto [it, added] = index.emplace(c, static_cast<std::uint32_t>(mesh.positions.size()));
+    if (added) mesh.positions.push_back(size_mm / n * Eigen::Vector3d(c[0], c[1], c[2]));
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side <= 1; ++side) {
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          auto at = [&](int a, int b) {
+            std::array<int, 3> c{};
+            c[axis] = side * n, c[u] = a, c[w] = b;
+            return vertex(c);
+          };
+          const std::uint32_t v00 = at(i, j), v10 = at(i + 1, j), v01 = at(i, j + 1), v11 = at(i + 1, j + 1);
+          if (side == 1) {
+            mesh.triangles.push_back({v00, v10, v11});
+            mesh.triangles.push_back({v00, v11, v01});
+          } else {
+            mesh.triangles.push_back({v00, v11, v10});
+            mesh.triangles.push_back({v00, v01, v11});
+          }
+        }
+    }
+  return mesh;
+}
+
+IndexedMesh make_uv_sphere(double radius_mm, int rings, int segments) {
+  IndexedMesh mesh;
+  mesh.positions.push_back({0, 0, radius_mm});
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const double theta = M_PI * r / rings, phi = 2 * M_PI * s / segments;
+      mesh.positions.push_back(radius_mm *
+                               Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  const auto south = static_cast<std::uint32_t>(mesh.positions.size());
+  mesh.positions.push_back({0, 0, -radius_mm});
+  auto at = [&](int r, int s) { return static_cast<std::uint32_t>(1 + (r - 1) * segments + (s % segments)); };
+  for (int s = 0; s < segments; ++s) {
+    mesh.triangles.push_back({0, at(1, s), at(1, s + 1)});
+    mesh.triangles.push_back({south, at(rings - 1, s + 1), at(rings - 1, s)});
+    for (int r = 1; r + 1 < rings; ++r) {
+      mesh.triangles.push_back({at(r, s), at(r + 1, s), at(r + 1, s + 1)});
+      mesh.triangles.push_back({at(r, s), at(r + 1, s + 1), at(r, s + 1)});
+    }
+  }
+  return mesh;
+}
+
+CutLayout make_layout_with_pieces(const IndexedMesh& mesh_mm, const std::vector<std::vector<std::uint32_t>>& cut_paths) {
+  CutLayout layout = make_layout(mesh_mm, cut_paths);
+  std::unordered_map<std::uint64_t, char> cut_edge;
+  for (const auto& path : cut_paths)
+    for (std::size_t i = 1; i < path.size(); ++i) cut_edge[undirected(path[i - 1], path[i])] = 1;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
+  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      faces_of_edge[undirected(mesh_mm.triangles[f][k], mesh_mm.triangles[f][(k + 1) % 3])].push_back(f);
+  std::vector<std::int32_t> piece(mesh_mm.triangles.size(), -1);
+  std::int32_t pieces = 0;
+  for (std::uint32_t seed = 0; seed < piece.size(); ++seed) {
+    if (piece[seed] >= 0) continue;
+    std::vector<std::uint32_t> stack{seed};
+    piece[seed] = pieces;
+    while (!stack.empty()) {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const std::uint64_t e = undirected(mesh_mm.triangles[f][k], mesh_mm.triangles[f][(k + 1) % 3]);
+        if (cut_edge.count(e)) continue;
+        for (std::uint32_t g : faces_of_edge[e])
+          if (piece[g] < 0) piece[g] = pieces, stack.push_back(g);
+      }
+    }
+    ++pieces;
+  }
+  layout.piece_of_face = piece;
+  layout.pieces = static_cast<std::size_t>(pieces);
+  return layout;
 }
 
 }  // namespace flexcast::testing

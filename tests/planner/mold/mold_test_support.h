@@ -38,3 +38,41 @@ bool inside_by_ray(const IndexedMesh& mesh, const std::vector<std::uint32_t>& fa
 std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t* count);
 
 }  // namespace flexcast::testing
+
+namespace flexcast::testing {
+
+/// How much of a layout's cuts a printed mold really opens, measured on the mold mesh alone.
+struct CutProbe {
+  double length_mm = 0;                 ///< probed cut length
+  double open_mm = 0;                   ///< of which open at a quarter, half and three quarters of the wall
+  std::size_t stations = 0;             ///< probe stations (every 0.5 mm along every cut)
+  std::size_t closed_stations = 0;      ///< stations with a probe inside the mold solid
+  std::uint32_t first_closed_cut = 0;   ///< cut of the first closed station
+  Eigen::Vector3d first_closed_mm{0, 0, 0};  ///< its position on the cut, mesh frame
+  std::vector<Eigen::Vector3d> closed_mm;    ///< every closed station's position, mesh frame
+  std::vector<int> closed_depth;             ///< its first closed depth (1, 2, 3 quarters)
+};
+
+/// Probes every cut of `layout` on `mold_mm` (casting frame, `rotation` from the mesh frame):
+/// from points on the cut, along the normal of the mesh edge they lie on, points a quarter, half
+/// and three quarters of `wall_mm` deep must lie outside the mold solid (the side of the nearest
+/// mold face they are on decides). Independent of MoldGen's code: mold faces and mesh edges only.
+CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh_mm,
+                    const CutLayout& layout, double wall_mm);
+
+/// True when, from `point_mm` on the cavity surface (mesh frame), points a quarter, half and
+/// three quarters of `wall_mm` out along `normal` all lie outside the mold solid.
+bool open_through_wall(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& point_mm,
+                       const Eigen::Vector3d& normal, double wall_mm);
+
+/// Cube of side `size_mm` from the origin, every face an n x n grid of squares (two triangles).
+IndexedMesh make_grid_cube(double size_mm, int n);
+
+/// Latitude-longitude sphere with `rings` (even) rings and `segments` per ring; the equator is
+/// the ring of vertices at z = 0.
+IndexedMesh make_uv_sphere(double radius_mm, int rings, int segments);
+
+/// Layout whose pieces are the face regions the cuts separate (flood fill across uncut edges).
+CutLayout make_layout_with_pieces(const IndexedMesh& mesh_mm, const std::vector<std::vector<std::uint32_t>>& cut_paths);
+
+}  // namespace flexcast::testing

@@ -1,0 +1,70 @@
+// MoldGen on a mesh and its cut layout with the self-check reported instead of thrown, plus the
+// tests' independent probe of the cuts on the mold mesh: the numbers behind issue 23. By hand:
+//   build/bench/planner/mold/moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM]
+//   build/bench/planner/mold/moldgen_probe --mold flexmold.stl flexmold.json CUT_LAYOUT.json MESH
+// (the second form probes a mold written earlier, e.g. by an older flexmold).
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "io/cut_layout.h"
+#include "io/mesh_reader.h"
+#include "mold/mold_generator.h"
+#include "mold/mold_summary.h"
+#include "mold/mold_test_support.h"
+
+namespace {
+
+using namespace flexcast;
+
+void print_probe(const IndexedMesh& mold, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh,
+                 const CutLayout& layout, double wall_mm) {
+  const testing::CutProbe p = testing::probe_cuts(mold, rotation, mesh, layout, wall_mm);
+  std::printf("independent probe: %.1f of %.1f mm open (%.2f %% closed, %zu of %zu stations)", p.open_mm, p.length_mm,
+              100 * (1 - p.open_mm / p.length_mm), p.closed_stations, p.stations);
+  if (p.closed_stations)
+    std::printf(", first closed on cut %u at %.2f %.2f %.2f mm", p.first_closed_cut, p.first_closed_mm.x(),
+                p.first_closed_mm.y(), p.first_closed_mm.z());
+  std::printf("\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 6 && std::string(argv[1]) == "--mold") {
+    const IndexedMesh mold = read_mesh(argv[2]).mesh;
+    const MoldSummary summary = read_mold_summary(argv[3]);
+    const CutLayout layout = read_cut_layout(argv[4]);
+    IndexedMesh mesh = read_mesh(argv[5]).mesh;
+    scale_in_place(mesh, layout.scale_to_mm);
+    print_probe(mold, summary.rotation, mesh, layout, summary.shell_thickness_mm);
+    return 0;
+  }
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM]\n");
+    return 1;
+  }
+  const CutLayout layout = read_cut_layout(argv[1]);
+  IndexedMesh mesh = read_mesh(argv[2]).mesh;
+  scale_in_place(mesh, layout.scale_to_mm);
+  MoldOptions options;
+  options.check = false;
+  if (argc > 3) options.voxel_mm = std::atof(argv[3]);
+  const MoldResult r = run_moldgen(mesh, layout, options);
+  std::printf("voxel %.3f mm, %zu cuts, %zu pegs, %zu faces, %.1f s\n", r.voxel_mm, layout.cuts.size(), r.pegs,
+              r.mold_mm.triangles.size(), r.seconds);
+  double length = 0, open = 0;
+  for (const CutOpening& c : r.cut_openings) length += c.length_mm, open += c.open_length_mm;
+  std::printf("self-check: %.1f of %.1f mm open (%.2f %% closed)\n", open, length, 100 * (1 - open / length));
+  for (const MoldPiece& p : r.pieces)
+    std::printf("  component: piece %d, %.3f ml, expected %.3f ml (%+.1f %%), area x wall %.3f ml\n", p.piece,
+                p.volume_ml, p.expected_volume_ml, 100 * (p.volume_ml / p.expected_volume_ml - 1),
+                p.area_cm2 * 100 * options.shell_thickness_mm / 1000);
+  for (std::size_t i = 0; i < r.check_failures.size() && i < 12; ++i) std::printf("  %s\n", r.check_failures[i].c_str());
+  if (r.check_failures.size() > 12) std::printf("  ... %zu more\n", r.check_failures.size() - 12);
+  print_probe(r.mold_mm, r.rotation, mesh, layout, options.shell_thickness_mm);
+  return 0;
+}

@@ -1,0 +1,261 @@
+#include "mold/cut_sheet.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <unordered_map>
+
+#include "errors.h"
+
+namespace flexcast {
+
+using mold_detail::closest_on_triangle;
+using mold_detail::inflate;
+
+namespace {
+
+constexpr double kSubQuadMm = 0.5;  // sheet quads along the polyline, at most
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+// Unit normal of every edge: the mean of its two faces' normals.
+std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normals(const IndexedMesh& mesh) {
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> out;
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3d n =
+        (mesh.positions[t[1]] - mesh.positions[t[0]]).cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    if (n.norm() == 0) continue;
+    for (int k = 0; k < 3; ++k)
+      out.try_emplace(edge_key(t[k], t[(k + 1) % 3]), Eigen::Vector3d::Zero()).first->second += n.normalized();
+  }
+  for (auto& [key, n] : out)
+    if (n.norm() > 0) n.normalize();
+  return out;
+}
+constexpr double kMaxFillAngle = 0.75 * std::numbers::pi;  // sheets meeting at less get a sector fill
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> angle_weighted_normals(const IndexedMesh& mesh) {
+  std::vector<Eigen::Vector3d> normals(mesh.positions.size(), Eigen::Vector3d::Zero());
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3d n =
+        (mesh.positions[t[1]] - mesh.positions[t[0]]).cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    if (n.norm() == 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d e1 = mesh.positions[t[(k + 1) % 3]] - mesh.positions[t[k]];
+      const Eigen::Vector3d e2 = mesh.positions[t[(k + 2) % 3]] - mesh.positions[t[k]];
+      const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+      normals[t[k]] += angle * n.normalized();
+    }
+  }
+  for (Eigen::Vector3d& n : normals)
+    if (n.norm() > 0) n.normalize();
+  return normals;
+}
+
+CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout, const DistanceField& field,
+                     const Eigen::Vector3d& up, const std::vector<SheetSocket>& sockets,
+                     const CutSheetOptions& options)
+    : options_(options), up_(up.normalized()), sockets_(sockets), grid_(1.5), sector_grid_(2.0) {
+  tan_half_ = std::tan(0.5 * options.angle_deg * std::numbers::pi / 180.0);
+  max_half_width_ = half_width(options.wall_mm + options.voxel_mm);
+  const std::vector<Eigen::Vector3d> normals = angle_weighted_normals(mesh_mm);
+  const std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normal = edge_normals(mesh_mm);
+  for (const Cut& cut : layout.cuts) {
+    const auto direction_at = [&](std::size_t i) -> Eigen::Vector3d {
+      if (i < cut.vertices.size() && cut.vertices[i] < normals.size()) return normals[cut.vertices[i]];
+      return field.gradient(cut.points_mm[i]);
+    };
+    std::vector<Ruling> rulings{make_ruling(cut.points_mm.front(), direction_at(0), field)};
+    for (std::size_t i = 1; i < cut.points_mm.size(); ++i) {
+      const Eigen::Vector3d a = cut.points_mm[i - 1], b = cut.points_mm[i];
+      const Eigen::Vector3d da = direction_at(i - 1), db = direction_at(i);
+      Eigen::Vector3d mid = (da + db).normalized();
+      if (i < cut.vertices.size()) {
+        const auto it = edge_normal.find(edge_key(cut.vertices[i - 1], cut.vertices[i]));
+        if (it != edge_normal.end()) mid = it->second;
+      }
+      // Vertex normal, edge normal at the middle, vertex normal: perpendicular to the surface
+      // along the edge, and shared with every other cut at the vertices.
+      const int n = 2 * std::max(1, static_cast<int>(std::ceil(0.5 * (b - a).norm() / kSubQuadMm)));
+      for (int j = 1; j <= n; ++j) {
+        const double f = static_cast<double>(j) / n;
+        const Eigen::Vector3d d = f <= 0.5 ? (1 - 2 * f) * da + 2 * f * mid : (2 - 2 * f) * mid + (2 * f - 1) * db;
+        rulings.push_back(j == n ? make_ruling(b, db, field) : make_ruling((1 - f) * a + f * b, d, field));
+        rulings.back().vertex = j == n ? static_cast<std::int64_t>(i) : -1;
+      }
+    }
+    rulings.front().vertex = 0;
+    for (const Ruling& r : rulings)
+      if (r.length >= options.max_ruling_walls * options.wall_mm) {
+        stuck_cuts_.push_back(cut.id);
+        break;
+      }
+    add_rise(rulings);
+    for (std::size_t i = 1; i < rulings.size(); ++i) add_quad(rulings[i - 1], rulings[i]);
+    cut_ids_.push_back(cut.id);
+    rulings_.push_back(std::move(rulings));
+  }
+  for (std::uint32_t i = 0; i < triangles_.size(); ++i) {
+    const auto& c = triangles_[i].corner;
+    const Box3 box{c[0].cwiseMin(c[1]).cwiseMin(c[2]), c[0].cwiseMax(c[1]).cwiseMax(c[2])};
+    grid_.insert(inflate(box, max_half_width_ + options.voxel_mm), i);
+  }
+  add_sectors(layout);
+}
+
+// Along the vertex normal until out of the wall (or back inside the object across a crevice).
+CutSheets::Ruling CutSheets::make_ruling(const Eigen::Vector3d& q, const Eigen::Vector3d& normal,
+                                         const DistanceField& field) const {
+  const double t = options_.wall_mm, v = options_.voxel_mm;
+  Ruling r{q, normal.normalized(), 0, 0, 0, -1};
+  const double step = 0.5 * v, cap = options_.max_ruling_walls * t;
+  for (double h = step; h < cap; h += step) {
+    const double phi = field.signed_distance_mm(q + h * r.d);
+    if (phi > t + v || (h > 4 * step && phi < -step)) {
+      r.length = h + v;
+      return r;
+    }
+  }
+  r.length = cap;
+  return r;
+}
+
+// A ruling whose wall exit lies under a socket (within its radius plus a quad, so the quads to
+// its neighbours cover the whole socket; not lower than the socket's foot, a wall under its
+// base, by more than its radius) rises to the socket's top.
+void CutSheets::add_rise(std::vector<Ruling>& rulings) const {
+  const double reach = kSubQuadMm + options_.voxel_mm;
+  for (std::size_t i = 0; i < rulings.size(); ++i) {
+    const Eigen::Vector3d knee = rulings[i].q + rulings[i].length * rulings[i].d;
+    for (const SheetSocket& s : sockets_) {
+      const Eigen::Vector3d rel = knee - s.base_mm;
+      const double vertical = rel.dot(up_), radial = (rel - vertical * up_).norm();
+      const bool under = vertical < s.height_mm && vertical > -(options_.wall_mm + s.radius_mm);
+      if (!under || radial >= s.radius_mm + reach + options_.voxel_mm) continue;
+      rulings[i].rise = std::max(rulings[i].rise, s.height_mm - vertical + options_.voxel_mm);
+      rulings[i].drop = std::max(rulings[i].drop, vertical + s.depth_mm + options_.voxel_mm);
+    }
+  }
+}
+
+// Two triangles between neighbouring rulings below the knee, two more above it.
+void CutSheets::add_quad(const Ruling& s0, const Ruling& s1) {
+  if ((s1.q - s0.q).norm() == 0) return;
+  const double below = -2 * options_.voxel_mm;  // sheets start under the inner surface
+  const Eigen::Vector3d a = s0.q + below * s0.d, b = s0.q + s0.length * s0.d;
+  const Eigen::Vector3d c = s1.q + below * s1.d, d = s1.q + s1.length * s1.d;
+  triangles_.push_back({{a, c, d}, {below, below, s1.length}});
+  triangles_.push_back({{a, d, b}, {below, s1.length, s0.length}});
+  if (s0.rise <= 0 && s1.rise <= 0) return;
+  const Eigen::Vector3d b2 = b + s0.rise * up_, d2 = d + s1.rise * up_;
+  triangles_.push_back({{b, d, d2}, {s0.length, s1.length, s1.length + s1.rise}});
+  triangles_.push_back({{b, d2, b2}, {s0.length, s1.length + s1.rise, s0.length + s0.rise}});
+  const Eigen::Vector3d b3 = b - s0.drop * up_, d3 = d - s1.drop * up_;
+  const double top = options_.wall_mm + options_.voxel_mm;  // full width below the knee too
+  triangles_.push_back({{b, d3, d}, {top, top, top}, true});
+  triangles_.push_back({{b, b3, d3}, {top, top, top}, true});
+}
+
+// At every polyline vertex, the directions of all cut segments leaving it, in angular order
+// around its ruling; every pair of neighbours closer than kMaxFillAngle gets a sector fill.
+void CutSheets::add_sectors(const CutLayout& layout) {
+  struct Leg {
+    Eigen::Vector3d dir;
+    double length;
+  };
+  std::map<std::int64_t, std::pair<Ruling, std::vector<Leg>>> at_vertex;
+  for (std::size_t k = 0; k < rulings_.size(); ++k) {
+    const Cut& cut = layout.cuts[k];
+    const std::vector<Ruling>& rs = rulings_[k];
+    for (std::size_t i = 0; i < rs.size(); ++i) {
+      if (rs[i].vertex < 0) continue;
+      const auto v = static_cast<std::size_t>(rs[i].vertex);
+      const std::int64_t key =
+          v < cut.vertices.size() ? cut.vertices[v] : -1 - static_cast<std::int64_t>(k * 1000000 + v);
+      auto& entry = at_vertex.try_emplace(key, rs[i], std::vector<Leg>{}).first->second;
+      for (std::size_t j : {v - 1, v + 1}) {
+        if (j >= cut.points_mm.size()) continue;
+        const double len = (cut.points_mm[j] - rs[i].q).norm();
+        if (len > 0) entry.second.push_back({(cut.points_mm[j] - rs[i].q) / len, len});
+      }
+    }
+  }
+  for (const auto& [key, entry] : at_vertex) {
+    const Ruling& r = entry.first;
+    std::vector<std::pair<double, Leg>> legs;
+    const Eigen::Vector3d b1 = r.d.unitOrthogonal(), b2 = r.d.cross(b1);
+    for (const Leg& leg : entry.second) {
+      const Eigen::Vector3d e = leg.dir - leg.dir.dot(r.d) * r.d;
+      if (e.norm() < 1e-9) continue;
+      legs.push_back({std::atan2(e.dot(b2), e.dot(b1)), {e.normalized(), leg.length}});
+    }
+    if (legs.size() < 2) continue;
+    std::sort(legs.begin(), legs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (std::size_t i = 0; i < legs.size(); ++i) {
+      const auto& [a0, l0] = legs[i];
+      const auto& [a1, l1] = legs[(i + 1) % legs.size()];
+      const double theta = std::fmod(a1 - a0 + 4 * std::numbers::pi, 2 * std::numbers::pi);
+      if (theta >= kMaxFillAngle || theta < 1e-6) continue;
+      Sector s{r.q, r.d, r.d.cross(l0.dir), r.d.cross(l1.dir), 0.5 / std::sin(0.5 * theta),
+               std::min(l0.length, l1.length), r.length};
+      if (s.n1.dot(l1.dir) < 0) s.n1 = -s.n1;
+      if (s.n2.dot(l0.dir) < 0) s.n2 = -s.n2;
+      s.n1.normalize(), s.n2.normalize();
+      const double radius = std::min(s.radius_cap, (2 * max_half_width_ + 2 * options_.voxel_mm) * s.inv_two_sin);
+      const Eigen::Vector3d top = r.q + r.length * r.d;
+      sector_grid_.insert(inflate({r.q.cwiseMin(top), r.q.cwiseMax(top)}, radius + options_.voxel_mm),
+                          static_cast<std::uint32_t>(sectors_.size()));
+      sectors_.push_back(s);
+    }
+  }
+}
+
+// Positive inside the wedge between the two sheets, out to where the solid between them is two
+// voxels thick at that height.
+double CutSheets::sector_value(const Sector& s, const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d rel = p - s.q;
+  const double h = rel.dot(s.d);
+  const Eigen::Vector3d w = rel - h * s.d;
+  const double radius = std::min(s.radius_cap, (2 * half_width(h) + 2 * options_.voxel_mm) * s.inv_two_sin);
+  return std::min({w.dot(s.n1), w.dot(s.n2), radius - w.norm(), h + 2 * options_.voxel_mm, s.length - h});
+}
+
+double CutSheets::half_width(double height_mm) const {
+  return 0.5 * options_.gap_mm + std::clamp(height_mm, 0.0, options_.wall_mm + options_.voxel_mm) * tan_half_;
+}
+
+double CutSheets::slot_value(const Eigen::Vector3d& p, double phi) const {
+  double best = -1e9;
+  if (const std::vector<std::uint32_t>* near = grid_.near(p))
+    for (std::uint32_t id : *near) {
+      const SheetTriangle& tri = triangles_[id];
+      Eigen::Vector3d w;
+      const Eigen::Vector3d c = closest_on_triangle(p, tri.corner[0], tri.corner[1], tri.corner[2], &w);
+      const double value = half_width(w.dot(tri.height)) - (p - c).norm();
+      best = std::max(best, tri.outside_wall ? std::min(value, phi - options_.wall_mm) : value);
+    }
+  if (const std::vector<std::uint32_t>* near = sector_grid_.near(p))
+    for (std::uint32_t id : *near) best = std::max(best, sector_value(sectors_[id], p));
+  return best;
+}
+
+std::vector<SheetProbe> CutSheets::probes() const {
+  std::vector<SheetProbe> out;
+  for (std::size_t k = 0; k < rulings_.size(); ++k) {
+    double along = 0;
+    for (std::size_t i = 0; i < rulings_[k].size(); ++i) {
+      const Ruling& r = rulings_[k][i];
+      if (i > 0) along += (r.q - rulings_[k][i - 1].q).norm();
+      for (double depth : {0.05, 0.25, 0.5, 0.75}) out.push_back({cut_ids_[k], along, depth, r.q + depth * r.length * r.d});
+      if (r.rise > 0) out.push_back({cut_ids_[k], along, 1.5, r.q + r.length * r.d + 0.5 * r.rise * up_});
+    }
+  }
+  return out;
+}
+
+}  // namespace flexcast

@@ -1,0 +1,236 @@
+#include "mold/mold_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <numeric>
+#include <unordered_map>
+
+#include "mold/mold_geometry.h"
+
+namespace flexcast {
+namespace {
+
+using mold_detail::closest_on_triangle;
+using mold_detail::inflate;
+using mold_detail::PrimitiveGrid;
+
+// Nearest face of a mesh to a point within `reach_mm` of it (a hash grid of face boxes).
+class FaceLocator {
+ public:
+  FaceLocator(const IndexedMesh& mesh, double reach_mm) : mesh_(mesh), grid_(std::max(1.0, 2 * reach_mm)) {
+    for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
+      const Triangle& t = mesh.triangles[f];
+      const Eigen::Vector3d &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+      grid_.insert(inflate({a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)}, reach_mm), f);
+    }
+  }
+  std::int64_t nearest(const Eigen::Vector3d& p) const {
+    const std::vector<std::uint32_t>* near = grid_.near(p);
+    if (!near) return -1;
+    double best = std::numeric_limits<double>::max();
+    std::int64_t face = -1;
+    for (std::uint32_t f : *near) {
+      const Triangle& t = mesh_.triangles[f];
+      Eigen::Vector3d w;
+      const double d =
+          (p - closest_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]], &w))
+              .squaredNorm();
+      if (d < best) best = d, face = f;
+    }
+    return face;
+  }
+
+ private:
+  const IndexedMesh& mesh_;
+  PrimitiveGrid grid_;
+};
+
+std::vector<std::uint32_t> vertex_components(const IndexedMesh& mesh, std::size_t* count) {
+  std::vector<std::uint32_t> parent(mesh.positions.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Triangle& t : mesh.triangles) {
+    parent[find(t[1])] = find(t[0]);
+    parent[find(t[2])] = find(t[0]);
+  }
+  std::vector<std::uint32_t> label(mesh.positions.size(), 0);
+  std::unordered_map<std::uint32_t, std::uint32_t> index;
+  for (const Triangle& t : mesh.triangles) index.emplace(find(t[0]), static_cast<std::uint32_t>(index.size()));
+  for (std::uint32_t v = 0; v < mesh.positions.size(); ++v) {
+    const auto it = index.find(find(v));
+    label[v] = it == index.end() ? std::numeric_limits<std::uint32_t>::max() : it->second;
+  }
+  *count = index.size();
+  return label;
+}
+
+std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
+  return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+double corner_angle(const IndexedMesh& m, const Triangle& t, int k) {
+  const Eigen::Vector3d e1 = m.positions[t[(k + 1) % 3]] - m.positions[t[k]];
+  const Eigen::Vector3d e2 = m.positions[t[(k + 2) % 3]] - m.positions[t[k]];
+  return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+}
+
+// Steiner terms per piece: area, integrated mean curvature (edges), Gaussian curvature (vertices).
+void curvature_terms(const IndexedMesh& m, const std::vector<std::int32_t>& piece, std::size_t pieces,
+                     std::vector<double>* area, std::vector<double>* mean, std::vector<double>* gauss) {
+  area->assign(pieces, 0), mean->assign(pieces, 0), gauss->assign(pieces, 0);
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
+  std::vector<Eigen::Vector3d> normal(m.triangles.size());
+  std::vector<double> angle_sum(m.positions.size(), 0);
+  for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
+    const Triangle& t = m.triangles[f];
+    const Eigen::Vector3d n = (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
+    (*area)[piece[f]] += 0.5 * n.norm();
+    normal[f] = n.normalized();
+    for (int k = 0; k < 3; ++k) {
+      faces_of_edge[edge_key(t[k], t[(k + 1) % 3])].push_back(f);
+      angle_sum[t[k]] += corner_angle(m, t, k);
+    }
+  }
+  for (const auto& [key, faces] : faces_of_edge) {
+    if (faces.size() != 2) continue;
+    const Eigen::Vector3d a = m.positions[key >> 32], b = m.positions[key & 0xffffffffu];
+    const Eigen::Vector3d &n0 = normal[faces[0]], &n1 = normal[faces[1]];
+    const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
+    // Convex when the other face's far corner lies below this face's plane.
+    const Triangle& t1 = m.triangles[faces[1]];
+    Eigen::Vector3d far = m.positions[t1[0]];
+    for (int k = 0; k < 3; ++k)
+      if (t1[k] != (key >> 32) && t1[k] != (key & 0xffffffffu)) far = m.positions[t1[k]];
+    const double sign = (far - a).dot(n0) <= 0 ? 1.0 : -1.0;
+    for (std::uint32_t f : faces) (*mean)[piece[f]] += 0.25 * (b - a).norm() * sign * angle;
+  }
+  for (std::uint32_t f = 0; f < m.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t v = m.triangles[f][k];
+      if (angle_sum[v] > 0)
+        (*gauss)[piece[f]] += (2 * std::numbers::pi - angle_sum[v]) * corner_angle(m, m.triangles[f], k) / angle_sum[v];
+    }
+}
+
+}  // namespace
+
+std::vector<std::int32_t> piece_of_faces(const IndexedMesh& mesh_mm, const CutLayout& layout) {
+  if (layout.piece_of_face.size() == mesh_mm.triangles.size()) return layout.piece_of_face;
+  return std::vector<std::int32_t>(mesh_mm.triangles.size(), 0);
+}
+
+std::vector<CutOpening> measure_cut_openings(const CutLayout& layout, const std::vector<SheetProbe>& probes,
+                                             const std::vector<double>& values) {
+  std::vector<CutOpening> out;
+  std::map<std::uint32_t, std::size_t> index;
+  for (const Cut& cut : layout.cuts) {
+    index[cut.id] = out.size();
+    out.push_back({cut.id, cut.length_mm});
+  }
+  std::map<std::pair<std::uint32_t, double>, bool> open_at;  // (cut, arc length) -> open at every depth
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const SheetProbe& p = probes[i];
+    const bool open = values[i] > 0;
+    auto [it, added] = open_at.emplace(std::make_pair(p.cut, p.along_mm), open);
+    if (!added) it->second = it->second && open;
+    CutOpening& c = out[index.at(p.cut)];
+    if (!open && !c.closed_somewhere) {
+      c.closed_somewhere = true;
+      c.first_closed_along_mm = p.along_mm;
+      c.first_closed_depth_fraction = p.depth_fraction;
+      c.first_closed_point_mm = p.point_mm;
+    }
+  }
+  std::map<std::uint32_t, std::pair<std::size_t, std::size_t>> counts;  // open, all stations
+  for (const auto& [key, open] : open_at) {
+    auto& c = counts[key.first];
+    c.first += open ? 1 : 0;
+    ++c.second;
+  }
+  for (CutOpening& c : out) {
+    const auto it = counts.find(c.cut);
+    if (it != counts.end() && it->second.second > 0)
+      c.open_length_mm = c.length_mm * static_cast<double>(it->second.first) / static_cast<double>(it->second.second);
+  }
+  return out;
+}
+
+std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const IndexedMesh& mesh_mm,
+                                                const CutLayout& layout, const DistanceField& field) {
+  std::size_t count = 0;
+  const std::vector<std::uint32_t> label = vertex_components(mold, &count);
+  std::vector<MoldComponent> out(count);
+  std::vector<std::size_t> vertices(count, 0);
+  for (const Triangle& t : mold.triangles)
+    out[label[t[0]]].volume_ml += mold.positions[t[0]].dot(mold.positions[t[1]].cross(mold.positions[t[2]])) / 6000.0;
+  const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
+  const std::int32_t pieces = piece.empty() ? 1 : *std::max_element(piece.begin(), piece.end()) + 1;
+  const double v = field.voxel_mm();
+  const FaceLocator locator(mesh_mm, 2 * v);
+  std::vector<std::vector<std::size_t>> votes(count, std::vector<std::size_t>(pieces, 0));
+  std::vector<std::vector<Eigen::Vector3d>> sample(count, std::vector<Eigen::Vector3d>(pieces));
+  for (std::uint32_t i = 0; i < mold.positions.size(); ++i) {
+    const std::uint32_t c = label[i];
+    if (c >= count) continue;
+    out[c].centroid_mm += mold.positions[i];
+    ++vertices[c];
+    if (std::abs(field.signed_distance_mm(mold.positions[i])) > 0.5 * v) continue;
+    const std::int64_t f = locator.nearest(mold.positions[i]);
+    if (f < 0) continue;
+    ++votes[c][piece[f]];
+    sample[c][piece[f]] = mold.positions[i];
+  }
+  for (std::size_t c = 0; c < count; ++c) {
+    MoldComponent& m = out[c];
+    if (vertices[c]) m.centroid_mm /= static_cast<double>(vertices[c]);
+    m.inner_samples = std::accumulate(votes[c].begin(), votes[c].end(), std::size_t{0});
+    if (m.inner_samples == 0) continue;
+    m.piece = static_cast<std::int32_t>(std::max_element(votes[c].begin(), votes[c].end()) - votes[c].begin());
+    for (std::int32_t k = 0; k < pieces; ++k)
+      if (k != m.piece && votes[c][k] > 0) {
+        m.other_piece_samples += votes[c][k];
+        if (m.other_piece < 0 || votes[c][k] > votes[c][m.other_piece]) m.other_piece = k;
+      }
+    if (m.other_piece >= 0) m.other_piece_point_mm = sample[c][m.other_piece];
+  }
+  std::sort(out.begin(), out.end(), [](const MoldComponent& a, const MoldComponent& b) { return a.volume_ml > b.volume_ml; });
+  return out;
+}
+
+std::vector<double> expected_piece_volumes_ml(const IndexedMesh& mesh_mm, const CutLayout& layout, double wall_mm,
+                                              double slot_section_mm2, const std::vector<AttachedVolume>& attached) {
+  const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
+  const std::size_t pieces = piece.empty() ? 1 : static_cast<std::size_t>(*std::max_element(piece.begin(), piece.end()) + 1);
+  std::vector<double> area, mean, gauss;
+  curvature_terms(mesh_mm, piece, pieces, &area, &mean, &gauss);
+  std::vector<double> mm3(pieces, 0);
+  const double t = wall_mm;
+  for (std::size_t k = 0; k < pieces; ++k) mm3[k] = area[k] * t + mean[k] * t * t + gauss[k] * t * t * t / 3;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
+  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      faces_of_edge[edge_key(mesh_mm.triangles[f][k], mesh_mm.triangles[f][(k + 1) % 3])].push_back(f);
+  for (const Cut& cut : layout.cuts)
+    for (std::size_t i = 1; i < cut.vertices.size(); ++i) {
+      const auto it = faces_of_edge.find(edge_key(cut.vertices[i - 1], cut.vertices[i]));
+      if (it == faces_of_edge.end()) continue;
+      const double len = (mesh_mm.positions[cut.vertices[i]] - mesh_mm.positions[cut.vertices[i - 1]]).norm();
+      for (std::uint32_t f : it->second) mm3[piece[f]] -= 0.5 * len * slot_section_mm2;
+    }
+  const FaceLocator locator(mesh_mm, 2 * wall_mm);
+  for (const AttachedVolume& a : attached) {
+    const std::int64_t f = locator.nearest(a.point_mm);
+    if (f >= 0) mm3[piece[f]] += a.volume_mm3;
+  }
+  std::vector<double> ml;
+  for (double v : mm3) ml.push_back(v / 1000.0);
+  return ml;
+}
+
+}  // namespace flexcast
