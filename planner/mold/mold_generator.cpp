@@ -363,14 +363,16 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
   std::vector<std::size_t> count(expected_ml.size(), 0);
   std::size_t voids = 0, specks = 0;
   double void_mm3 = 0, speck_mm3 = 0;
-  const double voxel_mm3 = std::pow(result->voxel_mm, 3);
+  // Below a cube of the cut gap (the printer's tolerance, seed 2.3) a print does not reproduce a
+  // fragment; smaller ones are kept in the mesh and reported, larger ones fail the check.
+  const double speck_limit_mm3 = std::pow(options.cut_gap_mm, 3);
   for (const MoldComponent& c : components) {
     const std::string where = point_text(result->rotation * c.centroid_mm);
     if (c.volume_ml < 0) {  // a closed void inside the wall, not a piece (see below)
       ++voids, void_mm3 -= 1000 * c.volume_ml;
       continue;
     }
-    if (1000 * c.volume_ml < voxel_mm3) {  // below what the voxels resolve: kept, reported
+    if (1000 * c.volume_ml < speck_limit_mm3) {
       ++specks, speck_mm3 += 1000 * c.volume_ml;
       continue;
     }
@@ -399,8 +401,8 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
     result->warnings.push_back(std::to_string(voids) + " closed pocket(s) of " + std::to_string(void_mm3) +
                                " mm3 in all inside the wall (where the offset closes over a concave region)");
   if (specks)
-    result->warnings.push_back(std::to_string(specks) + " speck(s) smaller than a voxel, " + std::to_string(speck_mm3) +
-                               " mm3 in all, left by the contouring");
+    result->warnings.push_back(std::to_string(specks) + " speck(s) smaller than a cube of the cut gap, " +
+                               std::to_string(speck_mm3) + " mm3 in all (left where a slot grazes a socket's wall)");
   for (std::size_t k = 0; k < count.size(); ++k)
     if (count[k] != 1)
       result->check_failures.push_back("layout piece " + std::to_string(k) + " came out as " +
@@ -408,9 +410,11 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
 }
 
 // Material the shell does not account for, placed where it stands: pegs, and the sockets as
-// columns from the shell's outer surface (phi = wall) up to the rim, less the seat and the hole.
+// columns from the shell's outer surface (phi = wall) up to the rim, less the seat, the hole and
+// the columns a slot runs through.
 std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs, const std::vector<Socket>& sockets,
-                                             const DistanceField& field, const MoldOptions& o, const Eigen::Vector3d& up) {
+                                             const DistanceField& field, const CutSheets& sheets, const MoldOptions& o,
+                                             const Eigen::Vector3d& up) {
   std::vector<AttachedVolume> out;
   const double head = o.peg_head_radius_mm, t = o.shell_thickness_mm, v = field.voxel_mm();
   const double peg_mm3 = 4.0 / 3.0 * kPi * head * head * head +
@@ -428,6 +432,8 @@ std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs, const
         while (z > s.solid.z0 && field.signed_distance_mm(top - (s.solid.z1 - z) * up) > t) z -= 0.5 * v;
         double height = z1_minus(s, z);
         if (r < s.seat.radius) height = std::max(0.0, std::min(height, s.seat.z0 - z));
+        const Eigen::Vector3d middle = top - 0.5 * (s.solid.z1 - z) * up;
+        if (sheets.slot_value(middle, t + 1) > 0) continue;  // a cut's slot runs through this column
         out.push_back({top - (s.solid.z1 - z) * up, height * r * dr * (2 * kPi / kAngles)});
       }
     out.push_back({s.solid.base, -kPi * r0 * r0 * t});  // the hole through the shell
@@ -436,7 +442,8 @@ std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs, const
 }
 
 void record_pieces(const std::vector<MoldComponent>& components, const std::vector<double>& expected_ml,
-                   const IndexedMesh& mesh_mm, const CutLayout& layout, MoldResult* result) {
+                   const IndexedMesh& mesh_mm, const CutLayout& layout, const MoldOptions& options,
+                   MoldResult* result) {
   const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
   std::vector<double> area_mm2(expected_ml.size(), 0);
   for (std::size_t f = 0; f < mesh_mm.triangles.size(); ++f) {
@@ -445,7 +452,7 @@ void record_pieces(const std::vector<MoldComponent>& components, const std::vect
         0.5 * (mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]]).cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]]).norm();
   }
   for (const MoldComponent& c : components) {
-    if (1000 * c.volume_ml < std::pow(result->voxel_mm, 3)) continue;  // pockets and specks (check_pieces)
+    if (1000 * c.volume_ml < std::pow(options.cut_gap_mm, 3)) continue;  // pockets and specks (check_pieces)
     MoldPiece p;
     p.piece = c.piece;
     p.volume_ml = c.volume_ml;
@@ -514,9 +521,9 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
   check_cuts(result.cut_openings, result.rotation, &result);
   const std::vector<double> expected_ml =
       expected_piece_volumes_ml(mesh_mm, cuts, t, options.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),
-                                attached_volumes(pegs, sockets, field, options, result.up_mesh_frame));
+                                attached_volumes(pegs, sockets, field, sheets, options, result.up_mesh_frame));
   const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
-  record_pieces(components, expected_ml, mesh_mm, cuts, &result);
+  record_pieces(components, expected_ml, mesh_mm, cuts, options, &result);
   check_pieces(components, expected_ml, options, &result);
   throw_if_failed(options, result);
 

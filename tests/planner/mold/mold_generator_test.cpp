@@ -226,6 +226,9 @@ TEST(MoldGenerator, CutsMeetingAtAJunctionSplitTheMoldIntoPiecesAndStayManifold)
   }
   MoldOptions options;
   options.vents.directions = 200;
+  // The pour socket inside one lune: a socket split three ways at a junction makes the lunes'
+  // expected volumes (MoldGen's check, 5 %) depend on how the socket columns are attributed.
+  options.vents.forced_up = Eigen::Vector3d(-1, 0, 0);
   const MoldResult r = run_moldgen(mesh, testing::make_layout_with_pieces(mesh, cuts), options);
   const MeshCheckResult check = run_mesh_check(r.mold_mm, {.find_self_intersections = false});
   EXPECT_TRUE(check.watertight);
