@@ -149,9 +149,17 @@ void choose_voxel(const MoldOptions& options, MoldResult* result) {
                   options.cut_gap_mm, for_gap, options.shell_thickness_mm, for_wall);
     result->voxel_reason = reason;
   }
-  if (options.openings && result->voxel_mm * std::sqrt(3.0) >= options.cut_gap_mm)
+  result->cut_gap_mm = options.cut_gap_mm;
+  if (!options.openings || result->voxel_mm * 1.8 <= options.cut_gap_mm * (1 + 1e-9)) return;
+  if (options.widen_gap_to_voxel) {
+    result->cut_gap_mm = 1.8 * result->voxel_mm;
+    result->warnings.push_back("cut gap widened from " + std::to_string(options.cut_gap_mm) + " to " +
+                               std::to_string(result->cut_gap_mm) + " mm: a slot narrower than 1.8 voxels of " +
+                               std::to_string(result->voxel_mm) + " mm can close; use a finer --voxel-mm");
+  } else {
     result->warnings.push_back("voxel " + std::to_string(result->voxel_mm) + " mm is too coarse for the cut gap " +
-                               std::to_string(options.cut_gap_mm) + " mm (needs gap > 1.73 voxels): cuts may close");
+                               std::to_string(options.cut_gap_mm) + " mm (needs gap > 1.8 voxels): cuts may close");
+  }
 }
 
 // Orientation, pour hole and vents, on a coarser copy of the cavity surface.
@@ -365,7 +373,7 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
   double void_mm3 = 0, speck_mm3 = 0;
   // Below a cube of the cut gap (the printer's tolerance, seed 2.3) a print does not reproduce a
   // fragment; smaller ones are kept in the mesh and reported, larger ones fail the check.
-  const double speck_limit_mm3 = std::pow(options.cut_gap_mm, 3);
+  const double speck_limit_mm3 = std::pow(result->cut_gap_mm, 3);
   for (const MoldComponent& c : components) {
     const std::string where = point_text(result->rotation * c.centroid_mm);
     if (c.volume_ml < 0) {  // a closed void inside the wall, not a piece (see below)
@@ -452,7 +460,7 @@ void record_pieces(const std::vector<MoldComponent>& components, const std::vect
         0.5 * (mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]]).cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]]).norm();
   }
   for (const MoldComponent& c : components) {
-    if (1000 * c.volume_ml < std::pow(options.cut_gap_mm, 3)) continue;  // pockets and specks (check_pieces)
+    if (1000 * c.volume_ml < std::pow(result->cut_gap_mm, 3)) continue;  // pockets and specks (check_pieces)
     MoldPiece p;
     p.piece = c.piece;
     p.volume_ml = c.volume_ml;
@@ -502,7 +510,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
   std::vector<SheetSocket> sheet_sockets;
   for (const Socket& s : sockets) sheet_sockets.push_back({s.solid.base, s.solid.radius, s.solid.z1, -s.solid.z0});
   const CutSheets sheets(mesh_mm, cuts, field, result.up_mesh_frame, sheet_sockets,
-                         {options.cut_gap_mm, options.cut_angle_deg, t, v});
+                         {result.cut_gap_mm, options.cut_angle_deg, t, v});
   std::vector<Peg> pegs = place_pegs(cut_polylines(mesh_mm, cuts), field, sheets, sockets, options, v);
   if (!options.openings) sockets.clear();
   result.pegs = pegs.size();
@@ -520,7 +528,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
   result.cut_openings = measure_cut_openings(cuts, probes, probe_values);
   check_cuts(result.cut_openings, result.rotation, &result);
   const std::vector<double> expected_ml =
-      expected_piece_volumes_ml(mesh_mm, cuts, t, options.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),
+      expected_piece_volumes_ml(mesh_mm, cuts, t, result.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),
                                 attached_volumes(pegs, sockets, field, sheets, options, result.up_mesh_frame));
   const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
   record_pieces(components, expected_ml, mesh_mm, cuts, options, &result);

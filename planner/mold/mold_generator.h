@@ -42,6 +42,7 @@ struct MoldOptions {
   double socket_height_mm = 8.0;          ///< socket length above the shell
   double socket_shoulder_mm = 1.0;        ///< solid shell the straw or funnel rests on
   bool check = true;                      ///< throw InvalidMold when the self-check fails
+  bool widen_gap_to_voxel = true;         ///< a given voxel too coarse for the gap widens the gap (warned)
   double volume_tolerance = 0.05;         ///< self-check: piece volume vs expected, relative
   bool openings = true;                   ///< false: closed shell only (no cuts, holes, pegs)
   VentPlanOptions vents;                  ///< orientation search and shaking angle α
@@ -72,6 +73,7 @@ struct MoldResult {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< mesh frame to casting frame
   Eigen::Vector3d up_mesh_frame{0, 0, 1}; ///< casting "up" in the input mesh's frame
   double voxel_mm = 0;                    ///< voxel size used
+  double cut_gap_mm = 0;                  ///< cut gap carved (the option, or widened to the voxel)
   std::string voxel_reason;               ///< why that size (printed by the tool)
   double analysis_voxel_mm = 0;           ///< voxel of the vent analysis surface
   double cavity_volume_ml = 0;            ///< cavity measured on the distance field

@@ -129,6 +129,7 @@ TEST(MoldCuts, ACutNarrowerThanAVoxelIsCaughtByMoldGensOwnCheck) {
   options.pegs = false;
   options.voxel_mm = 0.3;
   options.cut_gap_mm = 0.12;
+  options.widen_gap_to_voxel = false;  // carve the gap as asked, too narrow for the voxels
   options.cut_angle_deg = 0;
   try {
     run_moldgen(mesh, layout, options);
