@@ -213,19 +213,11 @@ void Controller::answer_prompt(Prompt& prompt, const std::string& answer) {
   persist(all_of(std::move(works)));
   emit({{"type", "prompt_answered"}, {"id", prompt.id}, {"answer", answer}});
   if (prompt.kind == PromptKind::kMoldChange && prompt.tray >= 0) {
-    // The new molds are fitted: prepare the cycle as usual.
+    // The new molds are fitted: pump() opens the tray's prepare prompt as usual.
     Tray& t = b.trays.at(prompt.tray);
     if (t.phase == TrayPhase::kMoldChange) {
       t.phase = TrayPhase::kPrepare;
       persist(save_tray(b.id, t));
-      Prompt prepare;
-      prepare.kind = PromptKind::kPrepare;
-      prepare.tray = t.index;
-      prepare.molds = t.cycle_slots;
-      prepare.buttons = {"confirm"};
-      prepare.text = "tray " + std::to_string(t.index + 1) + ", cycle " + std::to_string(t.cycle) +
-                     ": prepare, seal and seat the molds, then confirm";
-      open_prompt(prepare);
     }
   }
   schedule_pump();

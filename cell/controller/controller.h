@@ -89,7 +89,7 @@ class Controller final : public CellApi {
   using Probe = std::function<void(std::function<void(bool, const std::string&)>)>;
   static constexpr double kPollWallS = 0.1;      // wall seconds between reconcile polls
   static constexpr double kHomeAllowanceS = 10;  // homing time allowed in the tray plan, s
-  static constexpr double kRockCommandLatencyWallS = 0.05;  // journal + Modbus before a rock starts
+  static constexpr double kRockCommandLatencyWallS = 0.2;  // journal + Modbus before a rock starts
 
   // start-up and events (controller_recovery.cpp)
   void restore_batch();
@@ -125,6 +125,9 @@ class Controller final : public CellApi {
                      const std::string& why = "");
   void advance_tray(Tray& tray);
   void begin_cycle(Tray& tray);
+  bool has_open_prompt(PromptKind kind, int tray, std::int64_t replica_id = 0) const;
+  void open_cycle_prompt(Tray& tray);
+  void open_demold_prompts(Tray& tray);
   Replica* cycle_replica(Tray& tray, int slot);
   void pour_step(Tray& tray);
   bool dispenser_ready_for_shot();

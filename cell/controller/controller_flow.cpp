@@ -162,7 +162,8 @@ void Controller::advance_tray(Tray& tray) {
     }
     case TrayPhase::kMoldChange:
     case TrayPhase::kPrepare:
-      break;  // the prompt's answer moves on
+      open_cycle_prompt(tray);  // its answer moves on
+      break;
     case TrayPhase::kPour:
       pour_step(tray);
       break;
@@ -173,6 +174,7 @@ void Controller::advance_tray(Tray& tray) {
       cure_step(tray);
       break;
     case TrayPhase::kDemold: {
+      open_demold_prompts(tray);
       const bool judged = std::all_of(tray.replicas.begin(), tray.replicas.end(), [&](auto id) {
         return batch_->replicas.at(id).state != ReplicaState::kPoured;
       });
@@ -200,29 +202,60 @@ void Controller::begin_cycle(Tray& tray) {
   }
   ++tray.cycle;
   tray.cycle_slots.assign(tray.slots.begin(), tray.slots.begin() + needed);
-  std::vector<int> worn;
+  tray.phase = TrayPhase::kPrepare;
   for (int slot : tray.cycle_slots)
-    if (b.molds[slot].casts >= options_.config.molds.wear_limit_casts) worn.push_back(slot);
+    if (b.molds[slot].casts >= options_.config.molds.wear_limit_casts)
+      tray.phase = TrayPhase::kMoldChange;
+  persist(save_tray(b.id, tray));
+  open_cycle_prompt(tray);
+}
+
+bool Controller::has_open_prompt(PromptKind kind, int tray, std::int64_t replica_id) const {
+  for (const auto& [id, p] : batch_->prompts)
+    if (p.open && p.kind == kind && p.tray == tray && p.replica_id == replica_id) return true;
+  return false;
+}
+
+void Controller::open_cycle_prompt(Tray& tray) {
+  // Also the self-repair after a crash between the tray's row and its prompt's row.
+  const PromptKind kind =
+      tray.phase == TrayPhase::kMoldChange ? PromptKind::kMoldChange : PromptKind::kPrepare;
+  if (has_open_prompt(kind, tray.index)) return;
   Prompt prompt;
   prompt.tray = tray.index;
   prompt.buttons = {"confirm"};
-  if (!worn.empty()) {
-    tray.phase = TrayPhase::kMoldChange;
-    prompt.kind = PromptKind::kMoldChange;
-    prompt.molds = worn;
-    prompt.text = "mold(s) " + slot_list(worn) + " reached the wear limit of " +
+  prompt.kind = kind;
+  if (kind == PromptKind::kMoldChange) {
+    for (int slot : tray.cycle_slots)
+      if (batch_->molds[slot].casts >= options_.config.molds.wear_limit_casts)
+        prompt.molds.push_back(slot);
+    prompt.text = "mold(s) " + slot_list(prompt.molds) + " reached the wear limit of " +
                   std::to_string(options_.config.molds.wear_limit_casts) +
                   " casts: fit a new mold on each support, then confirm";
   } else {
-    tray.phase = TrayPhase::kPrepare;
-    prompt.kind = PromptKind::kPrepare;
     prompt.molds = tray.cycle_slots;
     prompt.text = "tray " + std::to_string(tray.index + 1) + ", cycle " +
                   std::to_string(tray.cycle) + ": prepare, seal and seat mold(s) " +
                   slot_list(tray.cycle_slots) + " on the tray, then confirm";
   }
-  persist(save_tray(b.id, tray));
   open_prompt(prompt);
+}
+
+void Controller::open_demold_prompts(Tray& tray) {
+  for (std::int64_t id : tray.replicas) {
+    const Replica& r = batch_->replicas.at(id);
+    if (r.state != ReplicaState::kPoured || has_open_prompt(PromptKind::kDemold, tray.index, id))
+      continue;
+    Prompt prompt;
+    prompt.kind = PromptKind::kDemold;
+    prompt.tray = tray.index;
+    prompt.replica_id = id;
+    prompt.molds = {r.slot};
+    prompt.buttons = {"good", "faulty"};
+    prompt.text = "demold replica " + std::to_string(id) + " from mold " +
+                  std::to_string(r.slot + 1) + " and mark it good or faulty";
+    open_prompt(prompt);
+  }
 }
 
 Replica* Controller::cycle_replica(Tray& tray, int slot) {
@@ -559,19 +592,7 @@ void Controller::cure_step(Tray& tray) {
   }
   tray.phase = TrayPhase::kDemold;
   persist(save_tray(b.id, tray));
-  for (std::int64_t id : tray.replicas) {
-    const Replica& r = b.replicas.at(id);
-    if (r.state != ReplicaState::kPoured) continue;
-    Prompt prompt;
-    prompt.kind = PromptKind::kDemold;
-    prompt.tray = tray.index;
-    prompt.replica_id = id;
-    prompt.molds = {r.slot};
-    prompt.buttons = {"good", "faulty"};
-    prompt.text = "demold replica " + std::to_string(id) + " from mold " +
-                  std::to_string(r.slot + 1) + " and mark it good or faulty";
-    open_prompt(prompt);
-  }
+  open_demold_prompts(tray);
   schedule_pump();
 }
 
