@@ -32,7 +32,8 @@ std::uint64_t splitmix64(std::uint64_t x) {
 Eigen::Vector3d sketch_direction(std::size_t k) {
   Eigen::Vector3d d;
   for (int c = 0; c < 3; ++c)
-    d[c] = static_cast<double>(splitmix64(k * 3 + c + 0x5eed) >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+    d[c] =
+        static_cast<double>(splitmix64(k * 3 + c + 0x5eed) >> 11) / 9007199254740992.0 * 2.0 - 1.0;
   return d.normalized();
 }
 
@@ -78,10 +79,12 @@ MeshFingerprint mesh_fingerprint(const IndexedMesh& mesh_mm) {
 }
 
 bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b) {
-  if (a.vertices != b.vertices || a.faces != b.faces || a.topology_hash != b.topology_hash) return false;
+  if (a.vertices != b.vertices || a.faces != b.faces || a.topology_hash != b.topology_hash)
+    return false;
   // The largest coordinate bounds every position's rounding error.
-  const double reach_mm = std::max({a.bbox_min_mm.cwiseAbs().maxCoeff(), a.bbox_max_mm.cwiseAbs().maxCoeff(),
-                                    b.bbox_min_mm.cwiseAbs().maxCoeff(), b.bbox_max_mm.cwiseAbs().maxCoeff()});
+  const double reach_mm =
+      std::max({a.bbox_min_mm.cwiseAbs().maxCoeff(), a.bbox_max_mm.cwiseAbs().maxCoeff(),
+                b.bbox_min_mm.cwiseAbs().maxCoeff(), b.bbox_max_mm.cwiseAbs().maxCoeff()});
   const double position_tolerance_mm = kPositionRelativePrecision * reach_mm;
   if ((a.bbox_min_mm - b.bbox_min_mm).cwiseAbs().maxCoeff() > position_tolerance_mm ||
       (a.bbox_max_mm - b.bbox_max_mm).cwiseAbs().maxCoeff() > position_tolerance_mm)
@@ -89,14 +92,15 @@ bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b) {
   const double sketch_tolerance_mm =
       kSketchDeviations * position_tolerance_mm * std::sqrt(static_cast<double>(a.vertices));
   for (std::size_t k = 0; k < kPositionSketchSize; ++k)
-    if (std::abs(a.position_sketch_mm[k] - b.position_sketch_mm[k]) > sketch_tolerance_mm) return false;
+    if (std::abs(a.position_sketch_mm[k] - b.position_sketch_mm[k]) > sketch_tolerance_mm)
+      return false;
   return true;
 }
 
 std::string describe(const MeshFingerprint& f) {
   const Eigen::Vector3d size = f.bbox_max_mm - f.bbox_min_mm;
-  return std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) + " faces, " + number(size.x()) +
-         " x " + number(size.y()) + " x " + number(size.z()) + " mm";
+  return std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) + " faces, " +
+         number(size.x()) + " x " + number(size.y()) + " x " + number(size.z()) + " mm";
 }
 
 void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path) {
@@ -118,8 +122,10 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
         {"vertices", layout.mesh.vertices},
         {"faces", layout.mesh.faces},
         {"topology_hash", layout.mesh.topology_hash},
-        {"bbox_min_mm", {layout.mesh.bbox_min_mm.x(), layout.mesh.bbox_min_mm.y(), layout.mesh.bbox_min_mm.z()}},
-        {"bbox_max_mm", {layout.mesh.bbox_max_mm.x(), layout.mesh.bbox_max_mm.y(), layout.mesh.bbox_max_mm.z()}},
+        {"bbox_min_mm",
+         {layout.mesh.bbox_min_mm.x(), layout.mesh.bbox_min_mm.y(), layout.mesh.bbox_min_mm.z()}},
+        {"bbox_max_mm",
+         {layout.mesh.bbox_max_mm.x(), layout.mesh.bbox_max_mm.y(), layout.mesh.bbox_max_mm.z()}},
         {"position_sketch_mm", layout.mesh.position_sketch_mm}}},
       {"cuts", cuts},
       {"total_cut_length_mm", layout.total_cut_length_mm},
@@ -128,7 +134,8 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
       {"initial_patches", layout.initial_patches},
       {"max_stretch", layout.max_stretch},
       {"max_stretch_limit", layout.max_stretch_limit},
-      {"orientation_up", {layout.orientation_up.x(), layout.orientation_up.y(), layout.orientation_up.z()}},
+      {"orientation_up",
+       {layout.orientation_up.x(), layout.orientation_up.y(), layout.orientation_up.z()}},
       {"face_max_stretch", layout.face_max_stretch},
       {"piece_pull", layout.piece_pull},
   };
@@ -152,7 +159,8 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
   try {
     doc = nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidMesh(path.string() + ": not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what());
+    throw InvalidMesh(path.string() + ": not valid JSON at byte " + std::to_string(e.byte) + ": " +
+                      e.what());
   }
   const std::string src = path.string();
   try {
@@ -165,14 +173,17 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
     layout.mesh.vertices = mesh.at("vertices").get<std::size_t>();
     layout.mesh.faces = mesh.at("faces").get<std::size_t>();
     if (!mesh.contains("position_sketch_mm"))
-      throw InvalidMesh(src + ": the layout was written by an older flexmold (no mesh.position_sketch_mm); "
-                              "run flexmold unfold again (or flexmold plan --force)");
+      throw InvalidMesh(
+          src +
+          ": the layout was written by an older flexmold (no mesh.position_sketch_mm); "
+          "run flexmold unfold again (or flexmold plan --force)");
     layout.mesh.topology_hash = mesh.at("topology_hash").get<std::string>();
     const auto low = mesh.at("bbox_min_mm").get<std::array<double, 3>>();
     const auto high = mesh.at("bbox_max_mm").get<std::array<double, 3>>();
     layout.mesh.bbox_min_mm = Eigen::Vector3d(low[0], low[1], low[2]);
     layout.mesh.bbox_max_mm = Eigen::Vector3d(high[0], high[1], high[2]);
-    layout.mesh.position_sketch_mm = mesh.at("position_sketch_mm").get<std::array<double, kPositionSketchSize>>();
+    layout.mesh.position_sketch_mm =
+        mesh.at("position_sketch_mm").get<std::array<double, kPositionSketchSize>>();
     for (const auto& c : doc.at("cuts")) {
       Cut cut;
       cut.id = c.at("id").get<std::uint32_t>();
@@ -199,11 +210,12 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
     layout.face_max_stretch = doc.value("face_max_stretch", std::vector<double>{});
     layout.piece_pull = doc.value("piece_pull", std::vector<std::string>{});
     if (!layout.piece_pull.empty() && layout.piece_pull.size() != layout.pieces)
-      throw InvalidMesh(src + ": piece_pull has " + std::to_string(layout.piece_pull.size()) + " entries for " +
-                        std::to_string(layout.pieces) + " pieces");
+      throw InvalidMesh(src + ": piece_pull has " + std::to_string(layout.piece_pull.size()) +
+                        " entries for " + std::to_string(layout.pieces) + " pieces");
     for (const std::string& pull : layout.piece_pull)
       if (pull != "standard" && pull != "gentle")
-        throw InvalidMesh(src + ": piece_pull holds '" + pull + "'; expected \"standard\" or \"gentle\"");
+        throw InvalidMesh(src + ": piece_pull holds '" + pull +
+                          "'; expected \"standard\" or \"gentle\"");
     if (!layout.piece_of_face.empty() && layout.piece_of_face.size() != layout.mesh.faces)
       throw InvalidMesh(src + ": piece_of_face has " + std::to_string(layout.piece_of_face.size()) +
                         " entries for a mesh of " + std::to_string(layout.mesh.faces) + " faces");

@@ -25,11 +25,11 @@ constexpr std::size_t kPositionSketchSize = 16;
 /// vertex, so moving any one vertex moves it by about as much as the vertex moved, while rounding
 /// noise only adds up as the square root of the vertex count (see same_mesh).
 struct MeshFingerprint {
-  std::size_t vertices = 0;                ///< vertex count
-  std::size_t faces = 0;                   ///< face count
-  std::string topology_hash;               ///< FNV-1a 64 of the triangles' vertex indices, hex
-  Eigen::Vector3d bbox_min_mm{0, 0, 0};    ///< bounding box corner, mm
-  Eigen::Vector3d bbox_max_mm{0, 0, 0};    ///< opposite bounding box corner, mm
+  std::size_t vertices = 0;              ///< vertex count
+  std::size_t faces = 0;                 ///< face count
+  std::string topology_hash;             ///< FNV-1a 64 of the triangles' vertex indices, hex
+  Eigen::Vector3d bbox_min_mm{0, 0, 0};  ///< bounding box corner, mm
+  Eigen::Vector3d bbox_max_mm{0, 0, 0};  ///< opposite bounding box corner, mm
   std::array<double, kPositionSketchSize> position_sketch_mm{};  ///< random projections, mm
 };
 
@@ -66,7 +66,7 @@ struct CutLayout {
   double max_stretch_limit = 0;             ///< feasibility limit used
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting "up" direction (unit)
   std::vector<double> face_max_stretch;     ///< per-face maximum stretch (may be empty)
-  std::vector<std::string> piece_pull;      ///< per piece: "standard" or "gentle" extraction (may be empty)
+  std::vector<std::string> piece_pull;      ///< per piece: "standard" or "gentle" pull (or empty)
 };
 
 /// Writes `cut_layout.json` atomically (temporary file, then rename); IoError on failure.

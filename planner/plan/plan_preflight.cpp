@@ -21,18 +21,19 @@ void require_whole(const cli::Arguments& args, const char* name, double minimum)
   if (args.get(name, "").empty()) return;
   const double v = args.number(name, minimum);
   if (v < minimum || v != std::floor(v))
-    throw UsageError(std::string(name) + " must be a whole number >= " + std::to_string(static_cast<int>(minimum)) +
-                     ", got " + args.get(name, ""));
+    throw UsageError(std::string(name) + " must be a whole number >= " +
+                     std::to_string(static_cast<int>(minimum)) + ", got " + args.get(name, ""));
 }
 
-void require_above(const cli::Arguments& args, const char* name, double bound, bool inclusive, const char* unit) {
+void require_above(const cli::Arguments& args, const char* name, double bound, bool inclusive,
+                   const char* unit) {
   if (args.get(name, "").empty()) return;
   const double v = args.number(name, bound);
   if (inclusive ? v < bound : v <= bound) {
     char buf[48];
     std::snprintf(buf, sizeof buf, "%g", bound);
-    throw UsageError(std::string(name) + " must be " + (inclusive ? ">= " : "> ") + buf + unit + ", got " +
-                     args.get(name, ""));
+    throw UsageError(std::string(name) + " must be " + (inclusive ? ">= " : "> ") + buf + unit +
+                     ", got " + args.get(name, ""));
   }
 }
 
@@ -43,11 +44,14 @@ void prepare_job_folder(const std::filesystem::path& dir, bool force) {
   const auto status = std::filesystem::status(dir, ec);
   if (std::filesystem::exists(status)) {
     if (!std::filesystem::is_directory(status))
-      throw IoError(dir.string() + ": -o names a file, not a folder; give the job folder to create");
+      throw IoError(dir.string() +
+                    ": -o names a file, not a folder; give the job folder to create");
     const bool empty = std::filesystem::is_empty(dir, ec);
     if (!ec && !empty && !std::filesystem::exists(dir / ".stamps") && !force)
-      throw UsageError(dir.string() + ": the folder is not empty and is not a job folder of flexmold plan (no " +
-                       ".stamps); plan would overwrite its files. Choose an empty or new folder, or pass --force");
+      throw UsageError(dir.string() +
+                       ": the folder is not empty and is not a job folder of flexmold plan (no " +
+                       ".stamps); plan would overwrite its files. Choose an empty or new folder, "
+                       "or pass --force");
   }
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError(dir.string() + ": cannot create the job folder: " + ec.message());
@@ -55,22 +59,24 @@ void prepare_job_folder(const std::filesystem::path& dir, bool force) {
 
 void check_default_unit_size(double largest, const std::string& mesh, const std::string& command) {
   const double as_metres_mm = largest * mm_per_unit(LengthUnit::kMetre);
-  if (as_metres_mm >= kUsualSizeMinMm / kUnitGuessMargin && as_metres_mm <= kUsualSizeMaxMm * kUnitGuessMargin)
+  if (as_metres_mm >= kUsualSizeMinMm / kUnitGuessMargin &&
+      as_metres_mm <= kUsualSizeMaxMm * kUnitGuessMargin)
     return;
   std::string advice;
   for (LengthUnit unit : {LengthUnit::kCentimetre, LengthUnit::kMillimetre}) {
     const double mm = largest * mm_per_unit(unit);
     if (mm >= kUsualSizeMinMm / kUnitGuessMargin && mm <= kUsualSizeMaxMm * kUnitGuessMargin) {
-      advice = "; in " + std::string(unit_name(unit)) + " it is " + millimetres(mm) + ": run\n  " + command +
-               " --units " + std::string(unit_name(unit));
+      advice = "; in " + std::string(unit_name(unit)) + " it is " + millimetres(mm) + ": run\n  " +
+               command + " --units " + std::string(unit_name(unit));
       break;
     }
   }
   if (advice.empty())
-    advice = "; no unit puts it in range: give the size you want, e.g. run\n  " + command + " --size-mm 120";
-  throw InvalidMesh(mesh + ": read in metres (the default), its largest dimension is " + millimetres(as_metres_mm) +
-                    ", far outside the usual " + millimetres(kUsualSizeMinMm) + " to " +
-                    millimetres(kUsualSizeMaxMm) + advice +
+    advice = "; no unit puts it in range: give the size you want, e.g. run\n  " + command +
+             " --size-mm 120";
+  throw InvalidMesh(mesh + ": read in metres (the default), its largest dimension is " +
+                    millimetres(as_metres_mm) + ", far outside the usual " +
+                    millimetres(kUsualSizeMinMm) + " to " + millimetres(kUsualSizeMaxMm) + advice +
                     "\n(or pass --units m to plan it at this size)");
 }
 

@@ -8,8 +8,8 @@ namespace flexcast {
 namespace {
 
 /// The files a technician takes from the job folder, in the order they are used.
-constexpr const char* kJobFiles[] = {"flexmold.stl", "flexmold.3mf", "support.stl", "support.gcode",
-                                     "recipe.json",  "report.html"};
+constexpr const char* kJobFiles[] = {"flexmold.stl",  "flexmold.3mf", "support.stl",
+                                     "support.gcode", "recipe.json",  "report.html"};
 
 std::string slicer_print_time(const std::filesystem::path& gcode) {
   std::ifstream in(gcode);
@@ -24,10 +24,14 @@ std::string slicer_print_time(const std::filesystem::path& gcode) {
 
 std::string file_size_text(std::uintmax_t bytes) {
   char buf[32];
-  if (bytes < 1000) std::snprintf(buf, sizeof buf, "%ju B", bytes);
-  else if (bytes < 1000 * 1000) std::snprintf(buf, sizeof buf, "%.1f KB", bytes / 1e3);
-  else if (bytes < 1000ull * 1000 * 1000) std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
-  else std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
+  if (bytes < 1000)
+    std::snprintf(buf, sizeof buf, "%ju B", bytes);
+  else if (bytes < 1000 * 1000)
+    std::snprintf(buf, sizeof buf, "%.1f KB", bytes / 1e3);
+  else if (bytes < 1000ull * 1000 * 1000)
+    std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
+  else
+    std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
   return buf;
 }
 
@@ -38,12 +42,15 @@ std::string plan_summary(const std::filesystem::path& dir) {
     const std::uintmax_t size = std::filesystem::file_size(dir / name, ec);
     if (ec) continue;
     std::string what;
-    if (std::string(name) == "flexmold.stl" && size >= 84)  // binary STL: 84-byte header, 50 bytes a triangle
+    if (std::string(name) == "flexmold.stl" &&
+        size >= 84)  // binary STL: 84-byte header, 50 bytes a triangle
       what = ", " + std::to_string((size - 84) / 50) + " triangles (print in TPU)";
     if (std::string(name) == "support.gcode")
-      if (const std::string t = slicer_print_time(dir / name); !t.empty()) what = ", prints in " + t;
+      if (const std::string t = slicer_print_time(dir / name); !t.empty())
+        what = ", prints in " + t;
     char line[200];
-    std::snprintf(line, sizeof line, "  %-14s %9s%s\n", name, file_size_text(size).c_str(), what.c_str());
+    std::snprintf(line, sizeof line, "  %-14s %9s%s\n", name, file_size_text(size).c_str(),
+                  what.c_str());
     out += line;
   }
   std::uintmax_t total = 0;
