@@ -33,6 +33,7 @@ struct Case {
     mo.voxel_mm = 0.6;
     mo.shell_thickness_mm = 2.0;
     mo.vents.directions = 300;
+    mo.check = false;  // overlapping boxes: no piece volume to expect (as in mold_generator_test)
     mold = run_moldgen(urchin, testing::make_layout(urchin, {}), mo);
     options.openings = mold.openings;
     options.label = "URCHIN";
