@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli/arguments.h"
 #include "errors.h"
@@ -24,7 +24,8 @@ namespace {
 
 /// The shortest edge of the simulated mold, mm: the layout is decimated until no shorter edge is
 /// left (simulation_proxy.h, simulation_resolution.h). About 1.6 shell thicknesses (MoldGen's
-/// 2.5 mm wall): a thin shell cannot follow finer detail, and finer pieces stretch in tiny features.
+/// 2.5 mm wall): a thin shell cannot follow finer detail, and finer pieces stretch in tiny
+/// features.
 constexpr double kDefaultSimulationEdgeMm = 4.0;
 
 /// Projective-dynamics iterations per step: twice PatchGen's 10. At 4 mm the pieces are small
@@ -47,15 +48,18 @@ class ProgressBar {
   void update(const UnfoldProgress& p) {
     if (quiet_) return;
     const auto now = std::chrono::steady_clock::now();
-    if (printed_ && now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000))) return;
+    if (printed_ &&
+        now - last_ < (tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(5000)))
+      return;
     printed_ = true;
     last_ = now;
-    const double done = p.initial_cut_length_mm > 0 ? 1.0 - p.cut_length_mm / p.initial_cut_length_mm : 0;
+    const double done =
+        p.initial_cut_length_mm > 0 ? 1.0 - p.cut_length_mm / p.initial_cut_length_mm : 0;
     const int filled = static_cast<int>(std::lround(30 * std::clamp(done, 0.0, 1.0)));
     std::fprintf(stderr, "%sunfold [%.*s%*s] cut %.0f/%.0f mm, %zu %s, %zu simulations%s",
-                 tty_ ? "\r" : "", filled, "==============================", 30 - filled, "", p.cut_length_mm,
-                 p.initial_cut_length_mm, p.pieces, p.pieces == 1 ? "piece" : "pieces", p.evaluations,
-                 tty_ ? "" : "\n");
+                 tty_ ? "\r" : "", filled, "==============================", 30 - filled, "",
+                 p.cut_length_mm, p.initial_cut_length_mm, p.pieces,
+                 p.pieces == 1 ? "piece" : "pieces", p.evaluations, tty_ ? "" : "\n");
     std::fflush(stderr);
   }
   void finish() {
@@ -72,56 +76,49 @@ std::filesystem::path beside(const std::filesystem::path& output, const std::str
   return output.parent_path() / (output.stem().string() + suffix);
 }
 
-}  // namespace
+// The command line's options, each checked; the defaults are the library's.
+struct UnfoldCommandOptions {
+  UnfoldOptions unfold;          // the Unfolder
+  ExtractionOptions extraction;  // the simulation of each piece
+  double sim_edge_mm = 0;        // the simulated copy's edge length, mm (0: the full mesh)
+  double scale_to_mm = 1;        // file units to mm, recorded for MoldGen
+};
 
-int run_unfold_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o").option("--max-stretch").option("--threads").option("--edge-mm").option("--max-steps")
-      .option("--pd-iterations").option("--sim-edge-mm").option("--mesh").option("--scale-to-mm").option("--history").option("--plot").option("--png")
-      .option("--stretch-png").flag("--json").flag("--quiet").flag("--no-gentle-pull");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  const std::filesystem::path input = args.positionals().front(), output = args.get("-o", "");
-  UnfoldOptions options;
+UnfoldCommandOptions parse_unfold_options(const Arguments& args) {
+  UnfoldCommandOptions o;
+  UnfoldOptions& options = o.unfold;
   options.max_stretch = args.number("--max-stretch", options.max_stretch);
-  if (!(options.max_stretch > 1.0)) throw UsageError("--max-stretch must exceed 1 (1 = no stretch)");
+  if (!(options.max_stretch > 1.0))
+    throw UsageError("--max-stretch must exceed 1 (1 = no stretch)");
   const double threads = args.number("--threads", 0);
-  if (threads < 0 || threads != std::floor(threads)) throw UsageError("--threads must be a whole number >= 0 (0: all cores)");
+  if (threads < 0 || threads != std::floor(threads))
+    throw UsageError("--threads must be a whole number >= 0 (0: all cores)");
   options.threads = static_cast<int>(threads);
-  ExtractionOptions extraction;
+  ExtractionOptions& extraction = o.extraction;
   extraction.target_edge_mm = args.number("--edge-mm", 0);
-  if (extraction.target_edge_mm < 0) throw UsageError("--edge-mm must be >= 0 (0: simulate on the mesh as it is)");
+  if (extraction.target_edge_mm < 0)
+    throw UsageError("--edge-mm must be >= 0 (0: simulate on the mesh as it is)");
   const double steps = args.number("--max-steps", extraction.max_steps);
-  if (steps < 1 || steps != std::floor(steps)) throw UsageError("--max-steps must be a whole number >= 1");
+  if (steps < 1 || steps != std::floor(steps))
+    throw UsageError("--max-steps must be a whole number >= 1");
   extraction.max_steps = static_cast<int>(steps);
   const double iterations = args.number("--pd-iterations", kDefaultIterationsPerStep);
   if (iterations < 1 || iterations != std::floor(iterations))
     throw UsageError("--pd-iterations must be a whole number >= 1");
   extraction.iterations_per_step = static_cast<int>(iterations);
-  const double sim_edge_mm = args.number("--sim-edge-mm", kDefaultSimulationEdgeMm);
-  if (!(sim_edge_mm >= 0)) throw UsageError("--sim-edge-mm must be >= 0 (0: simulate the full mesh)");
-  const double scale_to_mm = args.number("--scale-to-mm", 1.0);
-  if (!(scale_to_mm > 0)) throw UsageError("--scale-to-mm must be positive");
+  o.sim_edge_mm = args.number("--sim-edge-mm", kDefaultSimulationEdgeMm);
+  if (!(o.sim_edge_mm >= 0))
+    throw UsageError("--sim-edge-mm must be >= 0 (0: simulate the full mesh)");
+  o.scale_to_mm = args.number("--scale-to-mm", 1.0);
+  if (!(o.scale_to_mm > 0)) throw UsageError("--scale-to-mm must be positive");
+  return o;
+}
 
-  const PatchPly patches = read_patch_ply(input);
-  const CutGraph graph = build_cut_graph(patches.mesh, patches.patch_of_face);
-  const auto start = std::chrono::steady_clock::now();
-  // The mold is simulated on a copy of the layout decimated to --sim-edge-mm, or finer if that
-  // result is over the limit (simulation_resolution.h); the cast keeps every face of the scan, so
-  // its undercuts are the real ones.
-  const ExtractionCast cast(patches.mesh);
-  ProgressBar bar(args.has("--quiet") || args.has("--json"));
-  options.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
-  ResolutionRun run = unfold_at_coarsest_resolution(patches.mesh, patches.patch_of_face, graph, cast, extraction, options,
-                                                    sim_edge_mm, !args.has("--no-gentle-pull"));
-  UnfoldResult& r = run.result;
-  const std::vector<std::string>& notes = run.notes;
-  r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  bar.finish();
-
+// The layout MoldGen reads: the kept cuts as polylines on the mesh, the pieces and their pulls.
+CutLayout make_cut_layout(const std::string& mesh_file, double scale_to_mm, const PatchPly& patches,
+                          const CutGraph& graph, const UnfoldResult& r, double max_stretch) {
   CutLayout layout;
-  layout.mesh_file = args.get("--mesh", input.string());
+  layout.mesh_file = mesh_file;
   layout.scale_to_mm = scale_to_mm;
   layout.mesh = mesh_fingerprint(patches.mesh);
   for (std::uint32_t k : r.kept_polylines) {
@@ -141,15 +138,26 @@ int run_unfold_command(int argc, char** argv, int first) {
   for (std::int32_t p : patches.patch_of_face) max_patch = std::max(max_patch, p);
   layout.initial_patches = static_cast<std::size_t>(max_patch + 1);
   layout.max_stretch = r.max_stretch;
-  layout.max_stretch_limit = options.max_stretch;
+  layout.max_stretch_limit = max_stretch;
   layout.face_max_stretch = r.face_max_stretch;
   for (bool gentle : r.piece_gentle) layout.piece_pull.push_back(gentle ? "gentle" : "standard");
-  write_cut_layout(layout, output);
+  return layout;
+}
 
-  const std::filesystem::path history = args.get("--history", beside(output, "_history.csv").string());
+// Where the history of the optimisation went (CSV and plot).
+struct HistoryFiles {
+  std::filesystem::path csv, plot;  // the files written
+};
+
+// The history of the optimisation and, when asked, pictures of the layout and its stretch.
+HistoryFiles write_history_and_pictures(const Arguments& args, const std::filesystem::path& output,
+                                        const PatchPly& patches, const CutGraph& graph,
+                                        const UnfoldResult& r, double max_stretch) {
+  const std::filesystem::path history =
+      args.get("--history", beside(output, "_history.csv").string());
   const std::filesystem::path plot = args.get("--plot", beside(output, "_history.png").string());
   write_history_csv(r.history, history);
-  write_history_plot(r.history, options.max_stretch, plot);
+  write_history_plot(r.history, max_stretch, plot);
   if (const std::string png = args.get("--png", ""); !png.empty()) {
     // The cut layout as in the seed's Figure 20: faces along the kept cuts in green.
     std::vector<Rgb> colours(patches.mesh.triangles.size(), Rgb{200, 200, 200});
@@ -159,9 +167,18 @@ int run_unfold_command(int argc, char** argv, int first) {
     write_png(render_face_colours(patches.mesh, colours), png);
   }
   if (const std::string png = args.get("--stretch-png", ""); !png.empty())
-    write_png(render_face_colours(patches.mesh, stretch_face_colours(r.face_max_stretch, options.max_stretch)), png);
+    write_png(
+        render_face_colours(patches.mesh, stretch_face_colours(r.face_max_stretch, max_stretch)),
+        png);
+  return {history, plot};
+}
 
-  for (const std::string& w : r.warnings) std::fprintf(stderr, "flexmold unfold: warning: %s\n", w.c_str());
+// The result on stdout: JSON with --json, else a few lines for people.
+void print_result(const Arguments& args, const std::filesystem::path& input,
+                  const std::filesystem::path& output, const PatchPly& patches,
+                  const CutGraph& graph, const CutLayout& layout, const ResolutionRun& run,
+                  double max_stretch, double seconds, const HistoryFiles& files) {
+  const UnfoldResult& r = run.result;
   if (args.has("--json")) {
     std::cout << nlohmann::json{{"initial_patches", layout.initial_patches},
                                 {"initial_cuts", graph.polylines.size()},
@@ -169,9 +186,10 @@ int run_unfold_command(int argc, char** argv, int first) {
                                 {"cuts", r.kept_polylines.size()},
                                 {"initial_cut_length_mm", r.initial_cut_length_mm},
                                 {"total_cut_length_mm", r.total_cut_length_mm},
-                                {"cut_length_fraction", r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm)},
+                                {"cut_length_fraction",
+                                 r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm)},
                                 {"max_stretch", r.max_stretch},
-                                {"max_stretch_limit", options.max_stretch},
+                                {"max_stretch_limit", max_stretch},
                                 {"initial_max_stretch", r.initial_max_stretch},
                                 {"initial_feasible", r.initial_feasible},
                                 {"evaluations", r.evaluations},
@@ -189,23 +207,87 @@ int run_unfold_command(int argc, char** argv, int first) {
                      .dump(2)
               << '\n';
   } else {
-    std::printf("%s: %zu patches, %zu candidate cuts (%.1f mm) -> %zu pieces, %zu cuts (%.1f mm, %.1f %%), "
-                "max stretch %.4f (limit %.3f); %zu evaluations (%zu stale, %zu aborted early), %.1f s\n",
-                input.string().c_str(), layout.initial_patches, graph.polylines.size(), r.initial_cut_length_mm,
-                r.pieces, r.kept_polylines.size(), r.total_cut_length_mm,
-                100.0 * r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm), r.max_stretch,
-                options.max_stretch, r.evaluations, r.stale_evaluations, r.aborted_evaluations, seconds);
+    std::printf(
+        "%s: %zu patches, %zu candidate cuts (%.1f mm) -> %zu pieces, %zu cuts (%.1f mm, %.1f %%), "
+        "max stretch %.4f (limit %.3f); %zu evaluations (%zu stale, %zu aborted early), %.1f s\n",
+        input.string().c_str(), layout.initial_patches, graph.polylines.size(),
+        r.initial_cut_length_mm, r.pieces, r.kept_polylines.size(), r.total_cut_length_mm,
+        100.0 * r.total_cut_length_mm / std::max(1e-9, r.initial_cut_length_mm), r.max_stretch,
+        max_stretch, r.evaluations, r.stale_evaluations, r.aborted_evaluations, seconds);
     if (r.gentle_evaluations > 0)
-      std::printf("gentle second pull: %zu tries, %zu came off within the limit; %zu of %zu pieces need it\n",
-                  r.gentle_evaluations, r.gentle_rescues,
-                  static_cast<std::size_t>(std::count(r.piece_gentle.begin(), r.piece_gentle.end(), true)), r.pieces);
+      std::printf(
+          "gentle second pull: %zu tries, %zu came off within the limit; %zu of %zu pieces need "
+          "it\n",
+          r.gentle_evaluations, r.gentle_rescues,
+          static_cast<std::size_t>(std::count(r.piece_gentle.begin(), r.piece_gentle.end(), true)),
+          r.pieces);
     const std::string merged =
-        run.merged_junctions > 0 ? ", " + std::to_string(run.merged_junctions) + " pairs of close junctions merged" : "";
+        run.merged_junctions > 0
+            ? ", " + std::to_string(run.merged_junctions) + " pairs of close junctions merged"
+            : "";
     if (run.edge_mm > 0)
-      std::printf("simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has %zu)%s\n",
-                  run.edge_mm, run.simulated_faces, patches.mesh.triangles.size(), merged.c_str());
-    std::printf("wrote %s, %s, %s\n", output.string().c_str(), history.string().c_str(), plot.string().c_str());
+      std::printf(
+          "simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has "
+          "%zu)%s\n",
+          run.edge_mm, run.simulated_faces, patches.mesh.triangles.size(), merged.c_str());
+    std::printf("wrote %s, %s, %s\n", output.string().c_str(), files.csv.string().c_str(),
+                files.plot.string().c_str());
   }
+}
+
+}  // namespace
+
+int run_unfold_command(int argc, char** argv, int first) {
+  Arguments args;
+  args.option("-o")
+      .option("--max-stretch")
+      .option("--threads")
+      .option("--edge-mm")
+      .option("--max-steps")
+      .option("--pd-iterations")
+      .option("--sim-edge-mm")
+      .option("--mesh")
+      .option("--scale-to-mm")
+      .option("--history")
+      .option("--plot")
+      .option("--png")
+      .option("--stretch-png")
+      .flag("--json")
+      .flag("--quiet")
+      .flag("--no-gentle-pull");
+  args.parse(argc, argv, first);
+  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
+  const std::filesystem::path input = args.positionals().front(), output = args.get("-o", "");
+  UnfoldCommandOptions options = parse_unfold_options(args);
+
+  const PatchPly patches = read_patch_ply(input);
+  const CutGraph graph = build_cut_graph(patches.mesh, patches.patch_of_face);
+  const auto start = std::chrono::steady_clock::now();
+  // The mold is simulated on a copy of the layout decimated to --sim-edge-mm, or finer if that
+  // result is over the limit (simulation_resolution.h); the cast keeps every face of the scan, so
+  // its undercuts are the real ones.
+  const ExtractionCast cast(patches.mesh);
+  ProgressBar bar(args.has("--quiet") || args.has("--json"));
+  options.unfold.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
+  ResolutionRun run = unfold_at_coarsest_resolution(
+      patches.mesh, patches.patch_of_face, graph, cast, options.extraction, options.unfold,
+      options.sim_edge_mm, !args.has("--no-gentle-pull"));
+  UnfoldResult& r = run.result;
+  const std::vector<std::string>& notes = run.notes;
+  r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  bar.finish();
+
+  const CutLayout layout = make_cut_layout(args.get("--mesh", input.string()), options.scale_to_mm,
+                                           patches, graph, r, options.unfold.max_stretch);
+  write_cut_layout(layout, output);
+  const HistoryFiles files =
+      write_history_and_pictures(args, output, patches, graph, r, options.unfold.max_stretch);
+  for (const std::string& w : r.warnings)
+    std::fprintf(stderr, "flexmold unfold: warning: %s\n", w.c_str());
+  print_result(args, input, output, patches, graph, layout, run, options.unfold.max_stretch,
+               seconds, files);
   return kExitOk;
 }
 
