@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "errors.h"
+#include "text_format.h"
 
 namespace flexcast {
 
@@ -48,12 +49,6 @@ std::string topology_hash(const std::vector<Triangle>& triangles) {
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
   return hex;
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return buf;
 }
 
 }  // namespace
@@ -100,7 +95,8 @@ bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b) {
 std::string describe(const MeshFingerprint& f) {
   const Eigen::Vector3d size = f.bbox_max_mm - f.bbox_min_mm;
   return std::to_string(f.vertices) + " vertices, " + std::to_string(f.faces) + " faces, " +
-         number(size.x()) + " x " + number(size.y()) + " x " + number(size.z()) + " mm";
+         format_number(size.x()) + " x " + format_number(size.y()) + " x " +
+         format_number(size.z()) + " mm";
 }
 
 void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path) {

@@ -6,15 +6,14 @@
 
 #include "errors.h"
 #include "recipe/resin_library.h"
+#include "text_format.h"
 #include "units.h"
 
 namespace flexcast {
 namespace {
 
 std::string millimetres(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g mm", v);
-  return buf;
+  return format_number(v, 3) + " mm";
 }
 
 void require_whole(const cli::Arguments& args, const char* name, double minimum) {

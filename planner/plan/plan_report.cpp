@@ -9,6 +9,7 @@
 #include "errors.h"
 #include "io/mesh_reader.h"
 #include "render/ray_cast_renderer.h"
+#include "support/prusa_slicer.h"
 
 namespace flexcast {
 namespace {
@@ -58,14 +59,10 @@ std::string point(const nlohmann::json& p) {
   return "(" + fixed(p[0].get<double>()) + ", " + fixed(p[1].get<double>()) + ", " + fixed(p[2].get<double>()) + ") mm";
 }
 
-/// PrusaSlicer's "; estimated printing time (normal mode) = 1h 2m 3s" line, if present.
+/// The slicer's print-time estimate, for the page.
 std::string print_time(const std::filesystem::path& gcode) {
-  std::ifstream in(gcode);
-  std::string line;
-  while (std::getline(in, line))
-    if (line.find("estimated printing time (normal mode)") != std::string::npos)
-      return escape(line.substr(line.find('=') + 1));
-  return "–";
+  const std::string text = print_time_estimate(gcode);
+  return text.empty() ? "–" : escape(text);
 }
 
 void render_solid(const std::filesystem::path& stl, Rgb colour, const std::filesystem::path& png) {

@@ -4,21 +4,14 @@
 #include <fstream>
 #include <system_error>
 
+#include "support/prusa_slicer.h"
+
 namespace flexcast {
 namespace {
 
 /// The files a technician takes from the job folder, in the order they are used.
 constexpr const char* kJobFiles[] = {"flexmold.stl",  "flexmold.3mf", "support.stl",
                                      "support.gcode", "recipe.json",  "report.html"};
-
-std::string slicer_print_time(const std::filesystem::path& gcode) {
-  std::ifstream in(gcode);
-  std::string line;
-  while (std::getline(in, line))
-    if (line.find("estimated printing time (normal mode)") != std::string::npos)
-      return line.substr(line.find('=') + 2);
-  return "";
-}
 
 }  // namespace
 
@@ -42,11 +35,11 @@ std::string plan_summary(const std::filesystem::path& dir) {
     const std::uintmax_t size = std::filesystem::file_size(dir / name, ec);
     if (ec) continue;
     std::string what;
-    if (std::string(name) == "flexmold.stl" &&
-        size >= 84)  // binary STL: 84-byte header, 50 bytes a triangle
+    // A binary STL: an 84-byte header, then 50 bytes a triangle.
+    if (std::string(name) == "flexmold.stl" && size >= 84)
       what = ", " + std::to_string((size - 84) / 50) + " triangles (print in TPU)";
     if (std::string(name) == "support.gcode")
-      if (const std::string t = slicer_print_time(dir / name); !t.empty())
+      if (const std::string t = print_time_estimate(dir / name); !t.empty())
         what = ", prints in " + t;
     char line[200];
     std::snprintf(line, sizeof line, "  %-14s %9s%s\n", name, file_size_text(size).c_str(),

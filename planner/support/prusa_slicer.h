@@ -29,6 +29,10 @@ std::filesystem::path bundled_support_profile_path();
 /// Seconds in a PrusaSlicer duration such as "1d 2h 3m 4s" or "45s"; -1 if malformed.
 double parse_prusaslicer_duration_s(const std::string& text);
 
+/// The text of PrusaSlicer's "; estimated printing time (normal mode) = 1h 2m 3s" line in
+/// `gcode` ("1h 2m 3s"), or "" when the file has none or cannot be read.
+std::string print_time_estimate(const std::filesystem::path& gcode);
+
 /// Slices `stl` into `gcode` (written atomically); IoError if the slicer is missing, fails, or
 /// writes no time estimate (the message carries the slicer's last output lines).
 SliceResult slice_with_prusaslicer(const std::filesystem::path& stl, const std::filesystem::path& gcode,
