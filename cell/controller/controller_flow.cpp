@@ -471,14 +471,16 @@ void Controller::settle_shot(Shot& shot, double dispensed_ml, double now_s,
   shot.finished_s = now_s;
   last_dispense_s_ = now_s;
   const bool full = std::abs(dispensed_ml - shot.volume_ml) <= kShotTolerance * shot.volume_ml;
-  if (full) {
-    shot.state = ShotState::kDone;
+  // An abort or e-stop that scrapped the replica while its shot ran wins: the shot's volume is
+  // recorded, the replica stays scrapped.
+  const bool scrapped_meanwhile = replica.state == ReplicaState::kScrapped;
+  shot.state = full ? ShotState::kDone : ShotState::kShort;
+  if (full && !scrapped_meanwhile) {
     replica.state = ReplicaState::kPoured;
     replica.poured_s = now_s;
     Tray& tray = b.trays.at(replica.tray);
     tray.last_pour_s = std::max(tray.last_pour_s, now_s);
-  } else {
-    shot.state = ShotState::kShort;
+  } else if (!full && !scrapped_meanwhile) {
     replica.state = ReplicaState::kScrapped;
     std::ostringstream note;
     note.precision(2);
