@@ -3,6 +3,7 @@
 add_library(flexcast_drivers STATIC
     device.cpp
     device_clock.cpp
+    json_file.cpp
     serial/custom_baud.cpp
     serial/serial_ports.cpp
     serial/serial_link.cpp
@@ -19,5 +20,12 @@ target_link_libraries(flexcast_drivers
     PRIVATE PkgConfig::SERIALPORT PkgConfig::MODBUS nlohmann_json::nlohmann_json)
 
 # cellio: the device console (drivers/README.md).
-add_executable(cellio cellio/cellio.cpp cellio/cellio_main.cpp)
+add_executable(cellio
+    cellio/cellio.cpp
+    cellio/cellio_common.cpp
+    cellio/cellio_estop.cpp
+    cellio/cellio_modbus.cpp
+    cellio/cellio_ports.cpp
+    cellio/cellio_printer.cpp
+    cellio/cellio_main.cpp)
 target_link_libraries(cellio PRIVATE flexcast_drivers nlohmann_json::nlohmann_json)

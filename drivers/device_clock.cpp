@@ -1,7 +1,6 @@
 #include "device_clock.h"
 
-#include <fstream>
-#include <nlohmann/json.hpp>
+#include "json_file.h"
 
 namespace flexcast::drivers {
 
@@ -27,13 +26,13 @@ const DeviceClock& DeviceClock::steady() {
 
 TimeScaleRead read_time_scale(const std::string& endpoints_json_path) {
   TimeScaleRead result;
-  std::ifstream in(endpoints_json_path);
-  if (!in) {
-    result.error = "cannot read " + endpoints_json_path;
+  const JsonFileRead read = read_json_file(endpoints_json_path);
+  if (!read.error.empty()) {
+    result.error = read.error;
     return result;
   }
-  const nlohmann::json json = nlohmann::json::parse(in, nullptr, false);
-  if (json.is_discarded() || !json.is_object()) {
+  const nlohmann::json& json = read.json;
+  if (!json.is_object()) {
     result.error = endpoints_json_path + " is not cellsim's endpoints.json (not a JSON object)";
     return result;
   }

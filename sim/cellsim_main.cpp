@@ -1,18 +1,24 @@
 // cellsim: the simulated workcell (printer on a pty, dispenser and tilt table on Modbus TCP).
-// Usage and exit codes: see usage() below and sim/README.md.
+// Usage and exit codes: `cellsim --help` and sim/README.md.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
-#include <charconv>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "fault_spec.h"
+#include "flexcast_version.h"
 #include "modbus/modbus_rtu_server.h"
 #include "modbus/modbus_tcp_server.h"
 #include "modbus/resin_dispenser.h"
@@ -26,32 +32,93 @@ using namespace flexcast::sim;
 
 constexpr int kExitOk = 0;        // stopped by SIGINT or SIGTERM
 constexpr int kExitUsage = 1;     // bad command line or fault spec
-constexpr int kExitEndpoint = 2;  // state dir, pty, port or log could not be opened
+constexpr int kExitEndpoint = 2;  // state dir, pty, port or log could not be opened, or another
+                                  // cellsim runs on the state dir
 
-void usage(std::FILE* out) {
-  std::fputs(
-      "usage: cellsim --state-dir DIR [--time-scale K] [--faults SPEC] [--seed N] [--baud B]\n"
-      "               [--advanced-ok] [--dispenser-port P] [--tilt-port P]\n"
-      "               [--dispenser-unit U] [--tilt-unit U]\n"
-      "  --state-dir DIR     endpoints.json, printer.tty symlink and device logs go here\n"
-      "  --time-scale K      device seconds per wall second (default 1)\n"
-      "  --faults SPEC       key=value,... (see sim/README.md), e.g. printer.corrupt=0.01\n"
-      "  --seed N            seed of every fault's random stream (default 1)\n"
-      "  --baud B            emulated printer line rate (default 115200)\n"
-      "  --advanced-ok       printer answers `ok N.. P.. B..` (Marlin ADVANCED_OK)\n"
-      "  --dispenser-port P  Modbus TCP port of the dispenser (default 0 = any free port)\n"
-      "  --tilt-port P       Modbus TCP port of the tilt table (default 0 = any free port)\n"
-      "  --dispenser-unit U  dispenser's unit id on the RTU line (default 1)\n"
-      "  --tilt-unit U       tilt table's unit id on the RTU line (default 2)\n"
-      "exit: 0 stopped by a signal, 1 usage error, 2 an endpoint could not be opened\n",
-      out);
+/// cellsim's command line.
+struct CellsimOptions {
+  std::string state_dir;             ///< endpoints.json, printer.tty and device logs go here
+  std::string faults_text;           ///< key=value,... (sim/README.md)
+  double time_scale = 1;             ///< device seconds per wall second
+  std::uint64_t seed = 1;            ///< seed of every fault's random stream
+  int baud = 115200;                 ///< emulated printer line rate, baud
+  bool advanced_ok = false;          ///< printer answers `ok N.. P.. B..`
+  std::uint16_t dispenser_port = 0;  ///< Modbus TCP port of the dispenser (0 = any free port)
+  std::uint16_t tilt_port = 0;       ///< Modbus TCP port of the tilt table (0 = any free port)
+  int dispenser_unit = 1;            ///< dispenser's unit id on the RTU line
+  int tilt_unit = 2;                 ///< tilt table's unit id on the RTU line
+};
+
+// Parses the command line into `o`; returns an exit code when cellsim must stop (help, error).
+std::optional<int> parse_options(int argc, char** argv, CellsimOptions& o) {
+  CLI::App app{"cellsim: the simulated FlexCast workcell (a Marlin printer on a pty, the dispenser "
+               "and the tilt table on Modbus TCP and on one RTU pty)"};
+  app.name("cellsim");
+  app.footer(
+      "Exit codes: 0 stopped by SIGINT or SIGTERM, 1 usage error or bad fault spec, 2 the state "
+      "dir, a pty, a port or a log cannot be opened, or another cellsim runs on the state dir.");
+  app.set_version_flag("--version", std::string("cellsim ") + FLEXCAST_VERSION + " (commit " +
+                                        FLEXCAST_GIT_COMMIT + ")");
+  app.add_option("--state-dir", o.state_dir,
+                 "endpoints.json, printer.tty symlink and device logs go here")
+      ->required();
+  app.add_option("--time-scale", o.time_scale, "device seconds per wall second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--faults", o.faults_text,
+                 "key=value,... (see sim/README.md), e.g. printer.corrupt=0.01");
+  app.add_option("--seed", o.seed, "seed of every fault's random stream")->capture_default_str();
+  app.add_option("--baud", o.baud, "emulated printer line rate")
+      ->check(CLI::Range(300, 4000000))
+      ->capture_default_str();
+  app.add_flag("--advanced-ok", o.advanced_ok, "printer answers `ok N.. P.. B..` (ADVANCED_OK)");
+  app.add_option("--dispenser-port", o.dispenser_port,
+                 "Modbus TCP port of the dispenser (0 = any free port)");
+  app.add_option("--tilt-port", o.tilt_port, "Modbus TCP port of the tilt table (0 = any free)");
+  app.add_option("--dispenser-unit", o.dispenser_unit, "dispenser's unit id on the RTU line")
+      ->check(CLI::Range(1, 247))
+      ->capture_default_str();
+  app.add_option("--tilt-unit", o.tilt_unit, "tilt table's unit id on the RTU line")
+      ->check(CLI::Range(1, 247))
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForVersion& e) {
+    std::printf("%s\n", e.what());
+    return kExitOk;
+  } catch (const CLI::Success& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "cellsim: %s (cellsim --help for usage)\n", e.what());
+    return kExitUsage;
+  }
+  if (o.dispenser_unit == o.tilt_unit) {
+    std::fprintf(stderr, "cellsim: the dispenser and the tilt table need different unit ids\n");
+    return kExitUsage;
+  }
+  return std::nullopt;
 }
 
-template <typename T>
-bool parse(const char* text, T& out) {
-  const std::string_view s(text);
-  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && ptr == s.data() + s.size();
+// Holds DIR/cellsim.lock for the life of the process, so that a second cellsim on the same
+// state dir is refused instead of replacing endpoints.json under the first one. The kernel drops
+// the lock when the process ends, however it ends. Returns an error message, or "".
+std::string lock_state_dir(const std::filesystem::path& dir) {
+  const std::filesystem::path path = dir / "cellsim.lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return "cannot open " + path.string() + ": " + std::strerror(errno);
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    char pid[32] = {};
+    const ssize_t n = ::pread(fd, pid, sizeof pid - 1, 0);
+    ::close(fd);
+    const std::string who = n > 0 ? "cellsim " + std::string(pid, static_cast<std::size_t>(n))
+                                  : std::string("another cellsim");
+    return who + " is already running on " + dir.string() +
+           "; stop it first, or use another --state-dir";
+  }
+  const std::string me = std::to_string(::getpid());
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, me.data(), me.size(), 0) < 0)
+    return "cannot write " + path.string() + ": " + std::strerror(errno);
+  return "";  // fd stays open (and locked) until the process ends
 }
 
 std::FILE* open_csv(const std::filesystem::path& path, const char* header) {
@@ -64,111 +131,100 @@ std::FILE* open_csv(const std::filesystem::path& path, const char* header) {
   return file;
 }
 
+// The endpoints.json every client of cellsim reads (DESIGN.md: the simulator contract).
+nlohmann::json endpoints_json(const CellsimOptions& o, const PrinterPort& printer,
+                              const std::string& printer_link, const ModbusTcpServer& dispenser,
+                              const ModbusTcpServer& tilt, const ModbusRtuServer& rtu,
+                              const std::filesystem::path& dir) {
+  return {{"printer",
+           {{"pty", printer.pty_path()},
+            {"link", printer_link},
+            {"baud", o.baud},
+            {"protocol", "marlin"},
+            {"advanced_ok", o.advanced_ok}}},
+          {"dispenser",
+           {{"tcp", {{"host", "127.0.0.1"}, {"port", dispenser.port()}}},
+            {"unit_id", o.dispenser_unit}}},
+          {"tilt",
+           {{"tcp", {{"host", "127.0.0.1"}, {"port", tilt.port()}}}, {"unit_id", o.tilt_unit}}},
+          {"modbus_rtu",
+           {{"pty", rtu.pty_path()},
+            {"link", (dir / "modbus_rtu.tty").string()},
+            {"baud", 19200},
+            {"parity", "E"},
+            {"data_bits", 8},
+            {"stop_bits", 1},
+            {"units", {{"dispenser", o.dispenser_unit}, {"tilt", o.tilt_unit}}}}},
+          {"time_scale", o.time_scale},
+          {"seed", o.seed},
+          {"faults", o.faults_text},
+          {"pid", static_cast<long>(::getpid())}};
+}
+
+// Writes endpoints.json atomically (a temporary file, then a rename); returns an error or "".
+std::string write_endpoints(const std::filesystem::path& dir, const nlohmann::json& endpoints) {
+  const auto tmp = dir / "endpoints.json.tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << endpoints.dump(2) << "\n";
+    if (!out) return "cannot write " + tmp.string();
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, dir / "endpoints.json", ec);
+  return ec ? "cannot write endpoints.json: " + ec.message() : "";
+}
+
+int fail_endpoint(const std::string& what) {
+  std::fprintf(stderr, "cellsim: %s\n", what.c_str());
+  return kExitEndpoint;
+}
+
+// Creates the state dir and takes its lock; returns an error message or "".
+std::string prepare_state_dir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return "cannot create " + dir.string() + ": " + ec.message();
+  return lock_state_dir(dir);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string state_dir, faults_text;
-  double time_scale = 1;
-  std::uint64_t seed = 1;
-  int baud = 115200;
-  bool advanced_ok = false;
-  std::uint16_t dispenser_port = 0, tilt_port = 0;
-  int dispenser_unit = 1, tilt_unit = 2;  // Modbus unit ids on the shared RTU line
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    const bool has_value = i + 1 < argc;
-    auto bad = [&](const char* what) {
-      std::fprintf(stderr, "cellsim: %s\n", what);
-      usage(stderr);
-      return kExitUsage;
-    };
-    if (arg == "--help" || arg == "-h") {
-      usage(stdout);
-      return kExitOk;
-    } else if (arg == "--advanced-ok") {
-      advanced_ok = true;
-    } else if (!has_value) {
-      return bad(("option " + std::string(arg) + " needs a value or is unknown").c_str());
-    } else if (arg == "--state-dir") {
-      state_dir = argv[++i];
-    } else if (arg == "--time-scale") {
-      if (!parse(argv[++i], time_scale) || !(time_scale > 0))
-        return bad("--time-scale needs a number > 0");
-    } else if (arg == "--faults") {
-      faults_text = argv[++i];
-    } else if (arg == "--seed") {
-      if (!parse(argv[++i], seed)) return bad("--seed needs a whole number >= 0");
-    } else if (arg == "--baud") {
-      if (!parse(argv[++i], baud) || baud < 300) return bad("--baud needs a whole number >= 300");
-    } else if (arg == "--dispenser-port") {
-      if (!parse(argv[++i], dispenser_port)) return bad("--dispenser-port needs a port 0-65535");
-    } else if (arg == "--dispenser-unit") {
-      if (!parse(argv[++i], dispenser_unit) || dispenser_unit < 1 || dispenser_unit > 247) {
-        return bad("--dispenser-unit needs a unit id 1-247");
-      }
-    } else if (arg == "--tilt-unit") {
-      if (!parse(argv[++i], tilt_unit) || tilt_unit < 1 || tilt_unit > 247) {
-        return bad("--tilt-unit needs a unit id 1-247");
-      }
-    } else if (arg == "--tilt-port") {
-      if (!parse(argv[++i], tilt_port)) return bad("--tilt-port needs a port 0-65535");
-    } else {
-      return bad(("unknown option " + std::string(arg)).c_str());
-    }
-  }
-  if (dispenser_unit == tilt_unit) {
-    std::fprintf(stderr, "cellsim: the dispenser and the tilt table need different unit ids\n");
-    return kExitUsage;
-  }
-  if (state_dir.empty()) {
-    std::fprintf(stderr, "cellsim: --state-dir is required\n");
-    usage(stderr);
-    return kExitUsage;
-  }
-  const FaultParseResult faults = parse_fault_spec(faults_text);
+  CellsimOptions o;
+  if (const std::optional<int> code = parse_options(argc, argv, o)) return *code;
+  const FaultParseResult faults = parse_fault_spec(o.faults_text);
   if (!faults.error.empty()) {
     std::fprintf(stderr, "cellsim: %s\n", faults.error.c_str());
     return kExitUsage;
   }
-  const std::filesystem::path dir(state_dir);
-  std::error_code fs_error;
-  std::filesystem::create_directories(dir, fs_error);
-  if (fs_error) {
-    std::fprintf(stderr, "cellsim: cannot create %s: %s\n", state_dir.c_str(),
-                 fs_error.message().c_str());
-    return kExitEndpoint;
-  }
+  const std::filesystem::path dir(o.state_dir);
+  if (const std::string error = prepare_state_dir(dir); !error.empty()) return fail_endpoint(error);
 
-  const SimClock clock(time_scale);
+  const SimClock clock(o.time_scale);
   boost::asio::io_context printer_io;
   boost::asio::io_context modbus_io;
 
   PrinterPortOptions printer_options;
-  printer_options.baud = baud;
+  printer_options.baud = o.baud;
   printer_options.link_path = (dir / "printer.tty").string();
   printer_options.executed_log = (dir / "printer_executed.gcode").string();
-  printer_options.printer.time_scale = time_scale;
-  printer_options.printer.advanced_ok = advanced_ok;
-  printer_options.printer.seed = device_seed(seed, "printer");
+  printer_options.printer.time_scale = o.time_scale;
+  printer_options.printer.advanced_ok = o.advanced_ok;
+  printer_options.printer.seed = device_seed(o.seed, "printer");
   printer_options.printer.faults = faults.faults.printer;
   PrinterPort printer(printer_io, clock, printer_options);
-  if (auto ec = printer.open()) {
-    std::fprintf(stderr, "cellsim: cannot open the printer pty: %s\n", ec.message().c_str());
-    return kExitEndpoint;
-  }
+  if (auto ec = printer.open()) return fail_endpoint("cannot open the printer pty: " + ec.message());
 
   std::FILE* shots_log =
       open_csv(dir / "dispenser_shots.csv", "shot_id,a_ul,b_ul,start_s,end_s,result\n");
   std::FILE* moves_log =
       open_csv(dir / "tilt_moves.csv", "move,kind,from_deg,to_deg,start_s,end_s,result\n");
-  if (!shots_log || !moves_log) {
-    std::fprintf(stderr, "cellsim: cannot open the device logs in %s\n", state_dir.c_str());
-    return kExitEndpoint;
-  }
+  if (!shots_log || !moves_log)
+    return fail_endpoint("cannot open the device logs in " + o.state_dir);
   DispenserOptions dispenser_options;
-  dispenser_options.time_scale = time_scale;
+  dispenser_options.time_scale = o.time_scale;
   dispenser_options.nv_path = (dir / "dispenser_nv.json").string();
-  dispenser_options.seed = device_seed(seed, "dispenser");
+  dispenser_options.seed = device_seed(o.seed, "dispenser");
   dispenser_options.faults = faults.faults.dispenser;
   dispenser_options.on_shot = [shots_log](const ShotRecord& r) {
     std::fprintf(shots_log, "%u,%.0f,%.0f,%.3f,%.3f,%s\n", r.shot_id, r.a_ul, r.b_ul, r.start_s,
@@ -177,7 +233,7 @@ int main(int argc, char** argv) {
   };
   ResinDispenser dispenser(dispenser_options);
   TiltOptions tilt_options;
-  tilt_options.seed = device_seed(seed, "tilt");
+  tilt_options.seed = device_seed(o.seed, "tilt");
   tilt_options.faults = faults.faults.tilt;
   tilt_options.on_move = [moves_log](const TiltMoveRecord& r) {
     std::fprintf(moves_log, "%ld,%s,%.2f,%.2f,%.3f,%.3f,%s\n", r.index, r.kind.c_str(), r.from_deg,
@@ -188,61 +244,19 @@ int main(int argc, char** argv) {
 
   ModbusTcpServer dispenser_server(modbus_io, clock, dispenser);
   ModbusTcpServer tilt_server(modbus_io, clock, tilt);
-  if (auto ec = dispenser_server.open("127.0.0.1", dispenser_port)) {
-    std::fprintf(stderr, "cellsim: cannot listen for the dispenser: %s\n", ec.message().c_str());
-    return kExitEndpoint;
-  }
-  if (auto ec = tilt_server.open("127.0.0.1", tilt_port)) {
-    std::fprintf(stderr, "cellsim: cannot listen for the tilt table: %s\n", ec.message().c_str());
-    return kExitEndpoint;
-  }
-
+  if (auto ec = dispenser_server.open("127.0.0.1", o.dispenser_port))
+    return fail_endpoint("cannot listen for the dispenser: " + ec.message());
+  if (auto ec = tilt_server.open("127.0.0.1", o.tilt_port))
+    return fail_endpoint("cannot listen for the tilt table: " + ec.message());
   ModbusRtuServer rtu(modbus_io, clock, 19200);
-  rtu.add_device(dispenser_unit, dispenser);
-  rtu.add_device(tilt_unit, tilt);
-  if (auto ec = rtu.open((dir / "modbus_rtu.tty").string())) {
-    std::fprintf(stderr, "cellsim: cannot open the Modbus RTU pty: %s\n", ec.message().c_str());
-    return kExitEndpoint;
-  }
-
-  const nlohmann::json endpoints = {
-      {"printer",
-       {{"pty", printer.pty_path()},
-        {"link", printer_options.link_path},
-        {"baud", baud},
-        {"protocol", "marlin"},
-        {"advanced_ok", advanced_ok}}},
-      {"dispenser",
-       {{"tcp", {{"host", "127.0.0.1"}, {"port", dispenser_server.port()}}},
-        {"unit_id", dispenser_unit}}},
-      {"tilt",
-       {{"tcp", {{"host", "127.0.0.1"}, {"port", tilt_server.port()}}}, {"unit_id", tilt_unit}}},
-      {"modbus_rtu",
-       {{"pty", rtu.pty_path()},
-        {"link", (dir / "modbus_rtu.tty").string()},
-        {"baud", 19200},
-        {"parity", "E"},
-        {"data_bits", 8},
-        {"stop_bits", 1},
-        {"units", {{"dispenser", dispenser_unit}, {"tilt", tilt_unit}}}}},
-      {"time_scale", time_scale},
-      {"seed", seed},
-      {"faults", faults_text},
-      {"pid", static_cast<long>(::getpid())}};
-  const auto tmp = dir / "endpoints.json.tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << endpoints.dump(2) << "\n";
-    if (!out) {
-      std::fprintf(stderr, "cellsim: cannot write %s\n", tmp.c_str());
-      return kExitEndpoint;
-    }
-  }
-  std::filesystem::rename(tmp, dir / "endpoints.json", fs_error);
-  if (fs_error) {
-    std::fprintf(stderr, "cellsim: cannot write endpoints.json: %s\n", fs_error.message().c_str());
-    return kExitEndpoint;
-  }
+  rtu.add_device(o.dispenser_unit, dispenser);
+  rtu.add_device(o.tilt_unit, tilt);
+  if (auto ec = rtu.open((dir / "modbus_rtu.tty").string()))
+    return fail_endpoint("cannot open the Modbus RTU pty: " + ec.message());
+  const std::string written = write_endpoints(
+      dir, endpoints_json(o, printer, printer_options.link_path, dispenser_server, tilt_server, rtu,
+                          dir));
+  if (!written.empty()) return fail_endpoint(written);
 
   printer.start();
   dispenser_server.start();

@@ -1,7 +1,7 @@
 #pragma once
 // cellio: the device console for integrators commissioning real hardware (what pronsole and
 // mbpoll are today), built only on the driver interfaces. Usage, exit codes and messages:
-// cellio_usage() and drivers/README.md.
+// `cellio --help` and drivers/README.md.
 
 #include <ostream>
 
@@ -16,8 +16,6 @@ enum CellioExit : int {
   kCellioDeviceFailed = 4,  ///< the device refused or failed (alarm, fault, halt, reset, abort)
 };
 
-/// Prints the usage text.
-void cellio_usage(std::ostream& out);
 /// Runs cellio with its command line; results on `out`, one-line errors and progress on `err`.
 int run_cellio(int argc, char** argv, std::ostream& out, std::ostream& err);
 
