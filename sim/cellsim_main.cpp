@@ -187,6 +187,49 @@ std::string prepare_state_dir(const std::filesystem::path& dir) {
   return lock_state_dir(dir);
 }
 
+// The printer on its pty, logging every executed command.
+PrinterPortOptions printer_port_options(const CellsimOptions& o, const FaultSpec& faults,
+                                        const std::filesystem::path& dir) {
+  PrinterPortOptions options;
+  options.baud = o.baud;
+  options.link_path = (dir / "printer.tty").string();
+  options.executed_log = (dir / "printer_executed.gcode").string();
+  options.printer.time_scale = o.time_scale;
+  options.printer.advanced_ok = o.advanced_ok;
+  options.printer.seed = device_seed(o.seed, "printer");
+  options.printer.faults = faults.printer;
+  return options;
+}
+
+// The dispenser, keeping its counters in DIR/dispenser_nv.json and logging every shot.
+DispenserOptions dispenser_options(const CellsimOptions& o, const FaultSpec& faults,
+                                   const std::filesystem::path& dir, std::FILE* shots_log) {
+  DispenserOptions options;
+  options.time_scale = o.time_scale;
+  options.nv_path = (dir / "dispenser_nv.json").string();
+  options.seed = device_seed(o.seed, "dispenser");
+  options.faults = faults.dispenser;
+  options.on_shot = [shots_log](const ShotRecord& r) {
+    std::fprintf(shots_log, "%u,%.0f,%.0f,%.3f,%.3f,%s\n", r.shot_id, r.a_ul, r.b_ul, r.start_s,
+                 r.end_s, r.result.c_str());
+    std::fflush(shots_log);
+  };
+  return options;
+}
+
+// The tilt table, logging every move.
+TiltOptions tilt_options(const CellsimOptions& o, const FaultSpec& faults, std::FILE* moves_log) {
+  TiltOptions options;
+  options.seed = device_seed(o.seed, "tilt");
+  options.faults = faults.tilt;
+  options.on_move = [moves_log](const TiltMoveRecord& r) {
+    std::fprintf(moves_log, "%ld,%s,%.2f,%.2f,%.3f,%.3f,%s\n", r.index, r.kind.c_str(), r.from_deg,
+                 r.to_deg, r.start_s, r.end_s, r.result.c_str());
+    std::fflush(moves_log);
+  };
+  return options;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -204,14 +247,7 @@ int main(int argc, char** argv) {
   boost::asio::io_context printer_io;
   boost::asio::io_context modbus_io;
 
-  PrinterPortOptions printer_options;
-  printer_options.baud = o.baud;
-  printer_options.link_path = (dir / "printer.tty").string();
-  printer_options.executed_log = (dir / "printer_executed.gcode").string();
-  printer_options.printer.time_scale = o.time_scale;
-  printer_options.printer.advanced_ok = o.advanced_ok;
-  printer_options.printer.seed = device_seed(o.seed, "printer");
-  printer_options.printer.faults = faults.faults.printer;
+  const PrinterPortOptions printer_options = printer_port_options(o, faults.faults, dir);
   PrinterPort printer(printer_io, clock, printer_options);
   if (auto ec = printer.open()) return fail_endpoint("cannot open the printer pty: " + ec.message());
 
@@ -221,26 +257,8 @@ int main(int argc, char** argv) {
       open_csv(dir / "tilt_moves.csv", "move,kind,from_deg,to_deg,start_s,end_s,result\n");
   if (!shots_log || !moves_log)
     return fail_endpoint("cannot open the device logs in " + o.state_dir);
-  DispenserOptions dispenser_options;
-  dispenser_options.time_scale = o.time_scale;
-  dispenser_options.nv_path = (dir / "dispenser_nv.json").string();
-  dispenser_options.seed = device_seed(o.seed, "dispenser");
-  dispenser_options.faults = faults.faults.dispenser;
-  dispenser_options.on_shot = [shots_log](const ShotRecord& r) {
-    std::fprintf(shots_log, "%u,%.0f,%.0f,%.3f,%.3f,%s\n", r.shot_id, r.a_ul, r.b_ul, r.start_s,
-                 r.end_s, r.result.c_str());
-    std::fflush(shots_log);
-  };
-  ResinDispenser dispenser(dispenser_options);
-  TiltOptions tilt_options;
-  tilt_options.seed = device_seed(o.seed, "tilt");
-  tilt_options.faults = faults.faults.tilt;
-  tilt_options.on_move = [moves_log](const TiltMoveRecord& r) {
-    std::fprintf(moves_log, "%ld,%s,%.2f,%.2f,%.3f,%.3f,%s\n", r.index, r.kind.c_str(), r.from_deg,
-                 r.to_deg, r.start_s, r.end_s, r.result.c_str());
-    std::fflush(moves_log);
-  };
-  TiltTable tilt(tilt_options);
+  ResinDispenser dispenser(dispenser_options(o, faults.faults, dir, shots_log));
+  TiltTable tilt(tilt_options(o, faults.faults, moves_log));
 
   ModbusTcpServer dispenser_server(modbus_io, clock, dispenser);
   ModbusTcpServer tilt_server(modbus_io, clock, tilt);
