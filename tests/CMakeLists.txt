@@ -1,15 +1,27 @@
 # tests/ mirrors the sources; each folder's CMakeLists adds its GoogleTest executables to ctest.
 
-# flexcast_gtest(NAME SOURCES a.cpp ... LIBS lib ...): a GoogleTest executable whose tests ctest
-# discovers one by one. Tests find the repository and the build through two definitions.
+# The machine has two cores. Tests that wait on wall-clock time (hardware-in-the-loop tests
+# against cellsim, cellio, the Python peers, driver tests over ptys) and tests that keep both
+# cores busy (the fuzz smoke run, the plan tests) all hold this one ctest resource lock, so a
+# timing test never shares the cores with a heavy one, and two simulated cells never overlap.
+# tests/cell uses the same name.
+set(FLEXCAST_TIMING_LOCK cell_hil)
+
+# flexcast_gtest(NAME SOURCES a.cpp ... LIBS lib ... [TIMING_LOCK]): a GoogleTest executable whose
+# tests ctest discovers one by one; TIMING_LOCK makes each of them hold FLEXCAST_TIMING_LOCK.
+# Tests find the repository and the build through two definitions.
 function(flexcast_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "TIMING_LOCK" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/tests/planner)
   target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(lock)
+  if(T_TIMING_LOCK)
+    set(lock RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${lock})
 endfunction()
 
 foreach(folder planner firmware_protocols drivers sim cell)

@@ -112,4 +112,35 @@ GcodeLoadResult load_gcode_file(const std::string& path) {
   return result;
 }
 
+namespace {
+
+// True when `command` is `code` alone or followed by a space ("G1" matches "G1 X2", not "G10").
+bool is_code(std::string_view command, std::string_view code) {
+  return command.substr(0, code.size()) == code &&
+         (command.size() == code.size() || command[code.size()] == ' ');
+}
+
+}  // namespace
+
+void JobModes::note(std::string_view command) {
+  if (is_code(command, "G90") || is_code(command, "G91")) {
+    positioning = std::string(command.substr(0, 3));
+  } else if (is_code(command, "M82") || is_code(command, "M83")) {
+    extrusion = std::string(command.substr(0, 3));
+  } else if (is_code(command, "G0") || is_code(command, "G1") || is_code(command, "G2") ||
+             is_code(command, "G3")) {
+    const auto at = command.find(" F");
+    if (at == std::string_view::npos) return;
+    const auto end = command.find(' ', at + 1);
+    feedrate = std::string(command.substr(at + 1, end == std::string_view::npos ? end : end - at - 1));
+  }
+}
+
+std::vector<std::string> JobModes::restore_commands() const {
+  std::vector<std::string> commands = {positioning};
+  if (!extrusion.empty()) commands.push_back(extrusion);
+  if (!feedrate.empty()) commands.push_back("G1 " + feedrate);
+  return commands;
+}
+
 }  // namespace flexcast::drivers

@@ -36,4 +36,17 @@ std::optional<double> parse_slicer_duration(std::string_view text);
 /// Minutes remaining of an `M73 ... R<minutes>` command, nullopt for anything else.
 std::optional<double> m73_remaining_min(std::string_view command);
 
+/// The modal settings a job has set so far that parking the head changes (the park moves use
+/// G91/G90 and their own feedrates): what resume must put back before the job's next line.
+struct JobModes {
+  std::string positioning = "G90";  ///< the job's last G90 or G91 (Marlin starts absolute)
+  std::string extrusion;            ///< the job's last M82 or M83 ("" = none yet)
+  std::string feedrate;             ///< the F word of the job's last G0-G3 that has one, "F1800"
+  /// Notes one job command as it is sent.
+  void note(std::string_view command);
+  /// Commands that restore the modes: positioning, then extrusion (G90/G91 also set E's mode),
+  /// then `G1 F..` (a feedrate without a move).
+  std::vector<std::string> restore_commands() const;
+};
+
 }  // namespace flexcast::drivers

@@ -283,15 +283,51 @@ ReturnType MarlinHost::pause() {
   if (state_ != PrinterState::kPrinting) return ReturnType::kInvalidState;
   paused_ = true;
   state_ = PrinterState::kPaused;
+  park_ = Park::kDraining;
+  pump();  // parks at once when no job line is in flight
   return ReturnType::kOk;
 }
 
 ReturnType MarlinHost::resume() {
   if (state_ != PrinterState::kPaused) return ReturnType::kInvalidState;
+  if (park_ == Park::kParking || park_ == Park::kParked) {
+    for (const std::string& command : options_.unpark_commands)
+      user_queue_.push_back({command, nullptr, Origin::kHousekeeping});
+    for (std::string& command : job_->modes.restore_commands())
+      user_queue_.push_back({std::move(command), nullptr, Origin::kHousekeeping});
+  }
+  park_ = Park::kNone;
   paused_ = false;
   state_ = PrinterState::kPrinting;
   pump();
   return ReturnType::kOk;
+}
+
+bool MarlinHost::job_lines_in_flight() const {
+  return std::any_of(unacked_.begin(), unacked_.end(),
+                     [](const auto& entry) { return entry.second.origin == Origin::kJob; });
+}
+
+// The park goes behind whatever the user queued; its M400's answer means the head is parked.
+void MarlinHost::queue_park() {
+  park_ = Park::kParking;
+  std::weak_ptr<bool> alive = alive_;
+  for (std::size_t i = 0; i < options_.park_commands.size(); ++i) {
+    UserCommand command{options_.park_commands[i], nullptr, Origin::kHousekeeping, true};
+    if (i + 1 == options_.park_commands.size()) {
+      command.origin = Origin::kUser;
+      command.reply = [this, alive](std::error_code ec, const std::vector<std::string>&) {
+        if (!ec && !alive.expired() && park_ == Park::kParking) park_ = Park::kParked;
+      };
+    }
+    user_queue_.push_back(std::move(command));
+  }
+  if (options_.park_commands.empty()) park_ = Park::kParked;
+}
+
+void MarlinHost::drop_queued_park() {
+  std::erase_if(user_queue_, [](const UserCommand& command) { return command.park; });
+  park_ = Park::kNone;
 }
 
 ReturnType MarlinHost::abort() {
@@ -337,6 +373,7 @@ PrinterStatus MarlinHost::read() const {
   status.state = state_;
   status.temperatures = temperatures_;
   if (job_) status.job = progress();
+  status.parked = park_ == Park::kParked;
   status.link = counters_;
   status.last_error = last_error_;
   return status;
@@ -578,6 +615,8 @@ void MarlinHost::pump() {
       state_ != PrinterState::kPaused) {
     return;
   }
+  if (park_ == Park::kDraining && state_ == PrinterState::kPaused && !job_lines_in_flight())
+    queue_park();
   while (window_.can_send() && window_.in_flight() < credit_limit_) {
     if (!user_queue_.empty()) {
       UserCommand next = std::move(user_queue_.front());
@@ -588,6 +627,7 @@ void MarlinHost::pump() {
     if (job_ && state_ == PrinterState::kPrinting && !paused_ &&
         job_->next_index < job_->gcode.commands.size()) {
       const std::size_t index = job_->next_index++;
+      job_->modes.note(job_->gcode.commands[index]);
       send_numbered(job_->gcode.commands[index], Sent{Origin::kJob, index, nullptr});
       continue;
     }
@@ -657,6 +697,7 @@ void MarlinHost::finish_job(std::error_code ec) {
   const std::string name = job_->gcode.name;
   job_.reset();
   paused_ = false;
+  drop_queued_park();
   if (state_ == PrinterState::kPrinting || state_ == PrinterState::kPaused)
     state_ = PrinterState::kIdle;
   // Lines of the job still in flight are acknowledged later but count for nothing.

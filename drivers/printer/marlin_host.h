@@ -9,7 +9,7 @@
 //        │                 └─ no answer ─► kTimeout, inactive                                 │
 //        │    ┌────────────────────────────────────────────────────────────────────────────┘
 //        │    ▼
-//        │  idle ─stream─► printing ⇄ paused (pause/resume at a line boundary)
+//        │  idle ─stream─► printing ⇄ paused (pause/resume at a line boundary; see below)
 //        │    ▲               │ all lines acknowledged ─► M400 ─ok─► idle (job handler: ok)
 //        │    │               ├─ abort() ─► job kAborted, idle; M108, heaters off, park
 //        │    │               ├─ `start` (reset) ─► job kPrinterReset, re-synchronise ─► idle
@@ -17,6 +17,13 @@
 //        │    │               └─ other `Error:` ─► job aborted, idle
 //        │  idle: M105 every idle_poll_s; unanswered (pokes) ─► kSilent + link_lost
 //        │  any: EOF/EIO, or max_pokes M105 pokes unanswered ─► link_lost
+//
+// Pause (Marlin's PARK_HEAD_ON_PAUSE, done by the host): the heaters are left as they are.
+//   pause() ─► draining: no more job lines; the lines in flight are acknowledged
+//           ─► parking: park_commands (G60 save, lift, move aside, M400) ─M400 ok─► parked
+//   resume() from parking/parked: unpark_commands (G61 back over the print, then down), the
+//            job's G90/G91, M82/M83 and feedrate again, then the job's next line;
+//            from draining: the job just goes on.
 //
 // Flow control (per line): send while the window allows (1 line = ping-pong; more lines only
 // as far as ADVANCED_OK's free command slots allow). `ok` acknowledges the oldest line in
@@ -60,6 +67,13 @@ struct MarlinHostOptions {
   /// Sent after abort() (behind M108, which ends a heating wait): heaters off, then park.
   std::vector<std::string> abort_commands = {"M104 S0", "M140 S0", "M107", "G91",
                                              "G1 Z10 F600", "G90", "G28 X Y"};
+  /// Sent once a paused job's lines in flight are acknowledged: save the position (G60 needs
+  /// Marlin's SAVED_POSITIONS), lift 10 mm, move aside, wait for the moves (M400: then parked).
+  std::vector<std::string> park_commands = {"G60 S0", "G91", "G1 Z10 F600", "G90",
+                                            "G1 X10 Y10 F6000", "M400"};
+  /// Sent by resume() after a park, before the job's modes and next line: back over the print
+  /// at the lifted height, then down to it.
+  std::vector<std::string> unpark_commands = {"G61 S0 X Y F6000", "G61 S0 Z F600"};
 };
 
 /// Marlin host on a serial link.
@@ -93,7 +107,9 @@ class MarlinHost final : public Printer {
     std::string command;
     ReplyHandler reply;
     Origin origin = Origin::kUser;
+    bool park = false;  // one of park_commands (dropped when the job ends first)
   };
+  enum class Park { kNone, kDraining, kParking, kParked };
   struct Job {
     GcodeJob gcode;
     JobHandler done;
@@ -107,6 +123,7 @@ class MarlinHost final : public Printer {
     std::optional<double> m73_left_min;
     std::chrono::steady_clock::time_point started;
     LinkCounters link_at_start;
+    JobModes modes;  // of the lines sent so far
   };
 
   void on_bytes(std::error_code ec, std::string_view bytes);
@@ -122,6 +139,9 @@ class MarlinHost final : public Printer {
   void arm_sync_timer();
   bool on_connecting_ok(const marlin::Response& r);
   void pump();
+  bool job_lines_in_flight() const;
+  void queue_park();
+  void drop_queued_park();
   void send_numbered(const std::string& command, Sent sent);
   void arm_silence_timer();
   void on_silence();
@@ -154,6 +174,7 @@ class MarlinHost final : public Printer {
   bool busy_while_connecting_ = false;  // busy/heating seen while connecting
   std::chrono::steady_clock::time_point last_busy_seen_{};
   bool paused_ = false;
+  Park park_ = Park::kNone;
   std::map<long, Sent> unacked_;
   std::deque<UserCommand> user_queue_;
   std::vector<std::string> reply_lines_;

@@ -77,6 +77,7 @@ struct PrinterStatus {
   LinkCounters link;                             ///< counters since activation
   std::string last_error;                        ///< last firmware error or failure, for people
   std::chrono::steady_clock::time_point time;    ///< when the snapshot was taken (driver clock)
+  bool parked = false;  ///< a paused job's head is parked (its park moves are done)
 };
 
 /// Completion of a job.
@@ -101,9 +102,10 @@ class Printer {
   virtual ReturnType stream(GcodeJob job, JobHandler done) = 0;
   /// Sends one command (numbered, checksummed) and collects its reply.
   virtual ReturnType send(std::string command, ReplyHandler done) = 0;
-  /// Stops sending at the next line boundary (lines in flight still complete).
+  /// Stops sending at the next line boundary (lines in flight still complete), then parks the
+  /// head away from the print; the heaters keep their targets.
   virtual ReturnType pause() = 0;
-  /// Continues a paused job.
+  /// Continues a paused job (the head goes back to where it was first).
   virtual ReturnType resume() = 0;
   /// Stops the job after the lines in flight (its handler gets kAborted), then makes the printer
   /// safe: heaters off, head parked (MarlinHostOptions::abort_commands).

@@ -68,14 +68,15 @@ void ResinDispenser::delivered(double at_s, double& a_ul, double& b_ul) const {
 }
 
 void ResinDispenser::on_request(const SimTime& now) {
-  last_request_wall_s_ = now.wall_s;
+  last_request_wall_ticks_ = now.wall_ticks;
 }
 
 void ResinDispenser::advance(const SimTime& now) {
-  now_s_ = now.device_s;
+  now_s_ = now.device_s();
   double watchdog_s = kInf;
-  if (watchdog_ms_ > 0 && now.wall_s - last_request_wall_s_ > watchdog_ms_ / 1000.0) {
-    watchdog_s = (last_request_wall_s_ + watchdog_ms_ / 1000.0) * options_.time_scale;
+  const SimTicks watchdog_ticks = watchdog_ms_ * (kSimTicksPerS / 1000);
+  if (watchdog_ms_ > 0 && now.wall_ticks - last_request_wall_ticks_ > watchdog_ticks) {
+    watchdog_s = sim_seconds(last_request_wall_ticks_ + watchdog_ticks) * options_.time_scale;
   }
   if (op_) {
     const Operation& op = *op_;
@@ -91,7 +92,7 @@ void ResinDispenser::advance(const SimTime& now) {
         op.flow_b_ul_s > 0 ? op.dose_start_s + op.reservoir_b_at_dose / op.flow_b_ul_s : kInf;
     const double over_s = dose_pressure_bar() * 100 > d::kOverpressureCbar ? op.dose_start_s : kInf;
     const double first = std::min({full_s, stall_s, empty_a_s, empty_b_s, over_s, watchdog_s});
-    if (first <= now.device_s) {
+    if (first <= now.device_s()) {
       if (first == watchdog_s) {
         finish(first, d::kAlarmWatchdog, "watchdog");
       } else if (first == over_s) {
@@ -106,10 +107,10 @@ void ResinDispenser::advance(const SimTime& now) {
         finish(first, op.ratio_error ? d::kAlarmRatioDeviation : 0,
                op.ratio_error ? "ratio" : "done");
       }
-    } else if (now.device_s >= op.dose_start_s && state_ == d::State::kPriming) {
+    } else if (now.device_s() >= op.dose_start_s && state_ == d::State::kPriming) {
       state_ = d::State::kDosing;
     }
-  } else if (watchdog_s <= now.device_s && state_ != d::State::kAlarm) {
+  } else if (watchdog_s <= now.device_s() && state_ != d::State::kAlarm) {
     latched_alarms_ |= d::kAlarmWatchdog;
     state_ = d::State::kAlarm;
   }
@@ -244,7 +245,7 @@ ExceptionCode ResinDispenser::command(std::int64_t value, const SimTime& now) {
       if (purge_volume_ul_ > 0) start_operation(false, now);
       return ExceptionCode::kNone;
     case d::kCommandStop:
-      if (op_) finish(now.device_s, 0, "stopped");
+      if (op_) finish(now.device_s(), 0, "stopped");
       return ExceptionCode::kNone;
     case d::kCommandClearAlarm: {
       if (busy) return ExceptionCode::kServerDeviceBusy;
@@ -275,8 +276,8 @@ ExceptionCode ResinDispenser::refill(double& reservoir_ul) {
 void ResinDispenser::start_operation(bool is_shot, const SimTime& now) {
   Operation op;
   op.is_shot = is_shot;
-  op.start_s = now.device_s;
-  op.dose_start_s = now.device_s + options_.prime_s;
+  op.start_s = now.device_s();
+  op.dose_start_s = now.device_s() + options_.prime_s;
   op.target_ul = static_cast<double>(is_shot ? shot_volume_ul_ : purge_volume_ul_);
   const double share_a = static_cast<double>(ratio_a_) / static_cast<double>(ratio_a_ + ratio_b_);
   op.flow_a_ul_s = flow_ul_s_ * share_a;

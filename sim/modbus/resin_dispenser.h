@@ -92,7 +92,7 @@ class ResinDispenser final : public ModbusDevice {
   std::optional<Operation> op_;
   long shots_started_ = 0;
   double now_s_ = 0;
-  double last_request_wall_s_ = 0;
+  SimTicks last_request_wall_ticks_ = 0;
 };
 
 }  // namespace flexcast::sim

@@ -40,11 +40,10 @@ struct Trapezoid {
   }
 };
 
-/// Whole rocking cycles completed `elapsed_s` into a program, at most `cycles`. The nanosecond
-/// allowance keeps floating-point time from losing the last cycle at the program's exact end.
-std::int64_t whole_cycles(double elapsed_s, double period_s, int cycles) {
-  return std::min<std::int64_t>(cycles,
-                                static_cast<std::int64_t>(std::floor(elapsed_s / period_s + 1e-9)));
+/// Whole rocking cycles completed `elapsed` ticks into a program, at most `cycles`: an integer
+/// division, exact at any device time (no allowance to tune).
+std::int64_t whole_cycles(SimTicks elapsed, SimTicks period, int cycles) {
+  return std::clamp<std::int64_t>(elapsed / period, 0, cycles);
 }
 
 }  // namespace
@@ -56,31 +55,33 @@ bool TiltTable::drop_response() {
   return p > 0 && std::uniform_real_distribution<double>(0, 1)(rng_) < p;
 }
 
-double TiltTable::angle_at(double time_s) const {
+double TiltTable::angle_at(SimTicks time) const {
   if (!motion_) return angle_deg_;
   const Motion& m = *motion_;
-  const double s = std::clamp(time_s - m.start_s, 0.0, m.duration_s);
+  const SimTicks elapsed = std::clamp<SimTicks>(time - m.start, 0, m.duration);
+  const double s = sim_seconds(elapsed);
   if (m.kind == "rock") {
-    return m.from_deg + m.amplitude * std::sin(2 * std::numbers::pi * s / m.period_s);
+    const double phase = sim_seconds(elapsed % m.period) / sim_seconds(m.period);
+    return m.from_deg + m.amplitude * std::sin(2 * std::numbers::pi * phase);
   }
   if (m.kind == "home") {
-    return m.from_deg +
-           (m.to_deg - m.from_deg) *
-               std::min(1.0, s / std::max(1e-9, m.duration_s - options_.homing_extra_s));
+    const double travel_s = sim_seconds(m.duration) - options_.homing_extra_s;
+    return m.from_deg + (m.to_deg - m.from_deg) * std::min(1.0, s / std::max(kSimTickS, travel_s));
   }
   const double direction = m.to_deg >= m.from_deg ? 1 : -1;
   const Trapezoid profile{std::abs(m.to_deg - m.from_deg), m.speed, m.accel};
   return m.from_deg + direction * profile.position(s);
 }
 
-double TiltTable::velocity_at(double time_s) const {
+double TiltTable::velocity_at(SimTicks time) const {
   if (!motion_) return 0;
   const Motion& m = *motion_;
-  const double s = time_s - m.start_s;
-  if (s <= 0 || s >= m.duration_s) return 0;
+  const SimTicks elapsed = time - m.start;
+  if (elapsed <= 0 || elapsed >= m.duration) return 0;
+  const double s = sim_seconds(elapsed);
   if (m.kind == "rock") {
-    const double w = 2 * std::numbers::pi / m.period_s;
-    return m.amplitude * w * std::cos(w * s);
+    const double w = 2 * std::numbers::pi / sim_seconds(m.period);
+    return m.amplitude * w * std::cos(w * sim_seconds(elapsed % m.period));
   }
   if (m.kind == "home")
     return m.to_deg >= m.from_deg ? options_.homing_speed_deg_s : -options_.homing_speed_deg_s;
@@ -89,45 +90,46 @@ double TiltTable::velocity_at(double time_s) const {
 }
 
 void TiltTable::advance(const SimTime& now) {
-  now_s_ = now.device_s;
+  now_ = now.device_ticks;
   if (!motion_) return;
   const Motion& m = *motion_;
   if (m.kind == "rock") {
-    rock_cycles_done_ = whole_cycles(std::min(now_s_, m.start_s + m.duration_s) - m.start_s, m.period_s, m.cycles);
+    rock_cycles_done_ = whole_cycles(std::min(now_, m.start + m.duration) - m.start, m.period, m.cycles);
   }
-  if (m.fault_at_s >= 0 && now_s_ >= m.fault_at_s) {
+  if (m.fault_at >= 0 && now_ >= m.fault_at) {
     fault_ = t::FaultCode::kDriveFault;
-    end(m.fault_at_s, t::State::kFault, "fault");
+    end(m.fault_at, t::State::kFault, "fault");
     homed_ = false;
     return;
   }
-  if (now_s_ >= m.start_s + m.duration_s) {
+  if (now_ >= m.start + m.duration) {
     const bool homing = m.kind == "home";
-    end(m.start_s + m.duration_s, t::State::kIdle, "done");
+    end(m.start + m.duration, t::State::kIdle, "done");
     if (homing) homed_ = true;
   }
 }
 
-void TiltTable::end(double at_s, t::State next, const std::string& result) {
+void TiltTable::end(SimTicks at, t::State next, const std::string& result) {
   const Motion m = *motion_;
-  const double angle = angle_at(at_s);
-  if (m.kind == "rock") {
-    rock_cycles_done_ = whole_cycles(at_s - m.start_s, m.period_s, m.cycles);
-  }
+  // A motion that ran to its end is where it was going (the tick-rounded duration of a move
+  // may stop a hair short of the profile's end).
+  const double angle = result == "done" ? m.to_deg : angle_at(at);
+  if (m.kind == "rock") rock_cycles_done_ = whole_cycles(at - m.start, m.period, m.cycles);
   motion_.reset();
   angle_deg_ = angle;
   state_ = next;
   if (result == "done") ++move_counter_;
-  if (options_.on_move)
-    options_.on_move({motions_, m.kind, m.from_deg, angle, m.start_s, at_s, result});
+  if (options_.on_move) {
+    options_.on_move(
+        {motions_, m.kind, m.from_deg, angle, sim_seconds(m.start), sim_seconds(at), result});
+  }
 }
 
 void TiltTable::begin(Motion motion, bool counts_as_move) {
   ++motions_;
   if (counts_as_move) {
     ++moves_;
-    if (moves_ == options_.faults.fault_at_move)
-      motion.fault_at_s = motion.start_s + motion.duration_s / 2;
+    if (moves_ == options_.faults.fault_at_move) motion.fault_at = motion.start + motion.duration / 2;
   }
   motion_ = std::move(motion);
 }
@@ -145,9 +147,9 @@ std::int64_t TiltTable::read_value(const modbus::RegisterSpec& spec) const {
              (state_ == t::State::kFault ? t::kFlagFault : 0) |
              (state_ == t::State::kEstopped ? t::kFlagEstop : 0);
     case t::kAngleCdeg:
-      return std::clamp<std::int64_t>(std::llround(angle_at(now_s_) * 100), -4500, 4500);
+      return std::clamp<std::int64_t>(std::llround(angle_at(now_) * 100), -4500, 4500);
     case t::kVelocityCdegPerS:
-      return std::clamp<std::int64_t>(std::llround(velocity_at(now_s_) * 100), -9000, 9000);
+      return std::clamp<std::int64_t>(std::llround(velocity_at(now_) * 100), -9000, 9000);
     case t::kFaultCode:
       return static_cast<std::int64_t>(fault_);
     case t::kMoveCounter:
@@ -202,33 +204,34 @@ ExceptionCode TiltTable::write_value(const modbus::RegisterSpec& spec, std::int6
 
 ExceptionCode TiltTable::command(std::int64_t value, const SimTime& now) {
   const bool latched = state_ == t::State::kFault || state_ == t::State::kEstopped;
-  const double angle = angle_at(now.device_s);
+  const double angle = angle_at(now.device_ticks);
   switch (value) {
     case t::kCommandMove:
     case t::kCommandRock: {
       if (latched || !homed_) return ExceptionCode::kServerDeviceFailure;
       if (motion_) return ExceptionCode::kServerDeviceBusy;
       Motion m;
-      m.start_s = now.device_s;
+      m.start = now.device_ticks;
       m.from_deg = angle;
       if (value == t::kCommandMove) {
         m.kind = "move";
         m.to_deg = target_ / 100.0;
         m.speed = speed_ / 100.0;
         m.accel = accel_ / 100.0;
-        m.duration_s = Trapezoid{std::abs(m.to_deg - m.from_deg), m.speed, m.accel}.duration();
+        m.duration = sim_ticks(Trapezoid{std::abs(m.to_deg - m.from_deg), m.speed, m.accel}.duration());
         state_ = t::State::kMoving;
       } else {
         m.kind = "rock";
         m.to_deg = angle;
         m.amplitude = rock_amplitude_ / 100.0;
-        m.period_s = rock_period_ms_ / 1000.0;
+        m.period = rock_period_ms_ * (kSimTicksPerS / 1000);
         m.cycles = static_cast<int>(rock_cycles_);
-        const double peak_speed = m.amplitude * 2 * std::numbers::pi / m.period_s;
-        if (peak_speed > speed_ / 100.0 + 1e-9 || std::abs(angle) + m.amplitude > 45.0) {
+        const double peak_speed = m.amplitude * 2 * std::numbers::pi / sim_seconds(m.period);
+        if (m.period <= 0 || peak_speed > speed_ / 100.0 + 1e-9 ||
+            std::abs(angle) + m.amplitude > 45.0) {
           return ExceptionCode::kIllegalDataValue;  // faster than the speed limit or off range
         }
-        m.duration_s = m.period_s * m.cycles;
+        m.duration = m.period * m.cycles;
         rock_cycles_done_ = 0;
         state_ = t::State::kRocking;
       }
@@ -240,21 +243,21 @@ ExceptionCode TiltTable::command(std::int64_t value, const SimTime& now) {
       if (motion_) return ExceptionCode::kServerDeviceBusy;
       Motion m;
       m.kind = "home";
-      m.start_s = now.device_s;
+      m.start = now.device_ticks;
       m.from_deg = angle;
       m.to_deg = 0;
-      m.duration_s = std::abs(angle) / options_.homing_speed_deg_s + options_.homing_extra_s;
+      m.duration = sim_ticks(std::abs(angle) / options_.homing_speed_deg_s + options_.homing_extra_s);
       homed_ = false;
       state_ = t::State::kHoming;
       begin(std::move(m), false);
       return ExceptionCode::kNone;
     }
     case t::kCommandStop:
-      if (motion_) end(now.device_s, t::State::kIdle, "stopped");
+      if (motion_) end(now.device_ticks, t::State::kIdle, "stopped");
       return ExceptionCode::kNone;
     case t::kCommandEstop:
       if (motion_) {
-        end(now.device_s, t::State::kEstopped, "estop");
+        end(now.device_ticks, t::State::kEstopped, "estop");
       } else {
         state_ = t::State::kEstopped;
       }

@@ -52,20 +52,22 @@ class TiltTable final : public ModbusDevice {
                                     const SimTime& now) override;
 
  private:
+  // Times in whole simulator ticks (sim_clock.h): a rock's cycles are counted exactly.
   struct Motion {
     std::string kind;
-    double start_s = 0, duration_s = 0;
+    SimTicks start = 0, duration = 0;
     double from_deg = 0, to_deg = 0;
-    double speed = 0, accel = 0;         // move: limits, °/s and °/s²
-    double amplitude = 0, period_s = 0;  // rock
+    double speed = 0, accel = 0;  // move: limits, °/s and °/s²
+    double amplitude = 0;         // rock, °
+    SimTicks period = 1;          // rock
     int cycles = 0;
-    double fault_at_s = -1;  // device time of an injected drive fault
+    SimTicks fault_at = -1;  // device time of an injected drive fault (-1: none)
   };
   modbus::ExceptionCode command(std::int64_t value, const SimTime& now);
   void begin(Motion motion, bool counts_as_move);
-  void end(double at_s, modbus::tilt::State next, const std::string& result);
-  double angle_at(double t) const;
-  double velocity_at(double t) const;
+  void end(SimTicks at, modbus::tilt::State next, const std::string& result);
+  double angle_at(SimTicks t) const;
+  double velocity_at(SimTicks t) const;
 
   TiltOptions options_;
   std::mt19937_64 rng_;
@@ -77,7 +79,7 @@ class TiltTable final : public ModbusDevice {
   long motions_ = 0;
   long moves_ = 0;
   std::optional<Motion> motion_;
-  double now_s_ = 0;
+  SimTicks now_ = 0;  // device time of the last advance()
   std::int64_t target_ = 0, speed_ = 3000, accel_ = 9000;
   std::int64_t rock_amplitude_ = 500, rock_period_ms_ = 2000, rock_cycles_ = 10;
   std::int64_t rock_cycles_done_ = 0;

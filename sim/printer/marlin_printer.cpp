@@ -97,6 +97,7 @@ void MarlinPrinter::boot(double now_s) {
   planner_end_s_.clear();
   last_n_ = 0;
   std::fill(std::begin(pos_), std::end(pos_), 0.0);
+  saved_positions_ = {};  // RAM: a reboot forgets the G60 slots
   relative_ = false;
   relative_e_ = false;
   feedrate_mm_per_s_ = 25;
@@ -290,32 +291,51 @@ void MarlinPrinter::start_command(Queued queued, double now_s) {
   const auto [letter, number] = *code;
   if (letter == 'G' && (number == 0 || number == 1)) {
     if (auto f = param(cmd, 'F'); f && *f > 0) feedrate_mm_per_s_ = *f / 60.0;
-    double delta[4] = {0, 0, 0, 0};
+    Position target = pos_;
     const char axes[4] = {'X', 'Y', 'Z', 'E'};
     for (int i = 0; i < 4; ++i) {
       if (auto v = param(cmd, axes[i])) {
         const bool relative = i == 3 ? relative_e_ : relative_;
-        const double target = relative ? pos_[i] + *v : *v;
-        delta[i] = target - pos_[i];
-        pos_[i] = target;
+        target[i] = relative ? pos_[i] + *v : *v;
       }
     }
-    double distance = std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2]);
-    if (distance == 0) distance = std::abs(delta[3]);
-    if (distance == 0) {
+    if (move_to(target, a, now_s)) {
       finish_now();
       return;
     }
-    const double v = std::min(feedrate_mm_per_s_, options_.max_feedrate_mm_per_s);
-    const double a_mm_s2 = options_.acceleration_mm_per_s2;
-    a.move_s = distance >= v * v / a_mm_s2 ? distance / v + v / a_mm_s2
-                                           : 2 * std::sqrt(distance / a_mm_s2);
-    if (planner_end_s_.size() < kPlannerBlocks) {
-      plan_move(a.move_s, now_s);
+  } else if (letter == 'G' && number == 60) {
+    const int slot = static_cast<int>(param(cmd, 'S').value_or(0));
+    if (slot < 0 || slot >= kSavedPositions) {
+      output_ += "echo:Invalid slot. Total: " + std::to_string(kSavedPositions) + "\n";
+    } else {
+      saved_positions_[static_cast<std::size_t>(slot)] = pos_;
+    }
+    finish_now();
+    return;
+  } else if (letter == 'G' && number == 61) {
+    // Back to a G60 slot, always absolute: the named axes (saved + the value given, if any),
+    // X Y Z when none is named; E is never moved. An unsaved slot does nothing.
+    if (auto f = param(cmd, 'F'); f && *f > 0) feedrate_mm_per_s_ = *f / 60.0;
+    const int slot = static_cast<int>(param(cmd, 'S').value_or(0));
+    if (slot < 0 || slot >= kSavedPositions) {
+      output_ += "echo:Invalid slot. Total: " + std::to_string(kSavedPositions) + "\n";
       finish_now();
       return;
     }
-    a.wait = Wait::kPlannerSlot;
+    const auto& saved = saved_positions_[static_cast<std::size_t>(slot)];
+    if (!saved) {
+      finish_now();
+      return;
+    }
+    const bool any = has_letter(cmd, 'X') || has_letter(cmd, 'Y') || has_letter(cmd, 'Z');
+    Position target = pos_;
+    for (int i = 0; i < 3; ++i) {
+      if (!any || has_letter(cmd, "XYZ"[i])) target[i] = (*saved)[i] + param(cmd, "XYZ"[i]).value_or(0.0);
+    }
+    if (move_to(target, a, now_s)) {
+      finish_now();
+      return;
+    }
   } else if (letter == 'G' && number == 4) {
     a.wait = Wait::kSync;
     a.after_sync = AfterSync::kDwell;
@@ -435,6 +455,25 @@ void MarlinPrinter::start_command(Queued queued, double now_s) {
   if (a.wait != Wait::kHeating)
     next_busy_s_ = now_s + to_device(options_.keepalive_interval_wall_s);
   active_ = std::move(a);
+}
+
+bool MarlinPrinter::move_to(const Position& target, Active& a, double now_s) {
+  double delta[4];
+  for (int i = 0; i < 4; ++i) delta[i] = target[i] - pos_[i];
+  pos_ = target;
+  double distance = std::sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2]);
+  if (distance == 0) distance = std::abs(delta[3]);
+  if (distance == 0) return true;
+  const double v = std::min(feedrate_mm_per_s_, options_.max_feedrate_mm_per_s);
+  const double a_mm_s2 = options_.acceleration_mm_per_s2;
+  a.move_s = distance >= v * v / a_mm_s2 ? distance / v + v / a_mm_s2
+                                         : 2 * std::sqrt(distance / a_mm_s2);
+  if (planner_end_s_.size() < kPlannerBlocks) {
+    plan_move(a.move_s, now_s);
+    return true;
+  }
+  a.wait = Wait::kPlannerSlot;
+  return false;
 }
 
 bool MarlinPrinter::try_finish(double now_s) {

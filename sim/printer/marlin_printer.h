@@ -9,9 +9,11 @@
 //                                  └─ waits (M400, G28, G4, M109/M190, full planner) with
 //                                     "echo:busy: processing" every keep-alive interval;
 //                                     M0/M1 wait for M108 with "echo:busy: paused for user"
+//                                  G60 saves the position in a slot, G61 moves back to it
 // `ok` is sent when a command has been processed (a move planned, not finished; M400 waits for
 // the motion). The emergency parser acts on M112 and M108 as soon as they arrive.
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <limits>
@@ -77,6 +79,10 @@ class MarlinPrinter {
   double bed_c(double now_s) const { return bed_.temperature(now_s); }
   /// Moves in the planner at the last advance().
   std::size_t planned_moves() const { return planner_end_s_.size(); }
+  /// Commands read from RX and waiting behind the one executing (at most BUFSIZE = 4).
+  std::size_t queued_commands() const { return queue_.size(); }
+  /// Bytes received and not yet read into a command.
+  std::size_t rx_bytes() const { return rx_.size(); }
 
  private:
   struct Heater {
@@ -86,6 +92,8 @@ class MarlinPrinter {
     void set_target(double target, double now_s);
     double time_to_reach(double window_c, double now_s) const;
   };
+  using Position = std::array<double, 4>;     // X Y Z E, mm
+  static constexpr int kSavedPositions = 1;  // SAVED_POSITIONS (G60/G61 slots)
   enum class Wait { kNone, kPlannerSlot, kSync, kUntil, kHeating, kUser };
   enum class AfterSync { kNothing, kHome, kDwell, kUser };
   struct Active {
@@ -113,6 +121,7 @@ class MarlinPrinter {
   void send_ok(const Active& command);
   void retire_moves(double now_s);
   double plan_move(double duration_s, double now_s);
+  bool move_to(const Position& target, Active& a, double now_s);
   double motion_end_s() const;
   std::string temperature_text(double now_s) const;
   void emergency_parse(char c, double now_s);
@@ -137,7 +146,8 @@ class MarlinPrinter {
   bool reset_done_ = false;
   bool banner_pending_ = false;
 
-  double pos_[4] = {0, 0, 0, 0};  // X Y Z E, mm
+  Position pos_ = {0, 0, 0, 0};  // X Y Z E, mm
+  std::array<std::optional<Position>, kSavedPositions> saved_positions_;  // G60 slots
   bool relative_ = false;
   bool relative_e_ = false;
   double feedrate_mm_per_s_ = 25;

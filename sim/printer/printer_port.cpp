@@ -56,7 +56,7 @@ std::error_code PrinterPort::open() {
 }
 
 void PrinterPort::start() {
-  printer_.advance(clock_.now().device_s);
+  printer_.advance(clock_.now().device_s());
   pump();
   wait_readable();
 }
@@ -93,7 +93,7 @@ void PrinterPort::on_readable(bool continuous) {
   rx_timer_.expires_at(rx_wire_free_);
   rx_timer_.async_wait([this, bytes = std::move(bytes)](const boost::system::error_code& ec) {
     if (ec) return;
-    printer_.receive(bytes, clock_.at(rx_wire_free_).device_s);
+    printer_.receive(bytes, clock_.at(rx_wire_free_).device_s());
     pump();
     on_readable(true);
   });
@@ -130,7 +130,7 @@ void PrinterPort::schedule_event() {
   event_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (ec) return;
     next_event_ = {};
-    printer_.advance(clock_.now().device_s);
+    printer_.advance(clock_.now().device_s());
     pump();
   });
 }

@@ -1,35 +1,65 @@
-# Driver tests: unit tests over real ptys (openpty) and sockets, and hardware-in-the-loop tests
-# against cellsim. Suites are named Drivers* (ctest -R Drivers).
-flexcast_gtest(drivers_serial_link_test SOURCES serial_link_test.cpp LIBS flexcast_drivers util)
-flexcast_gtest(drivers_modbus_bus_test SOURCES modbus_bus_test.cpp LIBS flexcast_drivers PkgConfig::MODBUS util)
+# Driver tests, one folder per driver folder (serial, modbus, printer, dispenser, tilt, cellio)
+# and the cross-device helpers at the top: unit tests over real ptys (openpty) and sockets, and
+# hardware-in-the-loop tests against cellsim. Suites are named Drivers* (ctest -R Drivers).
+# All of them wait on wall-clock timeouts, so all hold the timing lock (tests/CMakeLists.txt).
+
+# flexcast_driver_gtest(NAME SOURCES ... LIBS ...): a driver unit test (helpers/ on the path).
+function(flexcast_driver_gtest name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  flexcast_gtest(${name} SOURCES ${T_SOURCES} LIBS ${T_LIBS} TIMING_LOCK)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
 
 # Hardware-in-the-loop: the real cellsim binary of this build tree. Like flexcast_gtest, and
-# every test holds the `cell_hil` resource lock so two simulated cells never share the machine.
+# every test holds the timing lock so two simulated cells never share the machine.
 function(flexcast_hil_gtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900 RESOURCE_LOCK cell_hil)
+                       PROPERTIES TIMEOUT 900 RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})
   add_dependencies(${name} cellsim)
 endfunction()
 
-flexcast_hil_gtest(drivers_marlin_host_hil_test SOURCES marlin_host_hil_test.cpp
+# serial/
+flexcast_driver_gtest(drivers_serial_link_test
+                      SOURCES serial/serial_link_test.cpp helpers/tty_speed.cpp
+                      LIBS flexcast_drivers util)
+flexcast_driver_gtest(drivers_serial_ports_test SOURCES serial/serial_ports_test.cpp
+                      LIBS flexcast_drivers util)
+# modbus/
+flexcast_driver_gtest(drivers_modbus_bus_test SOURCES modbus/modbus_bus_test.cpp
+                      LIBS flexcast_drivers PkgConfig::MODBUS util)
+flexcast_hil_gtest(drivers_shared_rtu_line_hil_test SOURCES modbus/shared_rtu_line_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
-flexcast_gtest(drivers_marlin_host_test SOURCES marlin_host_test.cpp LIBS flexcast_drivers util)
-flexcast_hil_gtest(drivers_modbus_devices_hil_test SOURCES modbus_devices_hil_test.cpp
+# printer/
+flexcast_driver_gtest(drivers_marlin_host_test SOURCES printer/marlin_host_test.cpp
+                      LIBS flexcast_drivers util)
+flexcast_driver_gtest(drivers_gcode_job_test SOURCES printer/gcode_job_test.cpp
+                      LIBS flexcast_drivers)
+flexcast_hil_gtest(drivers_marlin_host_hil_test SOURCES printer/marlin_host_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
-flexcast_hil_gtest(drivers_emergency_stop_hil_test SOURCES emergency_stop_hil_test.cpp
+# dispenser/
+flexcast_hil_gtest(drivers_modbus_dispenser_hil_test SOURCES dispenser/modbus_dispenser_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
-flexcast_hil_gtest(drivers_cellio_test SOURCES cellio_test.cpp
+flexcast_hil_gtest(drivers_modbus_dispenser_link_hil_test
+                   SOURCES dispenser/modbus_dispenser_link_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)
+# tilt/
+flexcast_hil_gtest(drivers_modbus_tilt_table_hil_test SOURCES tilt/modbus_tilt_table_hil_test.cpp
+                   LIBS flexcast_drivers nlohmann_json::nlohmann_json)
+# cellio/
+flexcast_hil_gtest(drivers_cellio_test SOURCES cellio/cellio_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json util)
 add_dependencies(drivers_cellio_test cellio)
-flexcast_hil_gtest(drivers_modbus_dispenser_hil_test SOURCES modbus_dispenser_hil_test.cpp
+flexcast_hil_gtest(drivers_cellio_first_use_test SOURCES cellio/cellio_first_use_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
-flexcast_hil_gtest(drivers_shared_rtu_line_hil_test SOURCES shared_rtu_line_hil_test.cpp
+add_dependencies(drivers_cellio_first_use_test cellio)
+# the cross-device helpers: emergency_stop, device_clock, cell_watch
+flexcast_hil_gtest(drivers_emergency_stop_hil_test SOURCES emergency_stop_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
 flexcast_hil_gtest(drivers_device_clock_hil_test SOURCES device_clock_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)

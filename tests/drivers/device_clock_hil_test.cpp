@@ -12,6 +12,7 @@
 #include "dispenser/modbus_dispenser.h"
 #include "helpers/cellsim_process.h"
 #include "helpers/hil.h"
+#include "helpers/scratch_dir.h"
 #include "printer/marlin_host.h"
 
 namespace flexcast::drivers {
@@ -25,19 +26,24 @@ double wall_s(std::chrono::steady_clock::time_point a, std::chrono::steady_clock
 }
 
 TEST(DriversDeviceClock, RunsAtItsTimeScaleAndReadsCellsimsEndpoints) {
+  // Each device reading is bracketed by two steady readings, so the bounds hold however long
+  // the process is preempted between them (no timing tolerance on a loaded machine).
   const DeviceClock clock(10);
-  const auto wall0 = std::chrono::steady_clock::now();
+  const auto before0 = std::chrono::steady_clock::now();
   const auto device0 = clock.now();
-  while (std::chrono::steady_clock::now() - wall0 < 50ms) {
+  const auto after0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - after0 < 20ms) {
   }
+  const auto before1 = std::chrono::steady_clock::now();
   const auto device1 = clock.now();
-  const auto wall1 = std::chrono::steady_clock::now();
-  EXPECT_NEAR(DeviceClock::seconds_between(device0, device1) / wall_s(wall0, wall1), 10, 0.5);
+  const auto after1 = std::chrono::steady_clock::now();
+  const double device_s = DeviceClock::seconds_between(device0, device1);
+  EXPECT_GE(device_s, 10 * wall_s(after0, before1) - 1e-6);
+  EXPECT_LE(device_s, 10 * wall_s(before0, after1) + 1e-6);
   EXPECT_DOUBLE_EQ(DeviceClock::steady().time_scale(), 1);
 
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("flexcast-clock-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  const flexcast::testing::ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   std::ofstream(dir / "endpoints.json") << R"({"time_scale": 600, "seed": 1})";
   EXPECT_DOUBLE_EQ(read_time_scale((dir / "endpoints.json").string()).time_scale, 600);
   std::ofstream(dir / "old.json") << R"({"seed": 1})";
@@ -46,9 +52,8 @@ TEST(DriversDeviceClock, RunsAtItsTimeScaleAndReadsCellsimsEndpoints) {
   EXPECT_DOUBLE_EQ(old.time_scale, 1);
   std::ofstream(dir / "bad.json") << R"({"time_scale": -2})";
   EXPECT_NE(read_time_scale((dir / "bad.json").string()).error.find("above 0"), std::string::npos);
-  EXPECT_NE(read_time_scale((dir / "missing.json").string()).error.find("cannot read"),
+  EXPECT_NE(read_time_scale((dir / "missing.json").string()).error.find("missing.json does not exist"),
             std::string::npos);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(DriversDeviceClockHil, SnapshotsAndJobTimesAreInCellsimsDeviceTime) {

@@ -23,4 +23,6 @@ add_test(NAME sim_pymodbus_peer
 add_test(NAME sim_cellsim_cli
          COMMAND ${FLEXCAST_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/peers/cellsim_cli_test.py
                  $<TARGET_FILE:cellsim>)
-set_tests_properties(sim_printcore_peer sim_pymodbus_peer sim_cellsim_cli PROPERTIES TIMEOUT 120)
+# They run cellsim against wall-clock timeouts: they hold the timing lock (tests/CMakeLists.txt).
+set_tests_properties(sim_printcore_peer sim_pymodbus_peer sim_cellsim_cli
+                     PROPERTIES TIMEOUT 120 RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 namespace flexcast::sim {
 namespace {
 
@@ -38,9 +40,24 @@ TEST(SimFaultSpec, RejectsTyposAndBadValues) {
   EXPECT_EQ(parse_fault_spec("").error, "");
 }
 
-TEST(SimFaultSpec, DeviceSeedsDifferPerDevice) {
-  EXPECT_NE(device_seed(1, "printer"), device_seed(1, "dispenser"));
-  EXPECT_EQ(device_seed(7, "tilt"), device_seed(7, "tilt"));
+TEST(SimFaultSpec, DeviceSeedsDifferPerDeviceAndPerSeed) {
+  // Each device has its own stream, and --seed changes all of them.
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    EXPECT_NE(device_seed(seed, "printer"), device_seed(seed, "dispenser")) << seed;
+    EXPECT_NE(device_seed(seed, "printer"), device_seed(seed, "tilt")) << seed;
+    EXPECT_NE(device_seed(seed, "dispenser"), device_seed(seed, "tilt")) << seed;
+    EXPECT_NE(device_seed(seed, "tilt"), device_seed(seed + 1, "tilt")) << seed;
+  }
+}
+
+TEST(SimFaultSpec, DeviceSeedsRepeatAcrossRunsAndBuilds) {
+  // sim/README.md: "runs repeat exactly". A recorded --seed 7 run must replay in another process
+  // and another build, so the derivation is pinned (FNV-1a of the name, xor seed × 2^64/φ);
+  // a hash of a pointer, std::hash or a time would pass an in-process comparison and fail here.
+  EXPECT_EQ(device_seed(7, "printer"), 7188395004855335974ull);
+  EXPECT_EQ(device_seed(7, "dispenser"), 10017056419734529393ull);
+  EXPECT_EQ(device_seed(7, "tilt"), 6041956557347588679ull);
+  EXPECT_EQ(device_seed(1, std::string("tilt")), 11415071244283318977ull);
 }
 
 }  // namespace

@@ -12,10 +12,13 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "helpers/cellsim_process.h"
 #include "helpers/hil.h"
+#include "helpers/scratch_dir.h"
 #include "serial/serial_link.h"
 
 namespace flexcast::drivers {
@@ -41,27 +44,27 @@ CellioRun cellio(const std::string& arguments) {
   return run;
 }
 
+// Each test gets a cellsim of its own: shot ids, reservoir levels and latched e-stops of one
+// test never reach another, in any order (--gtest_shuffle) or alone (ctest runs each alone).
 class DriversCellio : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    sim_ = new testing::CellsimProcess();
-    ASSERT_TRUE(sim_->start({"--time-scale", "100"}));
+  void SetUp() override { start_sim({}); }
+  // (Re)starts this test's cellsim at time scale 100 with `args` added.
+  void start_sim(const std::vector<std::string>& args) {
+    sim_ = std::make_unique<testing::CellsimProcess>();
+    std::vector<std::string> all = {"--time-scale", "100"};
+    all.insert(all.end(), args.begin(), args.end());
+    ASSERT_TRUE(sim_->start(all)) << sim_->stderr_text();
     endpoints_ = "--endpoints " + (sim_->state_dir / "endpoints.json").string();
   }
-  static void TearDownTestSuite() {
-    delete sim_;
-    sim_ = nullptr;
-  }
-  static testing::CellsimProcess* sim_;
-  static std::string endpoints_;
+  std::unique_ptr<testing::CellsimProcess> sim_;
+  std::string endpoints_;
 };
-testing::CellsimProcess* DriversCellio::sim_ = nullptr;
-std::string DriversCellio::endpoints_;
 
 TEST_F(DriversCellio, HelpAndBadArgumentsExitWithUsage) {
   CellioRun help = cellio("--help");
   EXPECT_EQ(help.code, kCellioOk);
-  EXPECT_NE(help.output.find("usage: cellio ports"), std::string::npos);
+  EXPECT_NE(help.output.find("estop"), std::string::npos);
   for (const char* bad :
        {"", "bogus", "printer", "printer --port", "dispenser --modbus udp:1:2 status",
         "tilt --modbus tcp:127.0.0.1:1502 move", "tilt --modbus tcp:127.0.0.1:1502 move abc",
@@ -84,7 +87,8 @@ TEST_F(DriversCellio, PrinterSendAndStream) {
   CellioRun send = cellio("printer " + endpoints_ + " --start-wait-s 0.1 send M105");
   ASSERT_EQ(send.code, kCellioOk) << send.output;
   EXPECT_NE(send.output.find("ok T:"), std::string::npos);
-  const std::string file = ::testing::TempDir() + "/cellio_job.gcode";
+  const flexcast::testing::ScratchDir dir;
+  const std::string file = (dir / "cellio_job.gcode").string();
   std::ofstream(file) << "G28\nG1 X10 Y10 F6000 ; move\nG1 X20\nM400\n";
   CellioRun stream = cellio("printer " + endpoints_ + " --start-wait-s 0.1 stream " + file);
   ASSERT_EQ(stream.code, kCellioOk) << stream.output;
@@ -128,7 +132,7 @@ TEST_F(DriversCellio, DispenserShotStatusAndRepeatedId) {
   CellioRun shot =
       cellio("dispenser " + endpoints_ + " shot --volume-ml 4 --shot-id 7 --flow-ml-s 20");
   ASSERT_EQ(shot.code, kCellioOk) << shot.output;
-  EXPECT_NE(shot.output.find("shot 7: 4.000 mL"), std::string::npos) << shot.output;
+  EXPECT_NE(shot.output.find("shot 7: 4.000 ml"), std::string::npos) << shot.output;
   CellioRun again = cellio("dispenser " + endpoints_ + " shot --volume-ml 4 --shot-id 7");
   EXPECT_EQ(again.code, kCellioOk);
   EXPECT_NE(again.output.find("already executed"), std::string::npos);
@@ -150,7 +154,7 @@ TEST_F(DriversCellio, DispenserRefillStatusAndAUsedShotId) {
   CellioRun refill = cellio("dispenser " + endpoints_ + " refill A --volume-ml 10");
   EXPECT_EQ(refill.code, kCellioOk) << refill.output;
   EXPECT_NE(refill.output.find("reservoir A: "), std::string::npos) << refill.output;
-  EXPECT_NE(refill.output.find(" of 5000.0 mL"), std::string::npos) << refill.output;
+  EXPECT_NE(refill.output.find(" of 5000.0 ml"), std::string::npos) << refill.output;
   CellioRun overflow = cellio("dispenser " + endpoints_ + " refill B --volume-ml 20");
   EXPECT_EQ(overflow.code, kCellioDeviceFailed) << overflow.output;  // only 10 mL fit
   EXPECT_NE(overflow.output.find("refused"), std::string::npos) << overflow.output;
@@ -159,6 +163,28 @@ TEST_F(DriversCellio, DispenserRefillStatusAndAUsedShotId) {
   CellioRun used = cellio("dispenser " + endpoints_ + " shot --volume-ml 1 --shot-id 2");
   EXPECT_EQ(used.code, kCellioDeviceFailed) << used.output;
   EXPECT_NE(used.output.find("last shot id is 40"), std::string::npos) << used.output;
+}
+
+// dispenser.reservoir_a_ml / _b_ml (sim/README.md) through cellio: a shot the reservoir cannot
+// feed is refused before it starts, exit 4, and the message names the part, its level and the need.
+TEST_F(DriversCellio, AShotALowReservoirCannotFeedExitsFourNamingThePart) {
+  for (const char* part : {"A", "B"}) {
+    SCOPED_TRACE(part);
+    start_sim({"--faults", std::string("dispenser.reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml=5"});
+    CellioRun shot =
+        cellio("dispenser " + endpoints_ + " shot --volume-ml 20 --shot-id 1 --flow-ml-s 20");
+    EXPECT_EQ(shot.code, kCellioDeviceFailed) << shot.output;
+    EXPECT_NE(shot.output.find(std::string("not enough part ") + part + ": 5.0 mL in the reservoir"),
+              std::string::npos)
+        << shot.output;
+    EXPECT_NE(shot.output.find("needs 10.0 mL"), std::string::npos) << shot.output;
+    EXPECT_EQ(sim_->log_lines("dispenser_shots.csv").size(), 1u) << "nothing may be poured";
+    CellioRun status = cellio("dispenser " + endpoints_ + " status");
+    EXPECT_EQ(status.code, kCellioOk) << status.output;
+    EXPECT_NE(status.output.find(std::string("reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml: 5.000"),
+              std::string::npos)
+        << status.output;
+  }
 }
 
 TEST_F(DriversCellio, DeadOrWrongModbusDevices) {

@@ -121,6 +121,23 @@ TEST_F(DriversModbusDispenserHil, AShotEndedByStopIsAShortShotCarryingTheVolume)
   EXPECT_EQ(shot_results(), std::vector<std::string>{"stopped"});
 }
 
+// dispenser.ratio_error_at_shot (sim/README.md): that shot delivers 10 % too little B. Through
+// the real driver the shot is an alarm naming the ratio deviation, not a success, and the
+// shots before and after it (once cleared) are poured normally.
+TEST_F(DriversModbusDispenserHil, ARatioErrorIsAnAlarmNamingTheRatioDeviation) {
+  start_sim({"--time-scale", "10", "--faults", "dispenser.ratio_error_at_shot=2"});
+  connect();
+  EXPECT_FALSE(shot(1, 4, 10).ec);
+  const ShotOutcome bad = shot(2, 4, 10);
+  EXPECT_EQ(bad.ec, make_error_code(DriverError::kDeviceAlarm)) << bad.result.message;
+  EXPECT_EQ(bad.result.alarms, std::vector<std::string>{"ratio deviation"}) << bad.result.message;
+  EXPECT_LT(bad.result.dispensed_ml, 4.0);  // B ran short
+  EXPECT_GT(bad.result.dispensed_ml, 3.0);
+  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser_->clear_alarms(h); }));
+  EXPECT_FALSE(shot(3, 4, 10).ec);
+  EXPECT_EQ(shot_results(), (std::vector<std::string>{"done", "ratio", "done"}));
+}
+
 TEST_F(DriversModbusDispenserHil, AShotThatTimesOutIsStoppedOnTheDevice) {
   // Device time runs at a twentieth of wall time: the shot cannot end within the driver's limit.
   start_sim({"--time-scale", "0.05"});

@@ -1,5 +1,6 @@
-// Hardware-in-the-loop tests of the dispenser and tilt-table drivers against the real cellsim
-// binary over Modbus TCP: exactly-once shots under lost replies, alarms, faults, link cuts.
+// Hardware-in-the-loop tests of the dispenser driver against the real cellsim binary over
+// Modbus TCP: exactly-once shots under lost replies, alarms, wrong devices, link cuts, restarts
+// and the communication watchdog.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,56 +12,24 @@
 #include "dispenser/modbus_dispenser.h"
 #include "helpers/cellsim_process.h"
 #include "helpers/hil.h"
+#include "helpers/modbus_hil.h"
 #include "modbus/dispenser_registers.h"
-#include "tilt/modbus_tilt_table.h"
 
 namespace flexcast::drivers {
 namespace {
 
 using namespace std::chrono_literals;
 using testing::CellsimProcess;
+using testing::CsvRow;
+using testing::read_csv;
 using testing::run_until;
 
-struct CsvRow {
-  std::vector<std::string> cells;
-  double number(std::size_t i) const { return std::stod(cells.at(i)); }
-};
-
-std::vector<CsvRow> read_csv(const CellsimProcess& sim, const std::string& name) {
-  std::vector<CsvRow> rows;
-  const auto lines = sim.log_lines(name);
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    CsvRow row;
-    std::string cell;
-    for (char c : lines[i]) {
-      if (c == ',') {
-        row.cells.push_back(cell);
-        cell.clear();
-      } else {
-        cell += c;
-      }
-    }
-    row.cells.push_back(cell);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-class DriversModbusDevicesHil : public ::testing::Test {
+class DriversModbusDispenserLinkHil : public ::testing::Test {
  protected:
   void start_sim(std::vector<std::string> args) {
     ASSERT_TRUE(sim_.start(args)) << sim_.stderr_text();
   }
-  ModbusBusOptions bus_options(int port) {
-    ModbusBusOptions options;
-    options.endpoint.kind = ModbusEndpoint::Kind::kTcp;
-    options.endpoint.port = port;
-    // Short enough that lost replies cost little, long enough for a reply on two loaded cores.
-    options.response_timeout_s = 0.15;
-    options.retries = 3;
-    options.reconnect_interval_s = 0.05;
-    return options;
-  }
+  ModbusBusOptions bus_options(int port) { return testing::hil_bus_options(port); }
   std::error_code wait(const std::function<void(CompletionHandler)>& start,
                        std::chrono::milliseconds limit = 10s) {
     const std::error_code result = testing::complete(io_, start, limit);
@@ -78,7 +47,7 @@ class DriversModbusDevicesHil : public ::testing::Test {
   std::vector<DeviceEvent> events_;
 };
 
-TEST_F(DriversModbusDevicesHil, TwoHundredShotsWithLostRepliesArePouredExactlyOnce) {
+TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExactlyOnce) {
   start_sim({"--time-scale", "100", "--faults", "dispenser.drop_response=0.05", "--seed", "11"});
   ModbusBus bus(io_, bus_options(sim_.dispenser_port));
   bus.start();
@@ -164,7 +133,7 @@ TEST_F(DriversModbusDevicesHil, TwoHundredShotsWithLostRepliesArePouredExactlyOn
   EXPECT_EQ(read_csv(sim_, "dispenser_shots.csv").size(), 200u);
 }
 
-TEST_F(DriversModbusDevicesHil, StalledShotRaisesAnAlarmAndIsNotRepeated) {
+TEST_F(DriversModbusDispenserLinkHil, StalledShotRaisesAnAlarmAndIsNotRepeated) {
   start_sim({"--time-scale", "20", "--faults", "dispenser.stall_at_shot=2"});
   ModbusBus bus(io_, bus_options(sim_.dispenser_port));
   bus.start();
@@ -214,7 +183,7 @@ TEST_F(DriversModbusDevicesHil, StalledShotRaisesAnAlarmAndIsNotRepeated) {
   EXPECT_EQ(rows[2].cells[0], "4");
 }
 
-TEST_F(DriversModbusDevicesHil, PurgeAndPrimeRunToTheEnd) {
+TEST_F(DriversModbusDispenserLinkHil, PurgeAndPrimeRunToTheEnd) {
   start_sim({"--time-scale", "50"});
   ModbusBus bus(io_, bus_options(sim_.dispenser_port));
   bus.start();
@@ -239,7 +208,7 @@ TEST_F(DriversModbusDevicesHil, PurgeAndPrimeRunToTheEnd) {
             make_error_code(DriverError::kBadArgument));
 }
 
-TEST_F(DriversModbusDevicesHil, WrongSlaveTypeAndDeadEndpointAreRefused) {
+TEST_F(DriversModbusDispenserLinkHil, WrongSlaveTypeAndDeadEndpointAreRefused) {
   start_sim({});
   ModbusBus bus(io_, bus_options(sim_.tilt_port));
   bus.start();
@@ -258,7 +227,7 @@ TEST_F(DriversModbusDevicesHil, WrongSlaveTypeAndDeadEndpointAreRefused) {
       << ec.message();
 }
 
-TEST_F(DriversModbusDevicesHil, LinkCutIsReportedByTheKeepAlivePoll) {
+TEST_F(DriversModbusDispenserLinkHil, LinkCutIsReportedByTheKeepAlivePoll) {
   start_sim({});
   ModbusBus bus(io_, bus_options(sim_.dispenser_port));
   bus.start();
@@ -278,7 +247,7 @@ TEST_F(DriversModbusDevicesHil, LinkCutIsReportedByTheKeepAlivePoll) {
   EXPECT_EQ(dispenser.read().state, DispenserState::kOffline);
 }
 
-TEST_F(DriversModbusDevicesHil, DispenserComesBackAfterTheSimulatorRestarts) {
+TEST_F(DriversModbusDispenserLinkHil, DispenserComesBackAfterTheSimulatorRestarts) {
   start_sim({});
   const int port = sim_.dispenser_port;
   ModbusBus bus(io_, bus_options(port));
@@ -316,118 +285,36 @@ TEST_F(DriversModbusDevicesHil, DispenserComesBackAfterTheSimulatorRestarts) {
   EXPECT_FALSE(ec) << ec.message();
 }
 
-TEST_F(DriversModbusDevicesHil, KeepAlivePollingFeedsTheWatchdog) {
+TEST_F(DriversModbusDispenserLinkHil, KeepAlivePollingFeedsTheWatchdog) {
   start_sim({"--time-scale", "10"});
   ModbusBus bus(io_, bus_options(sim_.dispenser_port));
   bus.start();
   ModbusDispenserOptions options;
   options.slave_id = sim_.dispenser_unit;
-  options.watchdog_ms = 300;
+  // The watchdog (wall time in cellsim) is ten poll periods long: a poll delayed by a loaded
+  // machine for less than 0.9 s must not trip it (a 300 ms watchdog against a 100 ms poll did).
+  options.watchdog_ms = 1000;
   options.poll_interval_s = 0.1;
   ModbusDispenser dispenser(io_, bus, options);
   dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
   ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
-  testing::run_for(io_, 1000ms);  // 3 watchdog periods
+  testing::run_for(io_, 2500ms);  // 2.5 watchdog periods of polling
   EXPECT_FALSE(saw(EventKind::kAlarm)) << "watchdog tripped while polling";
   EXPECT_EQ(dispenser.read().state, DispenserState::kIdle);
   // Without polling (a host that hangs) the watchdog trips: proof that the poll is what feeds it.
+  // Any request would feed it, so the silence cannot be watched; cellsim compares its own wall
+  // clock with the last request, so a silence of twice the watchdog trips it on any load.
   dispenser.deactivate();  // disarms the watchdog; arm it again by hand, then stay silent
-  bus.write(sim_.dispenser_unit, modbus::dispenser::kWatchdogMs, {300}, [](std::error_code) {});
-  testing::run_for(io_, 800ms);
+  bool armed = false;
+  bus.write(sim_.dispenser_unit, modbus::dispenser::kWatchdogMs, {1000},
+            [&](std::error_code ec) { armed = !ec; });
+  ASSERT_TRUE(run_until(io_, [&] { return armed; }, 5s)) << "the watchdog was not armed";
+  testing::run_for(io_, 2000ms);
   ModbusDispenser probe(io_, bus, options);
   probe.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
   ASSERT_FALSE(wait([&](CompletionHandler h) { probe.activate(h); }));
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kAlarm, "watchdog"); }, 1s));  // events are posted
-}
-
-TEST_F(DriversModbusDevicesHil, TiltHomesMovesRocksAndStops) {
-  start_sim({"--time-scale", "10", "--faults", "tilt.drop_response=0.05", "--seed", "5"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 0.05;
-  ModbusTiltTable tilt(io_, bus, options);
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
-  EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(10, h); }),
-            make_error_code(DriverError::kRejected));
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
-  EXPECT_TRUE(tilt.read().homed);
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.move_to(12.5, h); }));
-  EXPECT_NEAR(tilt.read().angle_deg, 12.5, 0.01);
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.rock({5, 1.0, 4}, h); }));
-  EXPECT_EQ(tilt.read().rock_cycles_done, 4);
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.move_to(-20, h); }));
-  EXPECT_NEAR(tilt.read().angle_deg, -20, 0.01);
-  EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(60, h); }),
-            make_error_code(DriverError::kBadArgument));
-  // A stop in the middle of a long rock ends it early.
-  std::error_code rock_result = make_error_code(DriverError::kBusy);
-  tilt.rock({5, 2.0, 100}, [&](std::error_code ec) { rock_result = ec; });
-  testing::run_for(io_, 300ms);
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.stop(h); }));
-  ASSERT_TRUE(run_until(
-      io_, [&] { return rock_result != make_error_code(DriverError::kBusy); }, 3s));
-  EXPECT_EQ(rock_result, make_error_code(DriverError::kAborted));
-  // Each motion was executed once, whatever replies were lost.
-  const auto rows = read_csv(sim_, "tilt_moves.csv");
-  std::vector<std::string> kinds;
-  for (const CsvRow& row : rows) kinds.push_back(row.cells.at(1));
-  EXPECT_EQ(kinds, (std::vector<std::string>{"home", "move", "rock", "move", "rock"}));
-}
-
-TEST_F(DriversModbusDevicesHil, AnAcknowledgedTiltEstopIsInTheStateItsCompletionSees) {
-  start_sim({"--time-scale", "10"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 1.0;  // slow polls: the state must not wait for one
-  ModbusTiltTable tilt(io_, bus, options);
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
-  TiltStatus seen;
-  ASSERT_FALSE(wait([&](CompletionHandler h) {
-    tilt.emergency_stop([&, h](std::error_code ec) {
-      seen = tilt.read();
-      h(ec);
-    });
-  }));
-  EXPECT_EQ(seen.state, TiltState::kEstopped);  // a reset acting on it clears the latch
-  EXPECT_FALSE(seen.homed);
-}
-
-TEST_F(DriversModbusDevicesHil, TiltDriveFaultIsAnEventAndClearNeedsAHome) {
-  start_sim({"--time-scale", "10", "--faults", "tilt.fault_at_move=2"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 0.05;
-  ModbusTiltTable tilt(io_, bus, options);
-  tilt.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.move_to(10, h); }));
-  const auto before = std::chrono::steady_clock::now();
-  EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(-30, h); }),
-            make_error_code(DriverError::kDeviceAlarm));
-  EXPECT_LT(std::chrono::steady_clock::now() - before, 2s);
-  EXPECT_TRUE(run_until(
-      io_, [&] { return saw(EventKind::kFault); }, 1s));  // events are posted
-  EXPECT_EQ(tilt.read().state, TiltState::kFault);
-  EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(0, h); }),
-            make_error_code(DriverError::kRejected));
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.clear(h); }));
-  EXPECT_FALSE(tilt.read().homed);
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
-  EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.move_to(5, h); }));
-  const auto rows = read_csv(sim_, "tilt_moves.csv");
-  ASSERT_EQ(rows.size(), 5u);
-  EXPECT_EQ(std::count_if(rows.begin(), rows.end(),
-                          [](const CsvRow& r) { return r.cells.at(6) != "done"; }),
-            1);
 }
 
 }  // namespace

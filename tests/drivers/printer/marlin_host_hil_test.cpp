@@ -5,9 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <boost/asio/io_context.hpp>
 #include <chrono>
+#include <cstdio>
+#include <map>
+#include <optional>
 #include <set>
+#include <sstream>
 
 #include "emergency_stop.h"
 #include "helpers/cellsim_process.h"
@@ -146,6 +151,32 @@ TEST_P(DriversMarlinHostHilBaud, SlicedFileUnderCorruptionAndLostOksIsExecutedEx
 INSTANTIATE_TEST_SUITE_P(DriversLineRates, DriversMarlinHostHilBaud,
                          ::testing::Values(115200, 250000));
 
+// printer.corrupt_reply (sim/README.md): a reply line garbled on its way to the host, so an
+// `ok` may be unreadable. The host must treat it as lost (poke, then carry on), never resend a
+// line the printer already ran, and never skip one.
+TEST_F(DriversMarlinHostHil, GarbledRepliesStillRunEveryLineOfASlicedFileOnceInOrder) {
+  start_sim({"--time-scale", "200", "--faults", "printer.corrupt_reply=0.005", "--seed", "5"});
+  MarlinHost host(io_, host_options());
+  activate(host);
+  const GcodeJob job = sliced_part();
+  std::error_code result = make_error_code(DriverError::kBusy);
+  JobSummary summary;
+  ASSERT_EQ(host.stream(job,
+                        [&](std::error_code ec, const JobSummary& s) {
+                          result = ec;
+                          summary = s;
+                        }),
+            ReturnType::kOk);
+  ASSERT_TRUE(run_until(
+      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 120s));
+  ASSERT_FALSE(result) << result.message() << ": " << host.read().last_error;
+  EXPECT_EQ(summary.progress.lines_done, job.commands.size());
+  EXPECT_GT(summary.link.lost_oks + summary.link.timeouts, 0u) << "the fault never hit an ok";
+  run_until(
+      io_, [&] { return executed_job_lines().size() >= job.commands.size() + 1; }, 2s);
+  EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
+}
+
 TEST_F(DriversMarlinHostHil, AdvancedOkWindowUnderCorruptionAndLostOksKeepsEveryLineExactlyOnce) {
   start_sim({"--time-scale", "200", "--advanced-ok", "--faults",
              "printer.corrupt=0.01,printer.drop_ok=0.005", "--seed", "3"});
@@ -167,7 +198,55 @@ TEST_F(DriversMarlinHostHil, AdvancedOkWindowUnderCorruptionAndLostOksKeepsEvery
   EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
 }
 
-TEST_F(DriversMarlinHostHil, PauseHoldsAtALineBoundaryAndResumeFinishes) {
+// Where the head ends after `commands` (absolute X Y Z, mm), replayed independently of the
+// driver and the simulator: G28 homes the axes it names (all when none), G90/G91, G92, G0/G1.
+std::array<double, 3> head_after(const std::vector<std::string>& commands) {
+  std::array<double, 3> at{0, 0, 0};
+  bool relative = false;
+  for (const std::string& c : commands) {
+    std::istringstream words(c);
+    std::string code;
+    words >> code;
+    std::map<char, std::optional<double>> args;
+    for (std::string w; words >> w;)
+      args[w[0]] = w.size() > 1 ? std::optional<double>(std::stod(w.substr(1))) : std::nullopt;
+    if (code == "G90" || code == "G91") relative = code == "G91";
+    for (int axis = 0; axis < 3; ++axis) {
+      const char letter = "XYZ"[axis];
+      const auto arg = args.find(letter);
+      if (code == "G28" && (args.empty() || arg != args.end())) at[axis] = 0;
+      if (arg == args.end() || !arg->second) continue;
+      if (code == "G92") at[axis] = *arg->second;
+      if (code == "G0" || code == "G1") at[axis] = relative ? at[axis] + *arg->second : *arg->second;
+    }
+  }
+  return at;
+}
+
+// Sends `command` through the host and returns the lines the printer answered.
+std::vector<std::string> ask(boost::asio::io_context& io, MarlinHost& host, const std::string& command) {
+  std::vector<std::string> reply;
+  bool done = false;
+  EXPECT_EQ(host.send(command, [&](std::error_code ec, const std::vector<std::string>& lines) {
+    EXPECT_FALSE(ec) << command << ": " << ec.message();
+    reply = lines;
+    done = true;
+  }), ReturnType::kOk);
+  EXPECT_TRUE(run_until(io, [&] { return done; }, 10s)) << command << " unanswered";
+  return reply;
+}
+
+// M114 through the host: X Y Z of its "X:.. Y:.. Z:.." line.
+std::array<double, 3> head_position(boost::asio::io_context& io, MarlinHost& host) {
+  std::array<double, 3> at{-1, -1, -1};
+  for (const std::string& line : ask(io, host, "M114")) {
+    if (std::sscanf(line.c_str(), "X:%lf Y:%lf Z:%lf", &at[0], &at[1], &at[2]) == 3) return at;
+  }
+  ADD_FAILURE() << "no position in the M114 answer";
+  return at;
+}
+
+TEST_F(DriversMarlinHostHil, PauseParksOnceTheQueueHasDrainedHoldsTheHeatersAndResumeReturns) {
   start_sim({"--time-scale", "200"});
   MarlinHost host(io_, host_options());
   activate(host);
@@ -177,21 +256,53 @@ TEST_F(DriversMarlinHostHil, PauseHoldsAtALineBoundaryAndResumeFinishes) {
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done >= 300; }, 30s));
   ASSERT_EQ(host.pause(), ReturnType::kOk);
-  testing::run_for(io_, 300ms);  // lines in flight drain
-  const std::size_t held = executed_job_lines().size();
-  const std::size_t done_at_pause = host.read().job->lines_done;
-  testing::run_for(io_, 700ms);
-  EXPECT_EQ(executed_job_lines().size(), held);
-  EXPECT_EQ(host.read().job->lines_done, done_at_pause);
-  EXPECT_EQ(host.read().state, PrinterState::kPaused);
-  EXPECT_LT(held, job.commands.size());
+  ASSERT_TRUE(run_until(io_, [&] { return host.read().parked; }, 30s)) << "never parked";
+  const PrinterStatus paused = host.read();
+  EXPECT_EQ(paused.state, PrinterState::kPaused);
+  const std::size_t held = paused.job->lines_done;
+  ASSERT_LT(held, job.commands.size());
+  const std::vector<std::string> before(job.commands.begin(), job.commands.begin() + held);
+  // Parked once the queue drained: every line sent before the pause ran, then the park moves.
+  std::vector<std::string> expected = before;
+  const MarlinHostOptions defaults;
+  expected.insert(expected.end(), defaults.park_commands.begin(), defaults.park_commands.end());
+  EXPECT_EQ(executed_job_lines(), expected);
+  // The head is lifted 10 mm above where the job left it, aside at the park point.
+  const std::array<double, 3> left = head_after(before);
+  const std::array<double, 3> parked = head_position(io_, host);
+  EXPECT_NEAR(parked[0], 10, 0.01);
+  EXPECT_NEAR(parked[1], 10, 0.01);
+  EXPECT_NEAR(parked[2], left[2] + 10, 0.01);
+  // The heaters hold their targets (the file heats the hotend to 200 °C), as the printer says.
+  EXPECT_EQ(paused.temperatures.hotend_target_c, 200);
+  bool reported = false;
+  for (const std::string& line : ask(io_, host, "M105"))
+    reported |= line.find(" /200.00") != std::string::npos;
+  EXPECT_TRUE(reported) << "the hotend target is not 200 °C any more";
+  // Two answered round trips later, still no job line went out: nothing is sent while parked.
+  expected.insert(expected.end(), {"M114"});
+  EXPECT_EQ(executed_job_lines(), expected);
+  EXPECT_EQ(host.read().job->lines_done, held);
+
   ASSERT_EQ(host.resume(), ReturnType::kOk);
+  EXPECT_FALSE(host.read().parked);
   ASSERT_TRUE(run_until(
       io_, [&] { return result != make_error_code(DriverError::kBusy); }, 60s));
-  EXPECT_FALSE(result);
+  EXPECT_FALSE(result) << result.message();
+  // Back over the print, down to it, the job's modes again (absolute, absolute E, its last
+  // feedrate), then the rest of the job exactly once.
+  std::string feedrate;
+  for (const std::string& c : before) {
+    if (c.rfind("G1 ", 0) == 0 && c.find(" F") != std::string::npos)
+      feedrate = c.substr(c.find(" F") + 1, c.find(' ', c.find(" F") + 1) - c.find(" F") - 1);
+  }
+  expected.insert(expected.end(), defaults.unpark_commands.begin(), defaults.unpark_commands.end());
+  expected.insert(expected.end(), {"G90", "M82", "G1 " + feedrate});
+  expected.insert(expected.end(), job.commands.begin() + held, job.commands.end());
+  expected.push_back("M400");
   run_until(
-      io_, [&] { return executed_job_lines().size() >= job.commands.size(); }, 2s);
-  EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
+      io_, [&] { return executed_job_lines().size() >= expected.size(); }, 2s);
+  EXPECT_EQ(executed_job_lines(), expected);
 }
 
 TEST_F(DriversMarlinHostHil, PrinterResetMidStreamEndsTheJobAndNothingIsRepeated) {

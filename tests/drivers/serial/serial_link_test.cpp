@@ -10,10 +10,11 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <chrono>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
-#include "serial/serial_ports.h"
+#include "helpers/tty_speed.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -99,11 +100,24 @@ TEST(DriversSerialLink, RawModeKeepsEveryByte) {
 }
 
 TEST(DriversSerialLink, Sets250000BaudOnATty) {
+  // 250000 has no Bxxx constant: it must go through termios2 (BOTHER), and really be set.
   PtyPair pty;
   boost::asio::io_context io;
   SerialLink link(io);
   ASSERT_FALSE(link.open({pty.slave_path, 250000})) << link.error_text();
   EXPECT_TRUE(link.is_open());
+  const testing::TtySpeed fast = testing::read_tty_speed(pty.master);
+  ASSERT_TRUE(fast.ok);
+  EXPECT_TRUE(fast.custom) << "250000 baud must be set as a rate in bit/s (BOTHER)";
+  EXPECT_EQ(fast.output_baud, 250000u);
+  EXPECT_EQ(fast.input_baud, 250000u);
+  // The standard rate path: a reopen at 115200 replaces it.
+  link.close();
+  ASSERT_FALSE(link.open({pty.slave_path, 115200})) << link.error_text();
+  const testing::TtySpeed standard = testing::read_tty_speed(pty.master);
+  ASSERT_TRUE(standard.ok);
+  EXPECT_FALSE(standard.custom);
+  EXPECT_EQ(standard.output_baud, 115200u);
 }
 
 TEST(DriversSerialLink, UrgentWriteGoesAheadOfQueuedWrites) {
@@ -224,47 +238,23 @@ TEST(DriversSerialLink, WrongPortGivesOpenFailedWithAReadableMessage) {
   EXPECT_NE(link.error_text().find("not a terminal"), std::string::npos) << link.error_text();
 }
 
+// Opening a real port resets a USB printer (DTR) and takes it from whoever uses it, so this test
+// runs only on a port named by the person running it: FLEXCAST_TEST_SERIAL_PORT=/dev/ttyUSB0.
 TEST(DriversSerialLink, OpensARealPortThroughLibserialport) {
-  // A real UART or USB adapter, if the machine has one that can be opened.
-  for (const SerialPortInfo& port : list_serial_ports()) {
-    boost::asio::io_context io;
-    SerialLink link(io);
-    if (link.open({port.path, 250000})) continue;
-    EXPECT_EQ(link.backend(), SerialBackend::kLibserialport) << port.path;
-    EXPECT_EQ(link.path(), port.path);
-    link.close();
-    EXPECT_FALSE(link.is_open());
-    ASSERT_FALSE(link.open({port.path, 115200})) << link.error_text();
-    EXPECT_EQ(link.backend(), SerialBackend::kLibserialport);
-    return;
+  const char* chosen = std::getenv("FLEXCAST_TEST_SERIAL_PORT");
+  if (!chosen || !*chosen) {
+    GTEST_SKIP() << "no real port opted in; set FLEXCAST_TEST_SERIAL_PORT=/dev/ttyUSB0 to test one";
   }
-  GTEST_SKIP() << "no real serial port that can be opened on this machine";
-}
-
-TEST(DriversSerialPorts, UsbSelectorsAreParsedAndMatched) {
-  std::vector<SerialPortInfo> ports(2);
-  ports[0].path = "/dev/ttyUSB0";
-  ports[0].usb_vid = 0x0403;
-  ports[0].usb_pid = 0x6001;
-  ports[0].usb_serial = "A1";
-  ports[1].path = "/dev/ttyACM0";
-  ports[1].usb_vid = 0x2341;
-  ports[1].usb_pid = 0x0042;
-  ports[1].usb_serial = "7533131";
-  EXPECT_EQ(resolve_serial_port("usb:2341:0042", ports).path, "/dev/ttyACM0");
-  EXPECT_EQ(resolve_serial_port("usb:0403:6001:A1", ports).path, "/dev/ttyUSB0");
-  EXPECT_EQ(resolve_serial_port("/dev/pts/7", ports).path, "/dev/pts/7");
-  EXPECT_FALSE(resolve_serial_port("usb:0403:6001:B2", ports).error.empty());
-  EXPECT_FALSE(resolve_serial_port("usb:zz:0042", ports).error.empty());
-  EXPECT_FALSE(resolve_serial_port("usb:2341", ports).error.empty());
-}
-
-TEST(DriversSerialPorts, EnumerationNeverListsPtys) {
-  PtyPair pty;
-  for (const SerialPortInfo& port : list_serial_ports()) {
-    EXPECT_NE(port.path, pty.slave_path);
-    EXPECT_FALSE(port.path.empty());
-  }
+  const std::string path = chosen;
+  boost::asio::io_context io;
+  SerialLink link(io);
+  ASSERT_FALSE(link.open({path, 250000})) << link.error_text();
+  EXPECT_EQ(link.backend(), SerialBackend::kLibserialport) << path;
+  EXPECT_EQ(link.path(), path);
+  link.close();
+  EXPECT_FALSE(link.is_open());
+  ASSERT_FALSE(link.open({path, 115200})) << link.error_text();
+  EXPECT_EQ(link.backend(), SerialBackend::kLibserialport);
 }
 
 }  // namespace

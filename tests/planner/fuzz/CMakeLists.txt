@@ -18,4 +18,6 @@ add_test(NAME FuzzMeshReaders.smoke
          COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
                  sh -c "rm -rf corpus && mkdir corpus && cp ${CMAKE_CURRENT_SOURCE_DIR}/seeds/* corpus/ && ${fuzzer} -max_total_time=30 -timeout=10 -rss_limit_mb=2048 -seed=1 -print_final_stats=1 corpus"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(FuzzMeshReaders.smoke PROPERTIES TIMEOUT 180)
+# It keeps a core busy for 30 s: it holds the timing lock (tests/CMakeLists.txt).
+set_tests_properties(FuzzMeshReaders.smoke PROPERTIES TIMEOUT 180
+                                                      RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})

@@ -1,6 +1,7 @@
 // The simulated dispenser through its register table: shots, idempotent shot ids, exceptions,
 // alarms, watchdog, non-volatile counters, and every dispenser fault key.
 #include "modbus/resin_dispenser.h"
+#include "helpers/scratch_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@ namespace d = modbus::dispenser;
 using modbus::ExceptionCode;
 
 SimTime at(double s) {
-  return {s, s};
+  return SimTime::at_seconds(s, s);
 }
 
 ExceptionCode write32(ResinDispenser& dev, std::uint16_t address, std::int64_t value, double t) {
@@ -141,9 +142,8 @@ TEST(SimResinDispenser, PurgeDoesNotCountAsAShot) {
 }
 
 TEST(SimResinDispenser, CountersAreNonVolatile) {
-  const auto path =
-      std::filesystem::temp_directory_path() / ("sim_nv_" + std::to_string(::getpid()) + ".json");
-  std::filesystem::remove(path);
+  const testing::ScratchDir dir;
+  const auto path = dir / "nv.json";
   {
     DispenserOptions options;
     options.nv_path = path.string();
@@ -157,7 +157,6 @@ TEST(SimResinDispenser, CountersAreNonVolatile) {
   EXPECT_EQ(read(again, d::kLastShotId, 0), 41);
   EXPECT_EQ(read(again, d::kShotCounter, 0), 1);
   EXPECT_NEAR(read(again, d::kTotalAUl, 0), 10000, 1);
-  std::filesystem::remove(path);
 }
 
 TEST(SimResinDispenser, FaultStallAtShot) {

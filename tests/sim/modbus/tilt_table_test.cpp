@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <vector>
 
 namespace flexcast::sim {
@@ -13,7 +14,7 @@ namespace t = modbus::tilt;
 using modbus::ExceptionCode;
 
 SimTime at(double s) {
-  return {s, s};
+  return SimTime::at_seconds(s, s);
 }
 
 ExceptionCode write(TiltTable& dev, std::uint16_t address, std::int64_t value, double time) {
@@ -97,6 +98,49 @@ TEST(SimTiltTable, ARockEndingExactlyOnTimeCountsItsLastCycle) {
   dev.advance(at(end_s));
   EXPECT_EQ(read(dev, t::kState, end_s), static_cast<int>(t::State::kIdle));
   EXPECT_EQ(read(dev, t::kRockCyclesDone, end_s), 3);
+}
+
+// A batch daemon runs for days: at a device time of 1e7 s or more, (t − start) / period in
+// floating point is off by more than any fixed allowance, and a cycle is lost or gained.
+// Every rock, started at any device time, counts k cycles exactly at start + k periods and
+// k − 1 one tick before, and ends at its last cycle, never one early.
+TEST(SimTiltTable, CycleCountIsExactAtAnyDeviceTime) {
+  for (const double start_s : {2.0, 1e5, 1e7, 1e8}) {
+    // 0.2 s, not the 0.1 s: rock_period_ms starts at 200 in the register map.
+    for (const std::int64_t period_ms : {200, 700, 4000}) {
+      for (const std::int64_t cycles : {1, 3, 100}) {
+        SCOPED_TRACE(::testing::Message() << "start " << start_s << " s, period " << period_ms
+                                          << " ms, " << cycles << " cycles");
+        Fixture f;
+        TiltTable dev = f.make();
+        // Homing takes 1 s from 0°; the rock starts at start_s (as a host would send it).
+        write(dev, t::kCommand, t::kCommandHome, start_s - 2);
+        dev.advance(at(start_s - 0.5));
+        ASSERT_TRUE(read(dev, t::kFlags, start_s - 0.5) & t::kFlagHomed);
+        ASSERT_EQ(write(dev, t::kRockAmplitudeCdeg, 40, start_s), ExceptionCode::kNone);  // 0.4°
+        ASSERT_EQ(write(dev, t::kRockPeriodMs, period_ms, start_s), ExceptionCode::kNone);
+        ASSERT_EQ(write(dev, t::kRockCycles, cycles, start_s), ExceptionCode::kNone);
+        ASSERT_EQ(write(dev, t::kCommand, t::kCommandRock, start_s), ExceptionCode::kNone);
+        const double period_s = period_ms / 1000.0;
+        for (const std::int64_t k : std::set<std::int64_t>{1, std::max<std::int64_t>(1, cycles / 2), cycles}) {
+          const double boundary = start_s + period_s * static_cast<double>(k);
+          const double before = boundary - kSimTickS;
+          dev.advance(at(before));
+          EXPECT_EQ(read(dev, t::kRockCyclesDone, before), k - 1) << "one tick before cycle " << k;
+          EXPECT_EQ(read(dev, t::kState, before), static_cast<int>(t::State::kRocking));
+          dev.advance(at(boundary));
+          EXPECT_EQ(read(dev, t::kRockCyclesDone, boundary), k) << "at cycle " << k;
+        }
+        const double end_s = start_s + period_s * static_cast<double>(cycles);
+        EXPECT_EQ(read(dev, t::kState, end_s), static_cast<int>(t::State::kIdle));
+        ASSERT_FALSE(f.moves.empty());
+        EXPECT_EQ(f.moves.back().kind, "rock");
+        EXPECT_EQ(f.moves.back().result, "done");
+        EXPECT_NEAR(f.moves.back().end_s - f.moves.back().start_s, period_s * cycles, 1e-6);
+        EXPECT_NEAR(f.moves.back().to_deg, 0.0, 1e-9) << "a whole number of cycles ends at 0°";
+      }
+    }
+  }
 }
 
 TEST(SimTiltTable, EstopLatchesUntilClearedAndHomedAgain) {

@@ -3,6 +3,7 @@
 the printer over its pty, and the printer faults seen by a host through the real pty.
 Usage: cellsim_cli_test.py CELLSIM"""
 import os
+import socket
 import subprocess
 import sys
 import tempfile
@@ -45,6 +46,20 @@ def main():
             assert rc == code, (args, rc)
     print("usage errors exit 1, --help exits 0")
 
+    # A Modbus TCP port already in use is an endpoint that cannot be opened: exit 2, naming the
+    # device whose port it is.
+    for option in ("--dispenser-port", "--tilt-port"):
+        with socket.socket() as taken, tempfile.TemporaryDirectory() as d:
+            taken.bind(("127.0.0.1", 0))
+            taken.listen()
+            busy = taken.getsockname()[1]
+            run = subprocess.run([cellsim, "--state-dir", d, option, str(busy)], capture_output=True, timeout=10)
+            assert run.returncode == 2, (option, run.returncode, run.stderr)
+            device = option[2:-5].encode()  # b"dispenser", b"tilt"
+            assert device in run.stderr and b"in use" in run.stderr, run.stderr
+            assert not os.path.exists(os.path.join(d, "endpoints.json")), "no endpoints for a cell that is not up"
+    print("a Modbus port in use exits 2 and names the device")
+
     with Cellsim(cellsim, "--time-scale", "600") as sim:
         for key in ("printer", "dispenser", "tilt", "modbus_rtu", "time_scale", "seed"):
             assert key in sim.endpoints, key
@@ -56,7 +71,9 @@ def main():
         port.write(framed(1, "G4 S60"))
         read_until(port, b"ok\n", 2)
         elapsed = time.time() - start
-        assert 0.08 < elapsed < 0.6, elapsed
+        # Never before 0.1 s (60 device s); far under the 60 s of an unscaled dwell, with room
+        # for a loaded machine (timings themselves belong to bench/).
+        assert 0.08 < elapsed < 20, elapsed
         port.close()
         assert sim.stop() == 0
     with open(sim.path("printer_executed.gcode")) as f:

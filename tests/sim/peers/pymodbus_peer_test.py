@@ -85,8 +85,8 @@ def main():
         assert abs(before - read(client, t, "reservoir_a_ul") - 15000) <= 75
         # The same shot id again (a retry after a lost reply) pours nothing.
         assert not pour(client, t, 1, 30000).isError()
-        time.sleep(0.3)
-        assert read(client, t, "shot_counter") == 1
+        # A second shot would start at once (state leaves idle) and count; neither happens.
+        assert read(client, t, "state") == 0 and read(client, t, "shot_counter") == 1
         # Exceptions for bad requests.
         r = client.read_holding_registers(1000, 1, slave=1)
         assert r.isError() and r.exception_code == 2, r
@@ -97,8 +97,7 @@ def main():
         r = client.read_input_registers(0, 1, slave=1)
         assert r.isError() and r.exception_code == 1, r
         client.close()
-        time.sleep(0.1)
-        rows = shots(sim)
+        rows = shots(sim)  # cellsim writes a shot's row when it ends, before its state is idle
         assert len(rows) == 1 and rows[0]["shot_id"] == "1", rows
         assert abs(float(rows[0]["a_ul"]) + float(rows[0]["b_ul"]) - 30000) < 1, rows
     print("shot driven from the published table; exceptions 1, 2, 3 read back")
@@ -131,7 +130,10 @@ def main():
         assert client.read_holding_registers(0, 1, slave=units["tilt"]).registers == [0x5454]
         command = tilt.address("command")
         assert not client.write_register(command, tilt.magic("command", "home"), slave=units["tilt"]).isError()
-        time.sleep(0.2)
+        deadline = time.time() + 10  # homing takes 1 device second; wait for the homed flag
+        while not client.read_holding_registers(tilt.address("flags"), 1, slave=units["tilt"]).registers[0] & 1:
+            assert time.time() < deadline, "the tilt table did not home"
+            time.sleep(0.02)
         assert not client.write_register(tilt.address("target_cdeg"), 1500, slave=units["tilt"]).isError()
         assert not client.write_register(command, tilt.magic("command", "move"), slave=units["tilt"]).isError()
         deadline = time.time() + 5

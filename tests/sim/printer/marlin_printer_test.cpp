@@ -5,6 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <random>
 
 #include "marlin/line_framing.h"
 
@@ -82,12 +86,24 @@ TEST(SimMarlinPrinter, PlannerHoldsSixteenMovesAndQueueFour) {
   std::string moves;
   for (int i = 1; i <= 24; ++i) moves += "G1 X" + std::to_string(i * 10) + " F600\n";
   p.receive(moves, 0.0);
-  // 16 moves planned, the 17th waits for a free block; 4 more queued; the rest stays in RX.
+  // 16 moves planned, the 17th waits for a free block; while it blocks, Marlin's loop reads
+  // nothing more, so the lines that arrive meanwhile stay in the RX buffer.
   EXPECT_EQ(count(p.take_output(), "ok\n"), 16u);
   EXPECT_EQ(p.planned_moves(), 16u);
+  EXPECT_EQ(p.take_executed().size(), 17u);  // 16 planned and the one waiting for a block
+  EXPECT_EQ(p.queued_commands(), 0u);
+  std::string later;  // lines 18 to 24
+  for (int i = 18; i <= 24; ++i) later += "G1 X" + std::to_string(i * 10) + " F600\n";
+  EXPECT_EQ(p.rx_bytes(), later.size());
   const double first_done = p.next_event_s();
   p.advance(first_done);
   EXPECT_EQ(count(p.take_output(), "ok\n"), 1u);
+  // One block freed: the waiting move is planned, the loop fills the 4-command queue (BUFSIZE)
+  // from RX and runs its first, which waits in turn: 1 executing and 3 behind it, 3 left in RX.
+  EXPECT_EQ(p.take_executed(), std::vector<std::string>{"G1 X180 F600"});
+  EXPECT_EQ(p.queued_commands(), 3u);
+  EXPECT_EQ(p.rx_bytes(), std::string("G1 X220 F600\nG1 X230 F600\nG1 X240 F600\n").size());
+  EXPECT_EQ(p.planned_moves(), 16u);
   EXPECT_EQ(p.stats().bytes_dropped, 0u);
 }
 
@@ -221,14 +237,44 @@ TEST(SimMarlinPrinter, FaultThermalRunawayHalts) {
   EXPECT_TRUE(p.halted());
 }
 
-TEST(SimMarlinPrinter, NeverCrashesOnGarbage) {
+// Runs `p` from `t` through its own events until `done(output so far)`, at most `steps` events.
+std::string run_until_output(MarlinPrinter& p, double& t, const std::function<bool(const std::string&)>& done,
+                             int steps = 10000) {
+  std::string out = p.take_output();
+  for (int i = 0; i < steps && !done(out); ++i) {
+    const double next = p.next_event_s();
+    t = std::isfinite(next) ? std::max(t, next) : t + 1;
+    p.advance(t);
+    out += p.take_output();
+  }
+  return out;
+}
+
+TEST(SimMarlinPrinter, GarbageLeavesItAnsweringM105) {
   MarlinPrinter p = booted();
   std::mt19937 rng(3);
   std::string junk;
   for (int i = 0; i < 20000; ++i) junk += static_cast<char>(rng() % 256);
   for (std::size_t at = 0; at < junk.size(); at += 97) p.receive(junk.substr(at, 97), at * 1e-4);
-  p.advance(1000);
-  SUCCEED();
+  double t = 1000;
+  p.advance(t);
+  ASSERT_FALSE(p.halted()) << "the junk of seed 3 holds no M112; a halt is a parser bug";
+  // End any wait the junk started (M0, M109, a dwell) and any half line, let the queue drain.
+  p.receive("\nM108\n", t);
+  run_until_output(p, t, [&](const std::string&) {
+    return p.queued_commands() == 0 && p.rx_bytes() == 0 && !std::isfinite(p.next_event_s());
+  });
+  p.receive("\nM105\n", t);
+  const std::string out = run_until_output(
+      p, t, [](const std::string& o) { return o.find("ok T:") != std::string::npos; });
+  const auto at = out.find("ok T:");
+  ASSERT_NE(at, std::string::npos) << "no M105 answer after the garbage: " << out;
+  const std::string line = out.substr(at, out.find('\n', at) - at);
+  // The answer reports the model's real hotend temperature and target, in Marlin's format.
+  double hotend = 0, target = 0;
+  ASSERT_EQ(std::sscanf(line.c_str(), "ok T:%lf /%lf B:", &hotend, &target), 2) << line;
+  EXPECT_NEAR(hotend, p.hotend_c(t), 0.01) << line;
+  EXPECT_NE(line.find(" B:"), std::string::npos) << line;
 }
 
 }  // namespace
@@ -236,6 +282,31 @@ TEST(SimMarlinPrinter, NeverCrashesOnGarbage) {
 
 namespace flexcast::sim {
 namespace {
+
+// M114's "X:.. Y:.. Z:.." after everything before it (a fresh take of the output).
+std::string position_after(MarlinPrinter& p, const std::string& commands, double& t) {
+  p.take_output();
+  p.receive(commands + "M400\nM114\n", t);
+  const std::string out = run_until_output(
+      p, t, [](const std::string& o) { return o.find(" Count ") != std::string::npos; });
+  const auto at = out.find("X:");
+  return at == std::string::npos ? out : out.substr(at, out.find(" E:", at) - at);
+}
+
+TEST(SimMarlinPrinter, G60SavesThePositionAndG61GoesBackToItAxisByAxis) {
+  MarlinPrinter p = booted();
+  double t = 0;
+  EXPECT_EQ(position_after(p, "G1 X10 Y20 Z0.3 F6000\nG60 S0\nG91\nG1 Z10 F600\nG90\nG1 X0 Y0\n", t),
+            "X:0.00 Y:0.00 Z:10.30");
+  // G61 is absolute whatever the mode, and moves only the axes it names.
+  EXPECT_EQ(position_after(p, "G91\nG61 S0 X Y F6000\n", t), "X:10.00 Y:20.00 Z:10.30");
+  EXPECT_EQ(position_after(p, "G61 S0 Z F600\nG90\n", t), "X:10.00 Y:20.00 Z:0.30");
+  EXPECT_EQ(position_after(p, "G1 X50 Z5\nG61\n", t), "X:10.00 Y:20.00 Z:0.30");  // all of XYZ
+  EXPECT_EQ(position_after(p, "G61 S0 X5\n", t), "X:15.00 Y:20.00 Z:0.30");  // saved + offset
+  p.take_output();
+  p.receive("G60 S3\n", t);
+  EXPECT_EQ(p.take_output(), "echo:Invalid slot. Total: 1\nok\n");
+}
 
 TEST(SimMarlinPrinter, M0WaitsForTheUserUntilM108) {
   MarlinPrinter p = booted();
