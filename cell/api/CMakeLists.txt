@@ -4,6 +4,7 @@ add_library(flexcast_cell_api STATIC
     api_token.cpp
     api_routes.cpp
     http_session.cpp
+    event_auth.cpp
     event_session.cpp
     http_server.cpp)
 target_include_directories(flexcast_cell_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

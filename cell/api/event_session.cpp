@@ -2,6 +2,8 @@
 
 #include <boost/asio/buffer.hpp>
 
+#include "event_auth.h"
+
 namespace flexcast::cell::detail {
 
 namespace beast = boost::beast;
@@ -16,14 +18,19 @@ EventSession::~EventSession() {
   state_->streams.erase(id_);
 }
 
-void EventSession::run(beast::http::request<beast::http::string_body> upgrade) {
+void EventSession::run(beast::http::request<beast::http::string_body> upgrade,
+                       bool select_bearer_subprotocol) {
   id_ = state_->next_session_id++;
   state_->sessions[id_] = weak_from_this();
   beast::get_lowest_layer(ws_).expires_never();  // the WebSocket's own timeouts take over
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-  ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& response) {
-    response.set(beast::http::field::server, "flexcast-celld");
-  }));
+  ws_.set_option(websocket::stream_base::decorator(
+      [select_bearer_subprotocol](websocket::response_type& response) {
+        response.set(beast::http::field::server, "flexcast-celld");
+        // A browser drops a connection whose reply selects none of the subprotocols it offered.
+        if (select_bearer_subprotocol)
+          response.set(beast::http::field::sec_websocket_protocol, std::string(kBearerSubprotocol));
+      }));
   ws_.read_message_max(64 * 1024);
   ws_.text(true);
   ws_.async_accept(upgrade,

@@ -26,8 +26,10 @@ class EventSession : public Session, public std::enable_shared_from_this<EventSe
   /// Takes the socket of an authorised upgrade request; run() accepts it.
   EventSession(boost::asio::ip::tcp::socket socket, std::shared_ptr<ServerState> state);
   ~EventSession() override;
-  /// Completes the WebSocket handshake of `upgrade`, then streams events.
-  void run(boost::beast::http::request<boost::beast::http::string_body> upgrade);
+  /// Completes the WebSocket handshake of `upgrade` (selecting the "bearer" subprotocol when the
+  /// token came in Sec-WebSocket-Protocol), then streams events.
+  void run(boost::beast::http::request<boost::beast::http::string_body> upgrade,
+           bool select_bearer_subprotocol = false);
   void close() override;
 
  private:

@@ -3,6 +3,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "api_token.h"
+#include "event_auth.h"
 #include "event_session.h"
 
 namespace flexcast::cell::detail {
@@ -86,18 +87,30 @@ void HttpSession::on_read(beast::error_code ec) {
 
 void HttpSession::serve(Request& request) {
   const bool keep_alive = request.keep_alive();
-  const auto authorization = request[http::field::authorization];
-  if (!authorised(std::string_view(authorization.data(), authorization.size()),
-                  state_->options.token)) {
+  const std::string_view target(request.target().data(), request.target().size());
+  const auto header = [&](http::field field) {
+    const auto value = request[field];
+    return std::string_view(value.data(), value.size());
+  };
+  const bool event_stream = target.substr(0, target.find('?')) == "/api/events";
+  // Only the event stream takes the token elsewhere than the header (a browser's WebSocket).
+  const TokenCarrier carrier =
+      event_stream ? event_stream_token(header(http::field::authorization),
+                                        header(http::field::sec_websocket_protocol), target,
+                                        state_->options.token)
+      : authorised(header(http::field::authorization), state_->options.token)
+          ? TokenCarrier::kHeader
+          : TokenCarrier::kNone;
+  if (carrier == TokenCarrier::kNone) {
     state_->count_reply(401);
     return reply(api_error_reply(401,
                                  "missing or wrong bearer token (Authorization: Bearer "
                                  "TOKEN; the token is in the state directory's token file)"),
                  keep_alive);
   }
-  const std::string_view target(request.target().data(), request.target().size());
-  if (target.substr(0, target.find('?')) == "/api/events") {
-    if (beast::websocket::is_upgrade(request)) return upgrade_to_event_stream(std::move(request));
+  if (event_stream) {
+    if (beast::websocket::is_upgrade(request))
+      return upgrade_to_event_stream(std::move(request), carrier);
     state_->count_reply(426);
     return reply(api_error_reply(426, "/api/events is a WebSocket: send an Upgrade request"),
                  keep_alive);
@@ -152,9 +165,9 @@ void HttpSession::drain_some(std::size_t drained_bytes) {
       });
 }
 
-void HttpSession::upgrade_to_event_stream(Request request) {
+void HttpSession::upgrade_to_event_stream(Request request, TokenCarrier carrier) {
   auto events = std::make_shared<EventSession>(stream_.release_socket(), state_);
-  events->run(std::move(request));
+  events->run(std::move(request), carrier == TokenCarrier::kSubprotocol);
 }
 
 }  // namespace flexcast::cell::detail

@@ -2,6 +2,7 @@
 // Internal to the API server: one HTTP/1.1 connection.
 //
 //   read request (deadline: request_timeout) ──► token? ── no ──► 401
+//        (the header; for /api/events also the "bearer" subprotocol or ?token=, event_auth.h)
 //        │ body over the limit ─► 413, drain, close        └ yes ─► /api/events upgrade? ─►
 //        EventSession │ timeout / EOF / error ─► close                            └
 //        route_api_request ─► reply
@@ -15,6 +16,7 @@
 #include <memory>
 #include <optional>
 
+#include "event_auth.h"
 #include "server_state.h"
 
 namespace flexcast::cell::detail {
@@ -40,7 +42,7 @@ class HttpSession : public Session, public std::enable_shared_from_this<HttpSess
   void on_write(boost::system::error_code ec, bool close_after);
   void drain_then_close();
   void drain_some(std::size_t drained_bytes);
-  void upgrade_to_event_stream(Request request);
+  void upgrade_to_event_stream(Request request, TokenCarrier carrier);
 
   boost::beast::tcp_stream stream_;
   boost::beast::flat_buffer buffer_;

@@ -10,7 +10,12 @@ info:
     * Binds 127.0.0.1:8480 by default (`--listen HOST:PORT`, config `listen`).
     * Every route, the WebSocket upgrade included, needs `Authorization: Bearer TOKEN`. The token
       is the first line of the token file: the configured `token_file`, else `STATE_DIR/token`,
-      which celld writes (mode 0600, 64 hex digits) when it does not exist.
+      which celld writes (mode 0600, 64 hex digits) when it does not exist. A browser's WebSocket
+      cannot set that header, so the upgrade of `/api/events` also takes the token as the
+      subprotocol offer `Sec-WebSocket-Protocol: bearer, TOKEN` (JavaScript:
+      `new WebSocket(url, ["bearer", token])`; the reply selects `bearer` and never echoes the
+      token) or as the query `/api/events?token=TOKEN` (it may end up in proxy logs: prefer the
+      subprotocol). Both are compared in constant time; no other route reads them.
     * Bad requests change nothing: 401 missing or wrong token; 400 malformed JSON or a bad value
       (the reply names the `field`); 413 body over 1 MiB; 404 unknown route or command; 405 known
       path, other method; 409 not allowed in the current state (or while celld is starting up).
@@ -140,13 +145,30 @@ paths:
   /api/events:
     get:
       summary: WebSocket event stream (send an Upgrade request with the bearer token).
+      security:
+        - bearer: []
+        - bearerSubprotocol: []
+        - tokenQuery: []
+      parameters:
+        - name: token
+          in: query
+          required: false
+          schema: {type: string}
+          description: The bearer token, for clients that cannot set headers (browsers).
+        - name: Sec-WebSocket-Protocol
+          in: header
+          required: false
+          schema: {type: string, example: "bearer, 0123...cdef"}
+          description: |
+            `bearer, TOKEN`: the token as the item after `bearer` in the subprotocol offer; the
+            101 reply then carries `Sec-WebSocket-Protocol: bearer`.
       description: |
         Text messages, one JSON object each. The first is `{"type": "hello", "status": {...}}`
         (GET /api/status at the time of connecting); then every cell event as it happens, in
         order, each with `type` and `time_s` (cell time): `batch`, `state` (`state`, `reason`),
         `print`, `shot`, `prompt`, `prompt_answered`, `device`, `device_error`, `estop`,
-        `recovered`, ... Messages from the client are ignored. Without the token the upgrade is
-        refused with 401; a plain GET gets 426.
+        `recovered`, ... Messages from the client are ignored. Without the token (header,
+        subprotocol or query) the upgrade is refused with 401; a plain GET gets 426.
       responses:
         "101": {description: Switching protocols; events follow.}
         "401": {$ref: "#/components/responses/Unauthorized"}
@@ -156,6 +178,16 @@ components:
     bearer:
       type: http
       scheme: bearer
+    bearerSubprotocol:
+      type: apiKey
+      in: header
+      name: Sec-WebSocket-Protocol
+      description: "/api/events only: `bearer, TOKEN` (what a browser's WebSocket can send)."
+    tokenQuery:
+      type: apiKey
+      in: query
+      name: token
+      description: "/api/events only: `?token=TOKEN`."
   schemas:
     Error:
       type: object

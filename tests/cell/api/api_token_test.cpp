@@ -1,6 +1,7 @@
 // The token file: written once with mode 0600 and 64 hex digits, read back by later runs and by
 // cellctl, a configured file used as it is, and the comparison exact.
 #include "api_token.h"
+#include "event_auth.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -58,6 +59,25 @@ TEST(CellApiToken, ComparisonIsExact) {
   EXPECT_FALSE(tokens_equal("abcd", "abc"));
   EXPECT_FALSE(tokens_equal("", ""));
   EXPECT_FALSE(tokens_equal("", "abc"));
+}
+
+TEST(CellApiToken, TheEventStreamFindsTheTokenWhereABrowserCanPutIt) {
+  using detail::event_stream_token;
+  using detail::TokenCarrier;
+  const std::string t = "0123abcd";
+  EXPECT_EQ(event_stream_token("Bearer " + t, "", "/api/events", t), TokenCarrier::kHeader);
+  EXPECT_EQ(event_stream_token("", "bearer, " + t, "/api/events", t), TokenCarrier::kSubprotocol);
+  EXPECT_EQ(event_stream_token("", "v1 ,bearer ,  " + t + " , x", "/api/events", t),
+            TokenCarrier::kSubprotocol);
+  EXPECT_EQ(event_stream_token("", "", "/api/events?a=1&token=" + t + "#f", t),
+            TokenCarrier::kQuery);
+  EXPECT_EQ(event_stream_token("Bearer x", "bearer, x", "/api/events?token=x", t),
+            TokenCarrier::kNone);
+  EXPECT_EQ(event_stream_token("", t + ", bearer", "/api/events", t), TokenCarrier::kNone);
+  EXPECT_EQ(event_stream_token("", "", "/api/events?token=", t), TokenCarrier::kNone);
+  EXPECT_EQ(event_stream_token("", "", "/api/events?xtoken=" + t, t), TokenCarrier::kNone);
+  EXPECT_EQ(detail::query_value("/x?a=1&b=2", "b"), "2");
+  EXPECT_EQ(detail::query_value("/x?a", "a"), "");
 }
 
 }  // namespace

@@ -38,6 +38,19 @@ struct EventClient {
     }));
     ws.handshake("127.0.0.1", "/api/events", ec);
   }
+  /// Connects the way a browser can: no Authorization header, the token in the subprotocol
+  /// offer (`subprotocols`, e.g. "bearer, TOKEN") or in `target`'s query; the reply in `reply`.
+  void connect_as_browser(unsigned short port, const std::string& target,
+                          const std::string& subprotocols, websocket::response_type& reply,
+                          beast::error_code& ec) {
+    ws.next_layer().connect({boost::asio::ip::make_address("127.0.0.1"), port});
+    ws.set_option(
+        websocket::stream_base::decorator([subprotocols](websocket::request_type& request) {
+          if (!subprotocols.empty())
+            request.set(beast::http::field::sec_websocket_protocol, subprotocols);
+        }));
+    ws.handshake(reply, "127.0.0.1", target, ec);
+  }
   json read() {
     buffer.clear();
     ws.read(buffer);
@@ -122,6 +135,45 @@ TEST(CellApiServer, AWebSocketWithoutTheTokenIsRefused) {
   }
   EXPECT_EQ(server.on_cell([&] { return server.cell().subscribers(); }), 1u);  // the server's own
   EXPECT_EQ(server.on_cell([&] { return server.server().open_event_streams(); }), 0u);
+}
+
+TEST(CellApiServer, ABrowserWebSocketPassesTheTokenAsSubprotocolOrQuery) {
+  ApiTestServer server;
+  {
+    EventClient client;
+    websocket::response_type reply;
+    beast::error_code ec;
+    client.connect_as_browser(server.port(), "/api/events", "bearer, " + kTestToken, reply, ec);
+    ASSERT_FALSE(ec) << ec.message();
+    // The reply selects the subprotocol a browser requires, and never echoes the token.
+    EXPECT_EQ(reply[beast::http::field::sec_websocket_protocol], "bearer");
+    EXPECT_EQ(client.read()["type"], "hello");
+  }
+  {
+    EventClient client;
+    websocket::response_type reply;
+    beast::error_code ec;
+    client.connect_as_browser(server.port(), "/api/events?token=" + kTestToken, "", reply, ec);
+    ASSERT_FALSE(ec) << ec.message();
+    EXPECT_EQ(reply.count(beast::http::field::sec_websocket_protocol), 0u);
+    EXPECT_EQ(client.read()["type"], "hello");
+  }
+  // Wrong tokens in either place, the token offered without "bearer" ahead of it, and the query
+  // token on a route other than the event stream are refused.
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"/api/events", "bearer, " + kTestToken + "x"},
+      {"/api/events", kTestToken},
+      {"/api/events?token=" + kTestToken.substr(1), ""},
+      {"/api/events?tokens=" + kTestToken, ""}};
+  for (const auto& [target, subprotocols] : refused) {
+    EventClient client;
+    websocket::response_type reply;
+    beast::error_code ec;
+    client.connect_as_browser(server.port(), target, subprotocols, reply, ec);
+    EXPECT_EQ(ec, websocket::error::upgrade_declined) << target << " | " << subprotocols;
+  }
+  EXPECT_EQ(http_request(server.port(), "GET", "/api/status?token=" + kTestToken, "", "").status,
+            401);
 }
 
 TEST(CellApiServer, AWebSocketReceivesTheEventsInOrder) {
