@@ -4,7 +4,8 @@
     bench/cell/batch_bench.py BUILD_DIR [--replicas 200] [--molds 8] [--time-scale 300]
                               [--kills 0] [--seed 7]
 
-Starts `celld --sim` (cellsim with the drivers' fault mix), submits a job folder written here,
+Starts `celld --sim` (cellsim with the drivers' fault mix), submits the tests' small job folder
+(tests/cell/data/sample_job: 20 mL shots, 600 s cure, a 1-minute support),
 starts it, optionally SIGKILLs celld at --kills random moments (restarting and unholding it each
 time), waits for Complete, then checks the devices' logs against the journal: exactly the target
 of good replicas, no shot id twice, every done shot within 0.5 % of the volume, one support print
@@ -14,24 +15,10 @@ import argparse, json, os, random, signal, sqlite3, subprocess, sys, tempfile, t
 
 FAULTS = ("printer.corrupt=0.02,printer.drop_ok=0.01,dispenser.drop_response=0.05,"
           "tilt.drop_response=0.03")
-SHOT_ML = 20.0
-
-
-def write_job(job):
-    os.makedirs(job, exist_ok=True)
-    recipe = {"format": "flexcast.recipe/1", "cavity_volume_ml": 18, "pour_channel_volume_ml": 2,
-              "vent_volume_ml": 0, "resin": {"name": "bench resin", "mix_ratio_by_volume": [2, 1]},
-              "pot_life_s": 1800, "demold_s": 600,
-              "tilt": {"amplitude_deg": 5, "period_s": 2, "start_s": 0, "duration_s": 40},
-              "dispense": {"shot_volume_ml": SHOT_ML, "ratio_a": 2, "ratio_b": 1, "flow_ml_s": 10}}
-    with open(os.path.join(job, "recipe.json"), "w") as f:
-        json.dump(recipe, f)
-    lines = ["; estimated printing time (normal mode) = 1m 0s", "M117 FlexCast support",
-             "M104 S200", "G28", "M109 S200"]
-    lines += ["G1 X%d Y%d E0.5 F3000" % (10 + i % 5 * 4, 10 + i // 5 * 4) for i in range(20)]
-    lines += ["M400", "M104 S0", "M117 FlexCast support done"]
-    with open(os.path.join(job, "support.gcode"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+HERE = os.path.dirname(os.path.abspath(__file__))
+JOB = os.path.normpath(os.path.join(HERE, "..", "..", "tests", "cell", "data", "sample_job"))
+SHOT_ML = json.load(open(os.path.join(JOB, "recipe.json")))["dispense"]["shot_volume_ml"]
+AUTO_S, AUTO_FAULTY = 20, 0.1  # --auto-operator S,FAULTY
 
 
 class Celld:
@@ -119,15 +106,17 @@ def main():
     p.add_argument("--seed", type=int, default=7)
     a = p.parse_args()
     root = tempfile.mkdtemp(prefix="flexcast-bench-")
-    job, state = os.path.join(root, "job"), os.path.join(root, "state")
+    job, state = JOB, os.path.join(root, "state")
     os.makedirs(state)
-    write_job(job)
     celld = Celld(a.build, state, ["--time-scale", str(a.time_scale), "--faults", FAULTS,
-                                   "--seed", str(a.seed), "--auto-operator", "20,0.1"])
+                                   "--seed", str(a.seed), "--auto-operator", "%g,%g" % (AUTO_S, AUTO_FAULTY)])
     celld.start()
     celld.wait(lambda s: s["ready"], 20)
+    # The dry run of the same cell: the auto-operator's answer time and faulty share, as celld
+    # plans with them (a dry run with the default operator would compare another cell).
     dry = subprocess.run([os.path.join(a.build, "cell", "cellctl", "cellctl"), "dry-run", job,
-                          "--replicas", str(a.replicas), "--molds", str(a.molds), "--json"],
+                          "--replicas", str(a.replicas), "--molds", str(a.molds), "--json",
+                          "--auto-operator", str(AUTO_S), "--faulty", str(AUTO_FAULTY)],
                          capture_output=True, text=True)
     plan = json.loads(dry.stdout) if dry.returncode == 0 else {}
     code, _ = celld.request("POST", "/api/batches",
@@ -163,6 +152,9 @@ def main():
                       "makespan_cell_s": round(makespan, 1), "wall_s": round(wall, 1),
                       "dry_run_makespan_s": plan.get("makespan_s"),
                       "dry_run_lower_bound_s": plan.get("lower_bound_s"),
+                      "over_lower_bound": round(makespan / plan["lower_bound_s"] - 1, 4)
+                      if plan.get("lower_bound_s") else None,
+                      "trays": plan.get("trays"),
                       "state_dir": state}, indent=1))
 
 

@@ -40,12 +40,13 @@ constexpr std::array<std::pair<SupportState, const char*>, 3> kSupportStates = {
     {SupportState::kInterrupted, "interrupted"},
 }};
 
-constexpr std::array<std::pair<PromptKind, const char*>, 5> kPromptKinds = {{
+constexpr std::array<std::pair<PromptKind, const char*>, 6> kPromptKinds = {{
     {PromptKind::kPrepare, "prepare"},
     {PromptKind::kDemold, "demold"},
     {PromptKind::kMoldChange, "mold_change"},
     {PromptKind::kRefill, "refill"},
     {PromptKind::kFault, "fault"},
+    {PromptKind::kBedClear, "bed_clear"},
 }};
 
 }  // namespace

@@ -96,6 +96,7 @@ enum class PromptKind {
   kMoldChange,  ///< a mold reached its wear limit: fit a new one on its support
   kRefill,      ///< a reservoir is too low for the next shot
   kFault,       ///< a device alarm, fault or lost link to fix before unhold
+  kBedClear,    ///< take the last print off the printer's bed before the next support prints
 };
 
 /// An operator prompt.

@@ -5,6 +5,7 @@
 #include <deque>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <queue>
 #include <set>
 
@@ -43,7 +44,7 @@ struct Event {
 /// The discrete-event simulation of one batch.
 class DryRun {
  public:
-  DryRun(const Job& job, const SupportEstimate& support, int replicas, int molds,
+  DryRun(const Job& job, const SupportEstimate& support, int replicas, int molds, int per_tray,
          const DryRunOptions& options)
       : recipe_(job.recipe),
         support_(support),
@@ -53,7 +54,7 @@ class DryRun {
         casts_(molds, 0) {
     for (int slot = 0; slot < std::min(molds, options.supports_in_stock); ++slot)
       has_support_[slot] = true;
-    result_.molds_per_tray = molds_per_tray(recipe_, options_.tilt, options_.home_s);
+    result_.molds_per_tray = per_tray;
     for (int first = 0; first < molds; first += result_.molds_per_tray) {
       SimTray tray;
       tray.index = static_cast<int>(trays_.size());
@@ -112,9 +113,14 @@ class DryRun {
   }
 
   void advance_printer() {
-    if (printing_) return;
+    if (printing_ || bed_prompt_open_) return;
     const auto slot = std::find(has_support_.begin(), has_support_.end(), false);
     if (slot == has_support_.end()) return;
+    if (bed_dirty_ && !options_.ejector) {
+      bed_prompt_open_ = true;
+      return open_prompt("bed_clear", -1, {static_cast<int>(slot - has_support_.begin())});
+    }
+    bed_dirty_ = true;
     printing_ = true;
     at(now_s_ + support_.print_s, [this, index = slot - has_support_.begin()] {
       printing_ = false;
@@ -177,10 +183,10 @@ class DryRun {
       if (casts_[slot] >= options_.wear_limit_casts) worn.push_back(slot);
     if (!worn.empty()) {
       tray.phase = Phase::kMoldChange;
-      open_prompt("mold_change", tray, worn);
+      open_prompt("mold_change", tray.index, worn);
     } else {
       tray.phase = Phase::kPrepare;
-      open_prompt("prepare", tray, tray.cycle_slots);
+      open_prompt("prepare", tray.index, tray.cycle_slots);
     }
   }
 
@@ -202,7 +208,7 @@ class DryRun {
     }
     if (tray.first_pour_s < 0) tray.first_pour_s = now_s_;
     tray.busy = true;
-    at(now_s_ + shot_duration_s(recipe_), [this, &tray] {
+    at(now_s_ + shot_duration_s(recipe_) + options_.host_latency_s, [this, &tray] {
       dispensing_ = false;
       tray.busy = false;
       last_dispense_s_ = tray.last_pour_s = now_s_;
@@ -214,7 +220,8 @@ class DryRun {
   }
 
   void rock_step(SimTray& tray) {
-    const RockPlan plan = plan_rock(recipe_, options_.tilt, tray.first_pour_s, now_s_);
+    const RockPlan plan =
+        plan_rock(recipe_, options_.tilt, tray.first_pour_s, now_s_, options_.host_latency_s);
     if (plan.start_s > now_s_ + 1e-9) return wake_at(plan.start_s);
     if (plan.shortened) ++result_.rocks_shortened;
     tray.busy = true;
@@ -230,29 +237,31 @@ class DryRun {
     if (now_s_ < due_s - 1e-9) return wake_at(due_s);
     tray.phase = Phase::kDemold;
     tray.unjudged = tray.poured;
-    for (int i = 0; i < tray.poured; ++i) open_prompt("demold", tray, {tray.cycle_slots[i]});
+    for (int i = 0; i < tray.poured; ++i) open_prompt("demold", tray.index, {tray.cycle_slots[i]});
   }
 
   void wake_at(double time_s) {
     if (wakes_.insert(time_s).second) at(time_s, [this, time_s] { wakes_.erase(time_s); });
   }
 
-  void open_prompt(const std::string& kind, SimTray& tray, const std::vector<int>& slots) {
+  /// Opens a prompt of tray `tray` (-1: the printer's) about `slots`.
+  void open_prompt(const std::string& kind, int tray, const std::vector<int>& slots) {
     PlannedPrompt prompt;
     prompt.number = static_cast<int>(result_.prompts.size()) + 1;
     prompt.kind = kind;
-    prompt.tray = tray.index + 1;
-    prompt.cycle = tray.cycle;
+    prompt.tray = tray + 1;
+    prompt.cycle = tray >= 0 ? trays_[tray].cycle : 0;
     for (int slot : slots) prompt.molds.push_back(slot + 1);
     prompt.open_s = now_s_;
     result_.prompts.push_back(prompt);
-    open_.push_back({prompt.number - 1, tray.index, slots});
+    open_.push_back({prompt.number - 1, tray, slots});
   }
 
   double operator_time_s(const PlannedPrompt& prompt) const {
     const OperatorConfig& op = options_.operator_timing;
     if (prompt.kind == "prepare") return op.prepare_s;
     if (prompt.kind == "demold") return op.demold_s;
+    if (prompt.kind == "bed_clear") return op.bed_clear_s;
     // One person fits the molds one by one; the auto-operator answers any prompt in its time.
     return op.mold_change_s *
            (options_.one_operator ? static_cast<double>(prompt.molds.size()) : 1.0);
@@ -279,6 +288,11 @@ class DryRun {
   void answer(const OpenPrompt& open) {
     operator_busy_ = false;
     PlannedPrompt& prompt = result_.prompts[open.prompt];
+    if (prompt.kind == "bed_clear") {
+      prompt.answer = "confirm";
+      bed_prompt_open_ = bed_dirty_ = false;
+      return;
+    }
     SimTray& tray = trays_[open.tray];
     if (prompt.kind == "demold") {
       const bool faulty = auto_faulty(judged_++, options_.faulty_fraction);
@@ -296,7 +310,7 @@ class DryRun {
     for (int slot : open.slots) casts_[slot] = 0;
     result_.mold_changes += static_cast<int>(open.slots.size());
     tray.phase = Phase::kPrepare;
-    open_prompt("prepare", tray, tray.cycle_slots);
+    open_prompt("prepare", tray.index, tray.cycle_slots);
   }
 
   const CastingRecipe& recipe_;
@@ -313,6 +327,7 @@ class DryRun {
   double now_s_ = 0;
   long sequence_ = 0;
   bool printing_ = false, dispensing_ = false, operator_busy_ = false;
+  bool bed_dirty_ = options_.bed_dirty, bed_prompt_open_ = false;
   int table_owner_ = -1;
   double last_dispense_s_ = -1;
   int good_ = 0, faulty_ = 0, in_progress_ = 0, judged_ = 0;
@@ -333,9 +348,13 @@ double lower_bound_s(const Job& job, const SupportEstimate& support, int target,
   const OperatorConfig& op = o.operator_timing;
   const int shots = shots_needed(target, o.faulty_fraction);
   const int stock = std::clamp(o.supports_in_stock, 0, molds);
-  const double first_tray_ready_s =
-      std::max(0, std::min(per_tray, molds) - stock) * support.print_s;
-  const double printer_s = (molds - stock) * support.print_s;
+  // n prints back to back, each after the first (or every one, on a dirty bed) behind a bed clear.
+  const auto printing_s = [&](int prints) {
+    const int clears = o.ejector || prints <= 0 ? 0 : prints - (o.bed_dirty ? 0 : 1);
+    return prints * support.print_s + clears * o.operator_timing.bed_clear_s;
+  };
+  const double first_tray_ready_s = printing_s(std::max(0, std::min(per_tray, molds) - stock));
+  const double printer_s = printing_s(molds - stock);
   // One mold's cycles: the most loaded mold casts ceil(shots / molds) times.
   const int casts = (shots + molds - 1) / molds;
   const double cycle_s = op.prepare_s + shot_duration_s(r) + r.demold_s + op.demold_s;
@@ -354,6 +373,24 @@ double lower_bound_s(const Job& job, const SupportEstimate& support, int target,
                                                  shots * op.demold_s + changes * op.mold_change_s
                                            : 0;
   return o.home_s + std::max({printer_s, chain_s, table_s, operator_s});
+}
+
+/// Of the tray sizes up to `most` (or the one asked for), the plan that finishes first (ties to
+/// the larger trays: fewer rocks and prompts); the first size's error when none can be planned.
+DryRunResult fastest_plan(const Job& job, const SupportEstimate& support, int replicas, int molds,
+                          int most, const DryRunOptions& options) {
+  const int asked = std::min(options.molds_per_tray, most);
+  const int smallest = asked > 0 ? asked : 1;
+  std::optional<DryRunResult> best, first_error;
+  for (int per_tray = asked > 0 ? asked : most; per_tray >= smallest; --per_tray) {
+    DryRunResult plan = DryRun(job, support, replicas, molds, per_tray, options).run();
+    if (!plan.error.empty()) {
+      if (!first_error) first_error = std::move(plan);
+    } else if (!best || plan.makespan_s < best->makespan_s - 1e-9) {
+      best = std::move(plan);
+    }
+  }
+  return best ? std::move(*best) : std::move(*first_error);
 }
 
 /// The first thing wrong with the request or the options, naming the field; "" when fine.
@@ -395,6 +432,7 @@ bool number_after(const std::string& line, const std::string& key, double& value
 
 DryRunOptions dry_run_options(const CellConfig& config) {
   DryRunOptions options;
+  options.ejector = config.printer.ejector;
   options.operator_timing = config.operator_timing;
   options.tilt = config.tilt;
   options.wear_limit_casts = config.molds.wear_limit_casts;
@@ -434,10 +472,13 @@ DryRunResult run_dry_run(const Job& job, const SupportEstimate& support, int rep
     refused.error = why;
     return refused;
   }
-  DryRunResult result = DryRun(job, support, replicas, molds, options).run();
+  const int most = std::min(molds, molds_per_tray(job.recipe, options.tilt, options.home_s));
+  DryRunResult result = fastest_plan(job, support, replicas, molds, most, options);
   if (!result.error.empty()) return result;
-  result.lower_bound_s =
-      lower_bound_s(job, support, replicas, molds, options, result.molds_per_tray);
+  result.lower_bound_s = 1e300;
+  for (int per_tray = 1; per_tray <= most; ++per_tray)
+    result.lower_bound_s = std::min(
+        result.lower_bound_s, lower_bound_s(job, support, replicas, molds, options, per_tray));
   if (!support.has_estimate)
     result.warnings.push_back("support.gcode has no print-time estimate: support prints count as " +
                               std::to_string(support.print_s) + " s");

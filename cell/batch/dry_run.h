@@ -6,8 +6,10 @@
 //
 // The model (the same rules as the daemon, batch/schedule.h):
 //
-//   Starting (table homed, home_s) ─► printer: one support per mold without one, back to back
-//   tray (molds_per_tray of tray_capacity, consecutive slots), once all its supports exist:
+//   Starting (table homed, home_s) ─► printer: one support per mold without one, back to back,
+//   each after the first behind a bed-clear prompt (unless an ejector is fitted)
+//   tray (consecutive slots; of the sizes the pot life allows, molds_per_tray() of schedule.h,
+//   the one whose plan finishes first, ties to the larger), once all its supports exist:
 //     [mold change prompt: a mold at its wear limit] ─► prepare prompt ─► pour: one shot per mold
 //     (shot_volume_ml / flow_ml_s each, a purge first if the mixer idled past the pot life; the
 //     table is the tray's from its first shot) ─► rock: from max(last shot, first shot + tilt
@@ -29,6 +31,10 @@
 
 namespace flexcast::cell {
 
+/// Wall time celld spends around a shot or a rock (journal commits, Modbus commands, status
+/// polling), s: allowed for in a rock's plan, and DryRunOptions::host_latency_s at a time scale.
+inline constexpr double kHostLatencyWallS = 0.2;
+
 /// Options of run_dry_run; the defaults are the config file's.
 struct DryRunOptions {
   OperatorConfig
@@ -40,6 +46,11 @@ struct DryRunOptions {
   double purge_volume_ml = 15;  ///< pushed through the mixer after idling past the pot life, mL
   int supports_in_stock = 0;    ///< supports already printed for this support.gcode
   bool one_operator = true;     ///< prompts answered one at a time by one person
+  int molds_per_tray = 0;  ///< molds poured and rocked together; 0 = the size that finishes first
+  bool ejector = false;    ///< an ejector clears the printer's bed (no bed-clear prompts)
+  bool bed_dirty = false;  ///< a print is on the bed already (a bed-clear prompt before the first)
+  double host_latency_s = 0;  ///< the host's delay around each shot and rock (journal commits,
+                              ///< commands, status polling), cell s: wall s × time scale
 };
 
 /// The dry-run options of a cell configuration.
@@ -60,8 +71,8 @@ SupportEstimate read_support_estimate(const std::string& gcode_path, std::string
 /// One operator prompt of the plan.
 struct PlannedPrompt {
   int number = 0;          ///< 1-based, in the order prompts open
-  std::string kind;        ///< "mold_change", "prepare" or "demold"
-  int tray = 0;            ///< 1-based tray
+  std::string kind;        ///< "bed_clear", "mold_change", "prepare" or "demold"
+  int tray = 0;            ///< 1-based tray (0: the printer's bed-clear prompt)
   int cycle = 0;           ///< the tray's cycle
   std::vector<int> molds;  ///< 1-based mold slots it concerns
   double open_s = 0;       ///< when it opens, s from start
@@ -74,7 +85,7 @@ struct PlannedPrompt {
 struct DryRunResult {
   std::string error;         ///< why there is no plan ("" when planned), naming the field
   double makespan_s = 0;     ///< start to Complete, s
-  double lower_bound_s = 0;  ///< no schedule finishes sooner (resource loads, one mold's chain), s
+  double lower_bound_s = 0;  ///< no schedule, of any tray size, finishes sooner (loads, chains), s
   int replicas_good = 0;     ///< good replicas at Complete (the target)
   int replicas_faulty = 0;   ///< judged faulty on the way
   int shots = 0;             ///< shots poured

@@ -39,10 +39,17 @@ std::string options_from(const DryRunFlags& f, DryRunOptions& o) {
   if (f.demold_s) o.operator_timing.demold_s = *f.demold_s;
   if (f.mold_change_s) o.operator_timing.mold_change_s = *f.mold_change_s;
   if (f.supports_in_stock) o.supports_in_stock = *f.supports_in_stock;
+  if (f.bed_clear_s) o.operator_timing.bed_clear_s = *f.bed_clear_s;
+  if (f.ejector) o.ejector = true;
+  if (f.molds_per_tray) o.molds_per_tray = *f.molds_per_tray;
+  if (f.time_scale) {
+    if (!(*f.time_scale > 0)) return "--time-scale: must be positive";
+    o.host_latency_s = kHostLatencyWallS * *f.time_scale;
+  }
   if (f.auto_operator_s) {
     o.one_operator = false;
     o.operator_timing.prepare_s = o.operator_timing.demold_s = o.operator_timing.mold_change_s =
-        *f.auto_operator_s;
+        o.operator_timing.bed_clear_s = *f.auto_operator_s;
   }
   return "";
 }
@@ -69,6 +76,14 @@ void add_dry_run_flags(CLI::App& command, DryRunFlags& f) {
   command.add_option(
       "--auto-operator", f.auto_operator_s,
       "plan as celld --auto-operator S does: every prompt answered S s after it opens");
+  command.add_option("--bed-clear-s", f.bed_clear_s,
+                     "operator seconds to take a print off the printer's bed (default 30)");
+  command.add_flag("--ejector", f.ejector, "an ejector clears the bed: no bed-clear prompts");
+  command.add_option("--time-scale", f.time_scale,
+                     "plan as celld on a cell at this time scale: the host's wall time around "
+                     "each shot and rock counts K times");
+  command.add_option("--molds-per-tray", f.molds_per_tray,
+                     "molds poured and rocked together (default: the size that finishes first)");
 }
 
 std::string format_dry_run(const DryRunResult& r) {

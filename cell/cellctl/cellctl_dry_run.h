@@ -30,6 +30,10 @@ struct DryRunFlags {
   std::optional<double> mold_change_s;    ///< operator: fit one new mold, s
   std::optional<int> supports_in_stock;   ///< supports already printed
   std::optional<double> auto_operator_s;  ///< every prompt answered after S s, in parallel
+  std::optional<double> bed_clear_s;      ///< operator: take a print off the printer's bed, s
+  bool ejector = false;                   ///< an ejector clears the bed (no bed-clear prompts)
+  std::optional<int> molds_per_tray;      ///< molds poured and rocked together (default: fastest)
+  std::optional<double> time_scale;       ///< plan as celld at this time scale sees the cell
 };
 
 /// Declares the flags on the `dry-run` subcommand.

@@ -61,6 +61,13 @@ class Section {
       out = static_cast<int>(*value);
     }
   }
+  void boolean(const char* key, bool& out) {
+    if (const toml::node* node = take(key)) {
+      const auto value = node->value_exact<bool>();
+      if (!value) fail(*node, key, "must be true or false");
+      out = *value;
+    }
+  }
   // Marks a key as read by someone else (a sub-table).
   void claim(const char* key) { read_.insert(key); }
   // Fails on the first key that no reader took.
@@ -97,6 +104,7 @@ void read_printer(Section& s, PrinterConfig& c) {
   s.integer("baud", c.baud, 300, 4000000);
   s.number("response_timeout_s", c.response_timeout_s, 0.05, 600);
   s.number("start_wait_s", c.start_wait_s, 0, 60);
+  s.boolean("ejector", c.ejector);
 }
 
 void read_modbus(Section& s, ModbusConfig& c) {
@@ -132,6 +140,7 @@ void read_operator(Section& s, OperatorConfig& c) {
   s.number("demold_s", c.demold_s, 0, 86400);
   s.number("mold_change_s", c.mold_change_s, 0, 86400);
   s.number("refill_s", c.refill_s, 0, 86400);
+  s.number("bed_clear_s", c.bed_clear_s, 0, 86400);
 }
 
 const toml::table* subtable(const toml::table& root, const char* name, const std::string& source) {

@@ -14,6 +14,7 @@ struct PrinterConfig {
   int baud = 115200;                ///< bits per second
   double response_timeout_s = 4.0;  ///< silence before an M105 poke, s
   double start_wait_s = 2.0;        ///< wait for the boot banner after opening, s
+  bool ejector = false;             ///< an automatic ejector clears the bed (no bed-clear prompt)
 };
 
 /// The Modbus line and its timing.
@@ -54,6 +55,7 @@ struct OperatorConfig {
   double demold_s = 30;        ///< demold one replica and judge it
   double mold_change_s = 300;  ///< fit a new mold on a support
   double refill_s = 300;       ///< refill a resin reservoir
+  double bed_clear_s = 30;     ///< take a printed support off the printer's bed
 };
 
 /// Everything celld needs.

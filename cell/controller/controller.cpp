@@ -28,23 +28,36 @@ bool Controller::open(std::string& error) {
     error = journal_.error();
     return false;
   }
-  double epoch = loaded.epoch_unix_s;
-  if (epoch == 0) {
-    epoch = CellClock::unix_now_s();
-    journal_.read_now(save_epoch(epoch));
-  }
-  clock_ = CellClock(epoch, options_.config.time_scale);
+  resume_clock(loaded);
   next_shot_id_ = loaded.max_shot_id + 1;
   next_replica_id_ = loaded.max_replica_id + 1;
   next_prompt_id_ = loaded.max_prompt_id + 1;
   next_support_id_ = loaded.max_support_id + 1;
   next_batch_id_ = loaded.max_batch_id + 1;
+  bed_dirty_ = loaded.bed_dirty;
   inventory_ = loaded.supports;
   inventory_batch_ = loaded.support_batch;
   batch_ = loaded.batch;
   if (batch_) restore_batch();
   activate_devices();
   return true;
+}
+
+void Controller::resume_clock(const LoadedCell& loaded) {
+  ClockMark mark = loaded.clock_mark;
+  if (mark.time_scale <= 0 && loaded.epoch_unix_s > 0)  // a journal from before clock marks
+    mark = {loaded.epoch_unix_s, 0, options_.config.time_scale};
+  const double unix_now = CellClock::unix_now_s();
+  const double resumed = mark.time_scale > 0 ? resume_cell_s(mark, unix_now) : 0;
+  clock_ = CellClock(resumed, options_.config.time_scale);
+  journal_.read_now(save_clock_mark(clock_.mark()));
+  if (mark.time_scale <= 0) return;
+  std::ostringstream note;
+  note << "cell time resumes at " << resumed << " s (journal mark " << mark.cell_s << " s at scale "
+       << mark.time_scale << "), now at scale " << options_.config.time_scale
+       << (unix_now < mark.unix_s ? "; the system clock was set back since the mark" : "");
+  emit({{"type", "clock"}, {"detail", note.str()}});
+  if (loaded.batch) persist(log_step(loaded.batch->id, "clock", note.str(), resumed));
 }
 
 void Controller::restore_batch() {
@@ -79,8 +92,13 @@ void Controller::close() {
 
 void Controller::persist(Journal::Work work, std::function<void()> then) {
   ++inflight_;
-  journal_.write(std::move(work), [this, then = std::move(then),
-                                   alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
+  // Every write carries the clock's mark, where a restarted celld resumes (cell_clock.h).
+  Journal::Work marked = [work = std::move(work), mark = clock_.mark()](Db& db) {
+    work(db);
+    save_clock_mark(mark)(db);
+  };
+  journal_.write(std::move(marked), [this, then = std::move(then),
+                                     alive = std::weak_ptr<bool>(alive_)](std::error_code ec) {
     if (alive.expired()) return;
     --inflight_;
     if (ec) {
@@ -203,6 +221,9 @@ void Controller::answer_prompt(Prompt& prompt, const std::string& answer) {
     works.push_back(save_tray(b.id, t));
   } else if (prompt.kind == PromptKind::kRefill) {
     refill_reservoirs();
+  } else if (prompt.kind == PromptKind::kBedClear) {
+    bed_dirty_ = false;
+    works.push_back(save_bed_dirty(false));
   } else if (prompt.kind == PromptKind::kMoldChange) {
     for (int slot : prompt.molds) {
       b.molds[slot].casts = 0;
@@ -254,7 +275,7 @@ void Controller::refill_reservoirs() {
 void Controller::schedule_auto_answer(const Prompt& prompt) {
   if (!options_.auto_operator) return;
   if (prompt.kind != PromptKind::kPrepare && prompt.kind != PromptKind::kDemold &&
-      prompt.kind != PromptKind::kMoldChange) {
+      prompt.kind != PromptKind::kMoldChange && prompt.kind != PromptKind::kBedClear) {
     return;  // faults and refills need a person (and unhold)
   }
   at(prompt.created_s + options_.auto_operator->delay_s, [this, id = prompt.id] {
@@ -313,6 +334,25 @@ nlohmann::json Controller::prompt_json(const Prompt& p) const {
   return j;
 }
 
+DryRunOptions Controller::plan_options(const Job& job) const {
+  DryRunOptions o = dry_run_options(options_.config);
+  o.home_s = kHomeAllowanceS;
+  o.host_latency_s = kHostLatencyWallS * clock_.time_scale();
+  if (options_.auto_operator) {
+    o.one_operator = false;
+    o.faulty_fraction = options_.auto_operator->faulty_fraction;
+    o.operator_timing.prepare_s = options_.auto_operator->delay_s;
+    o.operator_timing.demold_s = options_.auto_operator->delay_s;
+    o.operator_timing.mold_change_s = options_.auto_operator->delay_s;
+    o.operator_timing.bed_clear_s = options_.auto_operator->delay_s;
+  }
+  if (!support_estimate_) {
+    std::string error;
+    support_estimate_ = read_support_estimate(job.support_gcode, error);
+  }
+  return o;
+}
+
 double Controller::planned_finish() const {
   const Batch& b = *batch_;
   if (b.finished_s >= 0) return b.finished_s;
@@ -323,19 +363,10 @@ double Controller::planned_finish() const {
                                                     static_cast<int>(b.state)};
   if (finish_cache_ && finish_cache_->first == key) return finish_cache_->second;
   // The dry run's discrete-event model of this flow (batch/dry_run.h), from the state now.
-  DryRunOptions o = dry_run_options(options_.config);
+  DryRunOptions o = plan_options(b.job);
   o.supports_in_stock = supports;
-  if (options_.auto_operator) {
-    o.one_operator = false;
-    o.faulty_fraction = options_.auto_operator->faulty_fraction;
-    o.operator_timing.prepare_s = options_.auto_operator->delay_s;
-    o.operator_timing.demold_s = options_.auto_operator->delay_s;
-    o.operator_timing.mold_change_s = options_.auto_operator->delay_s;
-  }
-  if (!support_estimate_) {
-    std::string error;
-    support_estimate_ = read_support_estimate(b.job.support_gcode, error);
-  }
+  o.molds_per_tray = b.trays.empty() ? 0 : static_cast<int>(b.trays.front().slots.size());
+  o.bed_dirty = bed_dirty_;
   double finish = planned_finish_s(b, options_.config, clock_.now_s());
   if (remaining <= 0) {
     finish = clock_.now_s();
@@ -523,7 +554,9 @@ void Controller::create_batch(const Job& job, int target, int molds) {
   b.target = target;
   b.mold_count = molds;
   b.created_s = clock_.now_s();
-  std::vector<Journal::Work> works{save_batch(b)};
+  // A batch is submitted on a set-up cell: its first support prints without a bed-clear prompt.
+  bed_dirty_ = false;
+  std::vector<Journal::Work> works{save_batch(b), save_bed_dirty(false)};
   for (int slot = 0; slot < molds; ++slot) {
     Mold mold;
     mold.slot = slot;
@@ -543,7 +576,16 @@ void Controller::create_batch(const Job& job, int target, int molds) {
     b.molds.push_back(mold);
     works.push_back(save_mold(b.id, mold));
   }
-  const int per_tray = molds_per_tray(job.recipe, options_.config.tilt, kHomeAllowanceS);
+  // The tray size whose plan finishes first (the dry run tries each the pot life allows).
+  support_estimate_.reset();
+  int in_stock = 0;
+  for (const Mold& mold : b.molds) in_stock += mold.support_id != 0 ? 1 : 0;
+  DryRunOptions plan = plan_options(job);
+  plan.supports_in_stock = in_stock;
+  const DryRunResult planned = run_dry_run(job, *support_estimate_, target, molds, plan);
+  const int per_tray = planned.error.empty()
+                           ? planned.molds_per_tray
+                           : molds_per_tray(job.recipe, options_.config.tilt, kHomeAllowanceS);
   for (int first = 0; first < molds; first += per_tray) {
     Tray tray;
     tray.index = static_cast<int>(b.trays.size());
@@ -553,7 +595,6 @@ void Controller::create_batch(const Job& job, int target, int molds) {
     works.push_back(save_tray(b.id, tray));
   }
   batch_ = std::move(b);
-  support_estimate_.reset();
   finish_cache_.reset();
   persist(all_of(std::move(works)));
   emit({{"type", "batch"}, {"batch", batch_json()}});

@@ -4,7 +4,8 @@
 //
 //   submit ─► Idle ─start─► Starting (alarms cleared, table homed) ─► Execute
 //   Execute: pump() after every completion —
-//     printer:  a mold without support ─► journal support "printing" ─► stream ─► journal result
+//     printer:  a mold without support ─► [bed-clear prompt: the last print is on the bed, no
+//               ejector] ─► journal support "printing" ─► stream ─► journal result
 //     each tray: supports ─► [mold change] ─► prepare prompt ─► pour: journal shot ─► shot
 //                ─► journal result (one per mold) ─► home? ─► journal rock ─► rock ─► journal
 //                ─► cure timer (demold_s) ─► demold prompts ─► next cycle | idle
@@ -89,7 +90,6 @@ class Controller final : public CellApi {
   using Probe = std::function<void(std::function<void(bool, const std::string&)>)>;
   static constexpr double kPollWallS = 0.1;      // wall seconds between reconcile polls
   static constexpr double kHomeAllowanceS = 10;  // homing time allowed in the tray plan, s
-  static constexpr double kRockCommandLatencyWallS = 0.2;  // journal + Modbus before a rock starts
 
   // start-up and events (controller_recovery.cpp)
   void restore_batch();
@@ -120,6 +120,7 @@ class Controller final : public CellApi {
   bool busy() const;
   int needed_now() const;
   void advance_printing();
+  void open_bed_clear_prompt(int slot);
   void start_print(int slot);
   void on_print_done(std::int64_t support_id, int slot, std::error_code ec,
                      const std::string& why = "");
@@ -146,6 +147,7 @@ class Controller final : public CellApi {
   void check_complete();
 
   // state, journal, prompts (controller.cpp)
+  void resume_clock(const LoadedCell& loaded);
   void persist(Journal::Work work, std::function<void()> then = nullptr);
   void set_state(PackmlState state, const std::string& reason = "");
   void suspend_for(PromptKind kind, const std::string& text);
@@ -160,6 +162,7 @@ class Controller final : public CellApi {
   nlohmann::json prompt_json(const Prompt& prompt) const;
   nlohmann::json batch_json() const;
   double planned_finish() const;
+  DryRunOptions plan_options(const Job& job) const;  // the dry run of this cell and operator
   void create_batch(const Job& job, int target, int molds);
   void release_supports(std::int64_t batch_id);
 
@@ -185,6 +188,7 @@ class Controller final : public CellApi {
   bool journal_failed_ = false;
   int inflight_ = 0;  // journal writes and device operations running
   bool print_running_ = false;
+  bool bed_dirty_ = false;  // a print is on the printer's bed (journalled)
   bool print_paused_ = false;
   int table_owner_ = -1;  // tray on the table (pouring or rocking), -1 = free
   bool dispenser_busy_ = false;

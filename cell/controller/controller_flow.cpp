@@ -67,9 +67,24 @@ void Controller::advance_printing() {
   if (devices_.printer().read().state != drivers::PrinterState::kIdle) return;
   for (Mold& mold : batch_->molds) {
     if (mold.support_id != 0) continue;
+    // The last print is still on the bed: the operator takes it off first (no ejector).
+    if (bed_dirty_ && !options_.config.printer.ejector) return open_bed_clear_prompt(mold.slot);
     start_print(mold.slot);
     return;
   }
+}
+
+void Controller::open_bed_clear_prompt(int slot) {
+  if (has_open_prompt(PromptKind::kBedClear, -1)) return;
+  Prompt prompt;
+  prompt.kind = PromptKind::kBedClear;
+  prompt.molds = {slot};
+  prompt.buttons = {"confirm"};
+  prompt.text =
+      "printer: take the last print off the bed (and anything left of a stopped one), "
+      "then confirm; the support for mold " +
+      std::to_string(slot + 1) + " prints next";
+  open_prompt(prompt);
 }
 
 void Controller::start_print(int slot) {
@@ -79,8 +94,9 @@ void Controller::start_print(int slot) {
   inventory_batch_.push_back(b.id);
   print_running_ = true;
   print_paused_ = false;
+  bed_dirty_ = true;
   persist(
-      all_of({save_support(b.id, support),
+      all_of({save_support(b.id, support), save_bed_dirty(true),
               log_step(b.id, "print",
                        "support " + std::to_string(support.id) + " for mold " +
                            std::to_string(slot + 1) + " started",
@@ -512,7 +528,7 @@ void Controller::rock_step(Tray& tray) {
   }
   const double now = clock_.now_s();
   // The command reaches the table after a journal commit and a Modbus write or two.
-  const double latency_s = kRockCommandLatencyWallS * clock_.time_scale();
+  const double latency_s = kHostLatencyWallS * clock_.time_scale();
   const RockPlan plan =
       plan_rock(b.job.recipe, options_.config.tilt, tray.first_pour_s, now, latency_s);
   if (plan.start_s > now + 1e-6) {

@@ -1,5 +1,8 @@
 #include "journal/batch_store.h"
 
+#include <cstdio>
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 namespace flexcast::cell {
@@ -302,10 +305,22 @@ Journal::Work all_of(std::vector<Journal::Work> works) {
   };
 }
 
-Journal::Work save_epoch(double epoch_unix_s) {
-  return [epoch_unix_s](Db& db) {
-    db.prepare("INSERT OR REPLACE INTO meta VALUES('epoch_unix_s', ?)")
-        .bind(1, std::to_string(epoch_unix_s))
+Journal::Work save_clock_mark(const ClockMark& mark) {
+  return [mark](Db& db) {
+    for (const auto& [key, value] : {std::pair<const char*, double>{"clock_unix_s", mark.unix_s},
+                                     {"clock_cell_s", mark.cell_s},
+                                     {"clock_time_scale", mark.time_scale}}) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.17g", value);
+      db.prepare("INSERT OR REPLACE INTO meta VALUES(?, ?)").bind(1, key).bind(2, text).run();
+    }
+  };
+}
+
+Journal::Work save_bed_dirty(bool dirty) {
+  return [dirty](Db& db) {
+    db.prepare("INSERT OR REPLACE INTO meta VALUES('bed_dirty', ?)")
+        .bind(1, dirty ? "1" : "0")
         .run();
   };
 }
@@ -318,8 +333,16 @@ Journal::Work close_batch(std::int64_t batch_id) {
 }
 
 void load_cell(Db& db, LoadedCell& out) {
-  Statement meta = db.prepare("SELECT value FROM meta WHERE key='epoch_unix_s'");
-  while (meta.step()) out.epoch_unix_s = std::stod(meta.text(0));
+  Statement meta = db.prepare("SELECT key, value FROM meta");
+  while (meta.step()) {
+    const std::string key = meta.text(0);
+    const double value = std::strtod(meta.text(1).c_str(), nullptr);  // 0 when not a number
+    if (key == "epoch_unix_s") out.epoch_unix_s = value;
+    if (key == "clock_unix_s") out.clock_mark.unix_s = value;
+    if (key == "clock_cell_s") out.clock_mark.cell_s = value;
+    if (key == "clock_time_scale") out.clock_mark.time_scale = value;
+    if (key == "bed_dirty") out.bed_dirty = value != 0;
+  }
   out.max_shot_id = static_cast<std::uint32_t>(max_id(db, "shots"));
   out.max_replica_id = max_id(db, "replicas");
   out.max_prompt_id = max_id(db, "prompts");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "batch/batch_model.h"
+#include "controller/cell_clock.h"
 #include "journal/journal.h"
 
 namespace flexcast::cell {
@@ -46,13 +47,17 @@ struct LoadedCell {
   std::int64_t max_prompt_id = 0;           ///< highest prompt id
   std::int64_t max_support_id = 0;          ///< highest support id
   std::int64_t max_batch_id = 0;            ///< highest batch id
-  double epoch_unix_s = 0;                  ///< the cell clock's origin (0 = new journal)
+  double epoch_unix_s = 0;  ///< the origin a journal from before clock marks kept (0 = none)
+  ClockMark clock_mark;     ///< where the cell's timeline was last (time_scale 0 = no mark)
+  bool bed_dirty = false;   ///< a print started since the printer's bed was last cleared
 };
 
 /// Reads the open batch, the inventory and the id high-water marks.
 void load_cell(Db& db, LoadedCell& out);
-/// Stores the cell clock's origin (once, in a new journal).
-Journal::Work save_epoch(double epoch_unix_s);
+/// Stores the cell clock's mark (with every write: where a restarted celld resumes).
+Journal::Work save_clock_mark(const ClockMark& mark);
+/// Stores whether a print is on the printer's bed (set when one starts, cleared by the operator).
+Journal::Work save_bed_dirty(bool dirty);
 /// Marks a batch closed (after reset), freeing its supports for the inventory.
 Journal::Work close_batch(std::int64_t batch_id);
 

@@ -7,7 +7,8 @@ function(cell_test name)
                                              ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
-# A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap.
+# A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap. The
+# 200-replica batch and its 20 SIGKILLs take 1.5-2 min each on two loaded cores: 600 s allowed.
 function(cell_hil_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE flexcast_cell GTest::gtest_main GTest::gmock)
@@ -17,18 +18,20 @@ function(cell_hil_test name)
                                              FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(${name} cellsim)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 300 RESOURCE_LOCK cell_hil)
+                       PROPERTIES TIMEOUT 600 RESOURCE_LOCK cell_hil)
 endfunction()
 
 cell_test(cell_config_test)
 cell_test(cell_packml_test)
 cell_test(cell_schedule_test)
 cell_test(cell_journal_test)
+cell_test(cell_clock_test)
 
 cell_hil_test(cell_batch_hil_test)
 cell_hil_test(cell_faults_hil_test)
 cell_hil_test(cell_schedule_hil_test)
 cell_hil_test(cell_crash_hil_test)
+cell_hil_test(cell_clock_hil_test)
 target_link_libraries(cell_crash_hil_test PRIVATE flexcast_cellctl)
 add_dependencies(cell_crash_hil_test celld)
 

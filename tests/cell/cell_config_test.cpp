@@ -22,6 +22,16 @@ TEST(CellConfig, TheShippedExampleReadsWithItsValues) {
   EXPECT_EQ(r.config.molds.wear_limit_casts, 50);
   EXPECT_EQ(r.config.journal_path(), "/var/lib/flexcast/journal.sqlite");
   EXPECT_EQ(r.config.token_path(), "/var/lib/flexcast/token");
+  EXPECT_FALSE(r.config.printer.ejector);  // the operator clears the bed: bed-clear prompts
+  EXPECT_DOUBLE_EQ(r.config.operator_timing.bed_clear_s, 30);
+}
+
+TEST(CellConfig, TheEjectorIsTrueOrFalse) {
+  const ConfigResult fitted = parse_cell_config("[printer]\nejector = true\n", "c.toml", false);
+  ASSERT_EQ(fitted.error, "");
+  EXPECT_TRUE(fitted.config.printer.ejector);
+  const ConfigResult wrong = parse_cell_config("[printer]\n\nejector = 1\n", "c.toml", false);
+  EXPECT_EQ(wrong.error, "c.toml:3: printer.ejector: must be true or false");
 }
 
 TEST(CellConfig, AnUnknownKeyNamesTheKeyAndItsLine) {

@@ -1,6 +1,7 @@
-// celld SIGKILLed at random moments of a batch, restarted on the same journal and devices each
-// time: it comes back Held (never resumed on its own), and after unhold the batch ends with the
-// same totals: exactly the target of good replicas, no shot id twice, every shot in the journal.
+// celld SIGKILLed at 20 random moments of the 200-replica batch (the repository's sample
+// job, the drivers' fault mix), restarted on the same journal and devices each time: it comes
+// back Held (never resumed on its own), and after unhold the batch ends with the same totals:
+// exactly the target of good replicas, no shot id twice, every shot in the journal.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -16,10 +17,10 @@ using namespace std::chrono_literals;
 
 TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
   testing::TempDir dir;
-  testing::write_job(dir.path / "job");
   drivers::testing::CellsimProcess sim;
   ASSERT_TRUE(sim.start({"--time-scale", "300", "--seed", "9", "--faults",
-                         "printer.corrupt=0.01,dispenser.drop_response=0.03"}))
+                         "printer.corrupt=0.02,printer.drop_ok=0.01,dispenser.drop_response=0.05,"
+                         "tilt.drop_response=0.03"}))
       << sim.stderr_text();
   const std::filesystem::path state = dir.path / "state";
   const std::vector<std::string> args = {
@@ -27,10 +28,10 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
       "--state-dir",     state.string(),
       "--listen",        "127.0.0.1:0",
       "--auto-operator", "20,0.1"};
-  const int target = 24;
-  const int kills = 8;
+  const int target = 200;  // the batch, killed 20 times
+  const int kills = 20;
   std::mt19937 random(20261215);
-  std::uniform_int_distribution<int> moment_ms(200, 2500);
+  std::uniform_int_distribution<int> moment_ms(200, 4000);
 
   testing::CelldProcess celld;
   ASSERT_TRUE(celld.start(args, dir.path / "celld-0.log")) << celld.log_text();
@@ -38,7 +39,7 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
                   .is_object());
   const ClientReply submitted = celld.client().post(
       "/api/batches",
-      nlohmann::json{{"job_dir", (dir.path / "job").string()}, {"replicas", target}, {"molds", 8}}
+      nlohmann::json{{"job_dir", testing::repo_job().string()}, {"replicas", target}, {"molds", 8}}
           .dump());
   ASSERT_EQ(submitted.http_status, 202) << submitted.body;
   ASSERT_EQ(celld.command("start"), 202);
@@ -68,11 +69,11 @@ TEST(CellCrashHil, KilledAtRandomMomentsComesBackHeldAndLosesNothing) {
         << celld.status().dump(2);
   }
   const nlohmann::json done =
-      celld.wait_status([](const nlohmann::json& s) { return s["state"] == "Complete"; }, 150s);
+      celld.wait_status([](const nlohmann::json& s) { return s["state"] == "Complete"; }, 500s);
   ASSERT_EQ(done["state"], "Complete") << done.dump(2) << celld.log_text();
   celld.stop();
 
-  EXPECT_GE(restarts, 3);
+  EXPECT_GE(restarts, 15);
   EXPECT_EQ(done["batch"]["good"], target);
   const std::string journal = (state / "journal.sqlite").string();
   const int shots = testing::expect_shots_match(sim, journal, 20.0);

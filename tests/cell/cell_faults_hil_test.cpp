@@ -3,74 +3,20 @@
 // the batch (or the next one) recovers with the totals still right.
 #include <gtest/gtest.h>
 
-#include "controller/sim_launcher.h"
+#include <cerrno>
+#include <cstring>
+
 #include "helpers/cell_fixture.h"
 #include "helpers/journal_check.h"
+#include "helpers/pty_relay.h"
+#include "helpers/restartable_sim.h"
 
 namespace flexcast::cell {
 namespace {
 
 using namespace std::chrono_literals;
 using testing::CellUnderTest;
-
-// A cellsim on a state directory of the test's, restartable on the same ports and logs.
-class RestartableSim {
- public:
-  explicit RestartableSim(std::filesystem::path dir) : dir_(std::move(dir)) {}
-  ~RestartableSim() { stop_cellsim(pid_); }
-  bool start(const std::string& faults) {
-    SimOptions options;
-    options.cellsim = std::string(FLEXCAST_BUILD_DIR) + "/sim/cellsim";
-    options.state_dir = dir_.string();
-    options.time_scale = 300;
-    options.faults = faults;
-    options.seed = 3;
-    if (dispenser_port_ > 0)
-      options.extra_args = {"--dispenser-port", std::to_string(dispenser_port_), "--tilt-port",
-                            std::to_string(tilt_port_)};
-    const SimLaunch launch = start_or_reuse_cellsim(options);
-    if (!launch.error.empty()) {
-      ADD_FAILURE() << launch.error;
-      return false;
-    }
-    pid_ = launch.started;
-    std::ifstream in(launch.endpoints);
-    const nlohmann::json j = nlohmann::json::parse(in);
-    dispenser_port_ = j["dispenser"]["tcp"]["port"].get<int>();
-    tilt_port_ = j["tilt"]["tcp"]["port"].get<int>();
-    return true;
-  }
-  void kill_now() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-  }
-  /// A view with the log readers of CellsimProcess.
-  drivers::testing::CellsimProcess& logs() {
-    view_.state_dir = dir_;
-    return view_;
-  }
-  CellConfig config(const std::filesystem::path& state) {
-    CellConfig c;
-    c.state_dir = state.string();
-    c.molds.slots = 8;
-    c.molds.wear_limit_casts = 1000;
-    c.tilt.tray_capacity = 4;
-    EXPECT_EQ(apply_endpoints((dir_ / "endpoints.json").string(), c), "");
-    c.modbus.response_timeout_s = 0.1;
-    c.modbus.reconnect_interval_s = 0.1;
-    return c;
-  }
-
- private:
-  std::filesystem::path dir_;
-  pid_t pid_ = -1;
-  int dispenser_port_ = 0;
-  int tilt_port_ = 0;
-  drivers::testing::CellsimProcess view_;
-};
+using testing::RestartableSim;
 
 class CellFaultsHil : public ::testing::Test {
  protected:
@@ -78,10 +24,11 @@ class CellFaultsHil : public ::testing::Test {
     testing::write_job(dir_.path / "job");
     std::filesystem::create_directories(dir_.path / "state");
   }
-  void TearDown() override { sim_.logs().state_dir.clear(); }
-  void start_cell(const std::string& faults) {
+  void start_cell(const std::string& faults,
+                  const std::function<void(CellConfig&)>& adjust = nullptr) {
     ASSERT_TRUE(sim_.start(faults));
     config_ = sim_.config(dir_.path / "state");
+    if (adjust) adjust(config_);
     cell_ = std::make_unique<CellUnderTest>(config_, AutoOperator{20, 0});
     ASSERT_TRUE(testing::run_until(
         cell_->io, [&] { return cell_->controller->ready(); }, 10s));
@@ -185,11 +132,59 @@ TEST_F(CellFaultsHil, LostLinksSuspendAndReconnectOnUnhold) {
   expect_complete(8);
 }
 
+// The printer's cable alone is pulled while a support prints: the batch suspends (the dispenser
+// and the table stay online), unhold cannot go on while a support is still to print and the
+// printer is gone, and once it is plugged in again unhold reconnects and the support is printed
+// again from the start.
+TEST_F(CellFaultsHil, ALostPrinterLinkAloneSuspendsAndUnholdReconnects) {
+  testing::TestRecipe recipe;
+  recipe.support_moves = 300;  // a print long enough to be cut in the middle
+  testing::write_job(dir_.path / "job", recipe);
+  testing::PtyRelay cable;
+  const std::string plug = (dir_.path / "printer-cable.tty").string();
+  start_cell("", [&](CellConfig& c) {
+    ASSERT_TRUE(cable.start(c.printer.port, plug)) << std::strerror(errno);
+    c.printer.port = plug;
+  });
+  submit_and_start(4, 2);
+  ASSERT_TRUE(testing::run_until(
+      cell_->io,
+      [&] {
+        return batch()["supports_ready"].get<int>() >= 1 &&
+               cell_->devices.printer().read().state == drivers::PrinterState::kPrinting;
+      },
+      60s))
+      << cell_->controller->status().dump(2);
+  cable.cut();
+  ASSERT_TRUE(cell_->wait_state("Suspended", 20s)) << cell_->controller->status().dump(2);
+  EXPECT_NE(reason().find("printer"), std::string::npos) << reason();
+  EXPECT_NE(reason().find("unplugged"), std::string::npos) << reason();
+  EXPECT_TRUE(open_prompt("fault"));
+  const nlohmann::json devices = cell_->controller->devices();
+  EXPECT_NE(devices["dispenser"]["state"], "offline") << devices.dump(2);
+  EXPECT_NE(devices["tilt"]["state"], "offline") << devices.dump(2);
+  // Unplugged, with a support still to print: unhold says so and the batch stays Suspended.
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return reason().find("unhold failed") != std::string::npos; }, 20s))
+      << cell_->controller->status().dump(2);
+  EXPECT_EQ(cell_->state(), "Suspended");
+  ASSERT_TRUE(cable.restore());
+  ASSERT_EQ(cell_->command("unhold"), 202);
+  ASSERT_TRUE(testing::run_until(
+      cell_->io, [&] { return cell_->state() == "Execute"; }, 30s))
+      << cell_->controller->status().dump(2);
+  expect_complete(4);
+  EXPECT_EQ(testing::complete_prints(sim_.logs()), 2);  // one whole print per mold
+  EXPECT_GE(testing::started_prints(sim_.logs()), 2);   // (3 when the cut fell mid-print)
+}
+
 TEST_F(CellFaultsHil, EmergencyStopAbortsScrapsPouredMoldsAndTheNextBatchReusesTheSupports) {
   start_cell("");
   submit_and_start(8, 4);
   ASSERT_TRUE(testing::run_until(
-      cell_->io, [&] { return batch()["shots"].get<int>() >= 2; }, 60s));
+      cell_->io, [&] { return batch()["shots"].get<int>() >= 2 && batch()["supports_ready"] == 4; },
+      60s));
   ASSERT_EQ(cell_->command("estop"), 202);
   ASSERT_TRUE(cell_->wait_state("Aborted", 20s)) << cell_->controller->status().dump(2);
   EXPECT_EQ(batch()["in_progress"], 0);

@@ -68,7 +68,7 @@ TEST(CellJournal, ABatchComesBackAsItWasWrittenAfterAReopen) {
     ASSERT_TRUE(testing::run_until(
         io, [&] { return done; }, 5s));
     EXPECT_FALSE(result);
-    ASSERT_TRUE(journal.read_now(save_epoch(1.5e9)));
+    ASSERT_TRUE(journal.read_now(save_clock_mark({1.5e9 + 0.25, 1234.5, 60})));
   }
   boost::asio::io_context io;
   Journal journal(io);
@@ -94,7 +94,9 @@ TEST(CellJournal, ABatchComesBackAsItWasWrittenAfterAReopen) {
   EXPECT_EQ(b.shots.at(32).state, ShotState::kJournalled);
   EXPECT_EQ(loaded.max_shot_id, 32u);
   EXPECT_EQ(loaded.max_replica_id, 6);
-  EXPECT_DOUBLE_EQ(loaded.epoch_unix_s, 1.5e9);
+  EXPECT_DOUBLE_EQ(loaded.clock_mark.unix_s, 1.5e9 + 0.25);
+  EXPECT_DOUBLE_EQ(loaded.clock_mark.cell_s, 1234.5);
+  EXPECT_DOUBLE_EQ(loaded.clock_mark.time_scale, 60);
 }
 
 TEST(CellJournal, AClosedBatchIsNotReopenedAndFreesItsSupports) {

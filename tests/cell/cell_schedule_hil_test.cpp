@@ -77,5 +77,78 @@ TEST(CellScheduleHil, RockDeadlinePurgeAndMoldWear) {
   testing::expect_shots_match(sim, journal, recipe.shot_volume_ml);
 }
 
+// A "print" entry of the journal's step log: its cell time and detail.
+struct PrintStep {
+  double time_s;
+  std::string detail;
+};
+std::vector<PrintStep> print_steps(const std::string& journal) {
+  Db db(journal);
+  Statement s = db.prepare("SELECT time_s, detail FROM steps WHERE kind='print' ORDER BY id");
+  std::vector<PrintStep> steps;
+  while (s.step()) steps.push_back({s.real(0), s.text(1)});
+  return steps;
+}
+
+// Runs a batch of 3 replicas on 3 molds (three support prints) against `sim`.
+void run_three_prints(drivers::testing::CellsimProcess& sim, const std::filesystem::path& job,
+                      const std::filesystem::path& state, bool ejector, CellConfig& config) {
+  config = testing::sim_config(sim, state, 3);
+  config.tilt.tray_capacity = 3;
+  config.printer.ejector = ejector;
+  std::filesystem::create_directories(config.state_dir);
+  CellUnderTest cell(config, AutoOperator{10, 0});
+  ASSERT_TRUE(testing::run_until(
+      cell.io, [&] { return cell.controller->ready(); }, 10s));
+  ASSERT_EQ(cell.controller->submit({{"job_dir", job.string()}, {"replicas", 3}, {"molds", 3}})
+                .http_status,
+            202);
+  ASSERT_EQ(cell.command("start"), 202);
+  ASSERT_TRUE(cell.wait_state("Complete", 90s)) << cell.controller->status().dump(2);
+}
+
+TEST(CellScheduleHil, TheOperatorClearsTheBedBeforeEachPrintAfterTheFirst) {
+  testing::TempDir dir;
+  testing::TestRecipe recipe;
+  recipe.support_moves = 5;
+  testing::write_job(dir.path / "job", recipe);
+  drivers::testing::CellsimProcess sim;
+  ASSERT_TRUE(sim.start({"--time-scale", "300", "--seed", "4"})) << sim.stderr_text();
+  CellConfig config;
+  run_three_prints(sim, dir.path / "job", dir.path / "state", false, config);
+  if (HasFatalFailure()) return;
+  Db db(config.journal_path());
+  Statement p = db.prepare(
+      "SELECT created_s, answered_s, answer FROM prompts WHERE kind='bed_clear' ORDER BY id");
+  std::vector<std::pair<double, double>> clears;
+  while (p.step()) {
+    EXPECT_EQ(p.text(2), "confirm");
+    clears.push_back({p.real(0), p.real(1)});
+  }
+  const std::vector<PrintStep> steps = print_steps(config.journal_path());
+  std::vector<double> started, printed;
+  for (const PrintStep& step : steps) {
+    if (step.detail.find("started") != std::string::npos) started.push_back(step.time_s);
+    if (step.detail.find(" printed") != std::string::npos) printed.push_back(step.time_s);
+  }
+  ASSERT_EQ(started.size(), 3u);
+  ASSERT_EQ(printed.size(), 3u);
+  ASSERT_EQ(clears.size(), 2u);  // none before the first print
+  for (std::size_t k = 0; k < clears.size(); ++k) {
+    EXPECT_GE(clears[k].first, printed[k] - 1e-6) << "asked while print " << k + 1 << " ran";
+    EXPECT_LE(clears[k].second, started[k + 1] + 1e-6) << "print " << k + 2 << " on a full bed";
+  }
+  EXPECT_EQ(testing::complete_prints(sim), 3);
+
+  // With an ejector fitted nobody is asked (a fresh journal: its supports are printed again).
+  run_three_prints(sim, dir.path / "job", dir.path / "state-ejector", true, config);
+  if (HasFatalFailure()) return;
+  Db ejected(config.journal_path());
+  Statement none = ejected.prepare("SELECT COUNT(*) FROM prompts WHERE kind='bed_clear'");
+  ASSERT_TRUE(none.step());
+  EXPECT_EQ(none.integer(0), 0);
+  EXPECT_EQ(testing::complete_prints(sim), 6);
+}
+
 }  // namespace
 }  // namespace flexcast::cell

@@ -69,8 +69,9 @@ TEST(CellctlCelldE2e, AnOperatorRunsABatchOnTheSimulatedCellWithCellctlOnly) {
       "--url http://127.0.0.1:" + std::to_string(port) + " --state-dir " + state.string() + " ";
 
   const testing::CellctlRun plan = testing::run_cellctl(
-      dir.path, "dry-run " + job.string() +
-                    " --replicas 6 --molds 4 --faulty 0.25 --auto-operator 20 --json");
+      dir.path,
+      "dry-run " + job.string() +
+          " --replicas 6 --molds 4 --faulty 0.25 --auto-operator 20 --time-scale 300 --json");
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
   const json planned = json::parse(plan.out);
   EXPECT_EQ(planned["replicas"]["good"], 6);

@@ -56,6 +56,8 @@ void expect_timeline(const DryRunResult& r, const std::vector<Expected>& expecte
 TEST(CellDryRun, OneTrayOneCycleByHand) {
   DryRunOptions options;
   options.tilt.tray_capacity = 2;
+  options.molds_per_tray = 2;  // (two trays of one would finish at 605 s)
+  options.ejector = true;      // no bed-clear prompt (BedClearPromptBeforeEachPrintAfterTheFirst)
   const DryRunResult r = run_dry_run(hand_job(), hand_support(), 2, 2, options);
   ASSERT_EQ(r.error, "");
   EXPECT_DOUBLE_EQ(r.makespan_s, 640);
@@ -72,8 +74,9 @@ TEST(CellDryRun, OneTrayOneCycleByHand) {
   EXPECT_EQ(r.supports_printed, 2);
   EXPECT_DOUBLE_EQ(r.print_s, 200);
   EXPECT_DOUBLE_EQ(r.filament_mm, 800);
-  // One mold's chain: home 10 + its tray's prints 200 + prepare 60 + shot 5 + cure 300 + demold 30.
-  EXPECT_DOUBLE_EQ(r.lower_bound_s, 605);
+  // One mold's chain with trays of one: home 10 + a print 100 + prepare 60 + shot 5 + cure 300
+  // + demold 30 (a tray of two would wait for both prints: 605).
+  EXPECT_DOUBLE_EQ(r.lower_bound_s, 505);
 }
 
 // Two trays of one mold, every second replica faulty, molds retire after two casts, and the
@@ -81,6 +84,7 @@ TEST(CellDryRun, OneTrayOneCycleByHand) {
 TEST(CellDryRun, TwoTraysFaultsWearAndPurgeByHand) {
   DryRunOptions options;
   options.tilt.tray_capacity = 1;
+  options.ejector = true;
   options.faulty_fraction = 0.5;
   options.wear_limit_casts = 2;
   const DryRunResult r = run_dry_run(hand_job(), hand_support(), 3, 2, options);
@@ -114,6 +118,7 @@ TEST(CellDryRun, PotLifeLimitsTheTrayAndShortensLateRocks) {
   job.recipe.pot_life_s = 100;   // the rock must end 80 s after a tray's first shot
   job.recipe.tilt.start_s = 30;  // and cannot begin before 30 s
   DryRunOptions options;         // tray capacity 4
+  options.molds_per_tray = 4;    // asked for, cut to what the pot life allows
   const DryRunResult r = run_dry_run(job, hand_support(), 6, 6, options);
   ASSERT_EQ(r.error, "");
   // 80 - home 10 - rock 60 leaves 10 s: the first shot and two more of 5 s.
@@ -167,6 +172,8 @@ TEST(CellDryRun, EveryPlanMeetsItsTargetAndNeverBeatsItsLowerBound) {
 TEST(CellDryRun, TheAutoOperatorAnswersEachPromptInItsTimeAtOnce) {
   DryRunOptions o;
   o.tilt.tray_capacity = 2;
+  o.molds_per_tray = 2;
+  o.ejector = true;
   o.wear_limit_casts = 1;
   o.one_operator = false;
   const DryRunResult r = run_dry_run(hand_job(), hand_support(), 4, 2, o);
@@ -184,6 +191,58 @@ TEST(CellDryRun, TheAutoOperatorAnswersEachPromptInItsTimeAtOnce) {
   EXPECT_DOUBLE_EQ(r.makespan_s, 1311.5);
   EXPECT_EQ(r.purges, 1);
   EXPECT_EQ(r.mold_changes, 2);
+}
+
+// OneTrayOneCycleByHand without an ejector: the second print waits for the operator to clear
+// the bed (110-140), and everything after it moves 30 s later.
+TEST(CellDryRun, BedClearPromptBeforeEachPrintAfterTheFirst) {
+  DryRunOptions options;
+  options.tilt.tray_capacity = 2;
+  options.molds_per_tray = 2;
+  const DryRunResult r = run_dry_run(hand_job(), hand_support(), 2, 2, options);
+  ASSERT_EQ(r.error, "");
+  EXPECT_DOUBLE_EQ(r.makespan_s, 670);
+  expect_timeline(r, {{"bed_clear", 0, 110, 110, 140, "confirm"},
+                      {"prepare", 1, 240, 240, 300, "confirm"},
+                      {"demold", 1, 610, 610, 640, "good"},
+                      {"demold", 1, 610, 640, 670, "good"}});
+  EXPECT_EQ(r.prompts[0].molds, std::vector<int>{2});
+  // A bed with a print on it already: the first print waits too.
+  options.bed_dirty = true;
+  const DryRunResult dirty = run_dry_run(hand_job(), hand_support(), 2, 2, options);
+  ASSERT_GE(dirty.prompts.size(), 2u);
+  EXPECT_EQ(dirty.prompts[0].kind, "bed_clear");
+  EXPECT_EQ(dirty.prompts[1].kind, "bed_clear");
+  EXPECT_DOUBLE_EQ(dirty.makespan_s, 700);
+}
+
+// The tray size is chosen by the plan: of every size the pot life allows, the one that finishes
+// first; and the lower bound holds for every size, not only the chosen one.
+TEST(CellDryRun, TheTraySizeIsTheOneThatFinishesFirst) {
+  for (bool one_operator : {true, false}) {
+    SCOPED_TRACE(one_operator ? "one operator" : "auto operator");
+    DryRunOptions o;
+    o.one_operator = one_operator;
+    o.faulty_fraction = 0.1;
+    const DryRunResult best = run_dry_run(hand_job(), hand_support(), 40, 8, o);
+    ASSERT_EQ(best.error, "");
+    double fastest_s = 1e300;
+    int fastest = 0;
+    for (int size = 4; size >= 1; --size) {
+      o.molds_per_tray = size;
+      const DryRunResult fixed = run_dry_run(hand_job(), hand_support(), 40, 8, o);
+      ASSERT_EQ(fixed.error, "");
+      EXPECT_EQ(fixed.molds_per_tray, size);
+      EXPECT_LE(best.lower_bound_s, fixed.makespan_s + 1e-9);
+      EXPECT_DOUBLE_EQ(fixed.lower_bound_s, best.lower_bound_s);
+      if (fixed.makespan_s < fastest_s - 1e-9) {
+        fastest_s = fixed.makespan_s;
+        fastest = size;
+      }
+    }
+    EXPECT_EQ(best.molds_per_tray, fastest);
+    EXPECT_DOUBLE_EQ(best.makespan_s, fastest_s);
+  }
 }
 
 TEST(CellDryRun, BadRequestsNameTheField) {

@@ -1,7 +1,8 @@
 #pragma once
-// Shared by the cell tests: a small job folder written in code (recipe.json with a dispense
-// block, a short support.gcode that marks its start and end), a cellsim of this build on a fresh
-// state directory, and a Controller on those devices driven on the test's own io_context.
+// Shared by the cell tests: the small job folder of the repository, or one written in code with
+// other timings (recipe.json with a dispense block, a short support.gcode that marks its start
+// and end), a cellsim of this build on a fresh state directory, and a Controller on those
+// devices driven on the test's own io_context.
 
 #include <gtest/gtest.h>
 
@@ -84,6 +85,13 @@ inline void write_job(const std::filesystem::path& dir, const TestRecipe& r = {}
   for (int i = 0; i < r.support_moves; ++i)
     gcode << "G1 X" << 10 + (i % 5) * 4 << " Y" << 10 + (i / 5) * 4 << " E0.5 F3000\n";
   gcode << "M400\nM104 S0\nM140 S0\n" << kSupportEnd << "\n";
+}
+
+/// The small job folder kept in the repository (tests/cell/data/sample_job: 20 mL shots at
+/// 10 mL/s, 2:1, pot life 1800 s, cure 600 s, 40 s of rocking, a one-minute support of 20 moves),
+/// what the full-size batch tests and bench/cell run; write_job() varies it for the others.
+inline std::filesystem::path repo_job() {
+  return std::filesystem::path(FLEXCAST_SOURCE_DIR) / "tests" / "cell" / "data" / "sample_job";
 }
 
 /// Rows of a CSV log (header dropped), split at commas.

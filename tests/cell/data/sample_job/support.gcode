@@ -1,0 +1,36 @@
+; FlexCast test support: a short stand-in for PrusaSlicer's output (tests/cell/data/sample_job)
+; estimated printing time (normal mode) = 1m 0s
+M117 FlexCast support
+M104 S200
+M140 S50
+G28
+G90
+M83
+M109 S200
+G1 X10 Y10 E0.5 F3000
+G1 X14 Y10 E0.5 F3000
+G1 X18 Y10 E0.5 F3000
+G1 X22 Y10 E0.5 F3000
+G1 X26 Y10 E0.5 F3000
+G1 X10 Y14 E0.5 F3000
+G1 X14 Y14 E0.5 F3000
+G1 X18 Y14 E0.5 F3000
+G1 X22 Y14 E0.5 F3000
+G1 X26 Y14 E0.5 F3000
+G1 X10 Y18 E0.5 F3000
+G1 X14 Y18 E0.5 F3000
+G1 X18 Y18 E0.5 F3000
+G1 X22 Y18 E0.5 F3000
+G1 X26 Y18 E0.5 F3000
+G1 X10 Y22 E0.5 F3000
+G1 X14 Y22 E0.5 F3000
+G1 X18 Y22 E0.5 F3000
+G1 X22 Y22 E0.5 F3000
+G1 X26 Y22 E0.5 F3000
+M400
+M104 S0
+M140 S0
+M117 FlexCast support done
+; filament used [mm] = 10.00
+; filament used [cm3] = 0.02
+; total filament used [g] = 0.03
