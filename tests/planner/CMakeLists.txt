@@ -11,7 +11,8 @@ flexcast_gtest(planner_intake_tests
     mesh/surface_mesh_test.cpp
     units_test.cpp
     cli/check_command_test.cpp
-  LIBS flexcast_planner)
+    cli/check_json_contract_test.cpp
+  LIBS flexcast_planner lib3mf::lib3mf)
 add_dependencies(planner_intake_tests flexmold)
 
 foreach(stage layout simulation render unfold mold support recipe plan shapes fuzz)

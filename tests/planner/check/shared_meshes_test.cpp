@@ -1,10 +1,17 @@
-// Every mesh of the development set (../shared/meshes) is valid; genus as listed in its
-// SOURCES.md, and the torus volume matches the analytic value. Skips visibly without ../shared.
+// Every mesh of the development set (../shared/meshes) that its SOURCES.md lists as valid is
+// there and valid, with the genus SOURCES.md gives; every mesh there is listed; and the torus
+// volume matches the analytic value. Skips visibly without ../shared.
 
 #include <gtest/gtest.h>
 
-#include <map>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "check/mesh_check.h"
 #include "helpers/test_meshes.h"
@@ -14,23 +21,67 @@
 namespace flexcast {
 namespace {
 
-TEST(SharedMeshes, EveryMeshPassesTheCheck) {
-  const auto files = testing::shared_meshes();
-  if (files.empty()) GTEST_SKIP() << "../shared/meshes is absent (a plain clone): nothing to check";
-  // Genus per ../shared/meshes/SOURCES.md (from the Euler characteristic, computed there independently).
-  const std::map<std::string, int> genus = {
-      {"fertility.off", 4}, {"bunny.off", 0},  {"armadillo.obj", 0},       {"elephant.obj", 0},
-      {"spot.obj", 0},      {"kitten.obj", 1}, {"torus.obj", 1},           {"3holes.off", 3},
-      {"rocker-arm.obj", 1}, {"decimated-knight.off", 0}, {"hand_closed.obj", 0}, {"gargo.off", 0}};
-  for (const auto& file : files) {
-    SCOPED_TRACE(file.filename().string());
+// One valid mesh as ../shared/meshes/SOURCES.md lists it.
+struct ListedMesh {
+  std::string file;
+  int genus = -1;
+};
+
+// The valid set of SOURCES.md: every table row before the `defective/` section, with the value
+// of its "Genus" column. Throws when the file has no such table (its format changed).
+std::vector<ListedMesh> listed_valid_meshes(const std::filesystem::path& sources) {
+  std::ifstream in(sources);
+  if (!in) throw std::runtime_error("cannot read " + sources.string());
+  auto cells_of = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream row(line.substr(1));
+    for (std::string cell; std::getline(row, cell, '|');) {
+      const auto first = cell.find_first_not_of(' '), last = cell.find_last_not_of(' ');
+      cells.push_back(first == std::string::npos ? "" : cell.substr(first, last - first + 1));
+    }
+    return cells;
+  };
+  std::vector<ListedMesh> listed;
+  int genus_column = -1;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("`defective/`", 0) == 0) break;  // the invalid set follows
+    if (line.rfind("| ", 0) != 0) continue;
+    const std::vector<std::string> cells = cells_of(line);
+    const auto genus = std::find(cells.begin(), cells.end(), "Genus");
+    if (!cells.empty() && cells[0] == "File" && genus != cells.end()) {
+      genus_column = static_cast<int>(genus - cells.begin());
+      continue;
+    }
+    if (genus_column < 0 || cells.size() <= static_cast<std::size_t>(genus_column) || cells[0].find('.') == std::string::npos)
+      continue;
+    listed.push_back({cells[0], std::stoi(cells[static_cast<std::size_t>(genus_column)])});
+  }
+  if (listed.empty()) throw std::runtime_error(sources.string() + " lists no mesh with a Genus column");
+  return listed;
+}
+
+TEST(SharedMeshes, EveryListedMeshIsPresentAndPassesTheCheckWithItsGenus) {
+  const auto dir = testing::shared_meshes_dir();
+  if (!dir) GTEST_SKIP() << "../shared/meshes is absent (a plain clone): nothing to check";
+  const std::vector<ListedMesh> listed = listed_valid_meshes(*dir / "SOURCES.md");
+  EXPECT_GE(listed.size(), 12u) << "SOURCES.md lists fewer meshes than the development set had";
+  // Every mesh in the folder is listed (else its genus would go unchecked), and vice versa.
+  for (const auto& file : testing::shared_meshes()) {
+    const bool found = std::any_of(listed.begin(), listed.end(),
+                                   [&](const ListedMesh& m) { return m.file == file.filename().string(); });
+    EXPECT_TRUE(found) << file.filename() << " is in ../shared/meshes but not in SOURCES.md's valid set";
+  }
+  for (const ListedMesh& m : listed) {
+    SCOPED_TRACE(m.file);
+    const std::filesystem::path file = *dir / m.file;
+    ASSERT_TRUE(std::filesystem::exists(file)) << "SOURCES.md lists it but the file is missing";
     ReadMeshResult read = read_mesh(file);
     convert_to_mm_in_place(read.mesh, LengthUnit::kAuto, 120.0);
     const MeshCheckResult r = run_mesh_check(read.mesh);
     EXPECT_TRUE(r.valid()) << (r.errors.empty() ? "" : r.errors.front().message);
     EXPECT_EQ(r.self_intersections, 0u);
-    auto it = genus.find(file.filename().string());
-    if (it != genus.end()) EXPECT_EQ(r.genus, it->second);
+    EXPECT_EQ(r.components, 1u);
+    EXPECT_EQ(r.genus, m.genus) << "genus in SOURCES.md";
   }
 }
 

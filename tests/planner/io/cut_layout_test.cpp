@@ -11,6 +11,7 @@
 
 #include "errors.h"
 #include "helpers/test_meshes.h"
+#include "helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -32,7 +33,8 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
   layout.initial_patches = 2;
   layout.max_stretch = 1.1;
   layout.max_stretch_limit = 1.5;
-  const auto path = std::filesystem::temp_directory_path() / ("cut_layout_" + std::to_string(::getpid()) + ".json");
+  const testing::ScratchDir dir;
+  const auto path = dir / "cut_layout.json";
   write_cut_layout(layout, path);
   const CutLayout back = read_cut_layout(path);
   EXPECT_TRUE(same_mesh(back.mesh, layout.mesh));
@@ -116,7 +118,8 @@ TEST(CutLayout, PiecePullRoundTripsAndABadOneIsNamed) {
   layout.piece_of_face.assign(sphere.triangles.size(), 0);
   layout.piece_of_face.back() = 1;
   layout.piece_pull = {"standard", "gentle"};
-  const auto path = std::filesystem::temp_directory_path() / ("piece_pull_" + std::to_string(::getpid()) + ".json");
+  const testing::ScratchDir dir;
+  const auto path = dir / "piece_pull.json";
   write_cut_layout(layout, path);
   EXPECT_EQ(read_cut_layout(path).piece_pull, layout.piece_pull);
 

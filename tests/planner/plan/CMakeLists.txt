@@ -3,3 +3,6 @@
 flexcast_gtest(plan_tests SOURCES ../helpers/test_meshes.cpp ../helpers/tool_runner.cpp plan_command_test.cpp LIBS flexcast_planner
                TIMING_LOCK)
 add_dependencies(plan_tests flexmold)
+flexcast_gtest(plan_resume_tests SOURCES ../helpers/test_meshes.cpp ../helpers/tool_runner.cpp plan_resume_test.cpp
+               LIBS flexcast_planner TIMING_LOCK)
+add_dependencies(plan_resume_tests flexmold)
