@@ -12,6 +12,7 @@
 #include "layout/patch_ply.h"
 #include "layout/patchgen_command.h"
 #include "units.h"
+#include "helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -97,8 +98,8 @@ TEST(LayoutPatchPly, RoundTripsPatchIdsAndWritesTheCutLayoutContract) {
   o.patches = 20;
   o.check_removable = false;
   const PatchGenResult r = run_patchgen(torus, o);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "flexcast_layout_test";
-  std::filesystem::create_directories(dir);
+  const testing::ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   write_patch_ply(torus, r.patch_of_face, r.boundaries, dir / "patches.ply");
   const PatchPly back = read_patch_ply(dir / "patches.ply");
   EXPECT_EQ(back.patch_of_face, r.patch_of_face);
@@ -115,12 +116,11 @@ TEST(LayoutPatchPly, RoundTripsPatchIdsAndWritesTheCutLayoutContract) {
   double total = 0;
   for (const Cut& c : read.cuts) total += c.length_mm;
   EXPECT_NEAR(total, read.total_cut_length_mm, 1e-6);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(LayoutPatchgenCommand, WritesPlyAndCutsAndRejectsBadOptions) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "flexcast_patchgen_cmd_test";
-  std::filesystem::create_directories(dir);
+  const testing::ScratchDir scratch;
+  const std::filesystem::path& dir = scratch.path();
   const std::string mesh = testing::sample_path("torus.obj").string();
   const std::string ply = (dir / "p.ply").string(), cuts = (dir / "c.json").string();
   std::vector<std::string> args = {"flexmold", "patchgen", mesh, "-o", ply, "--units", "auto", "--size-mm", "120",
@@ -134,7 +134,6 @@ TEST(LayoutPatchgenCommand, WritesPlyAndCutsAndRejectsBadOptions) {
   argv.clear();
   for (std::string& a : args) argv.push_back(a.data());
   EXPECT_THROW(cli::run_patchgen_command(static_cast<int>(argv.size()), argv.data(), 2), UsageError);
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

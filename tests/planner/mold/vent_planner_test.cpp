@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include "errors.h"
 #include "helpers/test_meshes.h"
 #include "mold/distance_field.h"
@@ -42,11 +46,26 @@ TEST(MoldVentPlanner, ConvexShapeNeedsOnlyThePourHole) {
 }
 
 TEST(MoldVentPlanner, DownwardCapIsNotAnAirTrap) {
-  // The bottom of a sphere is a maximum of -z height but its normal points down: no air there.
-  const IndexedMesh sphere = testing::make_icosphere(10, 2);
-  EXPECT_EQ(air_trapping_maxima(sphere, {0, 0, 1}).size(), 1u);
-  const auto top = air_trapping_maxima(sphere, {0, 0, 1});
-  EXPECT_GT(sphere.positions[top[0]].z(), 9.9);
+  // A ball with a dimple pushed up into its bottom: the dimple's apex is a local maximum of
+  // height, but the surface there faces down (the cavity lies above it), so no air collects.
+  IndexedMesh ball = testing::make_icosphere(10, 3);
+  for (Eigen::Vector3d& p : ball.positions) {
+    const double rho = std::hypot(p.x(), p.y());
+    if (p.z() < 0 && rho < 5) p.z() += 4 * std::pow(1 - (rho / 5) * (rho / 5), 2);
+  }
+  // Counted without normals, the ball has two maxima of height: the top and the dimple's apex.
+  std::vector<double> highest_neighbour(ball.positions.size(), -1e300);
+  for (const auto& t : ball.triangles)
+    for (int k = 0; k < 3; ++k)
+      for (int j = 1; j < 3; ++j)
+        highest_neighbour[t[k]] = std::max(highest_neighbour[t[k]], ball.positions[t[(k + j) % 3]].z());
+  std::vector<std::uint32_t> height_maxima;
+  for (std::uint32_t v = 0; v < ball.positions.size(); ++v)
+    if (ball.positions[v].z() > highest_neighbour[v]) height_maxima.push_back(v);
+  ASSERT_EQ(height_maxima.size(), 2u) << "the dimple must make a second maximum of height";
+  const auto traps = air_trapping_maxima(ball, {0, 0, 1});
+  ASSERT_EQ(traps.size(), 1u) << "the downward-facing apex of the dimple is not an air trap";
+  EXPECT_GT(ball.positions[traps[0]].z(), 9.9);
 }
 
 TEST(MoldVentPlanner, ShakingMergesNearbyMaximaAndGreedyCoverTakesEveryVertex) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "errors.h"
+#include "helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -95,7 +96,8 @@ TEST(RecipeCasting, FailsClearlyForAMissingResinOrAPotLifeTooShort) {
 }
 
 TEST(RecipeCasting, UserLibraryExtendsAndOverridesTheBundledOne) {
-  const fs::path file = fs::temp_directory_path() / ("resins_" + std::to_string(::getpid()) + ".json");
+  const testing::ScratchDir dir;
+  const fs::path file = dir / "resins.json";
   std::ofstream(file) << R"({"resins": [
     {"name": "Smooth-Cast 300", "mix_ratio_by_volume": [1, 1], "mix_ratio_by_weight": [100, 90],
      "mixed_density_g_per_ml": 1.10, "pot_life_s": 200, "demold_s": 700, "source": "lab measurement 2026-12-01"},
@@ -131,7 +133,8 @@ TEST(RecipeCasting, DispenseShotIsTheCastVolumeWithoutCupWastePlusTheChannelOver
 }
 
 TEST(RecipeCasting, RecipeJsonHasTheDesignKeys) {
-  const fs::path file = fs::temp_directory_path() / ("recipe_" + std::to_string(::getpid()) + ".json");
+  const testing::ScratchDir dir;
+  const fs::path file = dir / "recipe.json";
   write_recipe_json(plan_recipe(summary(80), bundled()), file);
   std::ifstream in(file);
   const nlohmann::json j = nlohmann::json::parse(in);
@@ -149,8 +152,8 @@ TEST(RecipeCasting, RecipeJsonHasTheDesignKeys) {
 }
 
 TEST(RecipeCommand, WritesRecipeAndRejectsAMissingResin) {
-  const fs::path dir = fs::temp_directory_path() / ("flexmold_recipe_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const testing::ScratchDir scratch;
+  const fs::path& dir = scratch.path();
   write_mold_summary(summary(50), dir / "flexmold.json");
   const std::string tool = std::string(FLEXCAST_BUILD_DIR) + "/planner/flexmold";
   int status = std::system((tool + " recipe " + (dir / "flexmold.stl").string() + " -o " +
@@ -166,7 +169,6 @@ TEST(RecipeCommand, WritesRecipeAndRejectsAMissingResin) {
   const std::string text((std::istreambuf_iterator<char>(log)), {});
   EXPECT_NE(text.find("unknown resin 'Nope'"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(dir / "r2.json"));
-  fs::remove_all(dir);
 }
 
 }  // namespace

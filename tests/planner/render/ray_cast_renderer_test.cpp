@@ -8,6 +8,7 @@
 
 #include "errors.h"
 #include "helpers/test_meshes.h"
+#include "helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -37,7 +38,8 @@ TEST(RenderRayCast, FacesShowTheirColoursAndBackgroundStaysWhite) {
 TEST(RenderRayCast, WritesAReadablePng) {
   const IndexedMesh sphere = testing::make_icosphere(1.0, 2);
   const RgbImage image = render_face_colours(sphere, std::vector<Rgb>(sphere.triangles.size(), Rgb{0, 128, 0}));
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "flexcast_render_test.png";
+  const testing::ScratchDir dir;
+  const std::filesystem::path path = dir / "render.png";
   write_png(image, path);
   FILE* f = std::fopen(path.c_str(), "rb");
   ASSERT_NE(f, nullptr);
@@ -46,7 +48,6 @@ TEST(RenderRayCast, WritesAReadablePng) {
   std::fclose(f);
   EXPECT_EQ(png_sig_cmp(signature, 0, 8), 0);
   EXPECT_GT(std::filesystem::file_size(path), 1000u);
-  std::filesystem::remove(path);
 }
 
 TEST(RenderRayCast, HeatMapRunsFromBlueToRedAndMarksTheLimit) {

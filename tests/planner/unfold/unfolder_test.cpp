@@ -250,7 +250,15 @@ TEST(UnfoldSimulation, TorusCutOpensTheHandle) {
   const ExtractionCast cast(torus);
   const PieceEvaluator evaluate = simulation_evaluator(cast, torus, fast_simulation());
   const UnfoldResult r = run_unfolder(torus, patches, graph, evaluate, {});
-  ASSERT_GE(r.pieces, 1u);
+  // Every face belongs to one of the pieces, and no piece is empty.
+  ASSERT_EQ(r.piece_of_face.size(), torus.triangles.size());
+  std::vector<std::size_t> faces_of_piece(r.pieces, 0);
+  for (const std::int32_t p : r.piece_of_face) {
+    ASSERT_GE(p, 0);
+    ASSERT_LT(static_cast<std::size_t>(p), r.pieces);
+    ++faces_of_piece[static_cast<std::size_t>(p)];
+  }
+  for (std::size_t p = 0; p < r.pieces; ++p) EXPECT_GT(faces_of_piece[p], 0u) << "piece " << p << " is empty";
   EXPECT_LT(r.total_cut_length_mm, r.initial_cut_length_mm);
   // Every final piece, slit along the kept cuts, has genus 0: the handle is cut.
   for (std::size_t p = 0; p < r.pieces; ++p) {
