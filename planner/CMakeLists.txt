@@ -35,7 +35,7 @@ target_link_libraries(flexcast_planner
 
 # Stages land as sub-libraries in their own folders; each appends itself to
 # FLEXMOLD_STAGE_LIBRARIES so the tool links it.
-foreach(stage layout simulation render unfold mold support recipe report plan)
+foreach(stage layout simulation render unfold mold support recipe repair report plan)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})
   endif()

@@ -14,6 +14,7 @@
 #include "mold/moldgen_command.h"
 #include "plan/plan_command.h"
 #include "recipe/recipe_command.h"
+#include "repair/repair_command.h"
 #include "support/supportgen_command.h"
 #include "unfold/unfold_command.h"
 
@@ -28,6 +29,8 @@ struct Subcommand {
 constexpr Subcommand kSubcommands[] = {
     {"check", flexcast::cli::run_check_command,
      "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json]   validate a mesh for casting"},
+    {"repair", flexcast::cli::run_repair_command,
+     "repair MESH -o FIXED [--units U] [--size-mm L] [--voxel-mm V] [--max-deviation-mm D] [--keep-components] [--json]   make it castable"},
     {"patchgen", flexcast::cli::run_patchgen_command,
      "patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] [--cuts cut_layout.json]   initial patch layout"},
     {"unfold", flexcast::cli::run_unfold_command,

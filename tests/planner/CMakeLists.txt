@@ -15,7 +15,7 @@ flexcast_gtest(planner_intake_tests
   LIBS flexcast_planner lib3mf::lib3mf)
 add_dependencies(planner_intake_tests flexmold)
 
-foreach(stage layout simulation render unfold mold support recipe plan report shapes fuzz)
+foreach(stage layout simulation render unfold mold support recipe repair plan report shapes fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
     add_subdirectory(${stage})
   endif()

@@ -1,0 +1,19 @@
+# `flexmold repair`: local fixes and a level-set rebuild that make a mesh pass `flexmold check`.
+# The level set goes through the mold stage's DistanceField (the one OpenVDB adapter).
+add_library(flexcast_repair STATIC
+    face_adjacency.cpp
+    mesh_cleanup.cpp
+    component_filter.cpp
+    hole_filling.cpp
+    needle_removal.cpp
+    closest_triangle.cpp
+    deviation.cpp
+    budget_decimation.cpp
+    surface_rebuild.cpp
+    repair_mesh.cpp
+    repair_command.cpp)
+target_include_directories(flexcast_repair PUBLIC ${PROJECT_SOURCE_DIR}/planner)
+target_link_libraries(flexcast_repair
+    PUBLIC flexcast_planner nlohmann_json::nlohmann_json
+    PRIVATE flexcast_mold OpenMeshCore OpenMeshTools TBB::tbb)
+set_property(GLOBAL APPEND PROPERTY FLEXMOLD_STAGE_LIBRARIES flexcast_repair)
