@@ -112,11 +112,13 @@ def main():
                                    "--seed", str(a.seed), "--auto-operator", "%g,%g" % (AUTO_S, AUTO_FAULTY)])
     celld.start()
     celld.wait(lambda s: s["ready"], 20)
-    # The dry run of the same cell: the auto-operator's answer time and faulty share, as celld
-    # plans with them (a dry run with the default operator would compare another cell).
+    # The dry run of the same cell: the auto-operator's answer time and faulty share, and the
+    # host's latency at this time scale, as celld plans with them (a dry run with the default
+    # operator would compare another cell).
     dry = subprocess.run([os.path.join(a.build, "cell", "cellctl", "cellctl"), "dry-run", job,
                           "--replicas", str(a.replicas), "--molds", str(a.molds), "--json",
-                          "--auto-operator", str(AUTO_S), "--faulty", str(AUTO_FAULTY)],
+                          "--auto-operator", str(AUTO_S), "--faulty", str(AUTO_FAULTY),
+                          "--time-scale", str(a.time_scale)],
                          capture_output=True, text=True)
     plan = json.loads(dry.stdout) if dry.returncode == 0 else {}
     code, _ = celld.request("POST", "/api/batches",

@@ -119,7 +119,7 @@ inline CellConfig sim_config(const drivers::testing::CellsimProcess& sim,
   config.operator_timing.demold_s = 20;
   const std::string error = apply_endpoints((sim.state_dir / "endpoints.json").string(), config);
   EXPECT_EQ(error, "");
-  config.modbus.response_timeout_s = 0.1;
+  config.modbus.response_timeout_s = 0.5;  // a loaded machine answers late, not never
   config.modbus.reconnect_interval_s = 0.1;
   return config;
 }

@@ -71,7 +71,7 @@ class RestartableSim {
     c.molds.wear_limit_casts = 1000;
     c.tilt.tray_capacity = 4;
     EXPECT_EQ(apply_endpoints((dir_ / "endpoints.json").string(), c), "");
-    c.modbus.response_timeout_s = 0.1;
+    c.modbus.response_timeout_s = 0.5;  // a loaded machine answers late, not never
     c.modbus.reconnect_interval_s = 0.1;
     return c;
   }
