@@ -12,6 +12,7 @@ enum ExitCode : int {
   kExitOk = 0,           ///< success; the mesh is valid
   kExitUsageOrIo = 1,    ///< bad command line, missing or unreadable file, unwritable output
   kExitInvalidMesh = 2,  ///< the input is not a usable mesh (parse error or geometric defect)
+  kExitNotRemovable = 3, ///< not removable: a layout over --max-stretch, or mold pieces that do not come off
 };
 
 /// Base of every planner error; carries the exit code a tool should return.
@@ -60,6 +61,14 @@ class SolverFailed : public PlannerError {
  public:
   /// Builds the error; the message names the solver and the failing input.
   explicit SolverFailed(const std::string& message) : PlannerError(message, kExitInvalidMesh) {}
+};
+
+/// A cut layout whose mold would not come off the cast (over the stretch limit, a piece stuck,
+/// or not verified), refused by a stage that would build on it.
+class NotRemovable : public PlannerError {
+ public:
+  /// Builds the error; the message names the piece, its stretch and the limit.
+  explicit NotRemovable(const std::string& message) : PlannerError(message, kExitNotRemovable) {}
 };
 
 }  // namespace flexcast

@@ -1,5 +1,6 @@
 // flexmold: the FlexMold planner's command-line tool. One subcommand per stage of the seed's
-// pipeline; each returns 0 on success, 1 for usage or I/O errors, 2 for an invalid mesh.
+// pipeline; each returns 0 on success, 1 for usage or I/O errors, 2 for an invalid mesh, 3 for a
+// mold that is not removable (a cut layout over the stretch limit or with a piece that stays on).
 
 #include <cstdio>
 #include <cstring>
@@ -48,7 +49,7 @@ constexpr Subcommand kSubcommands[] = {
 int usage(FILE* out) {
   std::fprintf(out, "usage: flexmold COMMAND ...   (flexmold --version: version and commit)\n");
   for (const Subcommand& s : kSubcommands) std::fprintf(out, "  flexmold %s\n", s.summary);
-  std::fprintf(out, "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh\n");
+  std::fprintf(out, "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh (repair: cannot be repaired), 3 not removable\n");
   return out == stdout ? 0 : flexcast::kExitUsageOrIo;
 }
 

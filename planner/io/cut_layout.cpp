@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "errors.h"
@@ -51,7 +52,96 @@ std::string topology_hash(const std::vector<Triangle>& triangles) {
   return hex;
 }
 
+/// A stretch for JSON: +inf (a piece that stays on the cast) is written as null.
+nlohmann::json stretch_json(double stretch) {
+  return std::isfinite(stretch) ? nlohmann::json(stretch) : nlohmann::json(nullptr);
+}
+
+double stretch_from_json(const nlohmann::json& j) {
+  return j.is_null() ? std::numeric_limits<double>::infinity() : j.get<double>();
+}
+
+nlohmann::json stretches_json(const std::vector<double>& stretches) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double s : stretches) out.push_back(stretch_json(s));
+  return out;
+}
+
+std::vector<double> stretches_from_json(const nlohmann::json& doc, const char* key) {
+  std::vector<double> out;
+  if (doc.contains(key))
+    for (const auto& s : doc.at(key)) out.push_back(stretch_from_json(s));
+  return out;
+}
+
+nlohmann::json infeasible_json(const std::vector<InfeasiblePiece>& pieces) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const InfeasiblePiece& p : pieces)
+    out.push_back({{"piece", p.piece}, {"stretch", stretch_json(p.stretch)}, {"reason", p.reason}});
+  return out;
+}
+
+// The gate's keys (issue 17). A layout written before them is feasible when its stretch is
+// within its limit, and unverified.
+void read_feasibility(const nlohmann::json& doc, CutLayout& layout) {
+  layout.feasible = doc.value("feasible", layout.max_stretch <= layout.max_stretch_limit);
+  if (doc.contains("infeasible_pieces"))
+    for (const auto& p : doc.at("infeasible_pieces"))
+      layout.infeasible_pieces.push_back(
+          {p.at("piece").get<std::size_t>(), stretch_from_json(p.at("stretch")), p.value("reason", "")});
+  layout.piece_max_stretch = stretches_from_json(doc, "piece_max_stretch");
+  layout.verified = doc.value("verified", false);
+  if (doc.contains("verified_max_stretch"))
+    layout.verified_max_stretch = stretch_from_json(doc.at("verified_max_stretch"));
+  layout.verified_edge_mm = doc.value("verified_edge_mm", 0.0);
+  layout.piece_verified_stretch = stretches_from_json(doc, "piece_verified_stretch");
+  layout.restored_cuts = doc.value("restored_cuts", std::size_t{0});
+  layout.tortuosity = doc.value("tortuosity", 0.0);
+}
+
 }  // namespace
+
+std::vector<std::string> layout_refusals(const CutLayout& layout) {
+  std::vector<std::string> why;
+  const std::string limit = format_number(layout.max_stretch_limit, 6);
+  for (const InfeasiblePiece& p : layout.infeasible_pieces)
+    why.push_back("piece " + std::to_string(p.piece) + " " + p.reason + " (limit " + limit + ")");
+  if (!layout.feasible && why.empty()) why.push_back("the layout is marked infeasible");
+  if (!(layout.max_stretch <= layout.max_stretch_limit))
+    why.push_back("its recorded stretch " + format_number(layout.max_stretch, 6) + " is over its limit " + limit);
+  if (layout.verified && !(layout.verified_max_stretch <= layout.max_stretch_limit))
+    why.push_back("its verified stretch " + format_number(layout.verified_max_stretch, 6) + " is over its limit " +
+                  limit);
+  return why;
+}
+
+double cut_tortuosity(const std::vector<Cut>& cuts, double step_mm, double min_length_mm) {
+  double weighted = 0, weight = 0;
+  for (const Cut& cut : cuts) {
+    const std::vector<Eigen::Vector3d>& p = cut.points_mm;
+    double length = 0;
+    for (std::size_t i = 1; i < p.size(); ++i) length += (p[i] - p[i - 1]).norm();
+    if (length <= min_length_mm) continue;
+    // Walk the polyline, dropping a sample every step_mm of arc length, and the end.
+    double resampled = 0, next = step_mm, along = 0;
+    Eigen::Vector3d last = p.front();
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const double segment = (p[i] - p[i - 1]).norm();
+      while (segment > 0 && next <= along + segment) {
+        const Eigen::Vector3d at = p[i - 1] + (next - along) / segment * (p[i] - p[i - 1]);
+        resampled += (at - last).norm();
+        last = at;
+        next += step_mm;
+      }
+      along += segment;
+    }
+    resampled += (p.back() - last).norm();
+    if (resampled <= 0) continue;
+    weighted += length * (length / resampled);
+    weight += length;
+  }
+  return weight > 0 ? weighted / weight : 0.0;
+}
 
 MeshFingerprint mesh_fingerprint(const IndexedMesh& mesh_mm) {
   MeshFingerprint f;
@@ -128,12 +218,21 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
       {"pieces", layout.pieces},
       {"piece_of_face", layout.piece_of_face},
       {"initial_patches", layout.initial_patches},
-      {"max_stretch", layout.max_stretch},
+      {"max_stretch", stretch_json(layout.max_stretch)},
       {"max_stretch_limit", layout.max_stretch_limit},
       {"orientation_up",
        {layout.orientation_up.x(), layout.orientation_up.y(), layout.orientation_up.z()}},
-      {"face_max_stretch", layout.face_max_stretch},
+      {"face_max_stretch", stretches_json(layout.face_max_stretch)},
       {"piece_pull", layout.piece_pull},
+      {"feasible", layout.feasible},
+      {"infeasible_pieces", infeasible_json(layout.infeasible_pieces)},
+      {"piece_max_stretch", stretches_json(layout.piece_max_stretch)},
+      {"verified", layout.verified},
+      {"verified_max_stretch", stretch_json(layout.verified_max_stretch)},
+      {"verified_edge_mm", layout.verified_edge_mm},
+      {"piece_verified_stretch", stretches_json(layout.piece_verified_stretch)},
+      {"restored_cuts", layout.restored_cuts},
+      {"tortuosity", layout.tortuosity},
   };
   std::filesystem::path temporary = path;
   temporary += ".partial";
@@ -199,11 +298,11 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
     layout.pieces = doc.at("pieces").get<std::size_t>();
     layout.piece_of_face = doc.at("piece_of_face").get<std::vector<std::int32_t>>();
     layout.initial_patches = doc.at("initial_patches").get<std::size_t>();
-    layout.max_stretch = doc.at("max_stretch").get<double>();
+    layout.max_stretch = stretch_from_json(doc.at("max_stretch"));
     layout.max_stretch_limit = doc.at("max_stretch_limit").get<double>();
     const auto up = doc.at("orientation_up").get<std::array<double, 3>>();
     layout.orientation_up = Eigen::Vector3d(up[0], up[1], up[2]);
-    layout.face_max_stretch = doc.value("face_max_stretch", std::vector<double>{});
+    layout.face_max_stretch = stretches_from_json(doc, "face_max_stretch");
     layout.piece_pull = doc.value("piece_pull", std::vector<std::string>{});
     if (!layout.piece_pull.empty() && layout.piece_pull.size() != layout.pieces)
       throw InvalidMesh(src + ": piece_pull has " + std::to_string(layout.piece_pull.size()) +
@@ -212,6 +311,7 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
       if (pull != "standard" && pull != "gentle")
         throw InvalidMesh(src + ": piece_pull holds '" + pull +
                           "'; expected \"standard\" or \"gentle\"");
+    read_feasibility(doc, layout);
     if (!layout.piece_of_face.empty() && layout.piece_of_face.size() != layout.mesh.faces)
       throw InvalidMesh(src + ": piece_of_face has " + std::to_string(layout.piece_of_face.size()) +
                         " entries for a mesh of " + std::to_string(layout.mesh.faces) + " faces");

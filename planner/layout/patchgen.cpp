@@ -129,6 +129,8 @@ CutLayout patch_cut_layout(const IndexedMesh& mesh_mm, const PatchGenResult& res
   layout.max_stretch = result.removability.empty() ? 0 : result.worst_stretch;
   layout.max_stretch_limit = options.stretch_limit;
   if (!result.removability.empty()) layout.face_max_stretch = result.face_max_stretch;
+  layout.feasible = result.not_removable == 0 && layout.max_stretch <= layout.max_stretch_limit;
+  layout.tortuosity = cut_tortuosity(layout.cuts);
   return layout;
 }
 

@@ -1,6 +1,8 @@
 #include "mold/moldgen_command.h"
 
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/arguments.h"
@@ -17,7 +19,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: flexmold moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] "
     "[--gap-mm 0.3] [--cut-angle-deg 30] [--shaking-angle-deg 10] [--directions 1000] [--up X,Y,Z] "
-    "[--peg-spacing-mm 12] [--no-pegs] [--no-3mf]";
+    "[--peg-spacing-mm 12] [--no-pegs] [--no-3mf] [--accept-infeasible]";
 
 Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
   std::stringstream in(text);
@@ -28,13 +30,46 @@ Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
   return v;
 }
 
+// Issue 17: a layout that is not removable is refused (exit 3) unless --accept-infeasible; then
+// the refusals are printed and returned, to be recorded in flexmold.json.
+std::vector<std::string> check_removable(const CutLayout& layout, const std::string& layout_path, bool accept) {
+  const std::vector<std::string> why = layout_refusals(layout);
+  if (why.empty()) return why;
+  std::string text;
+  for (const std::string& w : why) text += (text.empty() ? "" : "; ") + w;
+  if (!accept)
+    throw NotRemovable(layout_path + ": the layout is not removable: " + text +
+                       "; run flexmold unfold again (more patches, a higher --max-stretch), or pass "
+                       "--accept-infeasible to build this mold anyway");
+  std::printf("warning: building a mold from a layout that is not removable (--accept-infeasible): %s\n",
+              text.c_str());
+  return why;
+}
+
+// Records in flexmold.json that the mold was built from a layout accepted as infeasible, and why.
+void record_accepted_infeasible(const std::filesystem::path& summary, const std::vector<std::string>& why) {
+  std::ifstream in(summary);
+  nlohmann::json doc = nlohmann::json::parse(in);
+  in.close();
+  doc["accepted_infeasible"] = true;
+  doc["infeasible_reasons"] = why;
+  std::filesystem::path temporary = summary;
+  temporary += ".partial";
+  {
+    std::ofstream out(temporary, std::ios::trunc);
+    out << doc.dump(1) << '\n';
+    if (!out) throw IoError(summary.string() + ": cannot write");
+  }
+  std::filesystem::rename(temporary, summary);
+}
+
 }  // namespace
 
 int run_moldgen_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--thickness-mm").option("--voxel-mm").option("--gap-mm").option("--cut-angle-deg");
   args.option("--shaking-angle-deg").option("--directions").option("--up").option("--peg-spacing-mm");
-  args.flag("--no-pegs").flag("--no-3mf");
+  args.flag("--no-pegs").flag("--no-3mf").flag("--accept-infeasible");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 2 || args.get("-o", "").empty()) throw UsageError(kUsage);
   const std::string layout_path = args.positionals()[0], mesh_path = args.positionals()[1];
@@ -55,6 +90,7 @@ int run_moldgen_command(int argc, char** argv, int first) {
                      args.get("--thickness-mm", ""));
 
   const CutLayout layout = read_cut_layout(layout_path);
+  const std::vector<std::string> accepted = check_removable(layout, layout_path, args.has("--accept-infeasible"));
   ReadMeshResult read = read_mesh(mesh_path);
   scale_in_place(read.mesh, layout.scale_to_mm);
   const MoldResult r = run_moldgen(read.mesh, layout, options);
@@ -80,6 +116,7 @@ int run_moldgen_command(int argc, char** argv, int first) {
   threemf.replace_extension(".3mf");
   if (!args.has("--no-3mf") && threemf != out) write_mesh(r.mold_mm, threemf);
   write_mold_summary(summarize_mold(r, options, out.filename().string()), mold_summary_path(out));
+  if (!accepted.empty()) record_accepted_infeasible(mold_summary_path(out), accepted);
   std::printf("cast volume: %.2f ml (cavity %.2f ml, mesh %.2f ml, pour channel %.2f ml, vents %.2f ml)\n",
               r.cast_volume_ml, r.cavity_volume_ml, r.mesh_volume_ml, r.pour_channel_volume_ml, r.vent_volume_ml);
   std::printf("wrote %s%s and %s\n", out.string().c_str(),

@@ -9,8 +9,10 @@
 #include <map>
 
 #include "cli/arguments.h"
+#include "check/mesh_check.h"
 #include "cli/check_command.h"
 #include "errors.h"
+#include "io/cut_layout.h"
 #include "io/mesh_reader.h"
 #include "layout/patchgen_command.h"
 #include "mold/moldgen_command.h"
@@ -19,7 +21,9 @@
 #include "plan/plan_summary.h"
 #include "plan/plan_stages.h"
 #include "recipe/recipe_command.h"
+#include "repair/repair_command.h"
 #include "support/supportgen_command.h"
+#include "unfold/feasibility_gate.h"
 #include "unfold/unfold_command.h"
 #include "units.h"
 
@@ -28,13 +32,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: flexmold plan MESH -o DIR [--units auto|m|cm|mm] [--size-mm L] [--patches N]\n"
-    "       [--max-stretch S] [--thickness-mm T] [--voxel-mm V] [--resin NAME] [--threads N] [--force]";
+    "       [--max-stretch S] [--thickness-mm T] [--voxel-mm V] [--resin NAME] [--threads N] [--force] [--repair]";
 
 using StageRunner = int (*)(int, char**, int);
 
 const std::map<std::string, StageRunner>& runners() {
   static const std::map<std::string, StageRunner> table = {
-      {"check", run_check_command},   {"patchgen", run_patchgen_command},     {"unfold", run_unfold_command},
+      {"check", run_check_command},   {"repair", run_repair_command},         {"patchgen", run_patchgen_command},     {"unfold", run_unfold_command},
       {"moldgen", run_moldgen_command}, {"supportgen", run_supportgen_command}, {"recipe", run_recipe_command}};
   return table;
 }
@@ -66,19 +70,36 @@ std::string number(double v) {
   return buf;
 }
 
+// A failed stage on stderr; a layout that is not removable is named piece by piece, with the
+// stretch and the limit, from the cut_layout.json the Unfolder wrote for the user to look at.
+void report_failed_stage(const PlanStage& stage, const std::filesystem::path& dir, int code) {
+  if (code == kExitNotRemovable && stage.name == "unfold") {
+    const std::filesystem::path layout_file = dir / "cut_layout.json";
+    std::string why = "the layout is not removable";
+    if (std::filesystem::exists(layout_file)) why = not_removable_message(read_cut_layout(layout_file));
+    std::fprintf(stderr,
+                 "flexmold plan: stage unfold: not removable (exit 3): %s; see %s. The mold was not built; "
+                 "use more patches (--patches) or a higher --max-stretch and run plan again\n",
+                 why.c_str(), layout_file.string().c_str());
+    return;
+  }
+  std::fprintf(stderr, "flexmold plan: stage %s failed (exit %d); fix the cause and run plan again to resume\n",
+               stage.name.c_str(), code);
+}
+
 }  // namespace
 
 int run_plan_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--units").option("--size-mm").option("--patches").option("--max-stretch")
-      .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force");
+      .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force").flag("--repair");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 1 || args.get("-o", "").empty())
     throw UsageError(std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +
                      (args.get("-o", "").empty() ? " and no -o DIR" : "") + "\n" + kUsage);
   validate_plan_options(args);
   // Paths are made absolute and normal once, so the stamps do not depend on how they were typed.
-  const std::filesystem::path mesh = std::filesystem::weakly_canonical(std::filesystem::absolute(args.positionals().front()));
+  std::filesystem::path mesh = std::filesystem::weakly_canonical(std::filesystem::absolute(args.positionals().front()));
   const std::filesystem::path dir = std::filesystem::weakly_canonical(std::filesystem::absolute(args.get("-o", "")));
   auto in_dir = [&](const char* name) { return (dir / name).string(); };
 
@@ -94,11 +115,23 @@ int run_plan_command(int argc, char** argv, int first) {
   prepare_job_folder(dir, args.has("--force"));
   const UnitConversion conversion = convert_to_mm_in_place(read.mesh, parse_length_unit(units), size_mm,
                                                            read.declared_units);
-  const std::string scale = number(conversion.scale_to_mm);
+  std::string scale = number(conversion.scale_to_mm);
   std::vector<std::string> unit_args = {"--units", std::string(unit_name(conversion.unit))};
   if (size_mm > 0) unit_args = {"--units", std::string(unit_name(conversion.unit)), "--size-mm", number(size_mm)};
 
   std::vector<PlanStage> stages;
+  // --repair: a mesh that fails the check is repaired first, into DIR/repaired.ply (mm), and every
+  // later stage reads that.
+  const bool repairing = args.has("--repair") && !run_mesh_check(read.mesh).valid();
+  if (repairing) {
+    PlanStage s{"repair", {mesh.string(), "-o", in_dir("repaired.ply"), "--report", in_dir("repair.json")}, {mesh},
+                {in_dir("repaired.ply"), in_dir("repair.json")}};
+    s.arguments.insert(s.arguments.end(), unit_args.begin(), unit_args.end());
+    stages.push_back(s);
+    mesh = in_dir("repaired.ply");
+    unit_args = {"--units", "mm"};
+    scale = "1";
+  }
   {
     PlanStage s{"check", {mesh.string(), "-o", in_dir("check.json")}, {mesh}, {in_dir("check.json")}};
     s.arguments.insert(s.arguments.end(), unit_args.begin(), unit_args.end());
@@ -158,8 +191,10 @@ int run_plan_command(int argc, char** argv, int first) {
     const auto t0 = std::chrono::steady_clock::now();
     const int code = run_stage(stage);
     if (code != kExitOk) {
-      std::fprintf(stderr, "flexmold plan: stage %s failed (exit %d); fix the cause and run plan again to resume\n",
-                   stage.name.c_str(), code);
+      if (stage.name == "check" && code == kExitInvalidMesh)
+        std::fprintf(stderr, "flexmold plan: the mesh fails the check; repair it with\n  flexmold repair %s -o repaired.ply "
+                             "--units %s\nor run plan again with --repair\n", args.positionals().front().c_str(), units.c_str());
+      report_failed_stage(stage, dir, code);
       return code;
     }
     stamp_stage(stage, dir, fingerprint);
@@ -168,6 +203,7 @@ int run_plan_command(int argc, char** argv, int first) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     progress(i + 1, total, stage.name, took);
   }
+  if (repairing) read.mesh = read_mesh(mesh).mesh;  // the repaired mesh, already in mm
   write_plan_report(dir, read.mesh, mesh.string());
   char took[64];
   std::snprintf(took, sizeof took, "wrote report.html (%.1f s in all)",

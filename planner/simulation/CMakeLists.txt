@@ -8,6 +8,7 @@ add_library(flexcast_simulation STATIC
     shell_operators.cpp
     geodesic_heat.cpp
     principal_stretch.cpp
+    labelled_remesh.cpp
     extraction_simulation.cpp)
-target_link_libraries(flexcast_simulation PUBLIC flexcast_planner Eigen3::Eigen PRIVATE embree TBB::tbb)
+target_link_libraries(flexcast_simulation PUBLIC flexcast_planner Eigen3::Eigen PRIVATE embree TBB::tbb OpenMeshCore)
 set_property(GLOBAL APPEND PROPERTY FLEXMOLD_STAGE_LIBRARIES flexcast_simulation)

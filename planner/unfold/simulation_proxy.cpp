@@ -81,6 +81,41 @@ std::unordered_map<std::uint32_t, std::uint32_t> merged_into(const std::vector<s
 
 }  // namespace
 
+std::optional<std::vector<std::uint32_t>> match_polylines(const IndexedMesh& full_mesh, const CutGraph& full_graph,
+                                                          const std::function<std::int64_t(std::uint32_t)>& full_end,
+                                                          const IndexedMesh& other_mesh, const CutGraph& other_graph,
+                                                          const std::function<std::int64_t(std::uint32_t)>& other_end,
+                                                          std::vector<bool>& taken, std::string& why_not) {
+  // Match by key; several polylines with one key (loops of one patch pair) go to the nearest.
+  std::multimap<PolylineKey, std::uint32_t> full_by_key;
+  for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k)
+    full_by_key.emplace(key_of(full_graph.polylines[k], full_end), k);
+  taken.assign(full_graph.polylines.size(), false);
+  std::vector<std::uint32_t> full_polyline;
+  for (const CutPolyline& line : other_graph.polylines) {
+    const Eigen::Vector3d at = midpoint(other_mesh, line.vertices);
+    const auto [first, last] = full_by_key.equal_range(key_of(line, other_end));
+    std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
+    double best_d = std::numeric_limits<double>::infinity();
+    for (auto it = first; it != last; ++it) {
+      if (taken[it->second]) continue;
+      const double d = (midpoint(full_mesh, full_graph.polylines[it->second].vertices) - at).squaredNorm();
+      if (d < best_d) {
+        best_d = d;
+        best = it->second;
+      }
+    }
+    if (best == std::numeric_limits<std::uint32_t>::max()) {
+      why_not = "a cut between patches " + std::to_string(line.patches[0]) + " and " + std::to_string(line.patches[1]) +
+                " has no counterpart";
+      return std::nullopt;
+    }
+    taken[best] = true;
+    full_polyline.push_back(best);
+  }
+  return full_polyline;
+}
+
 std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const std::vector<std::int32_t>& patch_of_face,
                                                      const CutGraph& full_graph, std::size_t target_faces,
@@ -101,38 +136,20 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
     return std::nullopt;
   }
   proxy.graph = build_cut_graph(proxy.mesh, proxy.patch_of_face);
-  // Match by key; several polylines with one key (loops of one patch pair) go to the nearest.
   const std::unordered_map<std::uint32_t, std::uint32_t> into = merged_into(coarse.merged_junctions);
   const auto full_end = [&](std::uint32_t v) -> std::int64_t {
     const auto it = into.find(v);
     return it == into.end() ? v : it->second;
   };
   const auto proxy_end = [&](std::uint32_t v) -> std::int64_t { return proxy.source_vertex[v]; };
-  std::multimap<PolylineKey, std::uint32_t> full_by_key;
-  for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k)
-    full_by_key.emplace(key_of(full_graph.polylines[k], full_end), k);
-  std::vector<bool> taken(full_graph.polylines.size(), false);
-  for (const CutPolyline& line : proxy.graph.polylines) {
-    const Eigen::Vector3d at = midpoint(proxy.mesh, line.vertices);
-    const auto [first, last] = full_by_key.equal_range(key_of(line, proxy_end));
-    std::uint32_t best = std::numeric_limits<std::uint32_t>::max();
-    double best_d = std::numeric_limits<double>::infinity();
-    for (auto it = first; it != last; ++it) {
-      if (taken[it->second]) continue;
-      const double d = (midpoint(mesh_mm, full_graph.polylines[it->second].vertices) - at).squaredNorm();
-      if (d < best_d) {
-        best_d = d;
-        best = it->second;
-      }
-    }
-    if (best == std::numeric_limits<std::uint32_t>::max()) {
-      why_not = "a cut between patches " + std::to_string(line.patches[0]) + " and " + std::to_string(line.patches[1]) +
-                " of the decimated layout has no counterpart";
-      return std::nullopt;
-    }
-    taken[best] = true;
-    proxy.full_polyline.push_back(best);
+  std::vector<bool> taken;
+  std::optional<std::vector<std::uint32_t>> matched =
+      match_polylines(mesh_mm, full_graph, full_end, proxy.mesh, proxy.graph, proxy_end, taken, why_not);
+  if (!matched) {
+    why_not += " in the decimated layout";
+    return std::nullopt;
   }
+  proxy.full_polyline = std::move(*matched);
   // A full polyline left without a counterpart must be one whose two junctions merged.
   for (std::uint32_t k = 0; k < full_graph.polylines.size(); ++k) {
     if (taken[k]) continue;
@@ -169,6 +186,7 @@ UnfoldResult lift_to_full_layout(const SimulationProxy& proxy, const CutGraph& f
   full.kept_polylines.clear();
   full.total_cut_length_mm = 0;
   for (std::uint32_t k : proxy_result.kept_polylines) full.kept_polylines.push_back(proxy.full_polyline[k]);
+  for (UnfoldRemoval& removal : full.removals) removal.polyline = proxy.full_polyline[removal.polyline];
   // A polyline the copy merged to a point stays a cut exactly when it separates two pieces.
   std::map<std::int32_t, std::int32_t> piece_of_patch;
   for (std::size_t f = 0; f < proxy.patch_of_face.size(); ++f)

@@ -15,6 +15,7 @@
 //        └──── lift: kept cuts, piece of every face, stretch of the nearest proxy face ◄── Unfolder
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,6 +50,17 @@ std::optional<SimulationProxy> make_simulation_proxy(const IndexedMesh& mesh_mm,
                                                      const CutGraph& full_graph, std::size_t target_faces,
                                                      std::string& why_not, double min_edge_mm = 0,
                                                      bool merge_junctions = false);
+
+/// The polyline of `full_graph` (on `full_mesh`) that every polyline of `other_graph` (another
+/// discretisation of the same layout, on `other_mesh`) is: the one with the same two patches and
+/// the same junction ends (`full_end` and `other_end` give the full-mesh junction of an end
+/// vertex), several with one key going to the nearest midpoint. `taken` gets one flag per full
+/// polyline, set when matched. Nothing, with the reason in `why_not`, if one has no counterpart.
+std::optional<std::vector<std::uint32_t>> match_polylines(const IndexedMesh& full_mesh, const CutGraph& full_graph,
+                                                          const std::function<std::int64_t(std::uint32_t)>& full_end,
+                                                          const IndexedMesh& other_mesh, const CutGraph& other_graph,
+                                                          const std::function<std::int64_t(std::uint32_t)>& other_end,
+                                                          std::vector<bool>& taken, std::string& why_not);
 
 /// Re-expresses an Unfolder result computed on `proxy` for the full layout: kept polylines and
 /// cut lengths in the full graph, piece and stretch of every full face. History lengths stay

@@ -15,7 +15,10 @@
 #include "io/cut_layout.h"
 #include "layout/patch_ply.h"
 #include "render/ray_cast_renderer.h"
+#include "text_format.h"
+#include "unfold/feasibility_gate.h"
 #include "unfold/history_plot.h"
+#include "unfold/layout_verification.h"
 #include "unfold/simulation_resolution.h"
 #include "unfold/unfolder.h"
 
@@ -37,7 +40,7 @@ constexpr const char* kUsage =
     "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
     "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-edge-mm L] [--mesh MESH]\n"
     "       [--scale-to-mm K] [--history FILE.csv] [--plot FILE.png] [--png layout.png]\n"
-    "       [--stretch-png stretch.png] [--no-gentle-pull] [--json] [--quiet]";
+    "       [--stretch-png stretch.png] [--verify-edge-mm V] [--no-gentle-pull] [--json] [--quiet]";
 
 /// A one-line progress bar on stderr; on a terminal it redraws in place.
 // The unfold progress on stderr: redrawn in place on a terminal (at most 10 times a second), and
@@ -82,6 +85,7 @@ struct UnfoldCommandOptions {
   ExtractionOptions extraction;  // the simulation of each piece
   double sim_edge_mm = 0;        // the simulated copy's edge length, mm (0: the full mesh)
   double scale_to_mm = 1;        // file units to mm, recorded for MoldGen
+  double verify_edge_mm = VerificationOptions{}.edge_mm;  // the verification remesh (0: none)
 };
 
 UnfoldCommandOptions parse_unfold_options(const Arguments& args) {
@@ -109,6 +113,9 @@ UnfoldCommandOptions parse_unfold_options(const Arguments& args) {
   o.sim_edge_mm = args.number("--sim-edge-mm", kDefaultSimulationEdgeMm);
   if (!(o.sim_edge_mm >= 0))
     throw UsageError("--sim-edge-mm must be >= 0 (0: simulate the full mesh)");
+  o.verify_edge_mm = args.number("--verify-edge-mm", o.verify_edge_mm);
+  if (!(o.verify_edge_mm >= 0))
+    throw UsageError("--verify-edge-mm must be >= 0 (0: no verification on another discretisation)");
   o.scale_to_mm = args.number("--scale-to-mm", 1.0);
   if (!(o.scale_to_mm > 0)) throw UsageError("--scale-to-mm must be positive");
   return o;
@@ -141,7 +148,62 @@ CutLayout make_cut_layout(const std::string& mesh_file, double scale_to_mm, cons
   layout.max_stretch_limit = max_stretch;
   layout.face_max_stretch = r.face_max_stretch;
   for (bool gentle : r.piece_gentle) layout.piece_pull.push_back(gentle ? "gentle" : "standard");
+  layout.piece_max_stretch = r.piece_max_stretch;
+  layout.tortuosity = cut_tortuosity(layout.cuts);
   return layout;
+}
+
+// Verifies the optimised layout on an isotropic remesh (layout_verification.h) when it is within
+// the limit as optimised (a piece over it already fails the gate) and asked to; `r` becomes the
+// verified layout, with any cuts restored.
+VerificationResult verify_layout(const PatchPly& patches, const CutGraph& graph, UnfoldResult& r,
+                                 const UnfoldCommandOptions& o, bool gentle_pull, bool quiet) {
+  VerificationResult v;
+  const bool within = std::all_of(r.piece_max_stretch.begin(), r.piece_max_stretch.end(),
+                                  [&](double s) { return s <= o.unfold.max_stretch; });
+  if (!(o.verify_edge_mm > 0) || !within) return v;
+  if (!quiet)
+    std::fprintf(stderr, "unfold: verifying %zu %s on a %.3g mm remesh of the cast\n", r.pieces,
+                 r.pieces == 1 ? "piece" : "pieces", o.verify_edge_mm);
+  VerificationOptions vo;
+  vo.edge_mm = o.verify_edge_mm;
+  vo.max_stretch = o.unfold.max_stretch;
+  vo.threads = o.unfold.threads;
+  vo.gentle_pull = gentle_pull;
+  v = verify_on_remesh(patches.mesh, patches.patch_of_face, graph, r, o.extraction, vo);
+  r = v.layout;
+  return v;
+}
+
+// The verification's numbers in the layout.
+void record_verification(CutLayout& layout, const VerificationResult& v, double verify_edge_mm) {
+  layout.verified = v.verified;
+  layout.verified_edge_mm = v.verified ? verify_edge_mm : 0;
+  layout.verified_max_stretch = v.verified ? v.max_stretch : 0;
+  layout.piece_verified_stretch = v.piece_stretch;
+  layout.restored_cuts = v.restored_cuts;
+}
+
+// The gate: the pieces over the limit, from the verification when it ran, else as optimised. A
+// verification that was asked for and could not be made leaves the layout unproven: not feasible.
+void mark_feasibility(CutLayout& layout, double sim_edge_mm, const VerificationResult& v,
+                      double verify_edge_mm) {
+  const std::string optimised_on =
+      sim_edge_mm > 0 ? "on the " + format_number(sim_edge_mm) + " mm copy it was optimised on"
+                      : "on the mesh it was optimised on";
+  if (layout.verified)
+    layout.infeasible_pieces = find_infeasible_pieces(
+        layout.piece_verified_stretch, layout.max_stretch_limit,
+        "when verified on a " + format_number(layout.verified_edge_mm) + " mm remesh");
+  else
+    layout.infeasible_pieces =
+        find_infeasible_pieces(layout.piece_max_stretch, layout.max_stretch_limit, optimised_on);
+  if (verify_edge_mm > 0 && !layout.verified && layout.infeasible_pieces.empty())
+    for (std::size_t p = 0; p < layout.pieces; ++p)
+      layout.infeasible_pieces.push_back(
+          {p, layout.piece_max_stretch[p],
+           "is unproven: " + (v.notes.empty() ? std::string("not verified") : v.notes.back())});
+  layout.feasible = layout.infeasible_pieces.empty();
 }
 
 // Where the history of the optimisation went (CSV and plot).
@@ -203,7 +265,15 @@ void print_result(const Arguments& args, const std::filesystem::path& input,
                                 {"simulated_edge_mm", run.edge_mm},
                                 {"simulated_junction_merges", run.merged_junctions},
                                 {"seconds", seconds},
-                                {"warnings", r.warnings}}
+                                {"warnings", r.warnings},
+                                {"feasible", layout.feasible},
+                                {"verified", layout.verified},
+                                {"verified_max_stretch", layout.verified_max_stretch},
+                                {"verified_edge_mm", layout.verified_edge_mm},
+                                {"restored_cuts", layout.restored_cuts},
+                                {"piece_max_stretch", layout.piece_max_stretch},
+                                {"piece_verified_stretch", layout.piece_verified_stretch},
+                                {"tortuosity", layout.tortuosity}}
                      .dump(2)
               << '\n';
   } else {
@@ -230,6 +300,12 @@ void print_result(const Arguments& args, const std::filesystem::path& input,
           "simulated the mold on a copy decimated to %.3g mm edges, %zu faces (the layout has "
           "%zu)%s\n",
           run.edge_mm, run.simulated_faces, patches.mesh.triangles.size(), merged.c_str());
+    if (layout.verified)
+      std::printf(
+          "verified on a %.3g mm remesh (a fresh cast, each piece with its pull): max stretch %.4f "
+          "(optimised %.4f), %zu cuts restored; cut tortuosity %.3f\n",
+          layout.verified_edge_mm, layout.verified_max_stretch, layout.max_stretch,
+          layout.restored_cuts, layout.tortuosity);
     std::printf("wrote %s, %s, %s\n", output.string().c_str(), files.csv.string().c_str(),
                 files.plot.string().c_str());
   }
@@ -252,6 +328,7 @@ int run_unfold_command(int argc, char** argv, int first) {
       .option("--plot")
       .option("--png")
       .option("--stretch-png")
+      .option("--verify-edge-mm")
       .flag("--json")
       .flag("--quiet")
       .flag("--no-gentle-pull");
@@ -275,12 +352,18 @@ int run_unfold_command(int argc, char** argv, int first) {
   UnfoldResult& r = run.result;
   const std::vector<std::string>& notes = run.notes;
   r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
+  const VerificationResult verification =
+      verify_layout(patches, graph, r, options, !args.has("--no-gentle-pull"),
+                    args.has("--quiet") || args.has("--json"));
+  r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   bar.finish();
 
-  const CutLayout layout = make_cut_layout(args.get("--mesh", input.string()), options.scale_to_mm,
-                                           patches, graph, r, options.unfold.max_stretch);
+  CutLayout layout = make_cut_layout(args.get("--mesh", input.string()), options.scale_to_mm, patches,
+                                     graph, r, options.unfold.max_stretch);
+  record_verification(layout, verification, options.verify_edge_mm);
+  mark_feasibility(layout, run.edge_mm, verification, options.verify_edge_mm);
   write_cut_layout(layout, output);
   const HistoryFiles files =
       write_history_and_pictures(args, output, patches, graph, r, options.unfold.max_stretch);
@@ -288,6 +371,13 @@ int run_unfold_command(int argc, char** argv, int first) {
     std::fprintf(stderr, "flexmold unfold: warning: %s\n", w.c_str());
   print_result(args, input, output, patches, graph, layout, run, options.unfold.max_stretch,
                seconds, files);
+  if (!layout.feasible) {
+    std::fprintf(stderr,
+                 "flexmold unfold: not removable: %s; %s is written marked \"feasible\": false for "
+                 "you to look at (more patches, or a higher --max-stretch for a softer mold)\n",
+                 not_removable_message(layout).c_str(), output.string().c_str());
+    return kExitNotRemovable;
+  }
   return kExitOk;
 }
 

@@ -260,6 +260,7 @@ class Unfolder {
     const Entry& entry = entries_[c];
     const std::uint32_t a = find(polyline_patches_[c][0]), b = find(polyline_patches_[c][1]);
     const std::uint32_t root = std::min(a, b);
+    result_.removals.push_back({c, a != b, {piece_stretch_[a], piece_stretch_[b]}, {piece_gentle_[a], piece_gentle_[b]}});
     if (a != b) {
       const std::uint32_t other = std::max(a, b);
       parent_[other] = root;
@@ -328,8 +329,12 @@ class Unfolder {
     }
     result_.pieces = static_cast<std::size_t>(pieces);
     result_.piece_gentle.assign(result_.pieces, false);
+    result_.piece_max_stretch.assign(result_.pieces, 1.0);
     for (std::uint32_t p = 0; p < parent_.size(); ++p)
-      if (find(p) == p) result_.piece_gentle[static_cast<std::size_t>(piece_of_root[p])] = piece_gentle_[p];
+      if (find(p) == p) {
+        result_.piece_gentle[static_cast<std::size_t>(piece_of_root[p])] = piece_gentle_[p];
+        result_.piece_max_stretch[static_cast<std::size_t>(piece_of_root[p])] = piece_stretch_[p];
+      }
     for (std::uint32_t d = 0; d < active_.size(); ++d)
       if (active_[d]) result_.kept_polylines.push_back(d);
     const UnfoldStep last = snapshot();

@@ -22,6 +22,7 @@
 // twice the steps: what a technician does when the mold resists) before giving the merge up.
 // Closing a cut inside one piece gets no second try: it only shortens the cut.
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -81,6 +82,15 @@ struct UnfoldStep {
   std::size_t evaluations = 0;       ///< simulations run up to this step
 };
 
+/// One removal of the greedy loop, with what it replaced, so that it can be undone (the
+/// verification restores the cuts of a piece that fails, most recent removal first).
+struct UnfoldRemoval {
+  std::uint32_t polyline = 0;                  ///< the polyline removed (index into the graph)
+  bool merge = false;                          ///< it joined two pieces (else it closed a cut in one)
+  std::array<double, 2> stretch_before{1, 1};  ///< stretch of the piece(s) on its two sides before (+inf: stuck)
+  std::array<bool, 2> gentle_before{false, false};  ///< their pulls before: the gentle one
+};
+
 /// The optimised layout and the statistics of the run.
 struct UnfoldResult {
   std::vector<std::uint32_t> kept_polylines;  ///< indices into CutGraph::polylines still cut
@@ -100,6 +110,8 @@ struct UnfoldResult {
   std::vector<bool> piece_gentle;             ///< per final piece: freed by the gentle pull
   std::vector<UnfoldStep> history;            ///< one record per step, starting with the initial layout
   std::vector<std::string> warnings;          ///< e.g. nothing could be removed
+  std::vector<double> piece_max_stretch;      ///< per final piece: its stretch (+inf: it stays on the cast)
+  std::vector<UnfoldRemoval> removals;        ///< the removals in the order they were made
 };
 
 /// Runs the greedy optimisation on `graph` (built from `patch_of_face` on `mesh_mm`).

@@ -6,7 +6,9 @@
 # in ../shared/meshes (skipped if absent).
 # FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles
 # (patchgen's time is printed apart). UNFOLD_ARGS adds options to every unfold run, e.g.
-# "--sim-edge-mm 0" to simulate every mesh at its own resolution.
+# "--sim-edge-mm 0" to simulate every mesh at its own resolution. A third line per mesh gives the
+# gate and the verification on a 2 mm remesh (issue 17): feasible, verified and optimised stretch,
+# cuts restored, cut tortuosity; a layout that is not removable (exit 3) is still measured.
 #   bench/planner/unfold/unfold_bench.sh [BUILD_DIR] [MESH ...]
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
@@ -31,10 +33,12 @@ for mesh in "${meshes[@]}"; do
   "$build/planner/flexmold" patchgen "$mesh" --units auto --size-mm 120 -o "$work/p.ply" > /dev/null 2>&1 || {
     echo "$name: patchgen failed"; continue; }
   patchgen_s=$(python3 -c "print($EPOCHREALTIME - $patchgen_start)")
+  rc=0
   /usr/bin/time -f "%e %M" -o "$work/time" timeout "${UNFOLD_TIMEOUT_S:-1200}" \
     "$build/planner/flexmold" unfold "$work/p.ply" -o "$work/c.json" --json ${UNFOLD_ARGS:-} \
-    > "$work/u.json" 2> /dev/null || {
-    echo "$name: unfold failed or timed out"; continue; }
+    > "$work/u.json" 2> /dev/null || rc=$?
+  # Exit 3 (not removable) still writes the layout and its numbers (issue 17).
+  if ((rc != 0 && rc != 3)); then echo "$name: unfold failed or timed out (exit $rc)"; continue; fi
   read -r wall rss < "$work/time"
   python3 - "$work/u.json" "$name" "$wall" "$rss" "$(grep -c '^3 ' "$work/p.ply")" <<'PY'
 import json, sys
@@ -45,4 +49,6 @@ print("%-22s %8s %7d %6d %9.3f %8.3f %6d %6d %7d %8.1f %8.0f" % (
 PY
   printf "%-22s patchgen %.1f s; simulated %s\n" "" "$patchgen_s" \
     "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces, %s junction pairs merged; %s evaluations on every copy; gentle pull %s tries, %s rescues, pieces %s" % (u.get("simulated_faces", "all"), u.get("simulated_junction_merges"), u.get("evaluations_all_copies"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull")))' "$work/u.json")"
+  printf "%-22s %s\n" "" \
+    "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("feasible %s; verified %s at %s mm: stretch %s (optimised %s), %s cuts restored; tortuosity %.3f" % (u.get("feasible"), u.get("verified"), u.get("verified_edge_mm"), u.get("verified_max_stretch"), u.get("max_stretch"), u.get("restored_cuts"), u.get("tortuosity", 0)))' "$work/u.json")"
 done

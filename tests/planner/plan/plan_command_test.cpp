@@ -51,7 +51,14 @@ TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
     EXPECT_TRUE(recipe.contains(key)) << key;
   // A ball of radius 30 mm, as the planner measured it (polygonal, slightly under 4/3 pi r^3).
   EXPECT_NEAR(recipe["cavity_volume_ml"].get<double>(), 4.0 / 3.0 * 3.14159265 * 27.0, 0.1 * 113.1);
+  // Issue 17: the layout went on verified on another discretisation, and feasible.
+  const nlohmann::json layout = nlohmann::json::parse(slurp(job / "cut_layout.json"));
+  EXPECT_TRUE(layout.at("verified").get<bool>());
+  EXPECT_TRUE(layout.at("feasible").get<bool>());
+  EXPECT_LE(layout.at("verified_max_stretch").get<double>(), layout.at("max_stretch_limit").get<double>());
+  EXPECT_EQ(layout.at("verified_edge_mm").get<double>(), 2.0);
   const std::string report = slurp(job / "report.html");
+  EXPECT_THAT(report, HasSubstr("Maximum stretch verified on a 2.0 mm remesh"));
   for (const char* section : {"1. Input mesh", "2. Cut layout", "3. Mold", "4. Support", "5. Casting recipe"})
     EXPECT_THAT(report, HasSubstr(section));
 
@@ -161,6 +168,31 @@ TEST_F(PlanCommandTest, StopsWhenTheMetreDefaultGivesAnUnlikelySize) {
   EXPECT_THAT(run.err, HasSubstr("--units mm"));
   EXPECT_THAT(run.err, HasSubstr("flexmold plan " + mesh.string() + " -o " + (dir_ / "job").string() + " --units mm"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "job"));
+}
+
+// Issue 17: a layout that is not removable stops the plan at the unfold stage with exit 3, a
+// message naming the piece, its stretch and the limit, and no mold; the stage is not stamped,
+// so the next run resumes at it.
+TEST_F(PlanCommandTest, ALayoutOverTheLimitStopsThePlanAtUnfoldWithExitThree) {
+  const auto mesh = dir_ / "ball.obj";
+  write_mesh(testing::make_icosphere(30, 2), mesh);
+  const auto job = dir_ / "job";
+  const std::string args = "plan " + mesh.string() + " --units mm -o " + job.string() + " --max-stretch 1.0001";
+  const testing::ToolRun run = flexmold(args);
+  EXPECT_EQ(run.exit_code, 3) << run.out << run.err;
+  EXPECT_THAT(run.err, ::testing::ContainsRegex("stage unfold: not removable \\(exit 3\\): piece 0 "
+                                                "(stretches to [0-9.]+|does not come off the cast)"));
+  EXPECT_THAT(run.err, HasSubstr("(limit 1.0001)"));
+  const nlohmann::json layout = nlohmann::json::parse(slurp(job / "cut_layout.json"));
+  EXPECT_FALSE(layout.at("feasible").get<bool>());
+  EXPECT_FALSE(layout.at("infeasible_pieces").empty());
+  EXPECT_FALSE(std::filesystem::exists(job / "flexmold.stl"));
+  EXPECT_TRUE(std::filesystem::exists(job / ".stamps" / "patchgen"));
+  EXPECT_FALSE(std::filesystem::exists(job / ".stamps" / "unfold"));
+  const testing::ToolRun again = flexmold(args);
+  EXPECT_EQ(again.exit_code, 3);
+  EXPECT_THAT(again.out, HasSubstr("patchgen   up to date"));
+  EXPECT_THAT(again.out, HasSubstr("unfold     running"));
 }
 
 TEST_F(PlanCommandTest, InvalidMeshStopsAtTheCheck) {

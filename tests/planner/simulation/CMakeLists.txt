@@ -7,4 +7,5 @@ flexcast_gtest(simulation_tests
     mold_piece_test.cpp
     extraction_simulation_test.cpp
     ldlt3_solver_test.cpp
+    labelled_remesh_test.cpp
   LIBS flexcast_simulation TBB::tbb)

@@ -199,7 +199,7 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
                   dir / "patches.ply");
   const testing::ToolRun run = testing::run_flexmold(
       "unfold " + (dir / "patches.ply").string() + " -o " + (dir / "cut_layout.json").string() +
-          " --sim-edge-mm 6 --json",
+          " --sim-edge-mm 6 --json --verify-edge-mm 0",  // the copy is tested here, not the verification
       dir);
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json summary = nlohmann::json::parse(run.out);
@@ -222,16 +222,16 @@ TEST(SimulationProxy, UnfoldCommandSimulatesTheProxyAndWritesTheFullLayout) {
                 .exit_code,
             1);
   // Below any real stretch every patch and merge fails for good: each gets the gentle try,
-  // unless --no-gentle-pull.
+  // unless --no-gentle-pull (and the layout is not removable: exit 3, issue 17).
   const std::string too_low =
       "unfold " + (dir / "patches.ply").string() + " -o " + (dir / "y.json").string() +
       " --sim-edge-mm 6 --json --max-stretch 1.0001";
   const testing::ToolRun both_pulls = testing::run_flexmold(too_low, dir);
-  ASSERT_EQ(both_pulls.exit_code, 0) << both_pulls.err;
+  ASSERT_EQ(both_pulls.exit_code, 3) << both_pulls.err;
   // At least the 8 initial patches.
   EXPECT_GE(nlohmann::json::parse(both_pulls.out)["gentle_evaluations"].get<std::size_t>(), 8u);
   const testing::ToolRun standard_only = testing::run_flexmold(too_low + " --no-gentle-pull", dir);
-  ASSERT_EQ(standard_only.exit_code, 0) << standard_only.err;
+  ASSERT_EQ(standard_only.exit_code, 3) << standard_only.err;
   EXPECT_EQ(nlohmann::json::parse(standard_only.out)["gentle_evaluations"].get<std::size_t>(), 0u);
 }
 

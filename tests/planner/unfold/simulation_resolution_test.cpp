@@ -101,7 +101,8 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
 }
 
 // PatchGen's layout of the 1,000-face knight at 120 mm, unfolded with `unfold_args`, in a fresh
-// temporary folder.
+// temporary folder. The tests of the copy's choice pass --verify-edge-mm 0: the verification that
+// follows it (layout_verification_test.cpp) may restore cuts and change the pieces.
 struct KnightRun {
   std::string patches, layout;  // p.ply and c.json in the folder
   testing::ToolRun run;
@@ -124,7 +125,7 @@ TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFine
   // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 10 iterations
   // per step, two of its patches stretch past 1.5 and stay apart; at 2 mm (998 faces) the result
   // is within the limit.
-  const KnightRun k = unfold_knight("flexcast_resolution_cli", "--pd-iterations 10 --json");
+  const KnightRun k = unfold_knight("flexcast_resolution_cli", "--pd-iterations 10 --json --verify-edge-mm 0");
   ASSERT_EQ(k.run.exit_code, 0) << k.run.err;
   const nlohmann::json summary = nlohmann::json::parse(k.run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
@@ -142,7 +143,7 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   // that merges its one pair of junctions closer than 4 mm is tried too, and the one with fewer
   // pieces is kept. (Which one wins moves with the last digits of the input: the stretch of an
   // evaluation is a maximum over every triangle and step.)
-  const KnightRun k = unfold_knight("flexcast_resolution_merge", "--pd-iterations 15 --json");
+  const KnightRun k = unfold_knight("flexcast_resolution_merge", "--pd-iterations 15 --json --verify-edge-mm 0");
   ASSERT_EQ(k.run.exit_code, 0) << k.run.err;
   const nlohmann::json summary = nlohmann::json::parse(k.run.out);
   EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 4.0);
