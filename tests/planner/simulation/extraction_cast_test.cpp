@@ -2,22 +2,35 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
 
 TEST(SimulationExtractionCast, SignedDistanceOfASphere) {
-  const ExtractionCast cast(testing::make_icosphere(50.0, 3));
+  const IndexedMesh sphere = testing::make_icosphere(50.0, 3);
+  // The polygon lies between the sphere and the sphere shrunk by its largest sagitta; each face
+  // is at most (radius − distance of its plane from the centre) inside: 0.23 mm here, where the
+  // test allowed 0.8 mm before.
+  double sagitta = 0;
+  for (const auto& t : sphere.triangles) {
+    const Eigen::Vector3d& a = sphere.positions[t[0]];
+    const Eigen::Vector3d n = (sphere.positions[t[1]] - a).cross(sphere.positions[t[2]] - a).normalized();
+    sagitta = std::max(sagitta, 50.0 - std::abs(n.dot(a)));
+  }
+  ASSERT_LT(sagitta, 0.25);
+  const ExtractionCast cast(sphere);
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(10, 20, 5),
                                    Eigen::Vector3d(70, 0, 0), Eigen::Vector3d(-30, 60, 40)}) {
     const double exact = p.norm() - 50.0;
-    EXPECT_NEAR(cast.closest_point(p).signed_distance_mm, exact, 0.8) << p.transpose();
+    EXPECT_NEAR(cast.closest_point(p).signed_distance_mm, exact, sagitta + 1e-9) << p.transpose();
     EXPECT_NEAR(cast.grid_signed_distance_mm(p), exact, cast.grid_cell_mm()) << p.transpose();
   }
   const CastSurfacePoint c = cast.closest_point(Eigen::Vector3d(0, 0, 80));
   EXPECT_GT(c.normal.z(), 0.99);
-  EXPECT_NEAR(c.point.norm(), 50.0, 0.8);
+  EXPECT_NEAR(c.point.norm(), 50.0, sagitta + 1e-9);
   EXPECT_GT(cast.grid_distance_gradient(Eigen::Vector3d(60, 0, 0)).x(), 0.9);
 }
 

@@ -1,6 +1,9 @@
 #include "simulation/extraction_simulation.h"
 
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
 #include <tbb/task_arena.h>
 
 #include "errors.h"
@@ -55,7 +58,10 @@ TEST(SimulationExtraction, UncutDeepCupMustStretchItsRimOverTheEquator) {
   const MoldPiece cup = make_mold_piece(sphere_mesh(), deep_cup_faces());
   const ExtractionResult r = simulate_extraction(sphere_cast(), cup.mesh);
   EXPECT_EQ(r.status, ExtractionStatus::kExtracted);
-  EXPECT_GT(r.max_principal_stretch, 1.12);
+  // At least the stated bound (1% below it for the polygonal rim), and no more than a cup whose
+  // rim passes the equator needs (a wrong pull or a stuck vertex overstretches).
+  EXPECT_GT(r.max_principal_stretch, 0.99 / std::cos(30 * std::numbers::pi / 180));
+  EXPECT_LT(r.max_principal_stretch, 1.3);
 }
 
 TEST(SimulationExtraction, SphereLikeCupOpenedByOneShortCutComesOffWithLowStretch) {
