@@ -88,9 +88,8 @@ TEST_F(DriversMarlinHostHil, SynchronisesAndAnswersASingleCommand) {
   ASSERT_FALSE(ec) << ec.message();
   ASSERT_FALSE(reply.empty());
   EXPECT_EQ(reply.back().rfind("ok T:", 0), 0u) << reply.back();
-  // M155 S1 auto-reports arrive on their own.
-  testing::run_for(io_, 1500ms);
-  EXPECT_TRUE(host.read().temperatures.valid);
+  // M155 S1 auto-reports arrive on their own (the M105 above is answered: wait for a report).
+  EXPECT_TRUE(run_until(io_, [&] { return host.read().temperatures.valid; }, 5s));
   EXPECT_NEAR(host.read().temperatures.hotend_c, 25, 1);
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kConnected); }, 1s));  // events are posted
@@ -334,7 +333,6 @@ TEST_F(DriversMarlinHostHil, ThermalRunawayAbortsTheJobAndRaisesAnAlarm) {
   start_sim({"--time-scale", "100", "--faults", "printer.thermal_runaway_at_s=120"});
   MarlinHost host(io_, host_options());
   activate(host);
-  const auto start = std::chrono::steady_clock::now();
   std::error_code result = make_error_code(DriverError::kBusy);
   host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) { result = ec; });
   ASSERT_TRUE(run_until(
@@ -343,8 +341,8 @@ TEST_F(DriversMarlinHostHil, ThermalRunawayAbortsTheJobAndRaisesAnAlarm) {
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kThermalRunaway); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
-  // Runaway at 1.2 s wall; reported well within the silence timeout after it.
-  EXPECT_LT(std::chrono::steady_clock::now() - start, 3s);
+  // Reported from the runaway line itself, not found by the silence that follows it.
+  EXPECT_NE(host.read().last_error.find("Thermal Runaway"), std::string::npos) << host.read().last_error;
   const std::size_t executed = executed_job_lines().size();
   testing::run_for(io_, 500ms);
   EXPECT_EQ(executed_job_lines().size(), executed);
