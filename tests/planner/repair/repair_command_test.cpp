@@ -112,6 +112,17 @@ TEST_F(RepairCommand, BadInputGetsTheErrorsOfCheck) {
   }
 }
 
+TEST_F(RepairCommand, PlanStoppedByTheCheckNamesTheRepairCommand) {
+  IndexedMesh box = testing::make_open_box();
+  scale_in_place(box, 0.06);
+  const std::string in = write(box, "open_box.obj");
+  const auto plan = run_flexmold("plan " + in + " -o " + (dir_ / "job").string(), dir_);
+  EXPECT_EQ(plan.exit_code, 2);
+  EXPECT_NE(plan.err.find("flexmold repair " + in + " -o repaired.ply"), std::string::npos) << plan.err;
+  EXPECT_NE(plan.err.find("--repair"), std::string::npos) << plan.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "job" / "repaired.ply"));
+}
+
 TEST_F(RepairCommand, UsageErrorsExitOne) {
   const std::string in = write(testing::make_icosphere(0.03, 2), "s.ply");
   EXPECT_EQ(run_flexmold("repair " + in, dir_).exit_code, 1);  // no -o
