@@ -16,6 +16,7 @@
 #include "mold/mold_test_support.h"
 #include "support/label_bitmap.h"
 #include "support/prusa_slicer.h"
+#include "helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -46,6 +47,34 @@ const Case& the_case() {
   return c;
 }
 
+// The smallest cradle-to-mold gap as a share of clearance_mm: the cradle's contour is sampled on
+// a voxel_mm grid, so its vertices may sit a little closer than the height field's clearance.
+constexpr double kMeasuredClearanceFloor = 0.9;
+
+// Distance from p to triangle abc (closest point by region, Ericson, Real-Time Collision
+// Detection 5.1.5), written here so the test does not use the planner's own geometry.
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return (p - a).norm();
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return (p - b).norm();
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).norm();
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return (p - c).norm();
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
+  const double denom = 1 / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
+}
+
 // Faces bucketed by their xy bounding box, for vertical ray tests.
 class ColumnIndex {
  public:
@@ -69,6 +98,22 @@ class ColumnIndex {
     int n = 0;
     for (std::uint32_t f : it->second) n += testing::inside_by_ray(mesh_, {f}, p, dir);
     return n;
+  }
+  // Distance from p to the nearest face whose xy box is within `reach` of p (reach ≤ cell):
+  // exact for every face closer than `reach`, `reach` when there is none.
+  double distance_within(const Eigen::Vector3d& p, double reach) const {
+    double best = reach;
+    for (int i = key(p.x() - reach); i <= key(p.x() + reach); ++i)
+      for (int j = key(p.y() - reach); j <= key(p.y() + reach); ++j) {
+        const auto it = buckets_.find({i, j});
+        if (it == buckets_.end()) continue;
+        for (std::uint32_t f : it->second) {
+          const Triangle& t = mesh_.triangles[f];
+          best = std::min(best, point_triangle_distance(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                        mesh_.positions[t[2]]));
+        }
+      }
+    return best;
   }
 
  private:
@@ -121,6 +166,19 @@ TEST(SupportGenerator, MoldSitsInTheCradleWithoutTouchingItAndLiftsStraightOut) 
     ASSERT_EQ(support.crossings_up(c.mold.mold_mm.positions[i]), 0) << "mold vertex " << i;
   EXPECT_GT(checked, 1000u);
   for (const Eigen::Vector3d& p : c.support.support_mm.positions) ASSERT_EQ(mold.crossings_up(p) % 2, 0);
+  // Without touching: the gap, measured from every cradle vertex to the mold's faces, is the
+  // clearance the options ask for, down to the contour's sampling error.
+  double gap = 1.0;
+  std::size_t near = 0;
+  for (const Eigen::Vector3d& p : c.support.support_mm.positions) {
+    const double d = mold.distance_within(p, 1.0);
+    gap = std::min(gap, d);
+    near += d < 1.0;
+  }
+  ::testing::Test::RecordProperty("smallest_gap_um", static_cast<int>(std::lround(gap * 1000)));
+  EXPECT_GT(near, 100u) << "the cradle must hug the mold, not stand off";
+  EXPECT_GE(gap, kMeasuredClearanceFloor * c.options.clearance_mm) << "the smallest gap, mm";
+  EXPECT_LE(gap, c.options.clearance_mm + c.options.voxel_mm) << "the cradle stands off the mold";
   // And the cradle reaches up around the mold (it holds it, it is not just a plate).
   EXPECT_GT(c.support.cradle_top_z_mm, c.support.base_z_mm + c.options.base_thickness_mm + 3.0);
 }
@@ -187,7 +245,8 @@ TEST(SupportSlicer, AMissingSlicerIsAClearIoError) {
   SliceOptions missing;
   missing.executable = "/nonexistent/prusa-slicer";
   try {
-    slice_with_prusaslicer(testing::sample_path("spot.obj"), fs::temp_directory_path() / "x.gcode", missing);
+    const testing::ScratchDir dir;
+    slice_with_prusaslicer(testing::sample_path("spot.obj"), dir / "x.gcode", missing);
     ADD_FAILURE() << "missing slicer accepted";
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("install the Debian package prusa-slicer"), std::string::npos) << e.what();
@@ -196,8 +255,8 @@ TEST(SupportSlicer, AMissingSlicerIsAClearIoError) {
 
 TEST(SupportCommand, WritesSupportAndGcodeFromTheMoldAndItsSummary) {
   const Case& c = the_case();
-  const fs::path dir = fs::temp_directory_path() / ("flexmold_supportgen_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const testing::ScratchDir scratch;
+  const fs::path& dir = scratch.path();
   write_mesh(c.mold.mold_mm, dir / "urchin.stl");
   MoldOptions mo;
   write_mold_summary(summarize_mold(c.mold, mo, "urchin.stl"), dir / "urchin.json");
@@ -226,7 +285,6 @@ TEST(SupportCommand, WritesSupportAndGcodeFromTheMoldAndItsSummary) {
                         (dir / "s.stl").string() + " > " + log + " 2>&1")
                            .c_str());
   EXPECT_EQ(WEXITSTATUS(status), 1);
-  fs::remove_all(dir);
 }
 
 }  // namespace
