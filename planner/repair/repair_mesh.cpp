@@ -36,7 +36,7 @@ class Repairer {
 
   RepairResult run() {
     r_.before = run_mesh_check(input_);
-    if (r_.before.valid() && r_.before.needle_faces == 0) return unchanged();
+    if (r_.before.valid() && r_.before.needle_faces == 0 && !o_.force_rebuild) return unchanged();
     r_.changed = true;
     mesh_ = input_;
     input_flags_ = valid_input_faces(input_);
