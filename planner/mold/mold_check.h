@@ -29,6 +29,7 @@ struct CutOpening {
   double first_closed_along_mm = 0;      ///< arc length of the first closed probe
   double first_closed_depth_fraction = 0;///< its depth, 0 inner surface, 1 outside
   Eigen::Vector3d first_closed_point_mm{0, 0, 0};  ///< its position, mesh frame
+  std::size_t pegs = 0;                  ///< pegs placed along it (both sides)
 };
 
 /// Open length of every cut from the contoured field's values at the sheet probes.

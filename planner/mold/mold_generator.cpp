@@ -52,6 +52,7 @@ struct Peg {
     return std::min(segment_distance(p, a, b) - radius, (p - b).norm() - head_radius);
   }
   Box3 box() const { return segment_box(a, b, std::max(radius, head_radius)); }
+  std::size_t polyline = 0;  // index of the cut it closes (in the layout's order)
 };
 
 struct Socket {
@@ -266,7 +267,8 @@ std::vector<Peg> place_pegs(const std::vector<std::vector<Eigen::Vector3d>>& pol
                             double voxel_mm) {
   std::vector<Peg> pegs;
   const double t = options.shell_thickness_mm;
-  for (const std::vector<Eigen::Vector3d>& pts : polylines) {
+  for (std::size_t k = 0; k < polylines.size(); ++k) {
+    const std::vector<Eigen::Vector3d>& pts = polylines[k];
     if (!options.pegs || pts.size() < 2) continue;
     double length = 0;
     for (std::size_t i = 1; i < pts.size(); ++i) length += (pts[i] - pts[i - 1]).norm();
@@ -291,6 +293,7 @@ std::vector<Peg> place_pegs(const std::vector<std::vector<Eigen::Vector3d>>& pol
         peg.b = b + (t + options.peg_height_mm - options.peg_head_radius_mm) * nb;
         peg.radius = options.peg_radius_mm;
         peg.head_radius = options.peg_head_radius_mm;
+        peg.polyline = k;
         if (peg_fits(peg, sheets, sockets, voxel_mm)) pegs.push_back(peg);
       }
     }
@@ -526,6 +529,9 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
   result.welded_faces_removed = weld_single_precision(mold);
 
   result.cut_openings = measure_cut_openings(cuts, probes, probe_values);
+  for (const Peg& peg : pegs)  // the report's table of cuts lists the pegs of every cut
+    for (CutOpening& c : result.cut_openings)
+      if (c.cut == cuts.cuts[peg.polyline].id) ++c.pegs;
   check_cuts(result.cut_openings, result.rotation, &result);
   const std::vector<double> expected_ml =
       expected_piece_volumes_ml(mesh_mm, cuts, t, result.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),

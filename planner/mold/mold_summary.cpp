@@ -62,7 +62,8 @@ void write_mold_summary(const MoldSummary& s, const std::filesystem::path& path)
                       {"cavity_area_cm2", p.area_cm2}});
   nlohmann::json cuts = nlohmann::json::array();
   for (const CutOpening& c : s.cuts)
-    cuts.push_back({{"id", c.cut}, {"length_mm", c.length_mm}, {"open_length_mm", c.open_length_mm}});
+    cuts.push_back(
+        {{"id", c.cut}, {"length_mm", c.length_mm}, {"open_length_mm", c.open_length_mm}, {"pegs", c.pegs}});
   nlohmann::json rotation = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rotation.push_back({s.rotation(i, 0), s.rotation(i, 1), s.rotation(i, 2)});
   const nlohmann::json doc = {{"format", "flexcast.mold/1"},
@@ -145,6 +146,7 @@ MoldSummary read_mold_summary(const std::filesystem::path& path) {
       o.cut = c.at("id").get<std::uint32_t>();
       o.length_mm = c.at("length_mm").get<double>();
       o.open_length_mm = c.at("open_length_mm").get<double>();
+      o.pegs = c.value("pegs", std::size_t{0});
       s.cuts.push_back(o);
     }
   } catch (const nlohmann::json::exception& e) {

@@ -393,7 +393,8 @@ constexpr const char* kStyle =
     "1em}svg{max-width:100%;height:auto}"
     ".warning{color:#b00000}#viewer{width:100%;min-height:200px;border:1px solid #ddd}#viewer "
     "canvas{display:block}"
-    "#viewer-controls label{display:block;margin:2px 0}"
+    ".viewer-box{display:flex;gap:1em;align-items:flex-start}#viewer-controls{flex:0 0 16em}#viewer{flex:1 1 auto}"
+    "#viewer-controls label{display:block;margin:4px 0}"
     "@media print{#viewer,#viewer-controls{display:none}}</style>";
 
 }  // namespace

@@ -141,7 +141,8 @@
   var centre = box.getCenter(new THREE.Vector3());
   var camera = new THREE.PerspectiveCamera(35, width / height, size * 0.01, size * 20);
   camera.up.set(0, 0, 1);
-  camera.position.set(centre.x + size * 1.1, centre.y - size * 1.5, centre.z + size * 0.8);
+  // The whole scene fills the view: its diagonal over the field of view, from the front right, above.
+  camera.position.set(centre.x + size * 0.72, centre.y - size * 1.0, centre.z + size * 0.52);
   var controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(centre);
   controls.update();

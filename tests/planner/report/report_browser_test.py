@@ -9,6 +9,7 @@ sheet's PDF is one A4 page, and that without Chromium the plan still succeeds an
 PDF is missing. Usage: report_browser_test.py FLEXMOLD
 Exit 0 pass, 1 fail (each failure named on stderr).
 """
+import json
 import math
 import os
 import re
@@ -96,7 +97,6 @@ def wait_for(driver, script, bound_s=60):
 
 
 def requested_urls(driver):
-    import json
     urls = []
     for entry in driver.get_log("performance"):
         message = json.loads(entry["message"])["message"]
@@ -160,6 +160,10 @@ def check_page(job):
         rows = driver.execute_script("return document.querySelectorAll('table.cuts tr').length")
         cuts = driver.execute_script("return window.FLEXCAST_SCENE.cuts.length")
         check(rows == cuts + 2, "the table of cuts has one row per cut (%d rows, %d cuts)" % (rows, cuts))
+        mold = json.load(open(os.path.join(job, "flexmold.json")))
+        per_cut = [c.get("pegs") for c in mold.get("cuts", [])]
+        check(None not in per_cut and sum(per_cut) == mold["pegs"],
+              "flexmold.json gives the pegs of every cut, adding up to its total (%s, %s)" % (per_cut, mold["pegs"]))
         broken = driver.execute_script("return Array.from(document.images).filter(i => !i.complete || "
                                        "i.naturalWidth === 0).map(i => i.src)")
         check(not broken, "every picture loads: %s" % broken)
