@@ -6,11 +6,12 @@ add_library(flexcast_mold STATIC
     mold_geometry.cpp
     cut_sheet.cpp
     mold_check.cpp
+    lean_mesh.cpp
     mold_generator.cpp
     mold_summary.cpp
     moldgen_command.cpp)
 target_include_directories(flexcast_mold PUBLIC ${PROJECT_SOURCE_DIR}/planner)
 target_link_libraries(flexcast_mold
     PUBLIC flexcast_planner
-    PRIVATE OpenVDB::openvdb TBB::tbb nlohmann_json::nlohmann_json)
+    PRIVATE OpenVDB::openvdb OpenMeshCore OpenMeshTools TBB::tbb nlohmann_json::nlohmann_json)
 set_property(GLOBAL APPEND PROPERTY FLEXMOLD_STAGE_LIBRARIES flexcast_mold)

@@ -14,6 +14,7 @@
 #include "errors.h"
 #include "mold/cut_sheet.h"
 #include "mold/distance_field.h"
+#include "mold/lean_mesh.h"
 #include "mold/mold_geometry.h"
 
 namespace flexcast {
@@ -123,6 +124,8 @@ void validate(const MoldOptions& o) {
   positive(o.shell_thickness_mm, "--thickness-mm");
   positive(o.cut_gap_mm, "--gap-mm");
   if (o.voxel_mm < 0) throw UsageError("--voxel-mm must be positive (or 0 to choose), got " + std::to_string(o.voxel_mm));
+  if (!(o.mesh_error_mm >= 0 && o.mesh_error_mm <= 0.5))
+    throw UsageError("--mesh-error-mm must be in [0, 0.5] (0: full resolution), got " + std::to_string(o.mesh_error_mm));
   if (!(o.cut_angle_deg >= 0 && o.cut_angle_deg < 120))
     throw UsageError("--cut-angle-deg must be in [0, 120), got " + std::to_string(o.cut_angle_deg));
   positive(o.peg_spacing_mm, "--peg-spacing-mm");
@@ -473,6 +476,32 @@ void record_pieces(const std::vector<MoldComponent>& components, const std::vect
   }
 }
 
+// The contoured mold made lean (lean_mesh.h): vertices off the plain inner and outer surfaces
+// (slot walls, pegs, sockets) and on a slot's rim keep the finer bound. A mesh the decimater
+// cannot take is kept whole, with a warning.
+IndexedMesh make_lean(IndexedMesh mold, const DistanceField& field, const CutSheets& sheets, const MoldOptions& o,
+                      MoldResult* result) {
+  result->full_faces = mold.triangles.size();
+  if (o.mesh_error_mm <= 0) return mold;
+  const double t = o.shell_thickness_mm, v = field.voxel_mm();
+  std::vector<char> fine(mold.positions.size(), 0);
+  for (std::size_t i = 0; i < fine.size(); ++i) {
+    const Eigen::Vector3d& p = mold.positions[i];
+    const double phi = field.signed_distance_mm(p);
+    fine[i] = (std::abs(phi) > 2 * v && std::abs(phi - t) > 2 * v) || sheets.slot_value(p, phi) > -3 * v;
+  }
+  LeanMeshOptions lean;
+  lean.max_error_mm = o.mesh_error_mm;
+  try {
+    LeanMeshResult r = make_lean_mesh(mold, fine, lean);
+    result->lean_seconds = r.seconds;
+    return std::move(r.mesh);
+  } catch (const InvalidMesh& e) {
+    result->warnings.push_back(std::string(e.what()) + "; the mold is written at full resolution");
+    return mold;
+  }
+}
+
 void throw_if_failed(const MoldOptions& options, const MoldResult& result) {
   if (!options.check || result.check_failures.empty()) return;
   std::string message = "moldgen: the mold failed its own check (" + std::to_string(result.check_failures.size()) +
@@ -527,6 +556,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
       mold_field.boxes, [&](const Eigen::Vector3d& p, float phi) { return mold_field(p, phi); }, probe_points,
       &probe_values);
   result.welded_faces_removed = weld_single_precision(mold);
+  mold = make_lean(std::move(mold), field, sheets, options, &result);
 
   result.cut_openings = measure_cut_openings(cuts, probes, probe_values);
   for (const Peg& peg : pegs)  // the report's table of cuts lists the pegs of every cut

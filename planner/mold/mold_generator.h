@@ -46,6 +46,7 @@ struct MoldOptions {
   double volume_tolerance = 0.05;         ///< self-check: piece volume vs expected, relative
   bool openings = true;                   ///< false: closed shell only (no cuts, holes, pegs)
   VentPlanOptions vents;                  ///< orientation search and shaking angle α
+  double mesh_error_mm = 0;               ///< lean mold mesh: error bound of the decimation, e.g. 0.04 (0: every voxel's triangles)
 };
 
 /// A pour hole or an air vent, in the casting frame (mm, +z up).
@@ -95,6 +96,8 @@ struct MoldResult {
   VentPlan vent_plan;                     ///< the plan on that surface (mesh frame)
   std::vector<std::string> warnings;      ///< worth telling the user
   double seconds = 0;                     ///< wall time
+  std::size_t full_faces = 0;             ///< faces of the contoured mold before the lean mesh
+  double lean_seconds = 0;                ///< wall time of the lean mesh
 };
 
 /// Builds the FlexMold of `mesh_mm` (closed, outward, mm) for `layout`; UsageError for bad

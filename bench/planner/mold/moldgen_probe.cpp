@@ -3,9 +3,14 @@
 //   build/bench/planner/mold/moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM]
 //   build/bench/planner/mold/moldgen_probe --mold flexmold.stl flexmold.json CUT_LAYOUT.json MESH
 // (the second form probes a mold written earlier, e.g. by an older flexmold).
+// Exit status 0 when the mold has one component per layout piece, each within 5 % of its expected
+// volume, MoldGen's self-check passed and the independent probe found every cut open; 2 otherwise
+// (bench/planner/mold/moldgen_cases.sh runs it on the shared meshes).
 
 #include <cstdio>
+#include <cmath>
 #include <cstdlib>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,7 +25,21 @@ namespace {
 
 using namespace flexcast;
 
-void print_probe(const IndexedMesh& mold, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh,
+// Closed stations of the independent probe, as runs along each cut (mesh frame positions).
+void print_closed(const testing::CutProbe& p) {
+  std::map<std::uint32_t, std::vector<std::size_t>> by_cut;
+  for (std::size_t i = 0; i < p.closed_mm.size(); ++i) by_cut[p.closed_cut[i]].push_back(i);
+  for (const auto& [cut, stations] : by_cut) {
+    std::printf("  cut %u: %zu closed station(s)", cut, stations.size());
+    for (std::size_t k = 0; k < stations.size() && k < 6; ++k) {
+      const Eigen::Vector3d& q = p.closed_mm[stations[k]];
+      std::printf(" [%.2f %.2f %.2f d%d]", q.x(), q.y(), q.z(), p.closed_depth[stations[k]]);
+    }
+    std::printf("%s\n", stations.size() > 6 ? " ..." : "");
+  }
+}
+
+bool print_probe(const IndexedMesh& mold, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh,
                  const CutLayout& layout, double wall_mm) {
   const testing::CutProbe p = testing::probe_cuts(mold, rotation, mesh, layout, wall_mm);
   std::printf("independent probe: %.1f of %.1f mm open (%.2f %% closed, %zu of %zu stations)", p.open_mm, p.length_mm,
@@ -29,6 +48,8 @@ void print_probe(const IndexedMesh& mold, const Eigen::Matrix3d& rotation, const
     std::printf(", first closed on cut %u at %.2f %.2f %.2f mm", p.first_closed_cut, p.first_closed_mm.x(),
                 p.first_closed_mm.y(), p.first_closed_mm.z());
   std::printf("\n");
+  print_closed(p);
+  return p.closed_stations == 0;
 }
 
 }  // namespace
@@ -40,8 +61,7 @@ int main(int argc, char** argv) {
     const CutLayout layout = read_cut_layout(argv[4]);
     IndexedMesh mesh = read_mesh(argv[5]).mesh;
     scale_in_place(mesh, layout.scale_to_mm);
-    print_probe(mold, summary.rotation, mesh, layout, summary.shell_thickness_mm);
-    return 0;
+    return print_probe(mold, summary.rotation, mesh, layout, summary.shell_thickness_mm) ? 0 : 2;
   }
   if (argc < 3) {
     std::fprintf(stderr, "usage: moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM]\n");
@@ -59,12 +79,17 @@ int main(int argc, char** argv) {
   double length = 0, open = 0;
   for (const CutOpening& c : r.cut_openings) length += c.length_mm, open += c.open_length_mm;
   std::printf("self-check: %.1f of %.1f mm open (%.2f %% closed)\n", open, length, 100 * (1 - open / length));
-  for (const MoldPiece& p : r.pieces)
+  bool pieces_ok = r.pieces.size() == layout.pieces;
+  for (const MoldPiece& p : r.pieces) {
+    pieces_ok = pieces_ok && p.piece >= 0 && std::abs(p.volume_ml / p.expected_volume_ml - 1) <= 0.05;
     std::printf("  component: piece %d, %.3f ml, expected %.3f ml (%+.1f %%), area x wall %.3f ml\n", p.piece,
                 p.volume_ml, p.expected_volume_ml, 100 * (p.volume_ml / p.expected_volume_ml - 1),
                 p.area_cm2 * 100 * options.shell_thickness_mm / 1000);
+  }
+  std::printf("%zu mold component(s) for %zu layout piece(s): %s\n", r.pieces.size(), layout.pieces,
+              pieces_ok ? "match" : "MISMATCH");
   for (std::size_t i = 0; i < r.check_failures.size() && i < 12; ++i) std::printf("  %s\n", r.check_failures[i].c_str());
   if (r.check_failures.size() > 12) std::printf("  ... %zu more\n", r.check_failures.size() - 12);
-  print_probe(r.mold_mm, r.rotation, mesh, layout, options.shell_thickness_mm);
-  return 0;
+  const bool all_open = print_probe(r.mold_mm, r.rotation, mesh, layout, options.shell_thickness_mm);
+  return pieces_ok && all_open && r.check_failures.empty() ? 0 : 2;
 }

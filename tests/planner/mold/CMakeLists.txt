@@ -5,6 +5,7 @@ flexcast_gtest(planner_mold_tests
     vent_planner_test.cpp
     mold_generator_test.cpp
     mold_cuts_test.cpp
+    lean_mesh_test.cpp
     moldgen_command_test.cpp
   LIBS flexcast_mold flexcast_planner)
 add_dependencies(planner_mold_tests flexmold)

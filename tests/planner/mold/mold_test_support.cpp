@@ -293,6 +293,7 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
     }
     out.closed_mm.push_back(s.q);
     out.closed_depth.push_back(closed_at);
+    out.closed_cut.push_back(s.cut);
   }
   return out;
 }
@@ -303,6 +304,63 @@ bool open_through_wall(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotati
   for (int k = 1; k <= 3; ++k)
     if (faces.inside(rotation * (point_mm + 0.25 * k * wall_mm * normal.normalized()))) return false;
   return true;
+}
+
+double sampled_distance_mm(const IndexedMesh& from, const IndexedMesh& to, std::size_t samples, double reach_mm) {
+  const double cell = std::max(4 * reach_mm, 0.25);
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells;
+  const auto key = [&](const Eigen::Vector3i& c) {
+    constexpr std::int64_t o = 1 << 20;
+    return ((c.x() + o) << 42) | ((c.y() + o) << 21) | (c.z() + o);
+  };
+  const auto cell_of = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / cell)), static_cast<int>(std::floor(p.y() / cell)),
+                           static_cast<int>(std::floor(p.z() / cell)));
+  };
+  for (std::uint32_t f = 0; f < to.triangles.size(); ++f) {
+    const Triangle& t = to.triangles[f];
+    const Eigen::Vector3i a = cell_of(to.positions[t[0]].cwiseMin(to.positions[t[1]]).cwiseMin(to.positions[t[2]]).array() - reach_mm);
+    const Eigen::Vector3i b = cell_of(to.positions[t[0]].cwiseMax(to.positions[t[1]]).cwiseMax(to.positions[t[2]]).array() + reach_mm);
+    for (int x = a.x(); x <= b.x(); ++x)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int z = a.z(); z <= b.z(); ++z) cells[key({x, y, z})].push_back(f);
+  }
+  const auto distance = [&](const Eigen::Vector3d& p) {
+    const auto it = cells.find(key(cell_of(p)));
+    double best = reach_mm;
+    if (it == cells.end()) return best;
+    for (std::uint32_t f : it->second) {
+      const Triangle& t = to.triangles[f];
+      best = std::min(best, (p - nearest_on_triangle(p, to.positions[t[0]], to.positions[t[1]], to.positions[t[2]])).norm());
+    }
+    return best;
+  };
+  std::vector<double> area_sum;
+  double total = 0;
+  for (const Triangle& t : from.triangles) {
+    total += 0.5 * (from.positions[t[1]] - from.positions[t[0]]).cross(from.positions[t[2]] - from.positions[t[0]]).norm();
+    area_sum.push_back(total);
+  }
+  double worst = 0;
+  for (std::size_t f = 0; f < from.triangles.size(); ++f) {
+    const Triangle& t = from.triangles[f];
+    worst = std::max(worst, distance((from.positions[t[0]] + from.positions[t[1]] + from.positions[t[2]]) / 3));
+    for (int k = 0; k < 3; ++k) worst = std::max(worst, distance(from.positions[t[k]]));
+  }
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (std::size_t i = 0; i < samples && total > 0; ++i) {
+    const auto f = static_cast<std::size_t>(std::lower_bound(area_sum.begin(), area_sum.end(), uniform() * total) - area_sum.begin());
+    const Triangle& t = from.triangles[std::min(f, from.triangles.size() - 1)];
+    double u = uniform(), v = uniform();
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    worst = std::max(worst, distance(from.positions[t[0]] + u * (from.positions[t[1]] - from.positions[t[0]]) +
+                                     v * (from.positions[t[2]] - from.positions[t[0]])));
+  }
+  return worst;
 }
 
 IndexedMesh make_grid_cube(double size_mm, int n) {

@@ -51,6 +51,7 @@ struct CutProbe {
   Eigen::Vector3d first_closed_mm{0, 0, 0};  ///< its position on the cut, mesh frame
   std::vector<Eigen::Vector3d> closed_mm;    ///< every closed station's position, mesh frame
   std::vector<int> closed_depth;             ///< its first closed depth (1, 2, 3 quarters)
+  std::vector<std::uint32_t> closed_cut;     ///< its cut id
 };
 
 /// Probes every cut of `layout` on `mold_mm` (casting frame, `rotation` from the mesh frame):
@@ -64,6 +65,11 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
 /// three quarters of `wall_mm` out along `normal` all lie outside the mold solid.
 bool open_through_wall(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& point_mm,
                        const Eigen::Vector3d& normal, double wall_mm);
+
+/// Largest distance from `samples` points spread over the faces of `from` (area-weighted, fixed
+/// seed, every face's centroid and corners besides) to the surface of `to`, mm; points farther
+/// than `reach_mm` from every face of `to` count as `reach_mm`.
+double sampled_distance_mm(const IndexedMesh& from, const IndexedMesh& to, std::size_t samples, double reach_mm);
 
 /// Cube of side `size_mm` from the origin, every face an n x n grid of squares (two triangles).
 IndexedMesh make_grid_cube(double size_mm, int n);
