@@ -22,7 +22,8 @@ using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 bool load(const IndexedMesh& in, Mesh& m) {
   for (const Eigen::Vector3d& p : in.positions) m.add_vertex({p.x(), p.y(), p.z()});
   for (const Triangle& t : in.triangles)
-    if (!m.add_face(m.vertex_handle(t[0]), m.vertex_handle(t[1]), m.vertex_handle(t[2])).is_valid()) return false;
+    if (!m.add_face(m.vertex_handle(t[0]), m.vertex_handle(t[1]), m.vertex_handle(t[2])).is_valid())
+      return false;
   return true;
 }
 
@@ -51,7 +52,8 @@ BudgetDecimation unchanged(const IndexedMesh& mesh) {
 
 }  // namespace
 
-BudgetDecimation decimate_within_tolerance(const IndexedMesh& mesh_mm, const BudgetDecimationOptions& options) {
+BudgetDecimation decimate_within_tolerance(const IndexedMesh& mesh_mm,
+                                           const BudgetDecimationOptions& options) {
   if (mesh_mm.triangles.size() <= options.target_faces) return unchanged(mesh_mm);
   Mesh m;
   if (!load(mesh_mm, m)) return unchanged(mesh_mm);

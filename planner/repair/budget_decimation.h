@@ -17,10 +17,10 @@ namespace flexcast::repair {
 
 /// Options of decimate_within_tolerance.
 struct BudgetDecimationOptions {
-  std::size_t target_faces = 0;      ///< stop at this many faces (or when no collapse is allowed)
-  double tolerance_mm = 0.05;        ///< the kept vertex stays this close to every merged face's plane
-  double max_normal_turn_deg = 45;   ///< normals may turn this much in one collapse
-  double max_aspect_ratio = 6;       ///< thinnest triangle allowed (longest edge over its height)
+  std::size_t target_faces = 0;  ///< stop at this many faces (or when no collapse is allowed)
+  double tolerance_mm = 0.05;    ///< the kept vertex stays this close to every merged face's plane
+  double max_normal_turn_deg = 45;  ///< normals may turn this much in one collapse
+  double max_aspect_ratio = 6;      ///< thinnest triangle allowed (longest edge over its height)
 };
 
 /// A decimated mesh and where its vertices came from.
@@ -30,6 +30,7 @@ struct BudgetDecimation {
 };
 
 /// Decimates a closed manifold mesh; returns it unchanged if it is not manifold.
-BudgetDecimation decimate_within_tolerance(const IndexedMesh& mesh_mm, const BudgetDecimationOptions& options);
+BudgetDecimation decimate_within_tolerance(const IndexedMesh& mesh_mm,
+                                           const BudgetDecimationOptions& options);
 
 }  // namespace flexcast::repair

@@ -5,8 +5,8 @@
 
 namespace flexcast::repair {
 
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c) {
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -21,13 +21,15 @@ Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen:
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const double denominator = va + vb + vc;
   if (!(denominator > 0)) return a;  // a degenerate triangle: its first corner stands for it
   return a + ab * (vb / denominator) + ac * (vc / denominator);
 }
 
-ClosestTriangleGrid::ClosestTriangleGrid(const IndexedMesh& mesh_mm, double cell_mm) : mesh_(mesh_mm), cell_mm_(cell_mm) {
+ClosestTriangleGrid::ClosestTriangleGrid(const IndexedMesh& mesh_mm, double cell_mm)
+    : mesh_(mesh_mm), cell_mm_(cell_mm) {
   for (std::uint32_t f = 0; f < mesh_.triangles.size(); ++f) {
     const Triangle& t = mesh_.triangles[f];
     const auto& P = mesh_.positions;
@@ -47,12 +49,14 @@ Eigen::Vector3i ClosestTriangleGrid::cell_of(const Eigen::Vector3d& p) const {
   return (p / cell_mm_).array().floor().cast<int>().matrix();
 }
 
-void ClosestTriangleGrid::visit_cell(const Eigen::Vector3i& c, const Eigen::Vector3d& p, ClosestHit& best) const {
+void ClosestTriangleGrid::visit_cell(const Eigen::Vector3i& c, const Eigen::Vector3d& p,
+                                     ClosestHit& best) const {
   const auto it = cells_.find(key(c.x(), c.y(), c.z()));
   if (it == cells_.end()) return;
   for (std::uint32_t f : it->second) {
     const Triangle& t = mesh_.triangles[f];
-    const Eigen::Vector3d q = closest_point_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
+    const Eigen::Vector3d q = closest_point_on_triangle(
+        p, mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]]);
     const double d = (q - p).norm();
     if (d < best.distance_mm || (d == best.distance_mm && f < best.face)) best = {f, q, d};
   }
@@ -79,7 +83,8 @@ ClosestHit ClosestTriangleGrid::closest(const Eigen::Vector3d& p_mm, double max_
 double mean_edge_length_mm(const IndexedMesh& mesh) {
   double sum = 0;
   for (const Triangle& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) sum += (mesh.positions[t[(k + 1) % 3]] - mesh.positions[t[k]]).norm();
+    for (int k = 0; k < 3; ++k)
+      sum += (mesh.positions[t[(k + 1) % 3]] - mesh.positions[t[k]]).norm();
   return mesh.triangles.empty() ? 0 : sum / (3.0 * static_cast<double>(mesh.triangles.size()));
 }
 

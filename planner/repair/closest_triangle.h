@@ -14,13 +14,13 @@
 namespace flexcast::repair {
 
 /// Closest point on a triangle (Ericson, Real-Time Collision Detection 5.1.5).
-Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c);
+Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
 /// The nearest triangle found by ClosestTriangleGrid::closest.
 struct ClosestHit {
-  std::uint32_t face = UINT32_MAX;                               ///< UINT32_MAX: none within the radius
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();               ///< closest point on it, mm
+  std::uint32_t face = UINT32_MAX;                  ///< UINT32_MAX: none within the radius
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< closest point on it, mm
   double distance_mm = std::numeric_limits<double>::infinity();  ///< distance to it
 };
 

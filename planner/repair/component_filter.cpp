@@ -7,8 +7,9 @@
 
 namespace flexcast::repair {
 
-std::vector<double> component_volumes_ml(const IndexedMesh& mesh, const std::vector<std::uint32_t>& component,
-                                         std::size_t count) {
+std::vector<double> component_signed_volumes_ml(const IndexedMesh& mesh,
+                                                const std::vector<std::uint32_t>& component,
+                                                std::size_t count) {
   std::vector<Eigen::Vector3d> centre(count, Eigen::Vector3d::Zero());
   std::vector<double> corners(count, 0), volume6(count, 0);
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
@@ -20,18 +21,21 @@ std::vector<double> component_volumes_ml(const IndexedMesh& mesh, const std::vec
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Triangle& t = mesh.triangles[f];
     const Eigen::Vector3d& o = centre[component[f]];
-    volume6[component[f]] += (mesh.positions[t[0]] - o).dot((mesh.positions[t[1]] - o).cross(mesh.positions[t[2]] - o));
+    volume6[component[f]] +=
+        (mesh.positions[t[0]] - o).dot((mesh.positions[t[1]] - o).cross(mesh.positions[t[2]] - o));
   }
   std::vector<double> volume_ml(count);
-  for (std::size_t c = 0; c < count; ++c) volume_ml[c] = std::fabs(volume6[c]) / 6.0 / 1000.0;
+  for (std::size_t c = 0; c < count; ++c) volume_ml[c] = volume6[c] / 6.0 / 1000.0;
   return volume_ml;
 }
 
-DebrisReport drop_debris_in_place(IndexedMesh& mesh, double fraction, std::vector<std::uint8_t>* flags) {
+DebrisReport drop_debris_in_place(IndexedMesh& mesh, double fraction,
+                                  std::vector<std::uint8_t>* flags) {
   DebrisReport report;
   const std::vector<std::uint32_t> component = face_components(mesh, &report.components);
   if (report.components == 0) return report;
-  const std::vector<double> volume = component_volumes_ml(mesh, component, report.components);
+  std::vector<double> volume = component_signed_volumes_ml(mesh, component, report.components);
+  for (double& v : volume) v = std::fabs(v);
   report.largest_volume_ml = *std::max_element(volume.begin(), volume.end());
   std::vector<std::uint8_t> drop_piece(report.components, 0);
   bool largest_seen = false;

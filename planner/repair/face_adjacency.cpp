@@ -26,12 +26,14 @@ FaceAdjacency build_face_adjacency(const IndexedMesh& mesh) {
   tbb::parallel_sort(edges.begin(), edges.end(), [](const DirectedEdge& x, const DirectedEdge& y) {
     return x.lo != y.lo ? x.lo < y.lo : (x.hi != y.hi ? x.hi < y.hi : x.slot < y.slot);
   });
-  FaceAdjacency adjacency{std::vector<std::uint32_t>(3 * F, kNoFace), std::vector<std::uint8_t>(3 * F, 0),
+  FaceAdjacency adjacency{std::vector<std::uint32_t>(3 * F, kNoFace),
+                          std::vector<std::uint8_t>(3 * F, 0),
                           std::vector<std::uint32_t>(3 * F, 0)};
   for (std::size_t i = 0; i < edges.size();) {
     std::size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-    for (std::size_t k = i; k < j; ++k) adjacency.uses[edges[k].slot] = static_cast<std::uint32_t>(j - i);
+    for (std::size_t k = i; k < j; ++k)
+      adjacency.uses[edges[k].slot] = static_cast<std::uint32_t>(j - i);
     if (j - i == 2 && edges[i].lo != edges[i].hi) {
       const DirectedEdge &e = edges[i], &g = edges[i + 1];
       adjacency.across[e.slot] = g.slot / 3;
@@ -43,7 +45,9 @@ FaceAdjacency build_face_adjacency(const IndexedMesh& mesh) {
   return adjacency;
 }
 
-DisjointSets::DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
+DisjointSets::DisjointSets(std::size_t n) : parent_(n) {
+  std::iota(parent_.begin(), parent_.end(), 0u);
+}
 
 std::uint32_t DisjointSets::find(std::uint32_t x) {
   while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
@@ -62,7 +66,8 @@ std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t*
     sets.unite(t[0], t[1]);
     sets.unite(t[1], t[2]);
   }
-  std::vector<std::uint32_t> id_of_root(mesh.positions.size(), kNoFace), component(mesh.triangles.size());
+  std::vector<std::uint32_t> id_of_root(mesh.positions.size(), kNoFace),
+      component(mesh.triangles.size());
   std::uint32_t next = 0;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     std::uint32_t& id = id_of_root[sets.find(mesh.triangles[f][0])];
@@ -73,7 +78,8 @@ std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t*
   return component;
 }
 
-void keep_faces_in_place(IndexedMesh& mesh, const std::vector<std::uint8_t>& keep, std::vector<std::uint8_t>* flags) {
+void keep_faces_in_place(IndexedMesh& mesh, const std::vector<std::uint8_t>& keep,
+                         std::vector<std::uint8_t>* flags) {
   std::size_t out = 0;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     if (!keep[f]) continue;

@@ -15,9 +15,10 @@ constexpr std::uint32_t kNoFace = UINT32_MAX;
 
 /// Per face edge k of face f (edge t[k] → t[k+1]), at index 3f + k.
 struct FaceAdjacency {
-  std::vector<std::uint32_t> across;          ///< the other face when exactly two faces use the edge
-  std::vector<std::uint8_t> same_direction;   ///< 1 when that face runs the edge the same way (a flip)
-  std::vector<std::uint32_t> uses;            ///< how many faces use the undirected edge
+  std::vector<std::uint32_t> across;  ///< the other face when exactly two faces use the edge
+  std::vector<std::uint8_t>
+      same_direction;               ///< 1 when that face runs the edge the same way (a flip)
+  std::vector<std::uint32_t> uses;  ///< how many faces use the undirected edge
 };
 
 /// Builds the adjacency; faces with a repeated index are included as they are.
@@ -43,6 +44,7 @@ std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t*
 
 /// Drops faces whose `keep` entry is 0 and the vertices no face uses any more, in place; `flags`
 /// (one per face, may be null) follows the faces.
-void keep_faces_in_place(IndexedMesh& mesh, const std::vector<std::uint8_t>& keep, std::vector<std::uint8_t>* flags);
+void keep_faces_in_place(IndexedMesh& mesh, const std::vector<std::uint8_t>& keep,
+                         std::vector<std::uint8_t>* flags);
 
 }  // namespace flexcast::repair

@@ -17,8 +17,12 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// Triangulates one loop (vertex indices in the order the patch must run) with the least area.
 class LoopTriangulator {
  public:
-  LoopTriangulator(const IndexedMesh& mesh, const std::vector<std::uint32_t>& loop, double min_angle_deg)
-      : m_(mesh), loop_(loop), n_(loop.size()), cos_limit_(std::cos(min_angle_deg * std::numbers::pi / 180.0)) {}
+  LoopTriangulator(const IndexedMesh& mesh, const std::vector<std::uint32_t>& loop,
+                   double min_angle_deg)
+      : m_(mesh),
+        loop_(loop),
+        n_(loop.size()),
+        cos_limit_(std::cos(min_angle_deg * std::numbers::pi / 180.0)) {}
 
   /// Least-area triangulation, thin triangles only where nothing else exists; empty when every
   /// triangulation has a triangle without area.
@@ -34,7 +38,9 @@ class LoopTriangulator {
 
  private:
   double area(const Triangle& t) const {
-    return 0.5 * (m_.positions[t[1]] - m_.positions[t[0]]).cross(m_.positions[t[2]] - m_.positions[t[0]]).norm();
+    return 0.5 * (m_.positions[t[1]] - m_.positions[t[0]])
+                     .cross(m_.positions[t[2]] - m_.positions[t[0]])
+                     .norm();
   }
 
   double weight(std::size_t i, std::size_t k, std::size_t j) const {
@@ -85,13 +91,16 @@ class LoopTriangulator {
 double surface_area_mm2(const IndexedMesh& mesh) {
   double area = 0;
   for (const Triangle& t : mesh.triangles)
-    area += 0.5 * (mesh.positions[t[1]] - mesh.positions[t[0]]).cross(mesh.positions[t[2]] - mesh.positions[t[0]]).norm();
+    area += 0.5 * (mesh.positions[t[1]] - mesh.positions[t[0]])
+                      .cross(mesh.positions[t[2]] - mesh.positions[t[0]])
+                      .norm();
   return area;
 }
 
 // Boundary loops in the direction a patch runs them (opposite to the faces' boundary edges), or
 // empty with `failure` set when a vertex starts two loop edges.
-std::vector<std::vector<std::uint32_t>> boundary_loops(const IndexedMesh& mesh, std::string& failure) {
+std::vector<std::vector<std::uint32_t>> boundary_loops(const IndexedMesh& mesh,
+                                                       std::string& failure) {
   const FaceAdjacency adjacency = build_face_adjacency(mesh);
   std::unordered_map<std::uint32_t, std::uint32_t> next;
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
@@ -127,13 +136,15 @@ HoleReport measure_loop(const IndexedMesh& mesh, const std::vector<std::uint32_t
   for (std::size_t i = 0; i < loop.size(); ++i) {
     const Eigen::Vector3d& p = mesh.positions[loop[i]];
     hole.perimeter_mm += (mesh.positions[loop[(i + 1) % loop.size()]] - p).norm();
-    for (std::size_t j = i + 1; j < loop.size(); ++j) hole.span_mm = std::max(hole.span_mm, (mesh.positions[loop[j]] - p).norm());
+    for (std::size_t j = i + 1; j < loop.size(); ++j)
+      hole.span_mm = std::max(hole.span_mm, (mesh.positions[loop[j]] - p).norm());
   }
   return hole;
 }
 
 // A fan around the loop's centre, for loops too long for the DP.
-std::vector<Triangle> centre_fan(IndexedMesh& mesh, const std::vector<std::uint32_t>& loop, double* area_mm2) {
+std::vector<Triangle> centre_fan(IndexedMesh& mesh, const std::vector<std::uint32_t>& loop,
+                                 double* area_mm2) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (std::uint32_t v : loop) centre += mesh.positions[v];
   mesh.positions.push_back(centre / static_cast<double>(loop.size()));
@@ -150,7 +161,8 @@ std::vector<Triangle> centre_fan(IndexedMesh& mesh, const std::vector<std::uint3
 
 }  // namespace
 
-HoleFillResult fill_holes_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>* flags, const HoleFillOptions& options) {
+HoleFillResult fill_holes_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>* flags,
+                                   const HoleFillOptions& options) {
   HoleFillResult result;
   const std::vector<std::vector<std::uint32_t>> loops = boundary_loops(mesh, result.failure);
   if (!result.failure.empty() || loops.empty()) return result;
@@ -169,11 +181,12 @@ HoleFillResult fill_holes_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>*
     }
     result.holes.push_back(hole);
     if (hole.area_mm2 > options.max_area_fraction * total_area) {
-      result.failure = "a hole of " + std::to_string(hole.boundary_edges) + " edges (perimeter " +
-                       format_number(hole.perimeter_mm) + " mm, span " + format_number(hole.span_mm) +
-                       " mm) needs a patch of " + format_number(hole.area_mm2) + " mm2, " +
-                       format_number(100 * hole.area_mm2 / total_area) + " % of the surface (more than " +
-                       format_number(100 * options.max_area_fraction) + " %): too large to close faithfully";
+      result.failure =
+          "a hole of " + std::to_string(hole.boundary_edges) + " edges (perimeter " +
+          format_number(hole.perimeter_mm) + " mm, span " + format_number(hole.span_mm) +
+          " mm) needs a patch of " + format_number(hole.area_mm2) + " mm2, " +
+          format_number(100 * hole.area_mm2 / total_area) + " % of the surface (more than " +
+          format_number(100 * options.max_area_fraction) + " %): too large to close faithfully";
       return result;
     }
     added.insert(added.end(), patch.begin(), patch.end());

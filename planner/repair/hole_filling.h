@@ -14,9 +14,11 @@ namespace flexcast::repair {
 
 /// Options of fill_holes_in_place.
 struct HoleFillOptions {
-  double max_area_fraction = 0.3;    ///< a hole whose patch exceeds this fraction of the surface area is refused
-  std::size_t max_loop_for_dp = 300; ///< longer loops get a centre fan (the DP is cubic in the length)
-  double min_angle_deg = 1.0;        ///< patch triangles with a smaller angle are avoided
+  double max_area_fraction =
+      0.3;  ///< a hole whose patch exceeds this fraction of the surface area is refused
+  std::size_t max_loop_for_dp =
+      300;                     ///< longer loops get a centre fan (the DP is cubic in the length)
+  double min_angle_deg = 1.0;  ///< patch triangles with a smaller angle are avoided
 };
 
 /// One hole and its patch.
@@ -31,7 +33,7 @@ struct HoleReport {
 struct HoleFillResult {
   std::vector<HoleReport> holes;  ///< every hole found, closed or not
   std::size_t added_faces = 0;    ///< patch triangles appended
-  std::string failure;            ///< why a hole was left open (too large, boundary touching itself)
+  std::string failure;  ///< why a hole was left open (too large, boundary touching itself)
 };
 
 /// Closes every hole of a consistently oriented mesh whose vertices each have one fan; appends

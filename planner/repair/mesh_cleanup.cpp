@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "repair/component_filter.h"
 #include "repair/face_adjacency.h"
 
 namespace flexcast::repair {
@@ -12,11 +13,14 @@ bool same_position(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return a.x() == b.x() && a.y() == b.y() && a.z() == b.z();
 }
 
-std::uint32_t corner_of(const Triangle& t, std::uint32_t vertex) { return t[0] == vertex ? 0 : t[1] == vertex ? 1 : 2; }
+std::uint32_t corner_of(const Triangle& t, std::uint32_t vertex) {
+  return t[0] == vertex ? 0 : t[1] == vertex ? 1 : 2;
+}
 
 // Flip flag per face that makes each component consistent (minority flipped); empty if one is
 // not orientable.
-std::vector<std::uint8_t> consistent_flips(const IndexedMesh& mesh, const FaceAdjacency& adjacency) {
+std::vector<std::uint8_t> consistent_flips(const IndexedMesh& mesh,
+                                           const FaceAdjacency& adjacency) {
   const std::size_t F = mesh.triangles.size();
   std::vector<std::int8_t> flip(F, -1);
   std::vector<std::uint8_t> result(F, 0);
@@ -107,7 +111,8 @@ std::size_t split_non_manifold_vertices_in_place(IndexedMesh& mesh) {
       const std::uint32_t g = adjacency.across[3 * f + k];
       if (g == kNoFace) continue;
       for (std::uint32_t v : {mesh.triangles[f][k], mesh.triangles[f][(k + 1) % 3]})
-        fans.unite(3 * f + corner_of(mesh.triangles[f], v), 3 * g + corner_of(mesh.triangles[g], v));
+        fans.unite(3 * f + corner_of(mesh.triangles[f], v),
+                   3 * g + corner_of(mesh.triangles[g], v));
     }
   // The first fan met at a vertex keeps it; every other fan gets a copy.
   std::vector<std::uint32_t> fan_of_vertex(mesh.positions.size(), kNoFace);
@@ -147,23 +152,11 @@ Orientation orient_consistently_in_place(IndexedMesh& mesh) {
 std::size_t turn_outward_in_place(IndexedMesh& mesh) {
   std::size_t count = 0;
   const std::vector<std::uint32_t> component = face_components(mesh, &count);
-  std::vector<Eigen::Vector3d> centre(count, Eigen::Vector3d::Zero());
-  std::vector<double> corners(count, 0), volume6(count, 0);
+  const std::vector<double> volume = component_signed_volumes_ml(mesh, component, count);
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-    for (std::uint32_t v : mesh.triangles[f]) {
-      centre[component[f]] += mesh.positions[v];
-      corners[component[f]] += 1;
-    }
-  for (std::size_t c = 0; c < count; ++c) centre[c] /= corners[c];
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-    const Triangle& t = mesh.triangles[f];
-    const Eigen::Vector3d& o = centre[component[f]];
-    volume6[component[f]] += (mesh.positions[t[0]] - o).dot((mesh.positions[t[1]] - o).cross(mesh.positions[t[2]] - o));
-  }
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
-    if (volume6[component[f]] < 0) std::swap(mesh.triangles[f][1], mesh.triangles[f][2]);
-  for (double v : volume6) count -= v >= 0;
-  return count;
+    if (volume[component[f]] < 0) std::swap(mesh.triangles[f][1], mesh.triangles[f][2]);
+  return static_cast<std::size_t>(
+      std::count_if(volume.begin(), volume.end(), [](double v) { return v < 0; }));
 }
 
 }  // namespace flexcast::repair

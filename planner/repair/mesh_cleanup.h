@@ -32,7 +32,7 @@ std::size_t split_non_manifold_vertices_in_place(IndexedMesh& mesh);
 /// What orient_consistently_in_place did.
 struct Orientation {
   std::size_t flipped_faces = 0;  ///< faces turned to agree with the majority of their component
-  bool orientable = true;         ///< false: some component has no consistent orientation (untouched)
+  bool orientable = true;  ///< false: some component has no consistent orientation (untouched)
 };
 
 /// Turns the minority of each component's faces to agree with the rest.

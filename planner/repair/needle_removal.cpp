@@ -18,7 +18,8 @@ struct Traits : OpenMesh::DefaultTraits {
 };
 using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
-double smallest_angle_cos(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, bool* flat) {
+double smallest_angle_cos(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c, bool* flat) {
   const Eigen::Vector3d p[3] = {a, b, c};
   double largest_cos = -1;
   *flat = (b - a).cross(c - a).norm() == 0;
@@ -48,7 +49,8 @@ class NeedleRemover {
     for (const Eigen::Vector3d& p : mesh.positions) m_.add_vertex({p.x(), p.y(), p.z()});
     for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
       const Triangle& t = mesh.triangles[f];
-      const auto h = m_.add_face(m_.vertex_handle(t[0]), m_.vertex_handle(t[1]), m_.vertex_handle(t[2]));
+      const auto h =
+          m_.add_face(m_.vertex_handle(t[0]), m_.vertex_handle(t[1]), m_.vertex_handle(t[2]));
       if (!h.is_valid()) return false;
       m_.property(flag_, h) = flags ? (*flags)[f] : 0;
     }
@@ -101,7 +103,8 @@ class NeedleRemover {
   }
 
   // The faces around `moved` keep their orientation within the limit when it goes to `target`.
-  bool faces_stay(Mesh::VertexHandle moved, const Eigen::Vector3d& target, Mesh::VertexHandle partner) {
+  bool faces_stay(Mesh::VertexHandle moved, const Eigen::Vector3d& target,
+                  Mesh::VertexHandle partner) {
     for (auto f : m_.vf_range(moved)) {
       Eigen::Vector3d before[3], after[3];
       int k = 0;
@@ -132,7 +135,8 @@ class NeedleRemover {
     if (shortest_len > 0.2 * longest_len) return false;  // a cap: no edge is short
     for (auto h : {shortest, m_.opposite_halfedge_handle(shortest)}) {
       const auto from = m_.from_vertex_handle(h), to = m_.to_vertex_handle(h);
-      if (m_.is_boundary(from) || !m_.is_collapse_ok(h) || !faces_stay(from, point(m_, to), to)) continue;
+      if (m_.is_boundary(from) || !m_.is_collapse_ok(h) || !faces_stay(from, point(m_, to), to))
+        continue;
       m_.collapse(h);
       return true;
     }
@@ -143,20 +147,26 @@ class NeedleRemover {
     Mesh::HalfedgeHandle longest;
     double longest_len = 0;
     for (auto h : m_.fh_range(f))
-      if (const double len = m_.calc_edge_length(h); len > longest_len) longest_len = len, longest = h;
+      if (const double len = m_.calc_edge_length(h); len > longest_len)
+        longest_len = len, longest = h;
     const auto e = m_.edge_handle(longest);
     if (m_.is_boundary(e) || !m_.is_flip_ok(e)) return false;
     // The two new faces (a, c, d) and (c, b, d) must face the way the old pair did.
-    const auto a = point(m_, m_.from_vertex_handle(longest)), b = point(m_, m_.to_vertex_handle(longest));
+    const auto a = point(m_, m_.from_vertex_handle(longest)),
+               b = point(m_, m_.to_vertex_handle(longest));
     const auto c = point(m_, m_.to_vertex_handle(m_.next_halfedge_handle(longest)));
-    const auto d = point(m_, m_.to_vertex_handle(m_.next_halfedge_handle(m_.opposite_halfedge_handle(longest))));
+    const auto d = point(
+        m_, m_.to_vertex_handle(m_.next_halfedge_handle(m_.opposite_halfedge_handle(longest))));
     const Eigen::Vector3d old_normal = (b - a).cross(c - a) + (a - b).cross(d - b);
     const Eigen::Vector3d n1 = (c - d).cross(a - d), n2 = (b - d).cross(c - d);
     if (n1.norm() == 0 || n2.norm() == 0 || old_normal.norm() == 0) return false;
-    if (n1.normalized().dot(old_normal.normalized()) < cos_turn_ || n2.normalized().dot(old_normal.normalized()) < cos_turn_)
+    if (n1.normalized().dot(old_normal.normalized()) < cos_turn_ ||
+        n2.normalized().dot(old_normal.normalized()) < cos_turn_)
       return false;
     bool flat = false;
-    if (smallest_angle_cos(a, c, d, &flat) > cos_needle_ || smallest_angle_cos(c, b, d, &flat) > cos_needle_) return false;
+    if (smallest_angle_cos(a, c, d, &flat) > cos_needle_ ||
+        smallest_angle_cos(c, b, d, &flat) > cos_needle_)
+      return false;
     m_.flip(e);
     return true;
   }
@@ -174,12 +184,15 @@ std::size_t count_needles(const IndexedMesh& mesh, double min_angle_deg) {
   std::size_t count = 0;
   for (const Triangle& t : mesh.triangles) {
     bool flat = false;
-    count += smallest_angle_cos(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], &flat) > cos_needle || flat;
+    count += smallest_angle_cos(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]],
+                                &flat) > cos_needle ||
+             flat;
   }
   return count;
 }
 
-NeedleResult remove_needles_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>* flags, const NeedleOptions& options) {
+NeedleResult remove_needles_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>* flags,
+                                     const NeedleOptions& options) {
   if (count_needles(mesh, options.min_angle_deg) == 0) return {true, 0, 0, 0};
   NeedleRemover remover(options);
   if (!remover.load(mesh, flags)) return {};

@@ -40,40 +40,52 @@ nlohmann::json counts_json(const MeshCheckResult& c) {
 std::string counts_line(const MeshCheckResult& c) {
   char line[400];
   std::snprintf(line, sizeof line,
-                "self-intersections %zu, holes %zu (%zu boundary edges), non-manifold edges %zu, non-manifold "
-                "vertices %zu, flipped faces %zu, inward %s, degenerate faces %zu, needles %zu, components %zu",
+                "self-intersections %zu, holes %zu (%zu boundary edges), non-manifold edges %zu, "
+                "non-manifold "
+                "vertices %zu, flipped faces %zu, inward %s, degenerate faces %zu, needles %zu, "
+                "components %zu",
                 c.self_intersections, c.boundary_loops, c.boundary_edges, c.non_manifold_edges,
-                c.non_manifold_vertices, c.flipped_faces, c.consistently_oriented && !c.outward ? "yes" : "no",
-                c.degenerate_faces, c.needle_faces, c.components);
+                c.non_manifold_vertices, c.flipped_faces,
+                c.consistently_oriented && !c.outward ? "yes" : "no", c.degenerate_faces,
+                c.needle_faces, c.components);
   return line;
 }
 
-void print_text(const RepairResult& r, const RepairOptions& o, const std::string& path, const UnitConversion& units) {
-  std::printf("%s: %zu vertices, %zu faces, %.3f ml\n", path.c_str(), r.before.vertices, r.before.faces, r.before.volume_ml);
+void print_text(const RepairResult& r, const RepairOptions& o, const std::string& path,
+                const UnitConversion& units) {
+  std::printf("%s: %zu vertices, %zu faces, %.3f ml\n", path.c_str(), r.before.vertices,
+              r.before.faces, r.before.volume_ml);
   if (!units.note.empty()) std::printf("  %s\n", units.note.c_str());
   std::printf("  before: %s\n", counts_line(r.before).c_str());
   if (!r.changed) std::printf("  the mesh is already valid: nothing changed\n");
   for (const RepairChange& c : r.changes) std::printf("  changed: %s\n", c.message.c_str());
   for (std::size_t i = 0; i < r.holes.size(); ++i)
-    std::printf("  hole %zu: %zu edges, perimeter %.3f mm, span %.3f mm, patch %.3f mm2\n", i + 1, r.holes[i].boundary_edges,
-                r.holes[i].perimeter_mm, r.holes[i].span_mm, r.holes[i].area_mm2);
+    std::printf("  hole %zu: %zu edges, perimeter %.3f mm, span %.3f mm, patch %.3f mm2\n", i + 1,
+                r.holes[i].boundary_edges, r.holes[i].perimeter_mm, r.holes[i].span_mm,
+                r.holes[i].area_mm2);
   std::printf("  after:  %s\n", counts_line(r.after).c_str());
-  const double change_pct = r.before.volume_ml != 0 ? 100 * (r.after.volume_ml - r.before.volume_ml) / r.before.volume_ml : 0;
-  std::printf("  volume %.3f ml -> %.3f ml (%+.2f %%), faces %zu -> %zu\n", r.before.volume_ml, r.after.volume_ml,
-              change_pct, r.before.faces, r.after.faces);
-  std::printf("  deviation from the valid input: max %.4f mm, p99 %.4f mm over %zu samples (bound %.4g mm%s)\n",
-              r.deviation.max_mm, r.deviation.p99_mm, r.deviation.samples, o.max_deviation_mm,
-              r.deviation_within_bound ? "" : ", EXCEEDED: a smaller --voxel-mm keeps the rebuild closer");
+  const double change_pct =
+      r.before.volume_ml != 0 ? 100 * (r.after.volume_ml - r.before.volume_ml) / r.before.volume_ml
+                              : 0;
+  std::printf("  volume %.3f ml -> %.3f ml (%+.2f %%), faces %zu -> %zu\n", r.before.volume_ml,
+              r.after.volume_ml, change_pct, r.before.faces, r.after.faces);
+  std::printf(
+      "  deviation from the valid input: max %.4f mm, p99 %.4f mm over %zu samples (bound %.4g "
+      "mm%s)\n",
+      r.deviation.max_mm, r.deviation.p99_mm, r.deviation.samples, o.max_deviation_mm,
+      r.deviation_within_bound ? "" : ", EXCEEDED: a smaller --voxel-mm keeps the rebuild closer");
 }
 
 RepairOptions parse_options(const Arguments& args) {
   RepairOptions options;
   options.max_deviation_mm = args.number("--max-deviation-mm", options.max_deviation_mm);
   if (!(options.max_deviation_mm > 0))
-    throw UsageError("--max-deviation-mm must be a positive number of millimetres, got " + args.get("--max-deviation-mm", ""));
+    throw UsageError("--max-deviation-mm must be a positive number of millimetres, got " +
+                     args.get("--max-deviation-mm", ""));
   options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
   if (!args.get("--voxel-mm", "").empty() && !(options.voxel_mm > 0))
-    throw UsageError("--voxel-mm must be a positive number of millimetres, got " + args.get("--voxel-mm", ""));
+    throw UsageError("--voxel-mm must be a positive number of millimetres, got " +
+                     args.get("--voxel-mm", ""));
   options.keep_components = args.has("--keep-components");
   options.force_rebuild = args.has("--rebuild");
   return options;
@@ -93,9 +105,12 @@ void write_json_file(const nlohmann::json& report, const std::string& path) {
 
 nlohmann::json repair_report_json(const RepairResult& r, const RepairOptions& o) {
   nlohmann::json changes = nlohmann::json::array(), holes = nlohmann::json::array();
-  for (const RepairChange& c : r.changes) changes.push_back({{"key", c.key}, {"count", c.count}, {"message", c.message}});
+  for (const RepairChange& c : r.changes)
+    changes.push_back({{"key", c.key}, {"count", c.count}, {"message", c.message}});
   for (const repair::HoleReport& h : r.holes)
-    holes.push_back({{"boundary_edges", h.boundary_edges}, {"perimeter_mm", h.perimeter_mm}, {"span_mm", h.span_mm},
+    holes.push_back({{"boundary_edges", h.boundary_edges},
+                     {"perimeter_mm", h.perimeter_mm},
+                     {"span_mm", h.span_mm},
                      {"area_mm2", h.area_mm2}});
   return {{"repaired", r.repaired},
           {"changed", r.changed},
@@ -120,29 +135,42 @@ nlohmann::json repair_report_json(const RepairResult& r, const RepairOptions& o)
 
 int run_repair_command(int argc, char** argv, int first) {
   Arguments args;
-  args.option("-o").option("--units").option("--size-mm").option("--voxel-mm").option("--max-deviation-mm")
-      .option("--report").flag("--keep-components").flag("--json").flag("--rebuild");
+  args.option("-o")
+      .option("--units")
+      .option("--size-mm")
+      .option("--voxel-mm")
+      .option("--max-deviation-mm")
+      .option("--report")
+      .flag("--keep-components")
+      .flag("--json")
+      .flag("--rebuild");
   args.parse(argc, argv, first);
   if (args.positionals().empty()) throw UsageError(std::string("no mesh given\n") + kUsage);
-  if (args.positionals().size() > 1) throw UsageError(std::string("repair takes one mesh\n") + kUsage);
+  if (args.positionals().size() > 1)
+    throw UsageError(std::string("repair takes one mesh\n") + kUsage);
   if (args.get("-o", "").empty()) throw UsageError(std::string("no -o FIXED given\n") + kUsage);
   const std::string path = args.positionals().front(), output = args.get("-o", "");
   format_from_extension(output);  // an unknown output format fails before the work
   const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
   const double size_mm = args.number("--size-mm", 0);
   if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
-    throw UsageError("--size-mm must be a positive number of millimetres, got " + args.get("--size-mm", ""));
+    throw UsageError("--size-mm must be a positive number of millimetres, got " +
+                     args.get("--size-mm", ""));
   const RepairOptions options = parse_options(args);
 
   ReadMeshResult read = read_mesh(path);
-  const UnitConversion units = convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
+  const UnitConversion units =
+      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
   const RepairResult result = repair_mesh(read.mesh, options);
   nlohmann::json report = repair_report_json(result, options);
   report["file"] = path;
   report["output"] = result.repaired ? nlohmann::json(output) : nlohmann::json(nullptr);
-  report["units"] = {{"unit", std::string(unit_name(units.unit))}, {"scale_to_mm", units.scale_to_mm}, {"note", units.note}};
+  report["units"] = {{"unit", std::string(unit_name(units.unit))},
+                     {"scale_to_mm", units.scale_to_mm},
+                     {"note", units.note}};
   if (result.repaired) write_mesh(result.mesh, output);
-  if (const std::string file = args.get("--report", ""); !file.empty()) write_json_file(report, file);
+  if (const std::string file = args.get("--report", ""); !file.empty())
+    write_json_file(report, file);
   if (args.has("--json"))
     std::cout << report.dump(2) << '\n';
   else

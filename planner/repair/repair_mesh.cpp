@@ -67,21 +67,25 @@ class Repairer {
 
   bool local_fixes() {
     const std::size_t welded = weld_exact_duplicates_in_place(mesh_);
-    change("welded_vertices", welded, std::to_string(welded) + " vertices at the same position welded");
+    change("welded_vertices", welded,
+           std::to_string(welded) + " vertices at the same position welded");
     const BadFaces bad = remove_bad_faces_in_place(mesh_, &flags_);
     change("degenerate_faces_removed", bad.repeated_corner,
            std::to_string(bad.repeated_corner) + " faces with a repeated corner removed");
-    change("duplicate_faces_removed", bad.duplicates, std::to_string(bad.duplicates) + " duplicate faces removed");
+    change("duplicate_faces_removed", bad.duplicates,
+           std::to_string(bad.duplicates) + " duplicate faces removed");
     const std::size_t split = split_non_manifold_vertices_in_place(mesh_);
     change("non_manifold_split", split,
            std::to_string(split) + " non-manifold vertices split into one vertex per fan of faces");
     drop_debris();
     const Orientation orientation = orient_consistently_in_place(mesh_);
-    change("faces_reoriented", orientation.flipped_faces,
-           std::to_string(orientation.flipped_faces) + " faces turned to agree with their neighbours");
+    change(
+        "faces_reoriented", orientation.flipped_faces,
+        std::to_string(orientation.flipped_faces) + " faces turned to agree with their neighbours");
     if (!close_holes()) return false;
     const std::size_t inverted = turn_outward_in_place(mesh_);
-    change("pieces_turned_outward", inverted, std::to_string(inverted) + " inward-facing pieces turned outward");
+    change("pieces_turned_outward", inverted,
+           std::to_string(inverted) + " inward-facing pieces turned outward");
     return true;
   }
 
@@ -89,8 +93,9 @@ class Repairer {
     if (o_.keep_components) return;
     const DebrisReport debris = drop_debris_in_place(mesh_, o_.debris_volume_fraction, &flags_);
     change("debris_dropped", debris.dropped,
-           std::to_string(debris.dropped) + " loose pieces dropped (" + std::to_string(debris.dropped_faces) +
-               " faces, " + format_number(debris.dropped_volume_ml) + " ml; under " +
+           std::to_string(debris.dropped) + " loose pieces dropped (" +
+               std::to_string(debris.dropped_faces) + " faces, " +
+               format_number(debris.dropped_volume_ml) + " ml; under " +
                format_number(100 * o_.debris_volume_fraction) + " % of the main piece's " +
                format_number(debris.largest_volume_ml) + " ml)");
   }
@@ -108,8 +113,9 @@ class Repairer {
     double area = 0;
     for (const HoleReport& h : filled.holes) area += h.area_mm2;
     change("holes_closed", filled.failure.empty() ? filled.holes.size() : 0,
-           std::to_string(filled.holes.size()) + " holes closed with " + std::to_string(filled.added_faces) +
-               " faces (" + format_number(area) + " mm2 of patch)");
+           std::to_string(filled.holes.size()) + " holes closed with " +
+               std::to_string(filled.added_faces) + " faces (" + format_number(area) +
+               " mm2 of patch)");
     return true;
   }
 
@@ -121,10 +127,14 @@ class Repairer {
     const double largest = bounding_box(mesh_).size().maxCoeff();
     double area = 0;
     for (const Triangle& t : mesh_.triangles)
-      area += 0.5 * (mesh_.positions[t[1]] - mesh_.positions[t[0]]).cross(mesh_.positions[t[2]] - mesh_.positions[t[0]]).norm();
+      area += 0.5 * (mesh_.positions[t[1]] - mesh_.positions[t[0]])
+                        .cross(mesh_.positions[t[2]] - mesh_.positions[t[0]])
+                        .norm();
     const double contour_faces = std::max(20.0 * static_cast<double>(target_faces), 200000.0);
-    double h = std::max({2 * o_.max_deviation_mm, largest / 400, std::sqrt(2 * area / contour_faces)});
-    while (6 * area / (h * h) > static_cast<double>(o_.max_voxels)) h *= 1.25;  // 6 voxels across the band
+    double h =
+        std::max({2 * o_.max_deviation_mm, largest / 400, std::sqrt(2 * area / contour_faces)});
+    while (6 * area / (h * h) > static_cast<double>(o_.max_voxels))
+      h *= 1.25;  // 6 voxels across the band
     return h;
   }
 
@@ -144,17 +154,21 @@ class Repairer {
     if (!hole_failure_.empty()) why += (why.empty() ? "" : ", ") + hole_failure_;
     change("rebuilt", rebuilt.mesh.triangles.size(),
            "surface rebuilt from its level set (voxel " + format_number(r_.voxel_mm) + " mm; " +
-               (why.empty() ? "asked for" : "left after local fixes: " + why) + "): " +
-               std::to_string(rebuilt.contour_faces) + " contour faces, " + std::to_string(rebuilt.snapped_vertices) +
-               " vertices snapped onto the input, " + (rebuilt.decimated ? "decimated to " : "kept at ") +
+               (why.empty() ? "asked for" : "left after local fixes: " + why) +
+               "): " + std::to_string(rebuilt.contour_faces) + " contour faces, " +
+               std::to_string(rebuilt.snapped_vertices) + " vertices snapped onto the input, " +
+               (rebuilt.decimated ? "decimated to " : "kept at ") +
                std::to_string(rebuilt.mesh.triangles.size()) + " faces");
-    change("crumbs_dropped", rebuilt.crumbs_dropped, std::to_string(rebuilt.crumbs_dropped) + " crumbs of the rebuild dropped");
+    change("crumbs_dropped", rebuilt.crumbs_dropped,
+           std::to_string(rebuilt.crumbs_dropped) + " crumbs of the rebuild dropped");
     mesh_ = std::move(rebuilt.mesh);
     if (rebuilt.pieces > 1) {
       r_.failure = "the surface is " + std::to_string(rebuilt.pieces) +
-                   " separate solids of substantial volume even after uniting what touches; a mold needs one: "
+                   " separate solids of substantial volume even after uniting what touches; a mold "
+                   "needs one: "
                    "join them in a modelling tool (or, without --keep-components, pieces under " +
-                   format_number(100 * o_.debris_volume_fraction) + " % of the largest are dropped)";
+                   format_number(100 * o_.debris_volume_fraction) +
+                   " % of the largest are dropped)";
       return false;
     }
     return true;
@@ -171,7 +185,8 @@ class Repairer {
       return;
     }
     change("needles_removed", needles.collapsed + needles.flipped,
-           std::to_string(needles.collapsed) + " short edges collapsed and " + std::to_string(needles.flipped) +
+           std::to_string(needles.collapsed) + " short edges collapsed and " +
+               std::to_string(needles.flipped) +
                " long edges flipped to remove needle and zero-area triangles");
   }
 
@@ -182,10 +197,12 @@ class Repairer {
     std::vector<std::uint8_t> sampled;
     if (sample_flags) {
       sampled.resize(sample_flags->size());
-      for (std::size_t f = 0; f < sampled.size(); ++f) sampled[f] = ((*sample_flags)[f] & kFromInput) != 0;
+      for (std::size_t f = 0; f < sampled.size(); ++f)
+        sampled[f] = ((*sample_flags)[f] & kFromInput) != 0;
     }
     const double cap = std::max(10 * o_.max_deviation_mm, 4 * r_.voxel_mm);
-    r_.deviation = measure_deviation(mesh_, reference, valid, sample_flags ? &sampled : nullptr, cap);
+    r_.deviation =
+        measure_deviation(mesh_, reference, valid, sample_flags ? &sampled : nullptr, cap);
     r_.deviation_within_bound = r_.deviation.max_mm <= o_.max_deviation_mm;
   }
 

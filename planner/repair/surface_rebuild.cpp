@@ -28,7 +28,8 @@ std::vector<std::uint8_t> degenerate_faces(const IndexedMesh& mesh) {
 
 // Moves contour vertices onto the nearest valid input face when it is within a voxel and on
 // the field's zero level (not a face buried inside another shell). Returns the moved vertices.
-std::vector<std::uint8_t> snap_to_input(IndexedMesh& contour, const IndexedMesh& input, const std::vector<std::uint8_t>& valid,
+std::vector<std::uint8_t> snap_to_input(IndexedMesh& contour, const IndexedMesh& input,
+                                        const std::vector<std::uint8_t>& valid,
                                         const DistanceField& field) {
   const double h = field.voxel_mm();
   const ClosestTriangleGrid grid(input, std::max(mean_edge_length_mm(input), 2 * h));
@@ -45,7 +46,8 @@ std::vector<std::uint8_t> snap_to_input(IndexedMesh& contour, const IndexedMesh&
 
 // Puts back the contour position of every moved vertex of a face in conflict (an intersection
 // or no area), a few rounds; returns how many were put back, or SIZE_MAX if a conflict remains.
-std::size_t undo_conflicting_snaps(BudgetDecimation& coarse, const IndexedMesh& contour, std::vector<std::uint8_t>& moved) {
+std::size_t undo_conflicting_snaps(BudgetDecimation& coarse, const IndexedMesh& contour,
+                                   std::vector<std::uint8_t>& moved) {
   std::size_t undone = 0;
   for (int round = 0; round < 6; ++round) {
     const std::vector<std::uint8_t> conflict = faces_in_conflict(coarse.mesh);
@@ -72,11 +74,13 @@ std::vector<std::uint8_t> faces_in_conflict(const IndexedMesh& mesh) {
   const std::vector<bool> skip(conflict.begin(), conflict.end());
   SelfIntersectionOptions options;
   options.max_pairs_kept = SIZE_MAX;
-  for (const auto& [i, j] : find_self_intersections(mesh, skip, options).pairs) conflict[i] = conflict[j] = 1;
+  for (const auto& [i, j] : find_self_intersections(mesh, skip, options).pairs)
+    conflict[i] = conflict[j] = 1;
   return conflict;
 }
 
-RebuildResult rebuild_surface(const IndexedMesh& mesh_mm, const std::vector<std::uint8_t>& valid_face,
+RebuildResult rebuild_surface(const IndexedMesh& mesh_mm,
+                              const std::vector<std::uint8_t>& valid_face,
                               const RebuildOptions& options) {
   RebuildResult result;
   const double h = options.voxel_mm;

@@ -52,10 +52,12 @@ TEST_F(RepairCommand, DefectiveSharedMeshesRepairToMeshesThatPassCheck) {
     GTEST_SKIP() << "../shared/meshes/defective is absent (a plain clone): nothing to repair";
   for (const char* name : {"wingnut.obj", "cow-low-resolution.obj", "brucewick.obj"}) {
     SCOPED_TRACE(name);
-    const std::string in = (*shared / "defective" / name).string(), out = (dir_ / "fixed.ply").string();
+    const std::string in = (*shared / "defective" / name).string(),
+                      out = (dir_ / "fixed.ply").string();
     const auto check_before = run_flexmold("check " + in + " --size-mm 120", dir_);
     ASSERT_EQ(check_before.exit_code, 2) << "the defective mesh should fail check";
-    const auto repaired = run_flexmold("repair " + in + " -o " + out + " --size-mm 120 --json", dir_);
+    const auto repaired =
+        run_flexmold("repair " + in + " -o " + out + " --size-mm 120 --json", dir_);
     ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
     const nlohmann::json report = nlohmann::json::parse(repaired.out);
     EXPECT_GT(report["before"]["self_intersections"].get<int>(), 0);
@@ -74,13 +76,15 @@ TEST_F(RepairCommand, OpenBoxIsClosedAndPassesCheck) {
   const std::string in = write(box, "open_box.stl"), out = (dir_ / "closed.obj").string();
   const auto repaired = run_flexmold("repair " + in + " -o " + out, dir_);
   ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
-  EXPECT_NE(repaired.out.find("hole 1: 4 edges, perimeter 240.000 mm"), std::string::npos) << repaired.out;
+  EXPECT_NE(repaired.out.find("hole 1: 4 edges, perimeter 240.000 mm"), std::string::npos)
+      << repaired.out;
   EXPECT_NE(repaired.out.find("holes closed"), std::string::npos) << repaired.out;
   EXPECT_EQ(run_flexmold("check " + out + " --units mm", dir_).exit_code, 0);
 }
 
 TEST_F(RepairCommand, ValidMeshSaysNothingChanged) {
-  const std::string in = write(testing::make_icosphere(0.03, 3), "sphere.ply"), out = (dir_ / "same.ply").string();
+  const std::string in = write(testing::make_icosphere(0.03, 3), "sphere.ply"),
+                    out = (dir_ / "same.ply").string();
   const auto repaired = run_flexmold("repair " + in + " -o " + out + " --json", dir_);
   ASSERT_EQ(repaired.exit_code, 0) << repaired.err;
   const nlohmann::json report = nlohmann::json::parse(repaired.out);
@@ -91,7 +95,8 @@ TEST_F(RepairCommand, ValidMeshSaysNothingChanged) {
 }
 
 TEST_F(RepairCommand, UnrepairableMeshExitsTwoAndWritesNothing) {
-  const std::string in = write(testing::make_hemisphere(0.03, 3), "bowl.obj"), out = (dir_ / "bowl_fixed.obj").string();
+  const std::string in = write(testing::make_hemisphere(0.03, 3), "bowl.obj"),
+                    out = (dir_ / "bowl_fixed.obj").string();
   const auto repaired = run_flexmold("repair " + in + " -o " + out, dir_);
   EXPECT_EQ(repaired.exit_code, 2);
   EXPECT_NE(repaired.err.find("cannot repair"), std::string::npos) << repaired.err;
@@ -100,7 +105,8 @@ TEST_F(RepairCommand, UnrepairableMeshExitsTwoAndWritesNothing) {
 }
 
 TEST_F(RepairCommand, BadInputGetsTheErrorsOfCheck) {
-  const std::string cases[] = {write_text("", "empty.stl"), write_text("this is not a mesh\n", "garbage.obj"),
+  const std::string cases[] = {write_text("", "empty.stl"),
+                               write_text("this is not a mesh\n", "garbage.obj"),
                                write_text("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n", "nan.obj")};
   for (const std::string& in : cases) {
     SCOPED_TRACE(in);
@@ -118,7 +124,8 @@ TEST_F(RepairCommand, PlanStoppedByTheCheckNamesTheRepairCommand) {
   const std::string in = write(box, "open_box.obj");
   const auto plan = run_flexmold("plan " + in + " -o " + (dir_ / "job").string(), dir_);
   EXPECT_EQ(plan.exit_code, 2);
-  EXPECT_NE(plan.err.find("flexmold repair " + in + " -o repaired.ply"), std::string::npos) << plan.err;
+  EXPECT_NE(plan.err.find("flexmold repair " + in + " -o repaired.ply"), std::string::npos)
+      << plan.err;
   EXPECT_NE(plan.err.find("--repair"), std::string::npos) << plan.err;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "job" / "repaired.ply"));
 }
@@ -127,7 +134,8 @@ TEST_F(RepairCommand, UsageErrorsExitOne) {
   const std::string in = write(testing::make_icosphere(0.03, 2), "s.ply");
   EXPECT_EQ(run_flexmold("repair " + in, dir_).exit_code, 1);  // no -o
   EXPECT_EQ(run_flexmold("repair " + in + " -o out.xyz", dir_).exit_code, 1);
-  const auto bad = run_flexmold("repair " + in + " -o " + (dir_ / "o.ply").string() + " --max-deviation-mm -1", dir_);
+  const auto bad = run_flexmold(
+      "repair " + in + " -o " + (dir_ / "o.ply").string() + " --max-deviation-mm -1", dir_);
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--max-deviation-mm"), std::string::npos) << bad.err;
 }

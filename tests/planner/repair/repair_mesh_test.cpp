@@ -20,7 +20,9 @@ IndexedMesh scaled(IndexedMesh mesh, double factor) {
   return mesh;
 }
 
-double sphere_volume_ml(const IndexedMesh& sphere) { return run_mesh_check(sphere).volume_ml; }
+double sphere_volume_ml(const IndexedMesh& sphere) {
+  return run_mesh_check(sphere).volume_ml;
+}
 
 // Every error key of the result's check, for a readable failure.
 std::string defects(const RepairResult& r) {
@@ -57,7 +59,8 @@ TEST(RepairMesh, ValidMeshIsReturnedUnchanged) {
   EXPECT_TRUE(r.changes.empty());
   ASSERT_EQ(r.mesh.triangles, sphere.triangles);
   ASSERT_EQ(r.mesh.positions.size(), sphere.positions.size());
-  for (std::size_t v = 0; v < sphere.positions.size(); ++v) EXPECT_EQ(r.mesh.positions[v], sphere.positions[v]);
+  for (std::size_t v = 0; v < sphere.positions.size(); ++v)
+    EXPECT_EQ(r.mesh.positions[v], sphere.positions[v]);
 }
 
 TEST(RepairMesh, OverlappingCubesBecomeTheirUnion) {
@@ -104,7 +107,8 @@ TEST(RepairMesh, SphereWithAHoleIsClosed) {
   IndexedMesh sphere = make_icosphere(30, 3);
   std::vector<Triangle> kept;
   for (const Triangle& t : sphere.triangles)
-    if ((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]).z() / 3 < 25) kept.push_back(t);
+    if ((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]).z() / 3 < 25)
+      kept.push_back(t);
   const std::size_t removed = sphere.triangles.size() - kept.size();
   ASSERT_GT(removed, 6u);
   sphere.triangles = kept;
@@ -123,7 +127,8 @@ TEST(RepairMesh, FlippedPatchIsReoriented) {
   IndexedMesh flipped = sphere;
   std::size_t turned = 0;
   for (Triangle& t : flipped.triangles)
-    if ((flipped.positions[t[0]] + flipped.positions[t[1]] + flipped.positions[t[2]]).z() / 3 > 20) {
+    if ((flipped.positions[t[0]] + flipped.positions[t[1]] + flipped.positions[t[2]]).z() / 3 >
+        20) {
       std::swap(t[1], t[2]);
       ++turned;
     }
@@ -166,7 +171,8 @@ TEST(RepairMesh, FinOnAnEdgeIsRemoved) {
 
 TEST(RepairMesh, FloatingDebrisIsDropped) {
   const IndexedMesh sphere = make_icosphere(30, 3);
-  const IndexedMesh scene = testing::concatenate({sphere, make_cube(1.0, Eigen::Vector3d(50, 0, 0))});
+  const IndexedMesh scene =
+      testing::concatenate({sphere, make_cube(1.0, Eigen::Vector3d(50, 0, 0))});
   const RepairResult r = repair_mesh(scene);
   ASSERT_TRUE(r.repaired) << defects(r);
   EXPECT_EQ(r.before.components, 2u);
@@ -176,7 +182,8 @@ TEST(RepairMesh, FloatingDebrisIsDropped) {
 }
 
 TEST(RepairMesh, KeepComponentsRefusesPiecesThatStayApart) {
-  const IndexedMesh scene = testing::concatenate({make_icosphere(30, 3), make_cube(5.0, Eigen::Vector3d(50, 0, 0))});
+  const IndexedMesh scene =
+      testing::concatenate({make_icosphere(30, 3), make_cube(5.0, Eigen::Vector3d(50, 0, 0))});
   RepairOptions options;
   options.keep_components = true;
   const RepairResult r = repair_mesh(scene, options);
