@@ -573,9 +573,11 @@ void MarlinHost::on_error_line(const marlin::Response& r) {
       r.error == ErrorKind::kNoChecksum) {
     return;  // a Resend request follows
   }
-  last_error_ = r.text;
   if (r.halts()) {
     const bool already = state_ == PrinterState::kHalted;
+    // The first halting line names the cause (a thermal runaway); Marlin's "Printer halted.
+    // kill() called!" follows it and must not hide it.
+    if (!already) last_error_ = r.text;
     state_ = PrinterState::kHalted;
     silence_timer_.cancel();
     if (r.error == ErrorKind::kThermalRunaway || r.error == ErrorKind::kHeatingFailed ||
@@ -588,6 +590,7 @@ void MarlinHost::on_error_line(const marlin::Response& r) {
     fail_pending(DriverError::kPrinterHalted);
     return;
   }
+  last_error_ = r.text;
   emit(EventKind::kFirmwareError, r.text);
   finish_job(DriverError::kDeviceAlarm);
 }
