@@ -12,6 +12,7 @@
 #include "controller/celld_options.h"
 #include "controller/controller.h"
 #include "controller/sim_launcher.h"
+#include "flexcast_version.h"
 
 namespace {
 
@@ -108,6 +109,10 @@ int run(const CelldOptions& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::string(argv[1]) == "--version") {
+    std::cout << "celld " << FLEXCAST_VERSION << " (commit " << FLEXCAST_GIT_COMMIT << ")\n";
+    return 0;
+  }
   const CelldOptionsParse parsed = parse_celld_options(argc, argv);
   if (parsed.options.help) {
     std::cout << celld_usage();

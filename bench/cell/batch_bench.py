@@ -5,7 +5,7 @@
                               [--kills 0] [--seed 7]
 
 Starts `celld --sim` (cellsim with the drivers' fault mix), submits the tests' small job folder
-(tests/cell/data/sample_job: 20 mL shots, 600 s cure, a 1-minute support),
+(tests/cell/data/sample_job: 20 ml shots, 600 s cure, a 1-minute support),
 starts it, optionally SIGKILLs celld at --kills random moments (restarting and unholding it each
 time), waits for Complete, then checks the devices' logs against the journal: exactly the target
 of good replicas, no shot id twice, every done shot within 0.5 % of the volume, one support print

@@ -102,7 +102,7 @@ std::string format_dry_run(const DryRunResult& r) {
   add("replicas", std::to_string(r.replicas_good) + " good, " + std::to_string(r.replicas_faulty) +
                       " faulty, " + std::to_string(r.shots) + " shots, " +
                       std::to_string(r.purges) + " purges");
-  std::snprintf(line, sizeof line, "A %.1f mL, B %.1f mL", r.resin_a_ml, r.resin_b_ml);
+  std::snprintf(line, sizeof line, "A %.1f ml, B %.1f ml", r.resin_a_ml, r.resin_b_ml);
   add("resin", line);
   std::snprintf(line, sizeof line, "%d prints, %s, %.0f mm (%.1f g) of filament",
                 r.supports_printed, format_duration(r.print_s).c_str(), r.filament_mm,

@@ -6,6 +6,7 @@
 #include "api_routes.h"
 #include "cellctl_dry_run.h"
 #include "cellctl_verbs.h"
+#include "flexcast_version.h"
 
 namespace {
 
@@ -49,6 +50,8 @@ int with_client(const Connection& c, const std::function<int(const CellctlIo&)>&
 int main(int argc, char** argv) {
   CLI::App app{"cellctl: run batches on the FlexCast casting cell (celld) from the command line"};
   app.footer(kExitCodes);
+  app.set_version_flag("--version", std::string("cellctl ") + FLEXCAST_VERSION + " (commit " +
+                                        FLEXCAST_GIT_COMMIT + ")");
   app.require_subcommand(1);
   Connection c;
   app.add_option("--url", c.url, "the cell API's base URL")->capture_default_str();
@@ -121,6 +124,9 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << "\n";
+    return kExitOk;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

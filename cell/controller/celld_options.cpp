@@ -30,7 +30,8 @@ const char* celld_usage() {
          "       celld --sim --state-dir DIR [--time-scale K] [--faults SPEC] [--seed N]\n"
          "             [--auto-operator S[,FAULTY]] [--listen HOST:PORT]\n"
          "       celld --endpoints DIR/endpoints.json [--state-dir DIR] [--auto-operator "
-         "S[,FAULTY]]\n";
+         "S[,FAULTY]]\n"
+         "       celld --version\n";
 }
 
 CelldOptionsParse parse_celld_options(int argc, char** argv) {

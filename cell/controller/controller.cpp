@@ -1,5 +1,6 @@
 // The controller's state, journal plumbing, prompts and the CellApi (what the HTTP API serves).
 #include "controller/controller.h"
+#include "controller/volume_text.h"
 
 #include <boost/asio/post.hpp>
 #include <cmath>
@@ -253,7 +254,7 @@ void Controller::refill_reservoirs() {
   for (const auto& [part, volume] : parts) {
     if (!(volume > 0)) continue;
     const std::string name = part == drivers::ResinPart::kA ? "A" : "B";
-    persist(log_step(batch_->id, "refill", name + " +" + std::to_string(volume) + " mL",
+    persist(log_step(batch_->id, "refill", name + " +" + ml_text(volume),
                      clock_.now_s()),
             [this, part = part, volume = volume, name] {
               ++inflight_;
@@ -494,7 +495,7 @@ std::string Controller::metrics() const {
   }
   m << "# HELP celld_shots_total Shots poured in the batch\n# TYPE celld_shots_total counter\n"
     << "celld_shots_total " << shots << "\n";
-  m << "# HELP celld_resin_ml_total Resin dispensed in the batch, mL\n# TYPE celld_resin_ml_total "
+  m << "# HELP celld_resin_ml_total Resin dispensed in the batch, ml\n# TYPE celld_resin_ml_total "
        "counter\n"
     << "celld_resin_ml_total{component=\"a\"} " << a << "\ncelld_resin_ml_total{component=\"b\"} "
     << b << "\n";

@@ -7,6 +7,7 @@
 
 #include "batch/schedule.h"
 #include "controller/controller.h"
+#include "controller/volume_text.h"
 #include "printer/gcode_job.h"
 
 namespace flexcast::cell {
@@ -326,10 +327,10 @@ bool Controller::dispenser_ready_for_shot() {
       status.reservoir_b_ml < r.shot_b_ml() + reserve) {
     std::ostringstream text;
     text.precision(1);
-    text << std::fixed << "resin low: A " << status.reservoir_a_ml << " mL, B "
-         << status.reservoir_b_ml << " mL left; a shot needs A " << r.shot_a_ml() << " + B "
-         << r.shot_b_ml() << " mL (reserve " << reserve
-         << " mL each). Refill, confirm, then unhold";
+    text << std::fixed << "resin low: A " << status.reservoir_a_ml << " ml, B "
+         << status.reservoir_b_ml << " ml left; a shot needs A " << r.shot_a_ml() << " + B "
+         << r.shot_b_ml() << " ml (reserve " << reserve
+         << " ml each). Refill, confirm, then unhold";
     suspend_for(PromptKind::kRefill, text.str());
     return false;
   }
@@ -341,7 +342,7 @@ void Controller::purge_mixer() {
   dispenser_busy_ = true;
   const double volume = options_.config.dispenser.purge_volume_ml;
   persist(log_step(b.id, "purge",
-                   "mixer idle past the pot life: purge " + std::to_string(volume) + " mL",
+                   "mixer idle past the pot life: purge " + ml_text(volume),
                    clock_.now_s()),
           [this, volume] {
             ++inflight_;
@@ -501,7 +502,7 @@ void Controller::settle_shot(Shot& shot, double dispensed_ml, double now_s,
     std::ostringstream note;
     note.precision(2);
     note << std::fixed << "shot " << shot.id << " cut short: " << dispensed_ml << " of "
-         << shot.volume_ml << " mL" << (why.empty() ? "" : " (" + why + ")");
+         << shot.volume_ml << " ml" << (why.empty() ? "" : " (" + why + ")");
     replica.note = note.str();
   }
   emit({{"type", "shot"},

@@ -52,7 +52,7 @@ std::string join(const std::vector<std::string>& names) {
 
 std::string ml_text(double ml) {
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.1f mL", ml);
+  std::snprintf(buffer, sizeof buffer, "%.1f ml", ml);
   return buffer;
 }
 

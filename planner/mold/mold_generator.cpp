@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "errors.h"
+#include "text_format.h"
 #include "mold/cut_sheet.h"
 #include "mold/distance_field.h"
 #include "mold/lean_mesh.h"
@@ -391,8 +392,8 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
       continue;
     }
     if (c.piece < 0) {
-      result->check_failures.push_back("a loose fragment of " + std::to_string(c.volume_ml * 1000) +
-                                       " mm3 touches no cavity surface, around " + where + " in the mold frame");
+      result->check_failures.push_back("a loose fragment of " + format_number(c.volume_ml * 1000, 3) +
+                                       " mm³ touches no cavity surface, around " + where + " in the mold frame");
       continue;
     }
     ++count[c.piece];
@@ -403,20 +404,21 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
                                        point_text(result->rotation * c.other_piece_point_mm) + " in the mold frame)");
     const double want = expected_ml[c.piece];
     if (std::abs(c.volume_ml - want) > options.volume_tolerance * want)
-      result->check_failures.push_back("piece " + std::to_string(c.piece) + " has " + std::to_string(c.volume_ml) +
-                                       " ml of TPU, expected " + std::to_string(want) + " ml within " +
-                                       std::to_string(100 * options.volume_tolerance) + " % (component around " +
+      result->check_failures.push_back("piece " + std::to_string(c.piece) + " has " + format_number(c.volume_ml, 4) +
+                                       " ml of TPU, expected " + format_number(want, 4) + " ml within " +
+                                       format_number(100 * options.volume_tolerance, 3) + " % (component around " +
                                        where + ")");
   }
   // Where the wall is a wall thickness from several parts of the object at once (the medial axis
   // of a concave region), the distance can peak just above the wall: the offset closes over a
   // pocket a voxel wide. It is inside the solid, adds no piece and changes no volume measurably.
   if (voids)
-    result->warnings.push_back(std::to_string(voids) + " closed pocket(s) of " + std::to_string(void_mm3) +
-                               " mm3 in all inside the wall (where the offset closes over a concave region)");
+    result->warnings.push_back(std::to_string(voids) + (voids == 1 ? " closed pocket of " : " closed pockets of ") +
+                               format_number(void_mm3, 3) + " mm³ in all inside the wall (where the offset closes over a concave region)");
   if (specks)
-    result->warnings.push_back(std::to_string(specks) + " speck(s) smaller than a cube of the cut gap, " +
-                               std::to_string(speck_mm3) + " mm3 in all (left where a slot grazes a socket's wall)");
+    result->warnings.push_back(std::to_string(specks) + (specks == 1 ? " speck" : " specks") +
+                               " smaller than a cube of the cut gap, " + format_number(speck_mm3, 3) +
+                               " mm³ in all (left where a slot grazes a socket's wall)");
   for (std::size_t k = 0; k < count.size(); ++k)
     if (count[k] != 1)
       result->check_failures.push_back("layout piece " + std::to_string(k) + " came out as " +

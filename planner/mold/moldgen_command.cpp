@@ -99,12 +99,12 @@ int run_moldgen_command(int argc, char** argv, int first) {
   std::printf("orientation up (mesh frame) %.4f %.4f %.4f: %zu air-trapping maxima (worst direction %zu)\n",
               r.up_mesh_frame.x(), r.up_mesh_frame.y(), r.up_mesh_frame.z(), r.maxima, r.most_maxima);
   for (const MoldOpening& o : r.openings)
-    std::printf("  %s at %.2f %.2f %.2f mm (hole %.1f mm, socket %.1f mm), takes air of %zu vertices\n",
+    std::printf("  %s at %.2f %.2f %.2f mm (hole %.1f mm, socket %.1f mm), lets out the air of %zu cavity vertices\n",
                 o.pour ? "pour hole" : "air vent ", o.cavity_point_mm.x(), o.cavity_point_mm.y(),
                 o.cavity_point_mm.z(), o.hole_diameter_mm, o.socket_diameter_mm, o.covered_vertices);
   std::printf("%zu cuts, %zu pegs; mold %zu vertices, %zu faces; %.1f s\n", layout.cuts.size(), r.pegs,
               r.mold_mm.positions.size(), r.mold_mm.triangles.size(), r.seconds);
-  std::printf("%zu mold piece(s) of TPU:", r.pieces.size());
+  std::printf("%zu mold %s of TPU:", r.pieces.size(), r.pieces.size() == 1 ? "piece" : "pieces");
   for (const MoldPiece& p : r.pieces) std::printf(" %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
   double cut_mm = 0, open_mm = 0;
   for (const CutOpening& c : r.cut_openings) cut_mm += c.length_mm, open_mm += c.open_length_mm;

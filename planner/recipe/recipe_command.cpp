@@ -40,7 +40,7 @@ int run_recipe_command(int argc, char** argv, int first) {
               r.vent_volume_ml, 100 * r.waste_fraction);
   std::printf("  part %s %.1f ml = %.1f g, part %s %.1f ml = %.1f g\n", r.resin.part_a.c_str(), r.part_a_ml,
               r.part_a_g, r.resin.part_b.c_str(), r.part_b_ml, r.part_b_g);
-  std::printf("  tilt +-%.1f deg every %.1f s from %.0f s for %.0f s (pot life %.0f s), demold after %.0f s\n",
+  std::printf("  tilt ±%.1f° every %.1f s from %.0f s for %.0f s (pot life %.0f s), demold after %.0f s\n",
               r.tilt.amplitude_deg, r.tilt.period_s, r.tilt.start_s, r.tilt.duration_s, r.resin.pot_life_s,
               r.resin.demold_s);
   if (r.dispense.possible)

@@ -32,7 +32,9 @@ std::string describe(const ResolutionRun& run) {
 std::string copy_name(const SimulationProxy& proxy) {
   return proxy.merged_junctions == 0 ? "the copy that keeps every junction"
                                      : "the copy with " + std::to_string(proxy.merged_junctions) +
-                                           " pairs of close junctions merged";
+                                           (proxy.merged_junctions == 1
+                                                ? " pair of close junctions merged"
+                                                : " pairs of close junctions merged");
 }
 
 // A result in several pieces on one copy at `edge` mm is unfolded once more on the other copy (with

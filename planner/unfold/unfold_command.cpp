@@ -293,7 +293,8 @@ void print_result(const Arguments& args, const std::filesystem::path& input,
           r.pieces);
     const std::string merged =
         run.merged_junctions > 0
-            ? ", " + std::to_string(run.merged_junctions) + " pairs of close junctions merged"
+            ? ", " + std::to_string(run.merged_junctions) +
+                  (run.merged_junctions == 1 ? " pair" : " pairs") + " of close junctions merged"
             : "";
     if (run.edge_mm > 0)
       std::printf(

@@ -57,7 +57,7 @@ flexcast_hil_gtest(drivers_cellio_test SOURCES cellio/cellio_test.cpp
 add_dependencies(drivers_cellio_test cellio)
 flexcast_hil_gtest(drivers_cellio_first_use_test SOURCES cellio/cellio_first_use_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)
-add_dependencies(drivers_cellio_first_use_test cellio)
+add_dependencies(drivers_cellio_first_use_test cellio cellsim celld cellctl flexmold)
 # the cross-device helpers: emergency_stop, device_clock, cell_watch
 flexcast_hil_gtest(drivers_emergency_stop_hil_test SOURCES emergency_stop_hil_test.cpp
                    LIBS flexcast_drivers nlohmann_json::nlohmann_json)

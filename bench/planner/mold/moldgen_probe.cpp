@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
                 p.volume_ml, p.expected_volume_ml, 100 * (p.volume_ml / p.expected_volume_ml - 1),
                 p.area_cm2 * 100 * options.shell_thickness_mm / 1000);
   }
-  std::printf("%zu mold component(s) for %zu layout piece(s): %s\n", r.pieces.size(), layout.pieces,
+  std::printf("mold components: %zu; layout pieces: %zu: %s\n", r.pieces.size(), layout.pieces,
               pieces_ok ? "match" : "MISMATCH");
   for (std::size_t i = 0; i < r.check_failures.size() && i < 12; ++i) std::printf("  %s\n", r.check_failures[i].c_str());
   if (r.check_failures.size() > 12) std::printf("  ... %zu more\n", r.check_failures.size() - 12);

@@ -174,10 +174,10 @@ TEST_F(DriversCellio, AShotALowReservoirCannotFeedExitsFourNamingThePart) {
     CellioRun shot =
         cellio("dispenser " + endpoints_ + " shot --volume-ml 20 --shot-id 1 --flow-ml-s 20");
     EXPECT_EQ(shot.code, kCellioDeviceFailed) << shot.output;
-    EXPECT_NE(shot.output.find(std::string("not enough part ") + part + ": 5.0 mL in the reservoir"),
+    EXPECT_NE(shot.output.find(std::string("not enough part ") + part + ": 5.0 ml in the reservoir"),
               std::string::npos)
         << shot.output;
-    EXPECT_NE(shot.output.find("needs 10.0 mL"), std::string::npos) << shot.output;
+    EXPECT_NE(shot.output.find("needs 10.0 ml"), std::string::npos) << shot.output;
     EXPECT_EQ(sim_->log_lines("dispenser_shots.csv").size(), 1u) << "nothing may be poured";
     CellioRun status = cellio("dispenser " + endpoints_ + " status");
     EXPECT_EQ(status.code, kCellioOk) << status.output;

@@ -116,7 +116,7 @@ TEST_F(DriversModbusDispenserHil, AShotEndedByStopIsAShortShotCarryingTheVolume)
   EXPECT_GT(outcome->result.dispensed_ml, 10);
   EXPECT_LT(outcome->result.dispensed_ml, 99);
   EXPECT_DOUBLE_EQ(outcome->result.requested_ml, 100);
-  EXPECT_NE(outcome->result.message.find("of 100.0 mL"), std::string::npos)
+  EXPECT_NE(outcome->result.message.find("of 100.0 ml"), std::string::npos)
       << outcome->result.message;
   EXPECT_EQ(shot_results(), std::vector<std::string>{"stopped"});
 }
@@ -271,9 +271,9 @@ TEST_F(DriversModbusDispenserHil, AShotThatWouldRunDryIsRefusedBeforeItStartsThe
   EXPECT_DOUBLE_EQ(dispenser_->read().reservoir_capacity_ml, 5000);
   const ShotOutcome dry = shot(1, 50, 20);  // needs 25 mL of A
   EXPECT_EQ(dry.ec, make_error_code(DriverError::kNotEnoughResin));
-  EXPECT_NE(dry.result.message.find("part A: 20.0 mL in the reservoir"), std::string::npos)
+  EXPECT_NE(dry.result.message.find("part A: 20.0 ml in the reservoir"), std::string::npos)
       << dry.result.message;
-  EXPECT_NE(dry.result.message.find("needs 25.0 mL"), std::string::npos) << dry.result.message;
+  EXPECT_NE(dry.result.message.find("needs 25.0 ml"), std::string::npos) << dry.result.message;
   EXPECT_TRUE(shot_results().empty());  // refused before it started
 
   ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser_->refill(ResinPart::kA, 100, h); }));

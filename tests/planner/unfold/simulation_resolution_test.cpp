@@ -154,7 +154,7 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   std::smatch m;
   ASSERT_TRUE(std::regex_search(note, m,
                                 std::regex("the copy that keeps every junction ends in ([0-9]+) pieces; the copy with 1 "
-                                           "pairs of close junctions merged in ([0-9]+) pieces")))
+                                           "pair of close junctions merged in ([0-9]+) pieces")))
       << note;
   const std::size_t kept_all = std::stoul(m[1]), merged = std::stoul(m[2]);
   EXPECT_GT(kept_all, 1u) << "a single piece is not tried again";
