@@ -87,42 +87,15 @@ void report_failed_stage(const PlanStage& stage, const std::filesystem::path& di
                stage.name.c_str(), code);
 }
 
-}  // namespace
-
-int run_plan_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o").option("--units").option("--size-mm").option("--patches").option("--max-stretch")
-      .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force").flag("--repair");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty())
-    throw UsageError(std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +
-                     (args.get("-o", "").empty() ? " and no -o DIR" : "") + "\n" + kUsage);
-  validate_plan_options(args);
-  // Paths are made absolute and normal once, so the stamps do not depend on how they were typed.
-  std::filesystem::path mesh = std::filesystem::weakly_canonical(std::filesystem::absolute(args.positionals().front()));
-  const std::filesystem::path dir = std::filesystem::weakly_canonical(std::filesystem::absolute(args.get("-o", "")));
+// The stages of a plan, each with its arguments, inputs and outputs in the job folder `dir`.
+// With `repairing`, a repair stage comes first and `mesh` becomes the repaired mesh (mm).
+std::vector<PlanStage> plan_stages(const Arguments& args, const std::filesystem::path& dir, bool repairing,
+                                   std::filesystem::path& mesh, std::vector<std::string> unit_args,
+                                   std::string scale) {
   auto in_dir = [&](const char* name) { return (dir / name).string(); };
-
-  // The unit decision is made once here and passed to every stage that reads the mesh. The
-  // mesh is read before the job folder is made, so a missing input leaves nothing behind.
-  const std::string units = args.get("--units", "m");
-  const double size_mm = args.number("--size-mm", 0);
-  ReadMeshResult read = read_mesh(mesh);
-  if (args.get("--units", "").empty() && size_mm == 0) {
-    std::string command = "flexmold plan " + args.positionals().front() + " -o " + args.get("-o", "");
-    check_default_unit_size(bounding_box(read.mesh).size().maxCoeff(), args.positionals().front(), command);
-  }
-  prepare_job_folder(dir, args.has("--force"));
-  const UnitConversion conversion = convert_to_mm_in_place(read.mesh, parse_length_unit(units), size_mm,
-                                                           read.declared_units);
-  std::string scale = number(conversion.scale_to_mm);
-  std::vector<std::string> unit_args = {"--units", std::string(unit_name(conversion.unit))};
-  if (size_mm > 0) unit_args = {"--units", std::string(unit_name(conversion.unit)), "--size-mm", number(size_mm)};
-
   std::vector<PlanStage> stages;
   // --repair: a mesh that fails the check is repaired first, into DIR/repaired.ply (mm), and every
   // later stage reads that.
-  const bool repairing = args.has("--repair") && !run_mesh_check(read.mesh).valid();
   if (repairing) {
     PlanStage s{"repair", {mesh.string(), "-o", in_dir("repaired.ply"), "--report", in_dir("repair.json")}, {mesh},
                 {in_dir("repaired.ply"), in_dir("repair.json")}};
@@ -177,8 +150,13 @@ int run_plan_command(int argc, char** argv, int first) {
     stages.push_back(s);
   }
 
+  return stages;
+}
+
+// Runs the stages that are not up to date, stamping each; returns the first failing exit code.
+int run_plan_stages(const std::vector<PlanStage>& stages, const std::filesystem::path& dir, const Arguments& args,
+                    const std::string& units) {
   const std::size_t total = stages.size() + 1;
-  const auto start = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const PlanStage& stage = stages[i];
     const std::string fingerprint = stage_fingerprint(stage);
@@ -203,6 +181,45 @@ int run_plan_command(int argc, char** argv, int first) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     progress(i + 1, total, stage.name, took);
   }
+  return kExitOk;
+}
+
+}  // namespace
+
+int run_plan_command(int argc, char** argv, int first) {
+  Arguments args;
+  args.option("-o").option("--units").option("--size-mm").option("--patches").option("--max-stretch")
+      .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force").flag("--repair");
+  args.parse(argc, argv, first);
+  if (args.positionals().size() != 1 || args.get("-o", "").empty())
+    throw UsageError(std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +
+                     (args.get("-o", "").empty() ? " and no -o DIR" : "") + "\n" + kUsage);
+  validate_plan_options(args);
+  // Paths are made absolute and normal once, so the stamps do not depend on how they were typed.
+  std::filesystem::path mesh = std::filesystem::weakly_canonical(std::filesystem::absolute(args.positionals().front()));
+  const std::filesystem::path dir = std::filesystem::weakly_canonical(std::filesystem::absolute(args.get("-o", "")));
+
+  // The unit decision is made once here and passed to every stage that reads the mesh. The
+  // mesh is read before the job folder is made, so a missing input leaves nothing behind.
+  const std::string units = args.get("--units", "m");
+  const double size_mm = args.number("--size-mm", 0);
+  ReadMeshResult read = read_mesh(mesh);
+  if (args.get("--units", "").empty() && size_mm == 0) {
+    std::string command = "flexmold plan " + args.positionals().front() + " -o " + args.get("-o", "");
+    check_default_unit_size(bounding_box(read.mesh).size().maxCoeff(), args.positionals().front(), command);
+  }
+  prepare_job_folder(dir, args.has("--force"));
+  const UnitConversion conversion = convert_to_mm_in_place(read.mesh, parse_length_unit(units), size_mm,
+                                                           read.declared_units);
+  const std::string scale = number(conversion.scale_to_mm);
+  std::vector<std::string> unit_args = {"--units", std::string(unit_name(conversion.unit))};
+  if (size_mm > 0) unit_args = {"--units", std::string(unit_name(conversion.unit)), "--size-mm", number(size_mm)};
+
+  const bool repairing = args.has("--repair") && !run_mesh_check(read.mesh).valid();
+  const std::vector<PlanStage> stages = plan_stages(args, dir, repairing, mesh, unit_args, scale);
+  const std::size_t total = stages.size() + 1;
+  const auto start = std::chrono::steady_clock::now();
+  if (const int code = run_plan_stages(stages, dir, args, units); code != kExitOk) return code;
   if (repairing) read.mesh = read_mesh(mesh).mesh;  // the repaired mesh, already in mm
   write_plan_report(dir, read.mesh, mesh.string());
   char took[64];
