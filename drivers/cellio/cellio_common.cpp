@@ -77,6 +77,16 @@ const DeviceClock* cell_clock(const CommonFlags& flags) {
   return &*clock;
 }
 
+ModbusBusOptions bus_options(const CommonFlags& common, const std::string& endpoint) {
+  const ModbusEndpointParse parsed = parse_modbus_endpoint(endpoint);
+  if (!parsed.error.empty()) throw UsageError{parsed.error};
+  ModbusBusOptions options;
+  options.endpoint = parsed.endpoint;
+  options.response_timeout_s = common.timeout_s.value_or(0.5);
+  options.retries = common.retries;
+  return options;
+}
+
 int exit_code(std::error_code ec) {
   if (!ec) return kCellioOk;
   if (ec == make_error_code(DriverError::kBadArgument)) return kCellioUsage;

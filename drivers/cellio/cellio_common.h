@@ -12,6 +12,7 @@
 #include "cellio/cellio.h"
 #include "device.h"
 #include "device_clock.h"
+#include "modbus/modbus_bus.h"
 
 namespace flexcast::drivers::cellio {
 
@@ -47,6 +48,9 @@ CellsimEndpoints read_cellsim_endpoints(const std::string& path);
 
 /// The devices' clock for this process: cellsim's time scale with --endpoints, else steady time.
 const DeviceClock* cell_clock(const CommonFlags& flags);
+
+/// The bus options for Modbus endpoint text `endpoint` (UsageError when it does not parse).
+ModbusBusOptions bus_options(const CommonFlags& common, const std::string& endpoint);
 
 /// cellio's exit code for a driver error.
 int exit_code(std::error_code ec);

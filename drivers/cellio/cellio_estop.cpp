@@ -11,16 +11,6 @@
 namespace flexcast::drivers::cellio {
 namespace {
 
-ModbusBusOptions bus_options(const CommonFlags& common, const std::string& endpoint) {
-  const ModbusEndpointParse parsed = parse_modbus_endpoint(endpoint);
-  if (!parsed.error.empty()) throw UsageError{parsed.error};
-  ModbusBusOptions options;
-  options.endpoint = parsed.endpoint;
-  options.response_timeout_s = common.timeout_s.value_or(0.5);
-  options.retries = common.retries;
-  return options;
-}
-
 // The devices of one e-stop, opened from the flags (and cellsim's endpoints.json).
 struct EstopDevices {
   std::unique_ptr<MarlinHost> printer;

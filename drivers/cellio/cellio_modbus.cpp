@@ -24,20 +24,6 @@ std::string accepted_range(std::uint16_t address, const char* what, std::string_
   return text;
 }
 
-ModbusEndpoint modbus_endpoint(const std::string& text) {
-  const ModbusEndpointParse parsed = parse_modbus_endpoint(text);
-  if (!parsed.error.empty()) throw UsageError{parsed.error};
-  return parsed.endpoint;
-}
-
-ModbusBusOptions bus_options(const CommonFlags& common, const std::string& endpoint) {
-  ModbusBusOptions options;
-  options.endpoint = modbus_endpoint(endpoint);
-  options.response_timeout_s = common.timeout_s.value_or(0.5);
-  options.retries = common.retries;
-  return options;
-}
-
 // Endpoint and unit id of `device` ("dispenser" or "tilt") from --modbus/--slave or --endpoints.
 std::pair<std::string, int> modbus_target(const ModbusFlags& flags, const std::string& device) {
   std::string endpoint = flags.modbus;
