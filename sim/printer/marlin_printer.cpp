@@ -10,13 +10,14 @@
 namespace flexcast::sim {
 namespace {
 
-constexpr std::size_t kPlannerBlocks = 16;   // BLOCK_BUFFER_SIZE
-constexpr double kTempWindowC = 1.0;         // TEMP_WINDOW / TEMP_BED_WINDOW
-constexpr double kResidencyS = 10.0;         // TEMP_RESIDENCY_TIME / TEMP_BED_RESIDENCY_TIME
-constexpr double kHotendMaxTargetC = 260.0;  // HEATER_0_MAXTEMP 275 - HOTEND_OVERSHOOT 15
-constexpr double kBedMaxTargetC = 140.0;     // BED_MAXTEMP 150 - BED_OVERSHOOT 10
-constexpr double kWaitReportWallS = 1.0;     // M109/M190 print temperatures every second
-constexpr double kHomingBumpS = 0.5;         // back-off and slow re-approach of G28
+constexpr std::size_t kPlannerBlocks = 16;        // BLOCK_BUFFER_SIZE
+constexpr double kTempWindowC = 1.0;              // TEMP_WINDOW / TEMP_BED_WINDOW
+constexpr double kResidencyS = 10.0;              // TEMP_RESIDENCY_TIME / TEMP_BED_RESIDENCY_TIME
+constexpr double kHotendMaxTargetC = 260.0;       // HEATER_0_MAXTEMP 275 - HOTEND_OVERSHOOT 15
+constexpr double kBedMaxTargetC = 140.0;          // BED_MAXTEMP 150 - BED_OVERSHOOT 10
+constexpr double kWaitReportWallS = 1.0;          // M109/M190 print temperatures every second
+constexpr double kHomingBumpS = 0.5;              // back-off and slow re-approach of G28
+constexpr double kStepsPerMm[3] = {80, 80, 400};  // DEFAULT_AXIS_STEPS_PER_UNIT X Y Z (M114 counts)
 constexpr std::string_view kKilled = "Error:Printer halted. kill() called!\n";
 
 // Value of parameter `letter` in a command ("G1 X10 F300", 'X' → 10).
@@ -40,6 +41,14 @@ bool has_letter(std::string_view command, char letter) {
     if (command[i] == letter && command[i - 1] == ' ') return true;
   }
   return false;
+}
+
+constexpr std::array<char, 4> kAxes = {'X', 'Y', 'Z', 'E'};  // the order of Position
+
+// Whether G28/G61 acts on axis `i` (0..2): the axes it names, X Y Z when it names none.
+bool xyz_selected(std::string_view command, std::size_t i) {
+  const bool any = has_letter(command, 'X') || has_letter(command, 'Y') || has_letter(command, 'Z');
+  return !any || has_letter(command, kAxes[i]);
 }
 
 // "G1 X2" → ('G', 1); nullopt when the command does not start with a letter and a number.
@@ -219,7 +228,8 @@ void MarlinPrinter::on_line(std::string line, double now_s) {
     return;
   }
   if (received.line_number) last_n_ = *received.line_number;
-  if (received.command.empty() && !received.line_number) return;  // a numbered empty line gets its ok
+  if (received.command.empty() && !received.line_number)
+    return;  // a numbered empty line gets its ok
   queue_.push_back({received.command, received.line_number});
 }
 
@@ -254,12 +264,17 @@ std::string MarlinPrinter::temperature_text(double now_s) const {
          " @:" + std::to_string(power(hotend_)) + " B@:" + std::to_string(power(bed_));
 }
 
-void MarlinPrinter::send_ok(const Active& command) {
-  if (options_.faults.drop_ok_probability > 0 &&
-      std::uniform_real_distribution<double>(0, 1)(rng_) < options_.faults.drop_ok_probability) {
-    ++stats_.oks_dropped;
-    return;
+bool MarlinPrinter::drop_ok_fault() {
+  if (options_.faults.drop_ok_probability <= 0 ||
+      std::uniform_real_distribution<double>(0, 1)(rng_) >= options_.faults.drop_ok_probability) {
+    return false;
   }
+  ++stats_.oks_dropped;
+  return true;
+}
+
+void MarlinPrinter::send_ok(const Active& command) {
+  if (drop_ok_fault()) return;
   output_ += "ok";
   if (options_.advanced_ok) {
     if (command.line_number) output_ += " N" + std::to_string(*command.line_number);
@@ -267,6 +282,50 @@ void MarlinPrinter::send_ok(const Active& command) {
                std::to_string(marlin::kCommandQueueSlots - queue_.size());
   }
   output_ += '\n';
+}
+
+MarlinPrinter::Handler MarlinPrinter::handler_for(char letter, int number) {
+  struct Entry {
+    char letter;
+    int number;
+    Handler handler;
+  };
+  static constexpr Entry kCommands[] = {
+      {'G', 0, &MarlinPrinter::cmd_linear_move},
+      {'G', 1, &MarlinPrinter::cmd_linear_move},
+      {'G', 4, &MarlinPrinter::cmd_dwell},
+      {'G', 28, &MarlinPrinter::cmd_home},
+      {'G', 60, &MarlinPrinter::cmd_save_position},
+      {'G', 61, &MarlinPrinter::cmd_return_to_saved},
+      {'G', 90, &MarlinPrinter::cmd_positioning_mode},
+      {'G', 91, &MarlinPrinter::cmd_positioning_mode},
+      {'G', 92, &MarlinPrinter::cmd_set_position},
+      {'M', 0, &MarlinPrinter::cmd_dwell},
+      {'M', 1, &MarlinPrinter::cmd_dwell},
+      {'M', 18, &MarlinPrinter::cmd_finish_moves},
+      {'M', 82, &MarlinPrinter::cmd_extruder_mode},
+      {'M', 83, &MarlinPrinter::cmd_extruder_mode},
+      {'M', 84, &MarlinPrinter::cmd_finish_moves},
+      {'M', 104, &MarlinPrinter::cmd_set_temperature},
+      {'M', 105, &MarlinPrinter::cmd_report_temperature},
+      {'M', 106, &MarlinPrinter::cmd_fan},
+      {'M', 107, &MarlinPrinter::cmd_fan},
+      {'M', 108, &MarlinPrinter::cmd_accept},
+      {'M', 109, &MarlinPrinter::cmd_wait_for_temperature},
+      {'M', 110, &MarlinPrinter::cmd_set_line_number},
+      {'M', 112, &MarlinPrinter::cmd_kill},
+      {'M', 114, &MarlinPrinter::cmd_report_position},
+      {'M', 115, &MarlinPrinter::cmd_firmware_info},
+      {'M', 117, &MarlinPrinter::cmd_accept},
+      {'M', 140, &MarlinPrinter::cmd_set_temperature},
+      {'M', 155, &MarlinPrinter::cmd_autoreport},
+      {'M', 190, &MarlinPrinter::cmd_wait_for_temperature},
+      {'M', 400, &MarlinPrinter::cmd_finish_moves},
+  };
+  for (const Entry& entry : kCommands) {
+    if (entry.letter == letter && entry.number == number) return entry.handler;
+  }
+  return nullptr;
 }
 
 void MarlinPrinter::start_command(Queued queued, double now_s) {
@@ -277,184 +336,196 @@ void MarlinPrinter::start_command(Queued queued, double now_s) {
   }
   executed_.push_back(queued.command);
   ++stats_.commands_executed;
-  const std::string& cmd = a.command;
-  const auto code = command_code(cmd);
-  auto finish_now = [&] { send_ok(a); };
-  auto unknown = [&] {
-    output_ += "echo:Unknown command: \"" + cmd + "\"\n";
+  const auto code = command_code(a.command);
+  const Handler handler = code ? handler_for(code->first, code->second) : nullptr;
+  if (!handler) {
+    output_ += "echo:Unknown command: \"" + a.command + "\"\n";
     send_ok(a);
-  };
-  if (!code) {
-    unknown();
     return;
   }
-  const auto [letter, number] = *code;
-  if (letter == 'G' && (number == 0 || number == 1)) {
-    if (auto f = param(cmd, 'F'); f && *f > 0) feedrate_mm_per_s_ = *f / 60.0;
-    Position target = pos_;
-    const char axes[4] = {'X', 'Y', 'Z', 'E'};
-    for (int i = 0; i < 4; ++i) {
-      if (auto v = param(cmd, axes[i])) {
-        const bool relative = i == 3 ? relative_e_ : relative_;
-        target[i] = relative ? pos_[i] + *v : *v;
-      }
-    }
-    if (move_to(target, a, now_s)) {
-      finish_now();
+  switch ((this->*handler)(a, code->second, now_s)) {
+    case Outcome::kOk:
+      send_ok(a);
       return;
-    }
-  } else if (letter == 'G' && number == 60) {
-    const int slot = static_cast<int>(param(cmd, 'S').value_or(0));
-    if (slot < 0 || slot >= kSavedPositions) {
-      output_ += "echo:Invalid slot. Total: " + std::to_string(kSavedPositions) + "\n";
-    } else {
-      saved_positions_[static_cast<std::size_t>(slot)] = pos_;
-    }
-    finish_now();
-    return;
-  } else if (letter == 'G' && number == 61) {
-    // Back to a G60 slot, always absolute: the named axes (saved + the value given, if any),
-    // X Y Z when none is named; E is never moved. An unsaved slot does nothing.
-    if (auto f = param(cmd, 'F'); f && *f > 0) feedrate_mm_per_s_ = *f / 60.0;
-    const int slot = static_cast<int>(param(cmd, 'S').value_or(0));
-    if (slot < 0 || slot >= kSavedPositions) {
-      output_ += "echo:Invalid slot. Total: " + std::to_string(kSavedPositions) + "\n";
-      finish_now();
+    case Outcome::kReplied:
       return;
-    }
-    const auto& saved = saved_positions_[static_cast<std::size_t>(slot)];
-    if (!saved) {
-      finish_now();
-      return;
-    }
-    const bool any = has_letter(cmd, 'X') || has_letter(cmd, 'Y') || has_letter(cmd, 'Z');
-    Position target = pos_;
-    for (int i = 0; i < 3; ++i) {
-      if (!any || has_letter(cmd, "XYZ"[i])) target[i] = (*saved)[i] + param(cmd, "XYZ"[i]).value_or(0.0);
-    }
-    if (move_to(target, a, now_s)) {
-      finish_now();
-      return;
-    }
-  } else if (letter == 'G' && number == 4) {
-    a.wait = Wait::kSync;
-    a.after_sync = AfterSync::kDwell;
-    if (auto p = param(cmd, 'P')) a.sync_extra_s = *p / 1000.0;
-    if (auto s = param(cmd, 'S')) a.sync_extra_s = *s;
-  } else if (letter == 'M' && (number == 0 || number == 1)) {
-    a.wait = Wait::kSync;  // finish the moves, then wait for the user (M108) or the timeout
-    a.after_sync = AfterSync::kUser;
-    if (auto p = param(cmd, 'P')) a.sync_extra_s = *p / 1000.0;
-    if (auto sec = param(cmd, 'S')) a.sync_extra_s = *sec;
-  } else if (letter == 'G' && number == 28) {
-    a.wait = Wait::kSync;
-    a.after_sync = AfterSync::kHome;
-  } else if (letter == 'G' && (number == 90 || number == 91)) {
-    relative_ = relative_e_ = number == 91;
-    finish_now();
-    return;
-  } else if (letter == 'G' && number == 92) {
-    const char axes[4] = {'X', 'Y', 'Z', 'E'};
-    bool any = false;
-    for (int i = 0; i < 4; ++i) {
-      if (auto v = param(cmd, axes[i])) {
-        pos_[i] = *v;
-        any = true;
-      }
-    }
-    if (!any) std::fill(std::begin(pos_), std::end(pos_), 0.0);
-    finish_now();
-    return;
-  } else if (letter == 'M' && (number == 82 || number == 83)) {
-    relative_e_ = number == 83;
-    finish_now();
-    return;
-  } else if (letter == 'M' && (number == 84 || number == 18 || number == 400)) {
-    a.wait = Wait::kSync;
-  } else if (letter == 'M' && number == 104) {
-    if (auto s = param(cmd, 'S')) hotend_.set_target(std::clamp(*s, 0.0, kHotendMaxTargetC), now_s);
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 140) {
-    if (auto s = param(cmd, 'S')) bed_.set_target(std::clamp(*s, 0.0, kBedMaxTargetC), now_s);
-    finish_now();
-    return;
-  } else if (letter == 'M' && (number == 109 || number == 190)) {
-    const bool bed = number == 190;
-    Heater& heater = bed ? bed_ : hotend_;
-    const double max_target = bed ? kBedMaxTargetC : kHotendMaxTargetC;
-    const auto s = param(cmd, 'S');
-    const auto r = param(cmd, 'R');
-    if (!s && !r) {
-      finish_now();
-      return;
-    }
-    heater.set_target(std::clamp(s ? *s : *r, 0.0, max_target), now_s);
-    const bool cooling = heater.temperature(now_s) > heater.target_c;
-    if (heater.target_c <= 0 || (cooling && !r)) {
-      finish_now();
-      return;
-    }
-    a.wait = Wait::kHeating;
-    a.heating_bed = bed;
-    a.until_s = now_s + heater.time_to_reach(kTempWindowC, now_s) + kResidencyS;
-    next_wait_report_s_ = now_s + to_device(kWaitReportWallS);
-  } else if (letter == 'M' && number == 105) {
-    if (options_.faults.drop_ok_probability > 0 &&
-        std::uniform_real_distribution<double>(0, 1)(rng_) < options_.faults.drop_ok_probability) {
-      ++stats_.oks_dropped;
-      return;
-    }
-    output_ += "ok " + temperature_text(now_s) + "\n";
-    return;
-  } else if (letter == 'M' && number == 106) {
-    fan_ = static_cast<int>(std::clamp(param(cmd, 'S').value_or(255.0), 0.0, 255.0));
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 107) {
-    fan_ = 0;
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 110) {
-    if (auto n = param(cmd, 'N')) last_n_ = std::lround(*n);
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 112) {
-    kill(now_s, "");
-    return;
-  } else if (letter == 'M' && number == 114) {
-    output_ += "X:" + format2(pos_[0]) + " Y:" + format2(pos_[1]) + " Z:" + format2(pos_[2]) +
-               " E:" + format2(pos_[3]) + " Count X:" + std::to_string(std::lround(pos_[0] * 80)) +
-               " Y:" + std::to_string(std::lround(pos_[1] * 80)) +
-               " Z:" + std::to_string(std::lround(pos_[2] * 400)) + "\n";
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 115) {
-    output_ +=
-        "FIRMWARE_NAME:Marlin 2.1.2.1 (FlexCast cellsim) "
-        "SOURCE_CODE_URL:github.com/MarlinFirmware/Marlin "
-        "PROTOCOL_VERSION:1.0 MACHINE_TYPE:FlexCast support printer EXTRUDER_COUNT:1\n"
-        "Cap:AUTOREPORT_TEMP:1\nCap:EMERGENCY_PARSER:1\nCap:ADVANCED_OK:";
-    output_ += options_.advanced_ok ? "1\n" : "0\n";
-    finish_now();
-    return;
-  } else if (letter == 'M' && number == 155) {
-    const double s = std::max(0.0, param(cmd, 'S').value_or(1.0));
-    autoreport_interval_s_ = to_device(s);
-    next_autoreport_s_ =
-        s > 0 ? now_s + autoreport_interval_s_ : std::numeric_limits<double>::infinity();
-    finish_now();
-    return;
-  } else if (letter == 'M' && (number == 108 || number == 117)) {
-    finish_now();
-    return;
-  } else {
-    unknown();
-    return;
+    case Outcome::kWait:
+      break;
   }
-  if (a.wait != Wait::kHeating)
+  if (a.wait != Wait::kHeating) {
     next_busy_s_ = now_s + to_device(options_.keepalive_interval_wall_s);
+  }
   active_ = std::move(a);
+}
+
+void MarlinPrinter::set_feedrate(std::string_view command) {
+  if (auto f = param(command, 'F'); f && *f > 0) feedrate_mm_per_s_ = *f / 60.0;  // mm/min
+}
+
+std::optional<std::size_t> MarlinPrinter::saved_slot(std::string_view command) {
+  const int slot = static_cast<int>(param(command, 'S').value_or(0));
+  if (slot < 0 || slot >= kSavedPositions) {
+    output_ += "echo:Invalid slot. Total: " + std::to_string(kSavedPositions) + "\n";
+    return std::nullopt;
+  }
+  return static_cast<std::size_t>(slot);
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_linear_move(Active& a, int, double now_s) {
+  set_feedrate(a.command);
+  Position target = pos_;
+  for (std::size_t i = 0; i < kAxes.size(); ++i) {
+    if (auto v = param(a.command, kAxes[i])) {
+      const bool relative = kAxes[i] == 'E' ? relative_e_ : relative_;
+      target[i] = relative ? pos_[i] + *v : *v;
+    }
+  }
+  return move_to(target, a, now_s) ? Outcome::kOk : Outcome::kWait;
+}
+
+// G4 and M0/M1: finish the moves, then wait P milliseconds or S seconds; M0/M1 also end on M108
+// (and wait for it forever when no time is given).
+MarlinPrinter::Outcome MarlinPrinter::cmd_dwell(Active& a, int, double) {
+  a.wait = Wait::kSync;
+  a.after_sync = a.command[0] == 'G' ? AfterSync::kDwell : AfterSync::kUser;
+  if (auto p = param(a.command, 'P')) a.sync_extra_s = *p / 1000.0;
+  if (auto s = param(a.command, 'S')) a.sync_extra_s = *s;
+  return Outcome::kWait;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_home(Active& a, int, double) {
+  a.wait = Wait::kSync;
+  a.after_sync = AfterSync::kHome;
+  return Outcome::kWait;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_save_position(Active& a, int, double) {
+  if (const auto slot = saved_slot(a.command)) saved_positions_[*slot] = pos_;
+  return Outcome::kOk;
+}
+
+// Back to a G60 slot, always absolute: the named axes (saved + the value given, if any), X Y Z
+// when none is named; E is never moved. An unsaved slot does nothing.
+MarlinPrinter::Outcome MarlinPrinter::cmd_return_to_saved(Active& a, int, double now_s) {
+  set_feedrate(a.command);
+  const auto slot = saved_slot(a.command);
+  if (!slot || !saved_positions_[*slot]) return Outcome::kOk;
+  const Position& saved = *saved_positions_[*slot];
+  Position target = pos_;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (xyz_selected(a.command, i)) target[i] = saved[i] + param(a.command, kAxes[i]).value_or(0.0);
+  }
+  return move_to(target, a, now_s) ? Outcome::kOk : Outcome::kWait;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_positioning_mode(Active&, int number, double) {
+  relative_ = relative_e_ = number == 91;
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_set_position(Active& a, int, double) {
+  bool any = false;
+  for (std::size_t i = 0; i < kAxes.size(); ++i) {
+    if (auto v = param(a.command, kAxes[i])) {
+      pos_[i] = *v;
+      any = true;
+    }
+  }
+  if (!any) std::fill(std::begin(pos_), std::end(pos_), 0.0);
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_extruder_mode(Active&, int number, double) {
+  relative_e_ = number == 83;
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_finish_moves(Active& a, int, double) {
+  a.wait = Wait::kSync;
+  return Outcome::kWait;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_set_temperature(Active& a, int number, double now_s) {
+  const bool bed = number == 140;
+  if (auto s = param(a.command, 'S')) {
+    (bed ? bed_ : hotend_)
+        .set_target(std::clamp(*s, 0.0, bed ? kBedMaxTargetC : kHotendMaxTargetC), now_s);
+  }
+  return Outcome::kOk;
+}
+
+// M109/M190 S waits for heating only, R for heating or cooling; no S or R does nothing.
+MarlinPrinter::Outcome MarlinPrinter::cmd_wait_for_temperature(Active& a, int number,
+                                                               double now_s) {
+  const bool bed = number == 190;
+  Heater& heater = bed ? bed_ : hotend_;
+  const auto s = param(a.command, 'S');
+  const auto r = param(a.command, 'R');
+  if (!s && !r) return Outcome::kOk;
+  heater.set_target(std::clamp(s ? *s : *r, 0.0, bed ? kBedMaxTargetC : kHotendMaxTargetC), now_s);
+  const bool cooling = heater.temperature(now_s) > heater.target_c;
+  if (heater.target_c <= 0 || (cooling && !r)) return Outcome::kOk;
+  a.wait = Wait::kHeating;
+  a.heating_bed = bed;
+  a.until_s = now_s + heater.time_to_reach(kTempWindowC, now_s) + kResidencyS;
+  next_wait_report_s_ = now_s + to_device(kWaitReportWallS);
+  return Outcome::kWait;
+}
+
+// The report rides on the `ok` line ("ok T:..."), which the drop_ok fault can lose.
+MarlinPrinter::Outcome MarlinPrinter::cmd_report_temperature(Active&, int, double now_s) {
+  if (!drop_ok_fault()) output_ += "ok " + temperature_text(now_s) + "\n";
+  return Outcome::kReplied;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_fan(Active& a, int number, double) {
+  fan_ = number == 107
+             ? 0
+             : static_cast<int>(std::clamp(param(a.command, 'S').value_or(255.0), 0.0, 255.0));
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_set_line_number(Active& a, int, double) {
+  if (auto n = param(a.command, 'N')) last_n_ = std::lround(*n);
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_kill(Active&, int, double now_s) {
+  kill(now_s, "");
+  return Outcome::kReplied;
+}
+
+// Position and stepper counts, "X:1.00 Y:2.00 Z:0.50 E:0.00 Count X:80 Y:160 Z:200".
+MarlinPrinter::Outcome MarlinPrinter::cmd_report_position(Active&, int, double) {
+  output_ += "X:" + format2(pos_[0]) + " Y:" + format2(pos_[1]) + " Z:" + format2(pos_[2]) +
+             " E:" + format2(pos_[3]) +
+             " Count X:" + std::to_string(std::lround(pos_[0] * kStepsPerMm[0])) +
+             " Y:" + std::to_string(std::lround(pos_[1] * kStepsPerMm[1])) +
+             " Z:" + std::to_string(std::lround(pos_[2] * kStepsPerMm[2])) + "\n";
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_firmware_info(Active&, int, double) {
+  output_ +=
+      "FIRMWARE_NAME:Marlin 2.1.2.1 (FlexCast cellsim) "
+      "SOURCE_CODE_URL:github.com/MarlinFirmware/Marlin "
+      "PROTOCOL_VERSION:1.0 MACHINE_TYPE:FlexCast support printer EXTRUDER_COUNT:1\n"
+      "Cap:AUTOREPORT_TEMP:1\nCap:EMERGENCY_PARSER:1\nCap:ADVANCED_OK:";
+  output_ += options_.advanced_ok ? "1\n" : "0\n";
+  return Outcome::kOk;
+}
+
+MarlinPrinter::Outcome MarlinPrinter::cmd_autoreport(Active& a, int, double now_s) {
+  const double s = std::max(0.0, param(a.command, 'S').value_or(1.0));
+  autoreport_interval_s_ = to_device(s);
+  next_autoreport_s_ =
+      s > 0 ? now_s + autoreport_interval_s_ : std::numeric_limits<double>::infinity();
+  return Outcome::kOk;
+}
+
+// M108 (acted on by the emergency parser) and M117 (no display) only answer `ok`.
+MarlinPrinter::Outcome MarlinPrinter::cmd_accept(Active&, int, double) {
+  return Outcome::kOk;
 }
 
 bool MarlinPrinter::move_to(const Position& target, Active& a, double now_s) {
@@ -466,8 +537,8 @@ bool MarlinPrinter::move_to(const Position& target, Active& a, double now_s) {
   if (distance == 0) return true;
   const double v = std::min(feedrate_mm_per_s_, options_.max_feedrate_mm_per_s);
   const double a_mm_s2 = options_.acceleration_mm_per_s2;
-  a.move_s = distance >= v * v / a_mm_s2 ? distance / v + v / a_mm_s2
-                                         : 2 * std::sqrt(distance / a_mm_s2);
+  a.move_s =
+      distance >= v * v / a_mm_s2 ? distance / v + v / a_mm_s2 : 2 * std::sqrt(distance / a_mm_s2);
   if (planner_end_s_.size() < kPlannerBlocks) {
     plan_move(a.move_s, now_s);
     return true;
@@ -487,11 +558,9 @@ bool MarlinPrinter::try_finish(double now_s) {
       if (!planner_end_s_.empty()) return false;
       if (a.after_sync == AfterSync::kNothing) break;
       if (a.after_sync == AfterSync::kHome) {
-        const bool any =
-            has_letter(a.command, 'X') || has_letter(a.command, 'Y') || has_letter(a.command, 'Z');
         double longest = 0;
-        for (int i = 0; i < 3; ++i) {
-          if (!any || has_letter(a.command, "XYZ"[i])) {
+        for (std::size_t i = 0; i < 3; ++i) {
+          if (xyz_selected(a.command, i)) {
             longest = std::max(longest, std::abs(pos_[i]) / options_.homing_feedrate_mm_per_s);
             pos_[i] = 0;
           }

@@ -92,7 +92,7 @@ class MarlinPrinter {
     void set_target(double target, double now_s);
     double time_to_reach(double window_c, double now_s) const;
   };
-  using Position = std::array<double, 4>;     // X Y Z E, mm
+  using Position = std::array<double, 4>;    // X Y Z E, mm
   static constexpr int kSavedPositions = 1;  // SAVED_POSITIONS (G60/G61 slots)
   enum class Wait { kNone, kPlannerSlot, kSync, kUntil, kHeating, kUser };
   enum class AfterSync { kNothing, kHome, kDwell, kUser };
@@ -117,6 +117,38 @@ class MarlinPrinter {
   void on_line(std::string line, double now_s);
   void line_error(std::string_view text, double now_s);
   void start_command(Queued command, double now_s);
+
+  // One handler per G-code, looked up by handler_for() (Klipper's register_command): the handler
+  // edits the state and says how the command ends. `number` is the code ("G91" → 91).
+  enum class Outcome {
+    kOk,       // done: the `ok` is sent now
+    kWait,     // blocking: the command becomes active_ until try_finish() retires it
+    kReplied,  // the handler wrote its own reply (M105) or none (M112)
+  };
+  using Handler = Outcome (MarlinPrinter::*)(Active& a, int number, double now_s);
+  static Handler handler_for(char letter, int number);
+  Outcome cmd_linear_move(Active& a, int number, double now_s);           // G0 G1
+  Outcome cmd_dwell(Active& a, int number, double now_s);                 // G4, M0 M1
+  Outcome cmd_home(Active& a, int number, double now_s);                  // G28
+  Outcome cmd_save_position(Active& a, int number, double now_s);         // G60
+  Outcome cmd_return_to_saved(Active& a, int number, double now_s);       // G61
+  Outcome cmd_positioning_mode(Active& a, int number, double now_s);      // G90 G91
+  Outcome cmd_set_position(Active& a, int number, double now_s);          // G92
+  Outcome cmd_extruder_mode(Active& a, int number, double now_s);         // M82 M83
+  Outcome cmd_finish_moves(Active& a, int number, double now_s);          // M18 M84 M400
+  Outcome cmd_set_temperature(Active& a, int number, double now_s);       // M104 M140
+  Outcome cmd_wait_for_temperature(Active& a, int number, double now_s);  // M109 M190
+  Outcome cmd_report_temperature(Active& a, int number, double now_s);    // M105
+  Outcome cmd_fan(Active& a, int number, double now_s);                   // M106 M107
+  Outcome cmd_set_line_number(Active& a, int number, double now_s);       // M110
+  Outcome cmd_kill(Active& a, int number, double now_s);                  // M112
+  Outcome cmd_report_position(Active& a, int number, double now_s);       // M114
+  Outcome cmd_firmware_info(Active& a, int number, double now_s);         // M115
+  Outcome cmd_autoreport(Active& a, int number, double now_s);            // M155
+  Outcome cmd_accept(Active& a, int number, double now_s);                // M108 M117
+  bool drop_ok_fault();
+  void set_feedrate(std::string_view command);
+  std::optional<std::size_t> saved_slot(std::string_view command);
   bool try_finish(double now_s);
   void send_ok(const Active& command);
   void retire_moves(double now_s);
@@ -146,7 +178,7 @@ class MarlinPrinter {
   bool reset_done_ = false;
   bool banner_pending_ = false;
 
-  Position pos_ = {0, 0, 0, 0};  // X Y Z E, mm
+  Position pos_ = {0, 0, 0, 0};                                           // X Y Z E, mm
   std::array<std::optional<Position>, kSavedPositions> saved_positions_;  // G60 slots
   bool relative_ = false;
   bool relative_e_ = false;
