@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <boost/asio/io_context.hpp>
+#include <optional>
 
 #include "dispenser/modbus_dispenser.h"
 #include "helpers/cellsim_process.h"
@@ -20,76 +21,98 @@ namespace {
 using namespace std::chrono_literals;
 using testing::run_until;
 
-TEST(DriversEmergencyStopHil, StopsPrinterShotAndTableInParallel) {
+const std::error_code kPending = make_error_code(DriverError::kBusy);
+
+// The three devices of cellsim on their own links (pty, two Modbus TCP ports), activated and
+// the table homed.
+class DriversEmergencyStopHil : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(sim.start({"--time-scale", "1", "--advanced-ok"})) << sim.stderr_text();
+    MarlinHostOptions printer_options;
+    printer_options.serial.port = sim.printer_link;
+    printer_options.start_wait_s = 0.1;
+    printer_options.window_lines = 4;
+    printer.emplace(io, printer_options);
+    ModbusBusOptions bus_options;
+    bus_options.endpoint.port = sim.dispenser_port;
+    bus_options.response_timeout_s = 0.1;
+    dispenser_bus.emplace(io, bus_options);
+    bus_options.endpoint.port = sim.tilt_port;
+    tilt_bus.emplace(io, bus_options);
+    dispenser_bus->start();
+    tilt_bus->start();
+    ModbusDispenserOptions dispenser_options;
+    dispenser_options.slave_id = sim.dispenser_unit;
+    dispenser_options.poll_interval_s = 0.05;
+    dispenser.emplace(io, *dispenser_bus, dispenser_options);
+    ModbusTiltTableOptions tilt_options;
+    tilt_options.slave_id = sim.tilt_unit;
+    tilt_options.poll_interval_s = 0.05;
+    tilt.emplace(io, *tilt_bus, tilt_options);
+    ASSERT_NO_FATAL_FAILURE(activate_and_home());
+  }
+
+  void activate_and_home() {
+    int activated = 0;
+    auto count = [&](std::error_code ec) {
+      EXPECT_FALSE(ec) << ec.message();
+      ++activated;
+    };
+    printer->activate(count);
+    dispenser->activate(count);
+    tilt->activate(count);
+    ASSERT_TRUE(run_until(
+        io, [&] { return activated == 3; }, 5s));
+    bool homed = false;
+    tilt->home([&](std::error_code ec) { homed = !ec; });
+    ASSERT_TRUE(run_until(
+        io, [&] { return homed; }, 10s));
+  }
+
+  // The printer heats (M109 blocks) with its command queue full behind it, a shot pours and the
+  // table rocks.
+  void start_everything() {
+    printer->stream(make_gcode_job({"M104 S200", "M109 S200", "G28", "G1 X10 F3000", "G1 X20",
+                                    "G1 X30", "G1 X40", "G1 X50", "G1 X60"}),
+                    [&](std::error_code ec, const JobSummary&) { job_result = ec; });
+    ShotRequest shot;
+    shot.shot_id = 1;
+    shot.volume_ml = 100;
+    shot.flow_ml_per_s = 10;
+    dispenser->shot(shot, [&](std::error_code ec, const ShotResult&) { shot_result = ec; });
+    tilt->rock({5, 2, 50}, [&](std::error_code ec) { rock_result = ec; });
+    ASSERT_TRUE(run_until(
+        io,
+        [&] {
+          return dispenser->read().state == DispenserState::kDosing &&
+                 tilt->read().state == TiltState::kRocking && printer->read().link.lines_sent >= 6;
+        },
+        5s));
+    const auto executed_before = sim.log_lines("printer_executed.gcode");
+    ASSERT_EQ(std::find(executed_before.begin(), executed_before.end(), "G28"),
+              executed_before.end())
+        << "the queue should still be blocked behind M109";
+  }
+
   testing::CellsimProcess sim;
-  ASSERT_TRUE(sim.start({"--time-scale", "1", "--advanced-ok"})) << sim.stderr_text();
   boost::asio::io_context io;
+  std::optional<MarlinHost> printer;
+  std::optional<ModbusBus> dispenser_bus;
+  std::optional<ModbusBus> tilt_bus;
+  std::optional<ModbusDispenser> dispenser;
+  std::optional<ModbusTiltTable> tilt;
+  std::error_code job_result = kPending;
+  std::error_code shot_result = kPending;
+  std::error_code rock_result = kPending;
+};
 
-  MarlinHostOptions printer_options;
-  printer_options.serial.port = sim.printer_link;
-  printer_options.start_wait_s = 0.1;
-  printer_options.window_lines = 4;
-  MarlinHost printer(io, printer_options);
-  ModbusBusOptions bus_options;
-  bus_options.endpoint.port = sim.dispenser_port;
-  bus_options.response_timeout_s = 0.1;
-  ModbusBus dispenser_bus(io, bus_options);
-  bus_options.endpoint.port = sim.tilt_port;
-  ModbusBus tilt_bus(io, bus_options);
-  dispenser_bus.start();
-  tilt_bus.start();
-  ModbusDispenserOptions dispenser_options;
-  dispenser_options.slave_id = sim.dispenser_unit;
-  dispenser_options.poll_interval_s = 0.05;
-  ModbusDispenser dispenser(io, dispenser_bus, dispenser_options);
-  ModbusTiltTableOptions tilt_options;
-  tilt_options.slave_id = sim.tilt_unit;
-  tilt_options.poll_interval_s = 0.05;
-  ModbusTiltTable tilt(io, tilt_bus, tilt_options);
-
-  int activated = 0;
-  auto count = [&](std::error_code ec) {
-    EXPECT_FALSE(ec) << ec.message();
-    ++activated;
-  };
-  printer.activate(count);
-  dispenser.activate(count);
-  tilt.activate(count);
-  ASSERT_TRUE(run_until(
-      io, [&] { return activated == 3; }, 5s));
-  bool homed = false;
-  tilt.home([&](std::error_code ec) { homed = !ec; });
-  ASSERT_TRUE(run_until(
-      io, [&] { return homed; }, 10s));
-
-  // The printer heats (M109 blocks) with its command queue full behind it.
-  std::error_code job_result = make_error_code(DriverError::kBusy);
-  printer.stream(make_gcode_job({"M104 S200", "M109 S200", "G28", "G1 X10 F3000", "G1 X20",
-                                 "G1 X30", "G1 X40", "G1 X50", "G1 X60"}),
-                 [&](std::error_code ec, const JobSummary&) { job_result = ec; });
-  std::error_code shot_result = make_error_code(DriverError::kBusy);
-  ShotRequest shot;
-  shot.shot_id = 1;
-  shot.volume_ml = 100;
-  shot.flow_ml_per_s = 10;
-  dispenser.shot(shot, [&](std::error_code ec, const ShotResult&) { shot_result = ec; });
-  std::error_code rock_result = make_error_code(DriverError::kBusy);
-  tilt.rock({5, 2, 50}, [&](std::error_code ec) { rock_result = ec; });
-  ASSERT_TRUE(run_until(
-      io,
-      [&] {
-        return dispenser.read().state == DispenserState::kDosing &&
-               tilt.read().state == TiltState::kRocking && printer.read().link.lines_sent >= 6;
-      },
-      5s));
-  const auto executed_before = sim.log_lines("printer_executed.gcode");
-  ASSERT_EQ(std::find(executed_before.begin(), executed_before.end(), "G28"), executed_before.end())
-      << "the queue should still be blocked behind M109";
-
+TEST_F(DriversEmergencyStopHil, StopsPrinterShotAndTableInParallel) {
+  ASSERT_NO_FATAL_FAILURE(start_everything());
   EmergencyStopReport report;
   bool stopped = false;
   const auto start = std::chrono::steady_clock::now();
-  emergency_stop_all({&printer, &dispenser, &tilt}, [&](const EmergencyStopReport& r) {
+  emergency_stop_all({&*printer, &*dispenser, &*tilt}, [&](const EmergencyStopReport& r) {
     report = r;
     stopped = true;
   });
@@ -113,11 +136,11 @@ TEST(DriversEmergencyStopHil, StopsPrinterShotAndTableInParallel) {
   RecordProperty("estop_total_ms", std::to_string(report.total_ms));
   EXPECT_NE(sim.log_lines("dispenser_shots.csv")[1].find(",stopped"), std::string::npos);
   ASSERT_TRUE(run_until(
-      io, [&] { return rock_result != make_error_code(DriverError::kBusy); }, 2s));
+      io, [&] { return rock_result != kPending; }, 2s));
   EXPECT_EQ(rock_result, make_error_code(DriverError::kAborted));
-  EXPECT_EQ(tilt.read().state, TiltState::kEstopped);
+  EXPECT_EQ(tilt->read().state, TiltState::kEstopped);
   EXPECT_EQ(job_result, make_error_code(DriverError::kAborted));
-  EXPECT_EQ(printer.read().state, PrinterState::kHalted);
+  EXPECT_EQ(printer->read().state, PrinterState::kHalted);
   // Nothing queued in the printer runs after the stop.
   testing::run_for(io, 500ms);
   const auto executed = sim.log_lines("printer_executed.gcode");
