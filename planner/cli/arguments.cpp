@@ -9,6 +9,10 @@ namespace flexcast::cli {
 
 void Arguments::parse(int argc, char** argv, int first) {
   for (int i = first; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") throw HelpRequested(declared());
+  }
+  for (int i = first; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg.size() > 2 && arg.rfind("--", 0) == 0) {
       std::string value;
@@ -39,6 +43,13 @@ void Arguments::parse(int argc, char** argv, int first) {
       positionals_.push_back(arg);
     }
   }
+}
+
+std::string Arguments::declared() const {
+  std::string lines;
+  for (const std::string& name : valued_) lines += "  " + name + " VALUE\n";
+  for (const std::string& name : flags_) lines += "  " + name + "\n";
+  return lines;
 }
 
 std::string Arguments::get(const std::string& name, const std::string& fallback) const {

@@ -4,10 +4,18 @@
 
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace flexcast::cli {
+
+/// Thrown by `Arguments::parse` for `--help` or `-h`: what carries the declared options, one line
+/// each; the tool prints its usage line and them, and exits 0.
+class HelpRequested : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Declared options and the parsed command line of one subcommand.
 class Arguments {
@@ -22,7 +30,8 @@ class Arguments {
     flags_.insert(name);
     return *this;
   }
-  /// Parses argv[first..argc); throws UsageError for an unknown option or a missing value.
+  /// Parses argv[first..argc); throws UsageError for an unknown option or a missing value, and
+  /// HelpRequested when `--help` or `-h` is among them.
   void parse(int argc, char** argv, int first);
 
   /// Positional arguments in order.
@@ -33,6 +42,8 @@ class Arguments {
   std::string get(const std::string& name, const std::string& fallback) const;
   /// Value of an option as a number, or `fallback`; UsageError if it is not a finite number.
   double number(const std::string& name, double fallback) const;
+  /// The declared options, one per line ("  --units VALUE", "  --json").
+  std::string declared() const;
 
  private:
   std::set<std::string> valued_, flags_, given_flags_;

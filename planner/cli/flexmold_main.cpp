@@ -8,6 +8,7 @@
 #include <new>
 #include <string>
 
+#include "cli/arguments.h"
 #include "cli/check_command.h"
 #include "flexcast_version.h"
 #include "errors.h"
@@ -66,6 +67,10 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[1], s.name) != 0) continue;
     try {
       return s.run(argc, argv, 2);
+    } catch (const flexcast::cli::HelpRequested& help) {
+      std::printf("usage: flexmold %s\noptions:\n%s", s.summary, help.what());
+      std::printf("every option, with its unit and default: docs/planner.md\n");
+      return flexcast::kExitOk;
     } catch (const flexcast::PlannerError& e) {
       std::fprintf(stderr, "flexmold %s: %s\n", s.name, e.what());
       return e.exit_code();

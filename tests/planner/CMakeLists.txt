@@ -4,6 +4,7 @@ flexcast_gtest(planner_intake_tests
     helpers/test_meshes.cpp
     helpers/tool_runner.cpp
     io/mesh_reader_test.cpp
+    io/mesh_writer_test.cpp
     io/cut_layout_test.cpp
     check/mesh_check_test.cpp
     check/shared_meshes_test.cpp
@@ -12,6 +13,7 @@ flexcast_gtest(planner_intake_tests
     units_test.cpp
     cli/check_command_test.cpp
     cli/check_json_contract_test.cpp
+    cli/help_test.cpp
   LIBS flexcast_planner lib3mf::lib3mf)
 add_dependencies(planner_intake_tests flexmold)
 
