@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 
 #include "errors.h"
@@ -108,7 +109,26 @@ struct Release {
   }
 };
 
-void write_3mf(const IndexedMesh& m, const std::filesystem::path& path) {
+// The object's name, the model's Title and Application, and a base material the object uses.
+void label_3mf(NMR::PLib3MFModel* model, NMR::PLib3MFModelMeshObject* object, const MeshPart& part,
+               const std::function<void(LIB3MFRESULT, const char*)>& check) {
+  check(NMR::lib3mf_object_setnameutf8(object, part.name.c_str()), "object name");
+  check(NMR::lib3mf_model_addmetadatautf8(model, "Title", part.name.c_str()), "title");
+  check(NMR::lib3mf_model_addmetadatautf8(model, "Application", "FlexCast flexmold"), "application");
+  if (part.material.empty()) return;
+  NMR::PLib3MFModelBaseMaterial* group_raw = nullptr;
+  check(NMR::lib3mf_model_addbasematerialgroup(model, &group_raw), "material group");
+  std::unique_ptr<void, Release> group(group_raw);
+  DWORD index = 0, group_id = 0;
+  check(NMR::lib3mf_basematerial_addmaterialutf8(group_raw, part.material.c_str(), 40, 40, 40, &index), "material");
+  check(NMR::lib3mf_basematerial_getresourceid(group_raw, &group_id), "material id");
+  NMR::PLib3MFDefaultPropertyHandler* handler_raw = nullptr;
+  check(NMR::lib3mf_object_createdefaultpropertyhandler(object, &handler_raw), "property handler");
+  std::unique_ptr<void, Release> handler(handler_raw);
+  check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(handler_raw, group_id, index), "object material");
+}
+
+void write_3mf(const IndexedMesh& m, const std::filesystem::path& path, const MeshPart& part) {
   auto check = [&](LIB3MFRESULT hr, const char* what) {
     if (hr != LIB3MF_OK) throw IoError(path.string() + ": 3MF " + what + " failed");
   };
@@ -129,6 +149,7 @@ void write_3mf(const IndexedMesh& m, const std::filesystem::path& path) {
                                            static_cast<DWORD>(vertices.size()), triangles.data(),
                                            static_cast<DWORD>(triangles.size())),
         "geometry");
+  label_3mf(model_raw, object_raw, part, check);
   NMR::PLib3MFModelBuildItem* item_raw = nullptr;
   check(NMR::lib3mf_model_addbuilditem(model_raw, object_raw, nullptr, &item_raw), "build item");
   std::unique_ptr<void, Release> item(item_raw);
@@ -140,12 +161,15 @@ void write_3mf(const IndexedMesh& m, const std::filesystem::path& path) {
 
 }  // namespace
 
-void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path, MeshEncoding encoding) {
+void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path, MeshEncoding encoding,
+                const MeshPart& part) {
   const MeshFormat format = format_from_extension(path);
   std::filesystem::path temporary = path;
   temporary += ".partial";
   if (format == MeshFormat::k3mf) {
-    write_3mf(mesh, temporary);
+    MeshPart named = part;
+    if (named.name.empty()) named.name = path.stem().string();
+    write_3mf(mesh, temporary, named);
   } else {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
