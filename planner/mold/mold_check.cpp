@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <numeric>
+#include <queue>
 #include <unordered_map>
 
 #include "mold/mold_geometry.h"
@@ -118,6 +119,53 @@ void curvature_terms(const IndexedMesh& m, const std::vector<std::int32_t>& piec
     }
 }
 
+
+// Shortest path over the mold's edges from the cavity vertices of `from` to each other piece's
+// in the same component; on each path, the vertex closest to a cut is where the pieces are
+// joined (through the wall, when no cavity edge crosses the cut). Appended as junctions.
+void locate_wall_junctions(const IndexedMesh& mold, const std::vector<std::int32_t>& vote, std::uint32_t component,
+                           const std::vector<std::uint32_t>& label, const CutLayout& layout, MoldComponent* m) {
+  const std::size_t n = mold.positions.size();
+  std::vector<std::uint32_t> offset(n + 1, 0), next;
+  for (const Triangle& t : mold.triangles)
+    if (label[t[0]] == component)
+      for (int k = 0; k < 3; ++k) offset[t[k] + 1] += 2;
+  for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+  next.resize(offset[n]);
+  std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+  for (const Triangle& t : mold.triangles)
+    if (label[t[0]] == component)
+      for (int k = 0; k < 3; ++k) next[fill[t[k]]++] = t[(k + 1) % 3], next[fill[t[k]]++] = t[(k + 2) % 3];
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<std::uint32_t> parent(n, std::numeric_limits<std::uint32_t>::max());
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (label[i] == component && vote[i] == m->piece) dist[i] = 0, queue.push({0, i});
+  std::map<std::int32_t, std::uint32_t> reached;  // other piece -> its first vertex reached
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[i]) continue;
+    if (vote[i] >= 0 && vote[i] != m->piece && !reached.count(vote[i])) reached[vote[i]] = i;
+    for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e) {
+      const std::uint32_t j = next[e];
+      const double dj = d + (mold.positions[j] - mold.positions[i]).norm();
+      if (dj < dist[j]) dist[j] = dj, parent[j] = i, queue.push({dj, j});
+    }
+  }
+  for (const auto& [other, end] : reached) {
+    Eigen::Vector3d best_point = mold.positions[end];
+    double best = std::numeric_limits<double>::max();
+    for (std::uint32_t i = end; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+      const double d = nearest_cut_place(layout, mold.positions[i]).distance_mm;
+      if (d < best) best = d, best_point = mold.positions[i];
+    }
+    m->junctions_mm.push_back(best_point);
+    m->junction_edges.push_back(0);
+  }
+}
+
 }  // namespace
 
 std::vector<std::int32_t> piece_of_faces(const IndexedMesh& mesh_mm, const CutLayout& layout) {
@@ -175,6 +223,7 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
   const FaceLocator locator(mesh_mm, 2 * v);
   std::vector<std::vector<std::size_t>> votes(count, std::vector<std::size_t>(pieces, 0));
   std::vector<std::vector<Eigen::Vector3d>> sample(count, std::vector<Eigen::Vector3d>(pieces));
+  std::vector<std::int32_t> vote(mold.positions.size(), -1);  // piece under each cavity vertex
   for (std::uint32_t i = 0; i < mold.positions.size(); ++i) {
     const std::uint32_t c = label[i];
     if (c >= count) continue;
@@ -183,9 +232,21 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
     if (std::abs(field.signed_distance_mm(mold.positions[i])) > 0.5 * v) continue;
     const std::int64_t f = locator.nearest(mold.positions[i]);
     if (f < 0) continue;
+    vote[i] = piece[f];
     ++votes[c][piece[f]];
     sample[c][piece[f]] = mold.positions[i];
   }
+  for (const Triangle& t : mold.triangles)  // each edge once: from its lower-numbered end
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = t[k], b = t[(k + 1) % 3];
+      if (a > b || vote[a] < 0 || vote[b] < 0 || vote[a] == vote[b]) continue;
+      MoldComponent& m = out[label[a]];
+      const Eigen::Vector3d mid = 0.5 * (mold.positions[a] + mold.positions[b]);
+      std::size_t j = 0;
+      while (j < m.junctions_mm.size() && (m.junctions_mm[j] - mid).norm() > 2.0) ++j;
+      if (j == m.junctions_mm.size()) m.junctions_mm.push_back(mid), m.junction_edges.push_back(0);
+      ++m.junction_edges[j];
+    }
   for (std::size_t c = 0; c < count; ++c) {
     MoldComponent& m = out[c];
     if (vertices[c]) m.centroid_mm /= static_cast<double>(vertices[c]);
@@ -198,9 +259,28 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
         if (m.other_piece < 0 || votes[c][k] > votes[c][m.other_piece]) m.other_piece = k;
       }
     if (m.other_piece >= 0) m.other_piece_point_mm = sample[c][m.other_piece];
+    if (m.other_piece >= 0 && m.junctions_mm.empty()) locate_wall_junctions(mold, vote, c, label, layout, &m);
   }
   std::sort(out.begin(), out.end(), [](const MoldComponent& a, const MoldComponent& b) { return a.volume_ml > b.volume_ml; });
   return out;
+}
+
+CutPlace nearest_cut_place(const CutLayout& layout, const Eigen::Vector3d& p) {
+  CutPlace best;
+  best.distance_mm = std::numeric_limits<double>::max();
+  for (const Cut& cut : layout.cuts) {
+    double along = 0;
+    for (std::size_t i = 1; i < cut.points_mm.size(); ++i) {
+      const Eigen::Vector3d a = cut.points_mm[i - 1], e = cut.points_mm[i] - a;
+      const double len2 = e.squaredNorm();
+      const double s = len2 > 0 ? std::clamp((p - a).dot(e) / len2, 0.0, 1.0) : 0.0;
+      const double d = (p - a - s * e).norm();
+      if (d < best.distance_mm) best = {cut.id, along + s * std::sqrt(len2), d};
+      along += std::sqrt(len2);
+    }
+  }
+  if (best.cut < 0) best.distance_mm = 0;
+  return best;
 }
 
 std::vector<double> expected_piece_volumes_ml(const IndexedMesh& mesh_mm, const CutLayout& layout, double wall_mm,

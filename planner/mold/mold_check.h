@@ -44,6 +44,11 @@ struct MoldComponent {
   std::size_t other_piece_samples = 0;   ///< of those, on faces of other pieces
   std::int32_t other_piece = -1;         ///< the most frequent other piece
   Eigen::Vector3d other_piece_point_mm{0, 0, 0};  ///< a sample on that other piece, mesh frame
+  /// Where the component joins pieces across a cut: mold edges whose two ends lie on the cavity
+  /// surface of different pieces, grouped into places 2 mm across (the first edge's midpoint of
+  /// each, mesh frame), with the number of edges at each place.
+  std::vector<Eigen::Vector3d> junctions_mm;
+  std::vector<std::size_t> junction_edges;  ///< edges at each place
   Eigen::Vector3d centroid_mm{0, 0, 0};  ///< vertex centroid, mesh frame
 };
 
@@ -51,6 +56,17 @@ struct MoldComponent {
 /// its cavity surface lies on (through `field`'s zero level and the nearest face of `mesh_mm`).
 std::vector<MoldComponent> attribute_components(const IndexedMesh& mold_mm, const IndexedMesh& mesh_mm,
                                                 const CutLayout& layout, const DistanceField& field);
+
+/// Where on the layout's cuts a point lies closest: the cut id, the arc length along it and the
+/// distance, mm (cut -1 when the layout has no cut).
+struct CutPlace {
+  std::int64_t cut = -1;   ///< cut id
+  double along_mm = 0;     ///< arc length from the cut's first point
+  double distance_mm = 0;  ///< from the point to the cut polyline
+};
+
+/// The cut closest to `point_mm` (mesh frame).
+CutPlace nearest_cut_place(const CutLayout& layout, const Eigen::Vector3d& point_mm);
 
 /// Material added to the shell at a point (a peg, a share of a socket), mm³.
 struct AttachedVolume {

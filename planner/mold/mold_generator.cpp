@@ -374,7 +374,7 @@ void check_cuts(const std::vector<CutOpening>& openings, const Eigen::Matrix3d& 
 
 // Self-check, part 2: one component per layout piece, with the piece's volume.
 void check_pieces(const std::vector<MoldComponent>& components, const std::vector<double>& expected_ml,
-                  const MoldOptions& options, MoldResult* result) {
+                  const CutLayout& layout, const MoldOptions& options, MoldResult* result) {
   std::vector<std::size_t> count(expected_ml.size(), 0);
   std::size_t voids = 0, specks = 0;
   double void_mm3 = 0, speck_mm3 = 0;
@@ -398,10 +398,16 @@ void check_pieces(const std::vector<MoldComponent>& components, const std::vecto
     }
     ++count[c.piece];
     if (c.other_piece >= 0 && c.other_piece_samples * 50 > c.inner_samples)
-      result->check_failures.push_back("pieces " + std::to_string(c.piece) + " and " + std::to_string(c.other_piece) +
-                                       " are one mold component (joined across a closed cut; it reaches piece " +
-                                       std::to_string(c.other_piece) + " at " +
-                                       point_text(result->rotation * c.other_piece_point_mm) + " in the mold frame)");
+      for (std::size_t j = 0; j < c.junctions_mm.size(); ++j) {  // every place the pieces are joined
+        const CutPlace place = nearest_cut_place(layout, c.junctions_mm[j]);
+        result->check_failures.push_back(
+            "piece " + std::to_string(c.piece) + "'s mold component is joined to another piece across cut " +
+            std::to_string(place.cut) + " at " + format_number(place.along_mm, 3) + " mm along it, " +
+            point_text(result->rotation * c.junctions_mm[j]) + " in the mold frame, " +
+            format_number(place.distance_mm, 2) + " mm from it (" +
+            (c.junction_edges[j] ? std::to_string(c.junction_edges[j]) + " cavity edges cross the cut there)"
+                                 : std::string("through the wall: the slot is open at the cavity surface)")));
+      }
     const double want = expected_ml[c.piece];
     if (std::abs(c.volume_ml - want) > options.volume_tolerance * want)
       result->check_failures.push_back("piece " + std::to_string(c.piece) + " has " + format_number(c.volume_ml, 4) +
@@ -570,7 +576,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout, cons
                                 attached_volumes(pegs, sockets, field, sheets, options, result.up_mesh_frame));
   const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
   record_pieces(components, expected_ml, mesh_mm, cuts, options, &result);
-  check_pieces(components, expected_ml, options, &result);
+  check_pieces(components, expected_ml, cuts, options, &result);
   throw_if_failed(options, result);
 
   for (Eigen::Vector3d& p : mold.positions) p = result.rotation * p;

@@ -1,6 +1,6 @@
 // MoldGen on a mesh and its cut layout with the self-check reported instead of thrown, plus the
 // tests' independent probe of the cuts on the mold mesh: the numbers behind issue 23. By hand:
-//   build/bench/planner/mold/moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM]
+//   build/bench/planner/mold/moldgen_probe CUT_LAYOUT.json MESH [VOXEL_MM] [--no-pegs]
 //   build/bench/planner/mold/moldgen_probe --mold flexmold.stl flexmold.json CUT_LAYOUT.json MESH
 // (the second form probes a mold written earlier, e.g. by an older flexmold).
 // Exit status 0 when the mold has one component per layout piece, each within 5 % of its expected
@@ -72,10 +72,19 @@ int main(int argc, char** argv) {
   scale_in_place(mesh, layout.scale_to_mm);
   MoldOptions options;
   options.check = false;
-  if (argc > 3) options.voxel_mm = std::atof(argv[3]);
+  for (int i = 3; i < argc; ++i) {  // [VOXEL_MM] [--no-pegs] [--no-openings]
+    const std::string arg = argv[i];
+    if (arg == "--no-pegs") options.pegs = false;
+    else if (arg == "--no-openings") options.openings = false;
+    else options.voxel_mm = std::atof(argv[i]);
+  }
   const MoldResult r = run_moldgen(mesh, layout, options);
   std::printf("voxel %.3f mm, %zu cuts, %zu pegs, %zu faces, %.1f s\n", r.voxel_mm, layout.cuts.size(), r.pegs,
               r.mold_mm.triangles.size(), r.seconds);
+  for (const MoldOpening& o : r.openings)
+    std::printf("  %s at (%.2f, %.2f, %.2f) mm in the mold frame, socket %.1f mm wide, top at z %.1f mm\n",
+                o.pour ? "pour hole" : "vent", o.cavity_point_mm.x(), o.cavity_point_mm.y(), o.cavity_point_mm.z(),
+                o.socket_outer_diameter_mm, o.socket_top_z_mm);
   double length = 0, open = 0;
   for (const CutOpening& c : r.cut_openings) length += c.length_mm, open += c.open_length_mm;
   std::printf("self-check: %.1f of %.1f mm open (%.2f %% closed)\n", open, length, 100 * (1 - open / length));
@@ -88,8 +97,8 @@ int main(int argc, char** argv) {
   }
   std::printf("mold components: %zu; layout pieces: %zu: %s\n", r.pieces.size(), layout.pieces,
               pieces_ok ? "match" : "MISMATCH");
-  for (std::size_t i = 0; i < r.check_failures.size() && i < 12; ++i) std::printf("  %s\n", r.check_failures[i].c_str());
-  if (r.check_failures.size() > 12) std::printf("  ... %zu more\n", r.check_failures.size() - 12);
+  for (std::size_t i = 0; i < r.check_failures.size() && i < 40; ++i) std::printf("  %s\n", r.check_failures[i].c_str());
+  if (r.check_failures.size() > 40) std::printf("  ... %zu more\n", r.check_failures.size() - 40);
   const bool all_open = print_probe(r.mold_mm, r.rotation, mesh, layout, options.shell_thickness_mm);
   return pieces_ok && all_open && r.check_failures.empty() ? 0 : 2;
 }
