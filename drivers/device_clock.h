@@ -32,6 +32,12 @@ class DeviceClock {
   std::chrono::steady_clock::time_point origin_;
 };
 
+/// `s` seconds as a steady_clock duration (timer expiries, deadlines).
+inline std::chrono::steady_clock::duration seconds_duration(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(s));
+}
+
 /// Outcome of read_time_scale().
 struct TimeScaleRead {
   double time_scale = 1;  ///< cellsim's time_scale (1 when the file has none)

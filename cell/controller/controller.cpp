@@ -1,6 +1,6 @@
 // The controller's state, journal plumbing, prompts and the CellApi (what the HTTP API serves).
 #include "controller/controller.h"
-#include "controller/volume_text.h"
+#include "dispenser/volume_text.h"
 
 #include <boost/asio/post.hpp>
 #include <cmath>
@@ -254,8 +254,7 @@ void Controller::refill_reservoirs() {
   for (const auto& [part, volume] : parts) {
     if (!(volume > 0)) continue;
     const std::string name = part == drivers::ResinPart::kA ? "A" : "B";
-    persist(log_step(batch_->id, "refill", name + " +" + ml_text(volume),
-                     clock_.now_s()),
+    persist(log_step(batch_->id, "refill", name + " +" + drivers::ml_text(volume), clock_.now_s()),
             [this, part = part, volume = volume, name] {
               ++inflight_;
               devices_.dispenser().refill(

@@ -7,7 +7,7 @@
 
 #include "batch/schedule.h"
 #include "controller/controller.h"
-#include "controller/volume_text.h"
+#include "dispenser/volume_text.h"
 #include "printer/gcode_job.h"
 
 namespace flexcast::cell {
@@ -341,8 +341,7 @@ void Controller::purge_mixer() {
   Batch& b = *batch_;
   dispenser_busy_ = true;
   const double volume = options_.config.dispenser.purge_volume_ml;
-  persist(log_step(b.id, "purge",
-                   "mixer idle past the pot life: purge " + ml_text(volume),
+  persist(log_step(b.id, "purge", "mixer idle past the pot life: purge " + drivers::ml_text(volume),
                    clock_.now_s()),
           [this, volume] {
             ++inflight_;

@@ -16,7 +16,7 @@
 #include "batch/schedule.h"
 #include "controller/async_chain.h"
 #include "controller/controller.h"
-#include "controller/volume_text.h"
+#include "dispenser/volume_text.h"
 #include "emergency_stop.h"
 
 namespace flexcast::cell {
@@ -145,7 +145,7 @@ ChainStep Controller::settle_journalled_shots() {
       works.push_back(log_step(b.id, "reconcile",
                                "shot " + std::to_string(id) + ": device last_shot_id " +
                                    std::to_string(s.last_shot_id) + ", dispensed " +
-                                   ml_text(dispensed) + " -> " + to_string(shot.state),
+                                   drivers::ml_text(dispensed) + " -> " + to_string(shot.state),
                                clock_.now_s()));
     }
     next_shot_id_ = std::max(next_shot_id_, s.last_shot_id + 1);
@@ -308,8 +308,8 @@ ChainStep Controller::check_resin() {
       const CastingRecipe& r = batch_->job.recipe;
       const double reserve = options_.config.dispenser.reserve_ml;
       if (s.reservoir_a_ml < r.shot_a_ml() + reserve || s.reservoir_b_ml < r.shot_b_ml() + reserve)
-        return next("resin still low: A " + ml_text(s.reservoir_a_ml) + ", B " +
-                    ml_text(s.reservoir_b_ml));
+        return next("resin still low: A " + drivers::ml_text(s.reservoir_a_ml) + ", B " +
+                    drivers::ml_text(s.reservoir_b_ml));
       next("");
     });
   };

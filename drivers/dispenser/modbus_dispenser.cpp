@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "dispenser/volume_text.h"
 #include "modbus/dispenser_registers.h"
 
 namespace flexcast::drivers {
@@ -48,12 +49,6 @@ std::string join(const std::vector<std::string>& names) {
   std::string text;
   for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
   return text;
-}
-
-std::string ml_text(double ml) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.1f ml", ml);
-  return buffer;
 }
 
 DispenserState to_state(std::uint16_t raw) {
@@ -110,10 +105,6 @@ void put(std::vector<std::uint16_t>& words, std::uint16_t base, std::uint16_t ad
   modbus::encode(s.type, raw, &words[address - base]);
 }
 
-std::chrono::steady_clock::duration seconds(double s) {
-  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
-}
-
 }  // namespace
 
 const char* to_string(DispenserState state) {
@@ -139,14 +130,16 @@ struct ModbusDispenser::ShotJob {
   ShotRequest request;
   ShotResult result;
   ShotHandler done;
-  Clock::time_point deadline;       // device time: the pumping should be over
-  Clock::time_point slack_until;    // steady time: at least the margin has passed
+  Clock::time_point deadline;     // device time: the pumping should be over
+  Clock::time_point slack_until;  // steady time: at least the margin has passed
   bool seen_running = false;
   double totals_before_ml = 0;  // purge: total A+B before it
   std::unique_ptr<boost::asio::steady_timer> timer;
 };
 
-const char* to_string(ResinPart part) { return part == ResinPart::kA ? "A" : "B"; }
+const char* to_string(ResinPart part) {
+  return part == ResinPart::kA ? "A" : "B";
+}
 
 const DeviceClock& ModbusDispenser::clock() const {
   return options_.clock ? *options_.clock : DeviceClock::steady();
@@ -155,8 +148,8 @@ const DeviceClock& ModbusDispenser::clock() const {
 // The device needs `device_s` of device time; the margin covers the host and the bus (in device
 // time, and at least as much wall time, so a fast clock never cuts the bus short).
 void ModbusDispenser::set_deadline(ShotJob& job, double device_s, double margin_s) const {
-  job.deadline = clock().now() + seconds(device_s + margin_s);
-  job.slack_until = Clock::now() + seconds(margin_s);
+  job.deadline = clock().now() + seconds_duration(device_s + margin_s);
+  job.slack_until = Clock::now() + seconds_duration(margin_s);
 }
 
 bool ModbusDispenser::past_deadline(const ShotJob& job) const {
@@ -188,10 +181,11 @@ ReturnType ModbusDispenser::configure() {
 void ModbusDispenser::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
-  boost::asio::post(io_, [this, alive,
-                          event = DeviceEvent{"dispenser", kind, std::move(message), clock().now()}] {
-    if (!alive.expired() && on_event_) on_event_(event);
-  });
+  boost::asio::post(
+      io_,
+      [this, alive, event = DeviceEvent{"dispenser", kind, std::move(message), clock().now()}] {
+        if (!alive.expired() && on_event_) on_event_(event);
+      });
 }
 
 void ModbusDispenser::activate(CompletionHandler done) {
@@ -231,9 +225,10 @@ void ModbusDispenser::clear_latched_watchdog(const DispenserStatus& s, Completio
   cut.device_last_shot_id = s.last_shot_id;
   cut.device_state = s.state;
   cut.alarms = s.alarms;
-  cut.message = "the communication watchdog stopped the dispenser while no host was connected; "
-                "last shot " + std::to_string(s.last_shot_id) + " dispensed " +
-                ml_text(s.shot_dispensed_ml);
+  cut.message =
+      "the communication watchdog stopped the dispenser while no host was connected; "
+      "last shot " +
+      std::to_string(s.last_shot_id) + " dispensed " + ml_text(s.shot_dispensed_ml);
   interrupted_shot_ = cut;
   emit(EventKind::kAlarm, cut.message + "; clearing the alarm");
   std::weak_ptr<bool> alive = alive_;
@@ -247,22 +242,24 @@ void ModbusDispenser::clear_latched_watchdog(const DispenserStatus& s, Completio
 void ModbusDispenser::arm_and_start(CompletionHandler done) {
   std::weak_ptr<bool> alive = alive_;
   const std::uint16_t watchdog = static_cast<std::uint16_t>(options_.watchdog_ms);
-  bus_.write(options_.slave_id, d::kWatchdogMs, {watchdog}, [this, alive, done](std::error_code ec) {
-    if (alive.expired()) return;
-    if (ec) return done(ec);
-    read_status(bus_, options_.slave_id, clock(),
-                [this, alive, done](std::error_code ec2, const DispenserStatus& s) {
-                  if (alive.expired()) return;
-                  if (ec2) return done(ec2);
-                  active_ = true;
-                  offline_reported_ = false;
-                  apply_status(s);
-                  emit(EventKind::kConnected, "dispenser " + std::to_string(options_.slave_id) +
-                                                  " on " + bus_.endpoint().to_string() + " ready");
-                  schedule_poll();
-                  done({});
-                });
-  });
+  bus_.write(
+      options_.slave_id, d::kWatchdogMs, {watchdog}, [this, alive, done](std::error_code ec) {
+        if (alive.expired()) return;
+        if (ec) return done(ec);
+        read_status(bus_, options_.slave_id, clock(),
+                    [this, alive, done](std::error_code ec2, const DispenserStatus& s) {
+                      if (alive.expired()) return;
+                      if (ec2) return done(ec2);
+                      active_ = true;
+                      offline_reported_ = false;
+                      apply_status(s);
+                      emit(EventKind::kConnected, "dispenser " + std::to_string(options_.slave_id) +
+                                                      " on " + bus_.endpoint().to_string() +
+                                                      " ready");
+                      schedule_poll();
+                      done({});
+                    });
+      });
 }
 
 void ModbusDispenser::deactivate() {
@@ -282,9 +279,8 @@ void ModbusDispenser::deactivate(CompletionHandler done) {
   const int slave = options_.slave_id;
   auto report = [this, alive, done](std::error_code ec) {
     if (ec && !alive.expired())
-      emit(EventKind::kAlarm,
-           "the dispenser's watchdog could not be disarmed (" + ec.message() +
-               "): it stops the pump once no host polls it");
+      emit(EventKind::kAlarm, "the dispenser's watchdog could not be disarmed (" + ec.message() +
+                                  "): it stops the pump once no host polls it");
     done(ec);
   };
   bus_.write(slave, d::kWatchdogMs, {0}, [this, alive, slave, report](std::error_code ec) {
@@ -299,7 +295,7 @@ void ModbusDispenser::deactivate(CompletionHandler done) {
 
 void ModbusDispenser::schedule_poll() {
   std::weak_ptr<bool> alive = alive_;
-  poll_timer_.expires_after(seconds(options_.poll_interval_s));
+  poll_timer_.expires_after(seconds_duration(options_.poll_interval_s));
   poll_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || !active_) return;
     poll();
@@ -312,31 +308,31 @@ void ModbusDispenser::poll() {
   if (poll_in_flight_ || waits_running_ > 0) return schedule_poll();
   poll_in_flight_ = true;
   std::weak_ptr<bool> alive = alive_;
-  read_status(
-      bus_, options_.slave_id, clock(),
-      [this, alive](std::error_code ec, const DispenserStatus& s) {
-        if (alive.expired()) return;
-        poll_in_flight_ = false;
-        if (!active_) return;
-        if (ec) {
-          if (!offline_reported_) {
-            offline_reported_ = true;
-            status_.state = DispenserState::kOffline;
-            emit(EventKind::kLinkLost, "dispenser not answering: " + ec.message());
-          }
-        } else {
-          if (offline_reported_) {
-            // The device may have been power-cycled: arm its watchdog again.
-            offline_reported_ = false;
-            bus_.write(options_.slave_id, d::kWatchdogMs,
-                       {static_cast<std::uint16_t>(options_.watchdog_ms)}, [](std::error_code) {});
-            emit(EventKind::kReconnected, "dispenser answering again");
-          }
-          apply_status(s);
-        }
-        schedule_poll();
-      },
-      {.retry = true, .background = true});
+  read_status(bus_, options_.slave_id, clock(),
+              [this, alive](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                poll_in_flight_ = false;
+                if (!active_) return;
+                if (ec) {
+                  if (!offline_reported_) {
+                    offline_reported_ = true;
+                    status_.state = DispenserState::kOffline;
+                    emit(EventKind::kLinkLost, "dispenser not answering: " + ec.message());
+                  }
+                } else {
+                  if (offline_reported_) {
+                    // The device may have been power-cycled: arm its watchdog again.
+                    offline_reported_ = false;
+                    bus_.write(options_.slave_id, d::kWatchdogMs,
+                               {static_cast<std::uint16_t>(options_.watchdog_ms)},
+                               [](std::error_code) {});
+                    emit(EventKind::kReconnected, "dispenser answering again");
+                  }
+                  apply_status(s);
+                }
+                schedule_poll();
+              },
+              {.retry = true, .background = true});
 }
 
 void ModbusDispenser::apply_status(const DispenserStatus& s) {
@@ -429,7 +425,7 @@ void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const Dispenser
     // Poured before (e.g. by a previous run whose reply was lost): never again.
     result.already_executed = true;
     set_deadline(*job, request.volume_ml / request.flow_ml_per_s, options_.shot_time_margin_s);
-    return shot_wait(job);
+    return job_wait(job);
   }
   const struct {
     ResinPart part;
@@ -466,73 +462,84 @@ void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const Dispenser
 void ModbusDispenser::shot_start(std::shared_ptr<ShotJob> job) {
   ++job->result.start_attempts;
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(
-      options_.slave_id, d::kCommand, {d::kCommandStartShot},
-      [=, this](std::error_code ec) {
-        if (alive.expired()) return;
-        if (!ec) return shot_wait(job);
-        if (ec == make_error_code(DriverError::kTimeout)) return shot_readback(job);
-        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
-          return job->done(DriverError::kBusy, job->result);
-        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure)) {
-          job->result.message = "the dispenser refused to start: it is in alarm";
-          return job->done(DriverError::kDeviceAlarm, job->result);
-        }
-        job->done(ec, job->result);
-      },
-      {.retry = false});
+  bus_.write(options_.slave_id, d::kCommand, {d::kCommandStartShot},
+             [=, this](std::error_code ec) {
+               if (alive.expired()) return;
+               if (!ec) return job_wait(job);
+               if (ec == make_error_code(DriverError::kTimeout)) return shot_readback(job);
+               const std::error_code refusal = command_refusal(ec, DriverError::kDeviceAlarm);
+               if (refusal == DriverError::kDeviceAlarm) {
+                 job->result.message = "the dispenser refused to start: it is in alarm";
+               }
+               job->done(refusal, job->result);
+             },
+             {.retry = false});
 }
 
 void ModbusDispenser::shot_readback(std::shared_ptr<ShotJob> job) {
   ++job->result.readbacks;
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
-      return shot_readback(job);
-    if (ec) return job->done(ec, job->result);
-    if (s.last_shot_id >= job->request.shot_id) return shot_wait(job);  // it started: never again
-    if (job->result.start_attempts >= options_.start_attempts) {
-      return job->done(DriverError::kTimeout, job->result);
-    }
-    shot_start(job);
-  });
+  read_status(bus_, options_.slave_id, clock(),
+              [=, this](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
+                  return shot_readback(job);
+                if (ec) return job->done(ec, job->result);
+                if (s.last_shot_id >= job->request.shot_id)
+                  return job_wait(job);  // it started: never again
+                if (job->result.start_attempts >= options_.start_attempts) {
+                  return job->done(DriverError::kTimeout, job->result);
+                }
+                shot_start(job);
+              });
 }
 
-void ModbusDispenser::wait_again(std::shared_ptr<ShotJob> job,
-                                 void (ModbusDispenser::*step)(std::shared_ptr<ShotJob>)) {
+void ModbusDispenser::wait_again(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
-  job->timer->expires_after(seconds(options_.poll_interval_s / 2));
-  job->timer->async_wait([this, alive, job, step](boost::system::error_code tec) {
+  job->timer->expires_after(seconds_duration(options_.poll_interval_s / 2));
+  job->timer->async_wait([this, alive, job](boost::system::error_code tec) {
     if (tec || alive.expired()) return;
-    (this->*step)(job);
+    job_wait(job);
   });
 }
 
-void ModbusDispenser::shot_wait(std::shared_ptr<ShotJob> job) {
+// "Wait for the end" of a shot or a purge: poll the status until the job's own check ends it
+// (shot_progress, purge_progress); a read that times out is polled again; past the deadline the
+// device is stopped (stop_after_timeout).
+void ModbusDispenser::job_wait(std::shared_ptr<ShotJob> job) {
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (!ec) {
-      if (active_) apply_status(s);
-      job->result.device_last_shot_id = s.last_shot_id;
-      job->result.device_state = s.state;
-      const bool ours = s.last_shot_id == job->request.shot_id;
-      if (ours) job->result.dispensed_ml = s.shot_dispensed_ml;
-      if ((ours && s.state == DispenserState::kIdle) || s.state == DispenserState::kAlarm)
-        return shot_ended(job, s);
-      if (!ours && s.state == DispenserState::kIdle && !job->result.already_executed) {
-        job->result.message = "shot " + std::to_string(job->request.shot_id) +
-                              " was started but the dispenser's last shot id is " +
-                              std::to_string(s.last_shot_id);
-        return job->done(DriverError::kProtocolError, job->result);
-      }
-    } else if (ec != make_error_code(DriverError::kTimeout)) {
-      return job->done(ec, job->result);
-    }
-    if (past_deadline(*job)) return stop_after_timeout(job);
-    wait_again(job, &ModbusDispenser::shot_wait);
-  });
+  read_status(bus_, options_.slave_id, clock(),
+              [=, this](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                if (!ec) {
+                  if (active_) apply_status(s);
+                  if (job->is_purge ? purge_progress(job, s) : shot_progress(job, s)) return;
+                } else if (ec != make_error_code(DriverError::kTimeout)) {
+                  return job->done(ec, job->result);
+                }
+                if (past_deadline(*job)) return stop_after_timeout(job);
+                wait_again(job);
+              });
+}
+
+// True when the status ends the shot: idle after it, an alarm, or idle on another shot id.
+bool ModbusDispenser::shot_progress(const std::shared_ptr<ShotJob>& job, const DispenserStatus& s) {
+  job->result.device_last_shot_id = s.last_shot_id;
+  job->result.device_state = s.state;
+  const bool ours = s.last_shot_id == job->request.shot_id;
+  if (ours) job->result.dispensed_ml = s.shot_dispensed_ml;
+  if ((ours && s.state == DispenserState::kIdle) || s.state == DispenserState::kAlarm) {
+    shot_ended(job, s);
+    return true;
+  }
+  if (!ours && s.state == DispenserState::kIdle && !job->result.already_executed) {
+    job->result.message = "shot " + std::to_string(job->request.shot_id) +
+                          " was started but the dispenser's last shot id is " +
+                          std::to_string(s.last_shot_id);
+    job->done(DriverError::kProtocolError, job->result);
+    return true;
+  }
+  return false;
 }
 
 // Idle after our shot: the whole volume, or less (stopped). Alarm: stopped by the device.
@@ -548,8 +555,8 @@ void ModbusDispenser::shot_ended(std::shared_ptr<ShotJob> job, const DispenserSt
   }
   const double missing_ml = r.requested_ml - r.dispensed_ml;
   if (missing_ml > std::max(0.001, options_.short_tolerance * r.requested_ml)) {
-    r.message = id + " was stopped after " + ml_text(r.dispensed_ml) + " of " +
-                ml_text(r.requested_ml);
+    r.message =
+        id + " was stopped after " + ml_text(r.dispensed_ml) + " of " + ml_text(r.requested_ml);
     return job->done(DriverError::kShortShot, r);
   }
   job->done({}, r);
@@ -572,14 +579,13 @@ void ModbusDispenser::stop_after_timeout(std::shared_ptr<ShotJob> job) {
                         if (!job->is_purge && s.last_shot_id == job->request.shot_id)
                           r.dispensed_ml = s.shot_dispensed_ml;
                       }
-                      r.message = std::string(job->is_purge ? "purge" : "shot ") +
-                                  (job->is_purge ? "" : std::to_string(job->request.shot_id)) +
-                                  " did not end in time; " +
-                                  (stop_ec ? "STOP failed: " + stop_ec.message()
-                                           : std::string("stopped")) +
-                                  ", dispenser " +
-                                  (ec ? "not answering" : to_string(s.state)) + " after " +
-                                  ml_text(r.dispensed_ml);
+                      r.message =
+                          std::string(job->is_purge ? "purge" : "shot ") +
+                          (job->is_purge ? "" : std::to_string(job->request.shot_id)) +
+                          " did not end in time; " +
+                          (stop_ec ? "STOP failed: " + stop_ec.message() : std::string("stopped")) +
+                          ", dispenser " + (ec ? "not answering" : to_string(s.state)) + " after " +
+                          ml_text(r.dispensed_ml);
                       job->done(DriverError::kTimeout, r);
                     });
       },
@@ -606,77 +612,66 @@ void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
     done(ec);
   };
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (ec) return job->done(ec, job->result);
-    job->totals_before_ml = s.total_a_ml + s.total_b_ml;
-    std::vector<std::uint16_t> words(2);
-    put(words, d::kPurgeVolumeUl, d::kPurgeVolumeUl, raw);
-    bus_.write(options_.slave_id, d::kPurgeVolumeUl, words, [=, this](std::error_code ec2) {
-      if (alive.expired()) return;
-      if (ec2) return job->done(ec2, job->result);
-      set_deadline(*job, options_.prime_time_s + volume_ml / options_.purge_flow_ml_per_s,
-                   options_.shot_time_margin_s);
-      purge_start(job);
-    });
-  });
+  read_status(
+      bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
+        if (alive.expired()) return;
+        if (ec) return job->done(ec, job->result);
+        job->totals_before_ml = s.total_a_ml + s.total_b_ml;
+        std::vector<std::uint16_t> words(2);
+        put(words, d::kPurgeVolumeUl, d::kPurgeVolumeUl, raw);
+        bus_.write(options_.slave_id, d::kPurgeVolumeUl, words, [=, this](std::error_code ec2) {
+          if (alive.expired()) return;
+          if (ec2) return job->done(ec2, job->result);
+          set_deadline(*job, options_.prime_time_s + volume_ml / options_.purge_flow_ml_per_s,
+                       options_.shot_time_margin_s);
+          purge_start(job);
+        });
+      });
 }
 
 void ModbusDispenser::purge_start(std::shared_ptr<ShotJob> job) {
   ++job->result.start_attempts;
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(
-      options_.slave_id, d::kCommand, {d::kCommandPurge},
-      [=, this](std::error_code ec) {
-        if (alive.expired()) return;
-        if (!ec) return operation_wait(job);
-        if (ec == make_error_code(DriverError::kTimeout)) return purge_readback(job);
-        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure))
-          return job->done(DriverError::kDeviceAlarm, job->result);
-        if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
-          return job->done(DriverError::kBusy, job->result);
-        job->done(ec, job->result);
-      },
-      {.retry = false});
+  bus_.write(options_.slave_id, d::kCommand, {d::kCommandPurge},
+             [=, this](std::error_code ec) {
+               if (alive.expired()) return;
+               if (!ec) return job_wait(job);
+               if (ec == make_error_code(DriverError::kTimeout)) return purge_readback(job);
+               job->done(command_refusal(ec, DriverError::kDeviceAlarm), job->result);
+             },
+             {.retry = false});
 }
 
 // A lost PURGE reply: purging now, or totals grown, means it ran; otherwise PURGE again.
 void ModbusDispenser::purge_readback(std::shared_ptr<ShotJob> job) {
   ++job->result.readbacks;
   std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
-      return purge_readback(job);
-    if (ec) return job->done(ec, job->result);
-    const bool ran = s.state == DispenserState::kPurging ||
-                     s.total_a_ml + s.total_b_ml > job->totals_before_ml;
-    if (ran || s.state == DispenserState::kAlarm) return operation_wait(job);
-    if (job->result.start_attempts >= options_.start_attempts)
-      return job->done(DriverError::kTimeout, job->result);
-    purge_start(job);
-  });
+  read_status(bus_, options_.slave_id, clock(),
+              [=, this](std::error_code ec, const DispenserStatus& s) {
+                if (alive.expired()) return;
+                if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
+                  return purge_readback(job);
+                if (ec) return job->done(ec, job->result);
+                const bool ran = s.state == DispenserState::kPurging ||
+                                 s.total_a_ml + s.total_b_ml > job->totals_before_ml;
+                if (ran || s.state == DispenserState::kAlarm) return job_wait(job);
+                if (job->result.start_attempts >= options_.start_attempts)
+                  return job->done(DriverError::kTimeout, job->result);
+                purge_start(job);
+              });
 }
 
-void ModbusDispenser::operation_wait(std::shared_ptr<ShotJob> job) {
-  std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(), [=, this](std::error_code ec, const DispenserStatus& s) {
-    if (alive.expired()) return;
-    if (!ec) {
-      if (active_) apply_status(s);
-      if (s.state == DispenserState::kPurging) job->seen_running = true;
-      if (s.state == DispenserState::kAlarm || s.state == DispenserState::kIdle)
-        return operation_ended(job, s);
-    } else if (ec != make_error_code(DriverError::kTimeout)) {
-      return job->done(ec, job->result);
-    }
-    if (past_deadline(*job)) return stop_after_timeout(job);
-    wait_again(job, &ModbusDispenser::operation_wait);
-  });
+// True when the status ends the purge: idle or an alarm.
+bool ModbusDispenser::purge_progress(const std::shared_ptr<ShotJob>& job,
+                                     const DispenserStatus& s) {
+  if (s.state == DispenserState::kPurging) job->seen_running = true;
+  if (s.state != DispenserState::kAlarm && s.state != DispenserState::kIdle) return false;
+  purge_ended(job, s);
+  return true;
 }
 
 // The proof of a purge is in the totals: they grew by its volume.
-void ModbusDispenser::operation_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s) {
+void ModbusDispenser::purge_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s) {
   ShotResult& r = job->result;
   r.device_state = s.state;
   r.dispensed_ml = s.total_a_ml + s.total_b_ml - job->totals_before_ml;
@@ -699,8 +694,7 @@ void ModbusDispenser::clear_alarms(CompletionHandler done) {
   std::weak_ptr<bool> alive = alive_;
   write_command(d::kCommandClearAlarm, [this, alive, done](std::error_code ec) {
     if (alive.expired()) return;
-    if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure))
-      ec = DriverError::kDeviceAlarm;
+    ec = command_refusal(ec, DriverError::kDeviceAlarm);
     refresh([done, ec](std::error_code, const DispenserStatus&) { done(ec); });
   });
 }
@@ -728,10 +722,8 @@ void ModbusDispenser::refill(ResinPart part, double volume_ml, CompletionHandler
                    options_.slave_id, d::kCommand, {command},
                    [this, alive, done](std::error_code ec2) {
                      if (alive.expired()) return;
-                     if (ec2 == make_error_code(modbus::ExceptionCode::kIllegalDataValue))
-                       ec2 = DriverError::kBadArgument;  // it would overflow the reservoir
-                     else if (ec2 == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
-                       ec2 = DriverError::kBusy;
+                     // kBadArgument: it would overflow the reservoir.
+                     ec2 = command_refusal(ec2, DriverError::kRejected);
                      refresh([done, ec2](std::error_code, const DispenserStatus&) { done(ec2); });
                    },
                    {.retry = false});

@@ -43,14 +43,14 @@ namespace flexcast::drivers {
 
 /// Configuration of a Modbus dispenser.
 struct ModbusDispenserOptions {
-  int slave_id = 1;                 ///< Modbus slave (unit) id
-  double poll_interval_s = 0.25;    ///< keep-alive and state polling period, s
-  int watchdog_ms = 2000;           ///< device communication watchdog, ms (0 = off)
-  int start_attempts = 3;           ///< START writes allowed when their replies are lost
-  double prime_time_s = 1.0;        ///< device priming time assumed for the time limit, s
-  double shot_time_margin_s = 5.0;  ///< slack on volume / flow before a shot times out, s
-  double short_tolerance = 0.005;   ///< a shot short by more than this share is kShortShot
-  double purge_flow_ml_per_s = 1.0;  ///< slowest purge flow assumed for its time limit, mL/s
+  int slave_id = 1;                    ///< Modbus slave (unit) id
+  double poll_interval_s = 0.25;       ///< keep-alive and state polling period, s
+  int watchdog_ms = 2000;              ///< device communication watchdog, ms (0 = off)
+  int start_attempts = 3;              ///< START writes allowed when their replies are lost
+  double prime_time_s = 1.0;           ///< device priming time assumed for the time limit, s
+  double shot_time_margin_s = 5.0;     ///< slack on volume / flow before a shot times out, s
+  double short_tolerance = 0.005;      ///< a shot short by more than this share is kShortShot
+  double purge_flow_ml_per_s = 1.0;    ///< slowest purge flow assumed for its time limit, mL/s
   const DeviceClock* clock = nullptr;  ///< device time of deadlines and snapshots (null: steady)
 };
 
@@ -91,14 +91,15 @@ class ModbusDispenser final : public Dispenser {
   void shot_checked(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void shot_start(std::shared_ptr<ShotJob> job);
   void shot_readback(std::shared_ptr<ShotJob> job);
-  void shot_wait(std::shared_ptr<ShotJob> job);
+  void job_wait(std::shared_ptr<ShotJob> job);
+  void wait_again(std::shared_ptr<ShotJob> job);
+  bool shot_progress(const std::shared_ptr<ShotJob>& job, const DispenserStatus& s);
   void shot_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void stop_after_timeout(std::shared_ptr<ShotJob> job);
   void purge_start(std::shared_ptr<ShotJob> job);
   void purge_readback(std::shared_ptr<ShotJob> job);
-  void operation_wait(std::shared_ptr<ShotJob> job);
-  void operation_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
-  void wait_again(std::shared_ptr<ShotJob> job, void (ModbusDispenser::*step)(std::shared_ptr<ShotJob>));
+  bool purge_progress(const std::shared_ptr<ShotJob>& job, const DispenserStatus& s);
+  void purge_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void emit(EventKind kind, std::string message);
   const DeviceClock& clock() const;
   void set_deadline(ShotJob& job, double device_s, double margin_s) const;

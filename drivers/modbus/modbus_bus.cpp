@@ -56,6 +56,15 @@ std::error_code make_error_code(modbus::ExceptionCode code) {
   return {static_cast<int>(code), modbus_exception_category()};
 }
 
+std::error_code command_refusal(std::error_code ec, DriverError device_failure) {
+  if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy)) return DriverError::kBusy;
+  if (ec == make_error_code(modbus::ExceptionCode::kIllegalDataValue)) {
+    return DriverError::kBadArgument;
+  }
+  if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure)) return device_failure;
+  return ec;
+}
+
 std::string ModbusEndpoint::to_string() const {
   if (kind == Kind::kTcp) return "tcp:" + host + ":" + std::to_string(port);
   return "rtu:" + device + ":" + std::to_string(baud) + ":" + std::to_string(data_bits) + parity +
@@ -352,7 +361,7 @@ void ModbusBus::execute(Request& request) {
     {
       std::lock_guard lock(mutex_);
       stats_.wire_bytes += rtu_request_bytes(request.is_write, request.count) +
-                          (rc >= 0 ? rtu_reply_bytes(request.is_write, request.count) : 0);
+                           (rc >= 0 ? rtu_reply_bytes(request.is_write, request.count) : 0);
     }
     if (rc >= 0) {
       {

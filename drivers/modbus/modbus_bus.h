@@ -63,6 +63,9 @@ ModbusEndpointParse parse_modbus_endpoint(std::string_view text);
 const std::error_category& modbus_exception_category();
 /// A Modbus exception reply as an error_code.
 std::error_code make_error_code(modbus::ExceptionCode code);
+/// A device's refusal of a command as the driver's error: exception 6 (busy) → kBusy, 3 (illegal
+/// data value) → kBadArgument, 4 (device failure) → `device_failure`; any other error unchanged.
+std::error_code command_refusal(std::error_code ec, DriverError device_failure);
 
 /// Timing and retry policy of a bus.
 struct ModbusBusOptions {
@@ -70,28 +73,29 @@ struct ModbusBusOptions {
   double response_timeout_s = 0.2;    ///< wait for a reply, s
   int retries = 2;                    ///< extra attempts of a retryable request after a timeout
   double reconnect_interval_s = 0.5;  ///< minimum time between two connection attempts, s
-  std::size_t max_queued_requests = 64;  ///< queued requests beyond which kQueueFull (urgent exempt)
-  int urgent_connect_attempts = 3;       ///< connection attempts for an urgent request
+  std::size_t max_queued_requests =
+      64;                           ///< queued requests beyond which kQueueFull (urgent exempt)
+  int urgent_connect_attempts = 3;  ///< connection attempts for an urgent request
 };
 
 /// How one request may be handled.
 struct ModbusRequestOptions {
-  bool retry = true;    ///< false for non-idempotent writes: one attempt, the caller reads back
-  bool urgent = false;  ///< put ahead of every queued request (emergency stop)
+  bool retry = true;        ///< false for non-idempotent writes: one attempt, the caller reads back
+  bool urgent = false;      ///< put ahead of every queued request (emergency stop)
   bool background = false;  ///< a keep-alive poll: queued behind every command
 };
 
 /// Counters of a bus, for diagnostics and benches.
 struct ModbusBusStats {
-  std::uint64_t transactions = 0;  ///< requests answered (including exception replies)
-  std::uint64_t timeouts = 0;      ///< attempts without a (valid) reply
-  std::uint64_t retries = 0;       ///< attempts repeated after a timeout
-  std::uint64_t link_losses = 0;   ///< times the link went down
-  std::uint64_t reconnects = 0;    ///< successful connections after the first
-  std::uint64_t refused_full = 0;  ///< requests refused with kQueueFull
+  std::uint64_t transactions = 0;    ///< requests answered (including exception replies)
+  std::uint64_t timeouts = 0;        ///< attempts without a (valid) reply
+  std::uint64_t retries = 0;         ///< attempts repeated after a timeout
+  std::uint64_t link_losses = 0;     ///< times the link went down
+  std::uint64_t reconnects = 0;      ///< successful connections after the first
+  std::uint64_t refused_full = 0;    ///< requests refused with kQueueFull
   std::uint64_t refused_in_use = 0;  ///< RTU connections refused: another process holds the line
-  std::uint64_t wire_bytes = 0;    ///< RTU: bytes of requests and replies on the line (estimate)
-  double busy_s = 0;               ///< time the worker spent in transactions, s
+  std::uint64_t wire_bytes = 0;      ///< RTU: bytes of requests and replies on the line (estimate)
+  double busy_s = 0;                 ///< time the worker spent in transactions, s
 };
 
 /// A Modbus master with one worker thread.

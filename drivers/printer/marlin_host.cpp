@@ -22,11 +22,6 @@ LinkCounters minus(const LinkCounters& a, const LinkCounters& b) {
   return d;
 }
 
-std::chrono::steady_clock::duration seconds(double s) {
-  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(s));
-}
-
 }  // namespace
 
 const char* to_string(PrinterState state) {
@@ -124,7 +119,7 @@ void MarlinHost::activate(CompletionHandler done) {
   });
   sync_attempt_ = 0;
   // Opening a USB port resets most boards: give the firmware time to print `start`.
-  sync_timer_.expires_after(seconds(options_.start_wait_s));
+  sync_timer_.expires_after(seconds_duration(options_.start_wait_s));
   sync_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || state_ != PrinterState::kConnecting) return;
     send_sync_line();
@@ -166,7 +161,7 @@ void MarlinHost::send_sync_line() {
 // not a failed attempt, so the wait is extended instead of sending M110 again.
 void MarlinHost::arm_sync_timer() {
   std::weak_ptr<bool> alive = alive_;
-  sync_timer_.expires_after(seconds(options_.sync_timeout_s));
+  sync_timer_.expires_after(seconds_duration(options_.sync_timeout_s));
   sync_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || state_ != PrinterState::kConnecting) return;
     // Marlin says busy every 2 s and reports heating every 1 s: a printer heard from within
@@ -218,7 +213,7 @@ void MarlinHost::sync_done() {
 void MarlinHost::schedule_idle_poll() {
   if (!(options_.idle_poll_s > 0)) return;
   std::weak_ptr<bool> alive = alive_;
-  idle_timer_.expires_after(seconds(options_.idle_poll_s));
+  idle_timer_.expires_after(seconds_duration(options_.idle_poll_s));
   idle_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired()) return;
     if (state_ != PrinterState::kIdle && state_ != PrinterState::kPrinting &&
@@ -656,7 +651,7 @@ void MarlinHost::send_numbered(const std::string& command, Sent sent) {
 
 void MarlinHost::arm_silence_timer() {
   std::weak_ptr<bool> alive = alive_;
-  silence_timer_.expires_after(seconds(options_.response_timeout_s));
+  silence_timer_.expires_after(seconds_duration(options_.response_timeout_s));
   silence_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired()) return;
     on_silence();
@@ -691,8 +686,7 @@ void MarlinHost::finish_job(std::error_code ec) {
   JobSummary summary;
   summary.progress = progress();
   summary.link = minus(counters_, job_->link_at_start);
-  summary.duration_s =
-      std::chrono::duration<double>(clock().now() - job_->started).count();
+  summary.duration_s = std::chrono::duration<double>(clock().now() - job_->started).count();
   summary.last_acknowledged_index = job_->last_acked_index;
   if (job_->last_acked_index)
     summary.last_acknowledged_command = job_->gcode.commands[*job_->last_acked_index];
@@ -755,10 +749,10 @@ void MarlinHost::link_lost(std::error_code ec, const std::string& why) {
 void MarlinHost::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
-  boost::asio::post(io_, [this, alive, event = DeviceEvent{"printer", kind, std::move(message),
-                                                           clock().now()}] {
-    if (!alive.expired() && on_event_) on_event_(event);
-  });
+  boost::asio::post(
+      io_, [this, alive, event = DeviceEvent{"printer", kind, std::move(message), clock().now()}] {
+        if (!alive.expired() && on_event_) on_event_(event);
+      });
 }
 
 JobProgress MarlinHost::progress() const {
@@ -771,8 +765,7 @@ JobProgress MarlinHost::progress() const {
   p.percent = p.bytes_total
                   ? 100.0 * static_cast<double>(p.bytes_done) / static_cast<double>(p.bytes_total)
                   : 100.0;
-  p.elapsed_s =
-      std::chrono::duration<double>(clock().now() - job_->started).count();
+  p.elapsed_s = std::chrono::duration<double>(clock().now() - job_->started).count();
   if (job_->m73_left_min) {
     p.time_left_s = *job_->m73_left_min * 60.0;
   } else if (job_->gcode.estimated_time_s) {
@@ -784,7 +777,7 @@ JobProgress MarlinHost::progress() const {
 void MarlinHost::report_progress(bool force) {
   if (!job_ || !on_progress_) return;
   const auto now = std::chrono::steady_clock::now();
-  if (!force && now - last_progress_ < seconds(options_.progress_interval_s)) return;
+  if (!force && now - last_progress_ < seconds_duration(options_.progress_interval_s)) return;
   last_progress_ = now;
   on_progress_(progress());
 }

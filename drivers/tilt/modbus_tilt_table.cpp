@@ -69,10 +69,6 @@ void read_status(ModbusBus& bus, int slave, const DeviceClock& clock, TiltStatus
       request);
 }
 
-std::chrono::steady_clock::duration seconds(double s) {
-  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
-}
-
 }  // namespace
 
 const char* to_string(TiltState state) {
@@ -137,10 +133,10 @@ ReturnType ModbusTiltTable::configure() {
 void ModbusTiltTable::emit(EventKind kind, std::string message) {
   if (!on_event_) return;
   std::weak_ptr<bool> alive = alive_;
-  boost::asio::post(io_, [this, alive,
-                          event = DeviceEvent{"tilt", kind, std::move(message), clock().now()}] {
-    if (!alive.expired() && on_event_) on_event_(event);
-  });
+  boost::asio::post(
+      io_, [this, alive, event = DeviceEvent{"tilt", kind, std::move(message), clock().now()}] {
+        if (!alive.expired() && on_event_) on_event_(event);
+      });
 }
 
 void ModbusTiltTable::activate(CompletionHandler done) {
@@ -178,31 +174,33 @@ void ModbusTiltTable::deactivate() {
 
 void ModbusTiltTable::schedule_poll() {
   std::weak_ptr<bool> alive = alive_;
-  poll_timer_.expires_after(seconds(options_.poll_interval_s));
+  poll_timer_.expires_after(seconds_duration(options_.poll_interval_s));
   poll_timer_.async_wait([this, alive](boost::system::error_code ec) {
     if (ec || alive.expired() || !active_) return;
     // A motion being waited on reads the status twice as often: no keep-alive poll beside it.
     if (poll_in_flight_ || motion_running_) return schedule_poll();
     poll_in_flight_ = true;
-    read_status(bus_, options_.slave_id, clock(), [this, alive](std::error_code rec, const TiltStatus& s) {
-      if (alive.expired()) return;
-      poll_in_flight_ = false;
-      if (!active_) return;
-      if (rec) {
-        if (!offline_reported_) {
-          offline_reported_ = true;
-          status_.state = TiltState::kOffline;
-          emit(EventKind::kLinkLost, "tilt table not answering: " + rec.message());
-        }
-      } else {
-        if (offline_reported_) {
-          offline_reported_ = false;
-          emit(EventKind::kReconnected, "tilt table answering again");
-        }
-        apply_status(s);
-      }
-      schedule_poll();
-    }, {.retry = true, .background = true});
+    read_status(bus_, options_.slave_id, clock(),
+                [this, alive](std::error_code rec, const TiltStatus& s) {
+                  if (alive.expired()) return;
+                  poll_in_flight_ = false;
+                  if (!active_) return;
+                  if (rec) {
+                    if (!offline_reported_) {
+                      offline_reported_ = true;
+                      status_.state = TiltState::kOffline;
+                      emit(EventKind::kLinkLost, "tilt table not answering: " + rec.message());
+                    }
+                  } else {
+                    if (offline_reported_) {
+                      offline_reported_ = false;
+                      emit(EventKind::kReconnected, "tilt table answering again");
+                    }
+                    apply_status(s);
+                  }
+                  schedule_poll();
+                },
+                {.retry = true, .background = true});
   });
 }
 
@@ -282,35 +280,31 @@ void ModbusTiltTable::run_motion(std::uint16_t command,
   motion_running_ = true;
   auto motion = std::make_shared<Motion>(io_);
   motion->command = command;
-  motion->deadline = clock().now() + seconds(expected_s + options_.motion_time_margin_s);
-  motion->slack_until = Clock::now() + seconds(options_.motion_time_margin_s);
+  motion->deadline = clock().now() + seconds_duration(expected_s + options_.motion_time_margin_s);
+  motion->slack_until = Clock::now() + seconds_duration(options_.motion_time_margin_s);
   motion->done = [this, done](std::error_code ec) {
     motion_running_ = false;
     done(ec);
   };
   std::weak_ptr<bool> alive = alive_;
-  read_status(
-      bus_, options_.slave_id, clock(),
-      [=, this, points = std::move(set_points)](std::error_code ec, const TiltStatus& s) {
-        if (alive.expired()) return;
-        if (ec) return motion->done(ec);
-        motion->counter_before = s.move_counter;
-        if (points.empty()) return send_command(motion);
-        // Set points are contiguous holding registers from the first one given.
-        const std::uint16_t first = points.front().first;
-        const std::uint16_t last = points.back().first;
-        std::vector<std::uint16_t> words(last - first + 1);
-        for (const auto& [address, raw] : points)
-          modbus::encode(spec(address).type, raw, &words[address - first]);
-        bus_.write(options_.slave_id, first, words, [=, this](std::error_code wec) {
-          if (alive.expired()) return;
-          if (wec)
-            return motion->done(wec == make_error_code(modbus::ExceptionCode::kIllegalDataValue)
-                                    ? make_error_code(DriverError::kBadArgument)
-                                    : wec);
-          send_command(motion);
-        });
-      });
+  read_status(bus_, options_.slave_id, clock(),
+              [=, this, points = std::move(set_points)](std::error_code ec, const TiltStatus& s) {
+                if (alive.expired()) return;
+                if (ec) return motion->done(ec);
+                motion->counter_before = s.move_counter;
+                if (points.empty()) return send_command(motion);
+                // Set points are contiguous holding registers from the first one given.
+                const std::uint16_t first = points.front().first;
+                const std::uint16_t last = points.back().first;
+                std::vector<std::uint16_t> words(last - first + 1);
+                for (const auto& [address, raw] : points)
+                  modbus::encode(spec(address).type, raw, &words[address - first]);
+                bus_.write(options_.slave_id, first, words, [=, this](std::error_code wec) {
+                  if (alive.expired()) return;
+                  if (wec) return motion->done(command_refusal(wec, DriverError::kRejected));
+                  send_command(motion);
+                });
+              });
 }
 
 void ModbusTiltTable::send_command(std::shared_ptr<Motion> motion) {
@@ -321,13 +315,7 @@ void ModbusTiltTable::send_command(std::shared_ptr<Motion> motion) {
                if (alive.expired()) return;
                if (!ec) return wait(motion);
                if (ec == make_error_code(DriverError::kTimeout)) return readback(motion);
-               if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceFailure))
-                 return motion->done(DriverError::kRejected);
-               if (ec == make_error_code(modbus::ExceptionCode::kServerDeviceBusy))
-                 return motion->done(DriverError::kBusy);
-               if (ec == make_error_code(modbus::ExceptionCode::kIllegalDataValue))
-                 return motion->done(DriverError::kBadArgument);
-               motion->done(ec);
+               motion->done(command_refusal(ec, DriverError::kRejected));
              },
              {.retry = false});
 }
@@ -364,7 +352,7 @@ void ModbusTiltTable::wait(std::shared_ptr<Motion> motion) {
       return motion->done(ec);
     }
     if (past_deadline(*motion)) return stop_after_timeout(motion);
-    motion->timer.expires_after(seconds(options_.poll_interval_s / 2));
+    motion->timer.expires_after(seconds_duration(options_.poll_interval_s / 2));
     motion->timer.async_wait([=, this](boost::system::error_code tec) {
       if (tec || alive.expired()) return;
       wait(motion);
@@ -377,15 +365,16 @@ void ModbusTiltTable::stop_after_timeout(std::shared_ptr<Motion> motion) {
   std::weak_ptr<bool> alive = alive_;
   stop([this, alive, motion](std::error_code stop_ec) {
     if (alive.expired()) return;
-    read_status(bus_, options_.slave_id, clock(), [this, alive, motion, stop_ec](std::error_code ec,
-                                                                        const TiltStatus& s) {
-      if (alive.expired()) return;
-      if (!ec && active_) apply_status(s);
-      emit(EventKind::kFault, std::string("tilt motion did not end in time; ") +
-                                  (stop_ec ? "stop failed: " + stop_ec.message() : "stopped") +
-                                  ", table " + (ec ? "not answering" : to_string(s.state)));
-      motion->done(DriverError::kTimeout);
-    });
+    read_status(bus_, options_.slave_id, clock(),
+                [this, alive, motion, stop_ec](std::error_code ec, const TiltStatus& s) {
+                  if (alive.expired()) return;
+                  if (!ec && active_) apply_status(s);
+                  emit(EventKind::kFault,
+                       std::string("tilt motion did not end in time; ") +
+                           (stop_ec ? "stop failed: " + stop_ec.message() : "stopped") +
+                           ", table " + (ec ? "not answering" : to_string(s.state)));
+                  motion->done(DriverError::kTimeout);
+                });
   });
 }
 
@@ -398,17 +387,16 @@ void ModbusTiltTable::stop(CompletionHandler done) {
 // the next poll, so whoever acts on the completion sees the state it reports.
 void ModbusTiltTable::emergency_stop(CompletionHandler done) {
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(
-      options_.slave_id, t::kCommand, {t::kCommandEstop},
-      [this, alive, done](std::error_code ec) {
-        if (!ec && !alive.expired() && active_) {
-          status_.state = TiltState::kEstopped;
-          status_.homed = false;
-          status_.time = clock().now();
-        }
-        if (done) done(ec);
-      },
-      {.retry = true, .urgent = true});
+  bus_.write(options_.slave_id, t::kCommand, {t::kCommandEstop},
+             [this, alive, done](std::error_code ec) {
+               if (!ec && !alive.expired() && active_) {
+                 status_.state = TiltState::kEstopped;
+                 status_.homed = false;
+                 status_.time = clock().now();
+               }
+               if (done) done(ec);
+             },
+             {.retry = true, .urgent = true});
 }
 
 void ModbusTiltTable::clear(CompletionHandler done) {
