@@ -9,11 +9,13 @@
 # carries its first DEMO_GCODE_LINES lines as the support, so the batch takes a minute.
 # Leaves the job folder in out/demo/job (open report.html) and the cell's state and device logs
 # in out/demo/cell. Environment: DEMO_REPLICAS (default 4), DEMO_MOLDS (default 2),
-# DEMO_GCODE_LINES (default 400).
+# DEMO_GCODE_LINES (default 400), DEMO_OUT (default out/demo; the smoke test uses a scratch folder),
+# DEMO_SIZE_MM (default 120), DEMO_PLAN_ARGS (extra `flexmold plan` options, default none; the
+# smoke test plans smaller and coarser).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
-out="$here/out/demo"
+out="${DEMO_OUT:-$here/out/demo}"
 job="$out/job"
 cell_job="$out/cell_job"
 cell="$out/cell"
@@ -22,7 +24,9 @@ molds="${DEMO_MOLDS:-2}"
 gcode_lines="${DEMO_GCODE_LINES:-400}"
 
 echo "== 1. plan the FlexMold of spot.obj (resumable: a second demo reuses what is unchanged)"
-"$build/planner/flexmold" plan "$here/data/samples/spot.obj" --size-mm 120 -o "$job"
+# shellcheck disable=SC2086 # DEMO_PLAN_ARGS is a list of options
+"$build/planner/flexmold" plan "$here/data/samples/spot.obj" --size-mm "${DEMO_SIZE_MM:-120}" -o "$job" \
+  ${DEMO_PLAN_ARGS:-}
 
 echo "== 2. a batch of $replicas good replicas with $molds molds on the simulated workcell (celld)"
 rm -rf "$cell" "$cell_job"
