@@ -20,6 +20,14 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
+/// Volume enclosed by a closed, outward mesh in millimetres, by the divergence theorem, in ml.
+double polyhedron_volume_ml(const IndexedMesh& mesh_mm) {
+  double six_volume_mm3 = 0;
+  for (const auto& t : mesh_mm.triangles)
+    six_volume_mm3 += mesh_mm.positions[t[0]].dot(mesh_mm.positions[t[1]].cross(mesh_mm.positions[t[2]]));
+  return six_volume_mm3 / 6.0 / 1000.0;
+}
+
 class PlanCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -37,7 +45,8 @@ class PlanCommandTest : public ::testing::Test {
 
 TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
   const auto mesh = dir_ / "ball.obj";
-  write_mesh(testing::make_icosphere(30, 2), mesh);
+  const IndexedMesh ball = testing::make_icosphere(30, 2);
+  write_mesh(ball, mesh);
   const auto job = dir_ / "job";
   const std::string args = "plan " + mesh.string() + " --units mm -o " + job.string() + " --voxel-mm 1.0";
   const testing::ToolRun first = flexmold(args);
@@ -49,8 +58,10 @@ TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
   for (const char* key : {"cavity_volume_ml", "pour_volume_ml", "resin", "part_a_ml", "part_b_ml", "part_a_g",
                           "part_b_g", "pot_life_s", "demold_s", "tilt", "orientation_up", "pour_hole_mm", "vents_mm"})
     EXPECT_TRUE(recipe.contains(key)) << key;
-  // A ball of radius 30 mm, as the planner measured it (polygonal, slightly under 4/3 pi r^3).
-  EXPECT_NEAR(recipe["cavity_volume_ml"].get<double>(), 4.0 / 3.0 * 3.14159265 * 27.0, 0.1 * 113.1);
+  // The cavity is the polyhedron itself (not the sphere it approximates): MoldGen measures it on
+  // its distance field, within 1 % of the polyhedron's own volume by the divergence theorem.
+  EXPECT_NEAR(recipe["cavity_volume_ml"].get<double>(), polyhedron_volume_ml(ball),
+              0.01 * polyhedron_volume_ml(ball));
   // Issue 17: the layout went on verified on another discretisation, and feasible.
   const nlohmann::json layout = nlohmann::json::parse(slurp(job / "cut_layout.json"));
   EXPECT_TRUE(layout.at("verified").get<bool>());
