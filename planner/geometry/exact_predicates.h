@@ -1,7 +1,9 @@
 #pragma once
 // Exact orientation predicates on double coordinates: a floating-point evaluation with Shewchuk's
-// static error bound, and an exact rational evaluation (Boost.Multiprecision) when the bound
-// cannot decide. Results are the true sign of the determinant, never a rounding artefact.
+// static error bound and, when the bound cannot decide (nearly or exactly coplanar points), an
+// exact evaluation by floating-point expansions (rationals from Boost.Multiprecision for
+// coordinates beyond 1e±30). Results are the true sign of the determinant, never a rounding
+// artefact.
 
 #include <Eigen/Core>
 

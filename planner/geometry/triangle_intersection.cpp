@@ -15,34 +15,62 @@ int dominant_axis(const TriangleCorners& t) {
   return m.y() >= m.z() ? 1 : 2;
 }
 
-bool point_in_triangle_2d(const Eigen::Vector3d& p, const TriangleCorners& t, int axis) {
-  const int s0 = orient2d(t[0], t[1], p, axis);
-  const int s1 = orient2d(t[1], t[2], p, axis);
-  const int s2 = orient2d(t[2], t[0], p, axis);
-  return !((s0 < 0 || s1 < 0 || s2 < 0) && (s0 > 0 || s1 > 0 || s2 > 0));
-}
-
 bool on_segment_2d(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int axis) {
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
   return std::min(a[u], b[u]) <= p[u] && p[u] <= std::max(a[u], b[u]) && std::min(a[v], b[v]) <= p[v] &&
          p[v] <= std::max(a[v], b[v]);
 }
 
+/// Whether segments [p, q] and [a, b] meet, from the signs d1 = orient2d(a, b, p), d2 =
+/// orient2d(a, b, q), d3 = orient2d(p, q, a), d4 = orient2d(p, q, b) (computed once by the caller).
 bool segments_meet_2d(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& a,
-                      const Eigen::Vector3d& b, int axis) {
-  const int d1 = orient2d(a, b, p, axis), d2 = orient2d(a, b, q, axis);
-  const int d3 = orient2d(p, q, a, axis), d4 = orient2d(p, q, b, axis);
+                      const Eigen::Vector3d& b, int axis, int d1, int d2, int d3, int d4) {
   if (d1 * d2 < 0 && d3 * d4 < 0) return true;
   return (d1 == 0 && on_segment_2d(p, a, b, axis)) || (d2 == 0 && on_segment_2d(q, a, b, axis)) ||
          (d3 == 0 && on_segment_2d(a, p, q, axis)) || (d4 == 0 && on_segment_2d(b, p, q, axis));
 }
 
+/// True when the three signs of a point against a triangle's edges put it in the closed triangle.
+bool inside_from_signs(int s0, int s1, int s2) {
+  return !((s0 < 0 || s1 < 0 || s2 < 0) && (s0 > 0 || s1 > 0 || s2 > 0));
+}
+
+/// Segment and triangle in one plane: nine orientations (the segment's ends against the edges,
+/// the corners against the segment) decide every case. Flat regions make this the common case.
 bool coplanar_segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
                                      const TriangleCorners& t) {
   const int axis = dominant_axis(t);
-  if (point_in_triangle_2d(p, t, axis) || point_in_triangle_2d(q, t, axis)) return true;
+  int sp[3], sq[3], st[3];  // per edge e: p and q against edge e; corner e against pq
+  for (int e = 0; e < 3; ++e) {
+    sp[e] = orient2d(t[e], t[(e + 1) % 3], p, axis);
+    sq[e] = orient2d(t[e], t[(e + 1) % 3], q, axis);
+  }
+  if (inside_from_signs(sp[0], sp[1], sp[2]) || inside_from_signs(sq[0], sq[1], sq[2])) return true;
+  for (int e = 0; e < 3; ++e) st[e] = orient2d(p, q, t[e], axis);
   for (int e = 0; e < 3; ++e)
-    if (segments_meet_2d(p, q, t[e], t[(e + 1) % 3], axis)) return true;
+    if (segments_meet_2d(p, q, t[e], t[(e + 1) % 3], axis, sp[e], sq[e], st[e], st[(e + 1) % 3])) return true;
+  return false;
+}
+
+/// Two triangles in one plane, without shared corners: eighteen orientations (each corner
+/// against the other triangle's edges) decide whether a corner lies in the other triangle or
+/// two edges meet.
+bool coplanar_triangles_meet(const TriangleCorners& a, const TriangleCorners& b) {
+  const int axis = dominant_axis(a);
+  int sa[3][3], sb[3][3];  // sa[e][k]: corner k of b against edge e of a; sb likewise
+  for (int e = 0; e < 3; ++e)
+    for (int k = 0; k < 3; ++k) {
+      sa[e][k] = orient2d(a[e], a[(e + 1) % 3], b[k], axis);
+      sb[e][k] = orient2d(b[e], b[(e + 1) % 3], a[k], axis);
+    }
+  for (int k = 0; k < 3; ++k)
+    if (inside_from_signs(sa[0][k], sa[1][k], sa[2][k]) || inside_from_signs(sb[0][k], sb[1][k], sb[2][k]))
+      return true;
+  for (int e = 0; e < 3; ++e)
+    for (int f = 0; f < 3; ++f)
+      if (segments_meet_2d(b[f], b[(f + 1) % 3], a[e], a[(e + 1) % 3], axis, sa[e][f], sa[e][(f + 1) % 3],
+                           sb[f][e], sb[f][(e + 1) % 3]))
+        return true;
   return false;
 }
 
@@ -55,10 +83,7 @@ bool segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, 
   if (op * oq > 0) return false;
   // The segment crosses the plane at exactly one point; the line pq passes through the closed
   // triangle iff it is on the same side of all three edges.
-  const int s0 = orient3d(p, q, t[0], t[1]);
-  const int s1 = orient3d(p, q, t[1], t[2]);
-  const int s2 = orient3d(p, q, t[2], t[0]);
-  return !((s0 < 0 || s1 < 0 || s2 < 0) && (s0 > 0 || s1 > 0 || s2 > 0));
+  return inside_from_signs(orient3d(p, q, t[0], t[1]), orient3d(p, q, t[1], t[2]), orient3d(p, q, t[2], t[0]));
 }
 
 bool triangles_meet(const TriangleCorners& a, const TriangleCorners& b) {
@@ -68,6 +93,7 @@ bool triangles_meet(const TriangleCorners& a, const TriangleCorners& b) {
   if ((sb[0] > 0 && sb[1] > 0 && sb[2] > 0) || (sb[0] < 0 && sb[1] < 0 && sb[2] < 0)) return false;
   for (int k = 0; k < 3; ++k) sa[k] = orient3d(b[0], b[1], b[2], a[k]);
   if ((sa[0] > 0 && sa[1] > 0 && sa[2] > 0) || (sa[0] < 0 && sa[1] < 0 && sa[2] < 0)) return false;
+  if (sb[0] == 0 && sb[1] == 0 && sb[2] == 0) return coplanar_triangles_meet(a, b);
   // The intersection, if any, has its ends on edges of a or b.
   for (int e = 0; e < 3; ++e) {
     if (segment_meets_triangle(a[e], a[(e + 1) % 3], b)) return true;

@@ -6,8 +6,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <boost/multiprecision/cpp_int.hpp>
 #include <numbers>
+#include <random>
 
+#include "check/self_intersection.h"
+#include "geometry/exact_predicates.h"
 #include "helpers/test_meshes.h"
 
 namespace flexcast {
@@ -181,6 +185,86 @@ TEST(MeshCheck, SizeRangeAndFaceBudgetAreWarnings) {
   const CheckFinding* size = find(r.warnings, "size_range");
   ASSERT_NE(size, nullptr);
   EXPECT_THAT(size->message, HasSubstr("outside the castable range 50-180 mm"));
+}
+
+/// The sign of orient3d's determinant in rationals, the reference the expansions must match.
+int rational_orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                      const Eigen::Vector3d& d) {
+  using Q = boost::multiprecision::cpp_rational;
+  Q m[3][3];
+  for (int k = 0; k < 3; ++k) {
+    m[0][k] = Q(a[k]) - Q(d[k]);
+    m[1][k] = Q(b[k]) - Q(d[k]);
+    m[2][k] = Q(c[k]) - Q(d[k]);
+  }
+  const Q det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) + m[1][0] * (m[2][1] * m[0][2] - m[2][2] * m[0][1]) +
+                m[2][0] * (m[0][1] * m[1][2] - m[0][2] * m[1][1]);
+  return det > 0 ? -1 : (det < 0 ? 1 : 0);
+}
+
+TEST(ExactOrientation, MatchesRationalsOnCoplanarAndNearlyCoplanarPoints) {
+  // Points on a tilted plane far from the origin (so the differences are not exact in double),
+  // rounded onto it, exactly on it (edge midpoints of a quarter grid) or one ulp off: the
+  // floating-point filter cannot decide these, the expansion arithmetic must, as rationals do.
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int zeros = 0, decided = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const double offset = i % 2 ? 1000.0 : 0.001;
+    const Eigen::Vector3d origin(offset, -offset, 0.5 * offset);
+    const Eigen::Vector3d u(1.0, 0.3, -0.7), v(-0.2, 1.0, 0.45);
+    Eigen::Vector3d p[4];
+    for (auto& q : p) q = origin + unit(random) * u + unit(random) * v;
+    if (i % 3 == 0)  // on an eighth grid, exactly on z = x / 2 + y / 4
+      for (auto& q : p) {
+        q.x() = std::round(8 * q.x()) / 8;
+        q.y() = std::round(8 * q.y()) / 8;
+        q.z() = q.x() / 2 + q.y() / 4;
+      }
+    if (i % 5 == 0) p[3].z() = std::nextafter(p[3].z(), i % 10 ? 1e300 : -1e300);
+    const int expected = rational_orient3d(p[0], p[1], p[2], p[3]);
+    ASSERT_EQ(orient3d(p[0], p[1], p[2], p[3]), expected) << "case " << i;
+    ASSERT_EQ(orient3d(p[1], p[0], p[2], p[3]), -expected) << "case " << i;
+    (expected == 0 ? zeros : decided) += 1;
+  }
+  EXPECT_GT(zeros, 500);  // the exactly coplanar cases really are zero
+  EXPECT_GT(decided, 2000);
+}
+
+/// A flat n x n grid of unit squares, each split along its diagonal, on z = x * zx + y * zy,
+/// plus three loose coplanar triangles: one inside a grid triangle, one across a diagonal, one
+/// whose corner touches a grid edge. Exactly 1 + 2 + 2 pairs intersect.
+IndexedMesh flat_grid_with_overlaps(double zx, double zy) {
+  IndexedMesh m;
+  const int n = 10;
+  auto at = [&](double x, double y) {
+    m.positions.emplace_back(x, y, x * zx + y * zy);
+    return static_cast<std::uint32_t>(m.positions.size() - 1);
+  };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) at(i, j);
+  auto grid = [&](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.triangles.push_back({grid(i, j), grid(i + 1, j), grid(i + 1, j + 1)});
+      m.triangles.push_back({grid(i, j), grid(i + 1, j + 1), grid(i, j + 1)});
+    }
+  m.triangles.push_back({at(2.5, 2.125), at(2.875, 2.125), at(2.875, 2.5)});    // inside, 1 pair
+  m.triangles.push_back({at(5.25, 5.125), at(5.75, 5.5), at(5.25, 5.75)});      // across, 2 pairs
+  m.triangles.push_back({at(1.5, 7.0), at(1.75, 7.25), at(1.875, 7.125)});      // touching, 2 pairs
+  return m;
+}
+
+TEST(SelfIntersection, CoplanarOverlapsInFlatRegionsAreCountedExactly) {
+  // Axis-aligned (the zero-column shortcut) and tilted (expansion arithmetic) flat regions: the
+  // grid's own coplanar neighbours never count, a triangle lying inside another without any edge
+  // crossing does, and so does a corner touching an edge.
+  for (const auto& [zx, zy] : {std::pair{0.0, 0.0}, std::pair{0.5, 0.25}, std::pair{-0.375, 1.5}}) {
+    const IndexedMesh m = flat_grid_with_overlaps(zx, zy);
+    const SelfIntersectionResult r = find_self_intersections(m, std::vector<bool>(m.triangles.size(), false));
+    EXPECT_EQ(r.pair_count, 5u) << "plane z = " << zx << " x + " << zy << " y";
+    for (const auto& [i, j] : r.pairs) EXPECT_GE(j, 200u) << "grid faces " << i << " and " << j << " intersect";
+  }
 }
 
 }  // namespace
