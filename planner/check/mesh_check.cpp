@@ -173,9 +173,7 @@ class Checker {
       vertex_sets.unite(t[0], t[1]);
       vertex_sets.unite(t[1], t[2]);
     }
-    std::vector<bool> is_root(m_.positions.size(), false);
-    for (const Triangle& t : m_.triangles) is_root[vertex_sets.find(t[0])] = true;
-    r_.components = static_cast<std::size_t>(std::count(is_root.begin(), is_root.end(), true));
+    list_components(vertex_sets);
 
     // Orientation: propagate a flip flag over manifold edges; a contradiction means the surface
     // is not orientable (a Möbius band). Faces in the minority of their component are "flipped".
@@ -229,6 +227,35 @@ class Checker {
     }
   }
 
+  /// Fills components and component_list (faces, signed volume, box), largest volume first.
+  void list_components(DisjointSets& vertex_sets) {
+    std::vector<std::uint32_t> index_of(m_.positions.size(), UINT32_MAX);
+    std::vector<long double> volume6;
+    const Eigen::Vector3d center = 0.5 * (r_.bbox_mm.min + r_.bbox_mm.max);
+    for (const Triangle& t : m_.triangles) {
+      std::uint32_t& index = index_of[vertex_sets.find(t[0])];
+      if (index == UINT32_MAX) {
+        index = static_cast<std::uint32_t>(r_.component_list.size());
+        r_.component_list.push_back({0, 0, {m_.positions[t[0]], m_.positions[t[0]]}});
+        volume6.push_back(0);
+      }
+      MeshComponent& c = r_.component_list[index];
+      ++c.faces;
+      const Eigen::Vector3d a = m_.positions[t[0]] - center, b = m_.positions[t[1]] - center,
+                            d = m_.positions[t[2]] - center;
+      volume6[index] += a.dot(b.cross(d));
+      for (int k = 0; k < 3; ++k) {
+        c.bbox_mm.min = c.bbox_mm.min.cwiseMin(m_.positions[t[k]]);
+        c.bbox_mm.max = c.bbox_mm.max.cwiseMax(m_.positions[t[k]]);
+      }
+    }
+    for (std::size_t i = 0; i < volume6.size(); ++i)
+      r_.component_list[i].volume_ml = static_cast<double>(volume6[i] / 6.0L) / 1000.0;
+    std::stable_sort(r_.component_list.begin(), r_.component_list.end(),
+                     [](const MeshComponent& x, const MeshComponent& y) { return x.volume_ml > y.volume_ml; });
+    r_.components = r_.component_list.size();
+  }
+
   void analyse_self_intersections() {
     const SelfIntersectionResult found = find_self_intersections(m_, degenerate_);
     r_.self_intersections = found.pair_count;
@@ -278,10 +305,11 @@ class Checker {
             "faces " + std::to_string(i) + " and " + std::to_string(j), "pairs of faces intersect",
             "separate overlapping shells or remove the fold (MeshLab: Select self intersecting faces)");
     }
-    if (r_.components > 1)
+    if (r_.components > 1 && !o_.allow_components)
       error("components", r_.components, "the mesh has " + std::to_string(r_.components) + " pieces",
             "connected components; a mold needs exactly one", "keep the main piece or join them");
 
+    if (o_.allow_components) warn_inward_components();
     if (r_.faces > o_.face_budget)
       warning("face_budget", r_.faces, std::to_string(r_.faces) + " faces",
               std::to_string(r_.faces) + " faces exceed the " + std::to_string(o_.face_budget) +
@@ -301,6 +329,18 @@ class Checker {
               "the largest dimension (along " + std::string(axis_names[axis]) + ") is " + format_number(largest) +
                   " mm, outside the castable range " + format_number(o_.min_dimension_mm) + "-" +
                   format_number(o_.max_dimension_mm) + " mm; scale it with --size-mm or read it with --units");
+  }
+
+  /// A mold's pieces each enclose positive volume; a negative one is inside out (or a void).
+  void warn_inward_components() {
+    std::size_t inward = 0, first = 0;
+    for (std::size_t i = 0; i < r_.component_list.size(); ++i)
+      if (r_.component_list[i].volume_ml < 0 && inward++ == 0) first = i;
+    if (!inward || r_.components < 2) return;
+    warning("inward_components", inward, "component " + std::to_string(first + 1),
+            std::to_string(inward) + " components enclose a negative volume, e.g. component " +
+                std::to_string(first + 1) + " (" + format_number(r_.component_list[first].volume_ml) +
+                " ml): inward normals, or a void inside another piece");
   }
 
   const IndexedMesh& m_;

@@ -17,6 +17,14 @@ struct MeshCheckOptions {
   double max_dimension_mm = 180.0;       ///< castable range, upper end (seed: 18 cm)
   double needle_min_angle_deg = 1.0;     ///< triangles with a smaller angle are "needles" (warning)
   bool find_self_intersections = true;   ///< run the exact self-intersection test
+  bool allow_components = false;         ///< a mold output: several pieces are not a defect
+};
+
+/// One connected component: its faces and signed volume (negative: inward, or a void).
+struct MeshComponent {
+  std::size_t faces = 0;   ///< triangles in it
+  double volume_ml = 0;    ///< signed enclosed volume (meaningful when it is closed)
+  BoundingBox bbox_mm;     ///< its bounding box
 };
 
 /// One defect or warning: a stable key, how many, one example, and a sentence for people.
@@ -33,6 +41,7 @@ struct MeshCheckResult {
   std::size_t faces = 0;                     ///< triangle count
   std::size_t edges = 0;                     ///< distinct undirected edges
   std::size_t components = 0;                ///< connected components (through shared vertices)
+  std::vector<MeshComponent> component_list; ///< every component, largest volume first
   std::optional<int> genus;                  ///< sum over components; unset if not a manifold
   std::size_t boundary_edges = 0;            ///< edges with one face (holes)
   std::size_t boundary_loops = 0;            ///< holes, counted as connected boundary curves

@@ -22,11 +22,22 @@ nlohmann::json findings_json(const std::vector<CheckFinding>& findings) {
   return list;
 }
 
+nlohmann::json components_json(const std::vector<MeshComponent>& components) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const MeshComponent& c : components) {
+    const Eigen::Vector3d size = c.bbox_mm.size();
+    list.push_back({{"faces", c.faces}, {"volume_ml", c.volume_ml}, {"size_mm", {size.x(), size.y(), size.z()}}});
+  }
+  return list;
+}
+
 nlohmann::json result_json(const MeshCheckResult& r, const ReadMeshResult& read, const UnitConversion& units,
-                           const std::string& path) {
+                           const std::string& path, bool mold) {
   const Eigen::Vector3d size = r.bbox_mm.size();
   return {
       {"file", path},
+      {"mold", mold},
+      {"component_list", components_json(r.component_list)},
       {"format", std::string(format_name(read.format))},
       {"encoding", read.encoding},
       {"welded_vertices", read.welded_vertices},
@@ -67,8 +78,22 @@ nlohmann::json result_json(const MeshCheckResult& r, const ReadMeshResult& read,
 
 const char* yes_no(bool v) { return v ? "yes" : "NO"; }
 
+/// The components of a mold, largest first, at most 20 lines.
+void print_components(const MeshCheckResult& r) {
+  constexpr std::size_t kShown = 20;
+  std::printf("  %zu components (a mold may have several):\n", r.components);
+  for (std::size_t i = 0; i < r.component_list.size() && i < kShown; ++i) {
+    const MeshComponent& c = r.component_list[i];
+    const Eigen::Vector3d s = c.bbox_mm.size();
+    std::printf("    component %zu: %zu faces, volume %.3f ml, %.2f x %.2f x %.2f mm\n", i + 1, c.faces, c.volume_ml,
+                s.x(), s.y(), s.z());
+  }
+  if (r.component_list.size() > kShown)
+    std::printf("    ... and %zu smaller components (--json lists all)\n", r.component_list.size() - kShown);
+}
+
 void print_text(const MeshCheckResult& r, const ReadMeshResult& read, const UnitConversion& units,
-                const std::string& path) {
+                const std::string& path, bool mold) {
   const Eigen::Vector3d s = r.bbox_mm.size();
   std::printf("%s: %s (%s), %zu vertices, %zu faces\n", path.c_str(),
               std::string(format_name(read.format)).c_str(), read.encoding.c_str(), r.vertices, r.faces);
@@ -81,27 +106,56 @@ void print_text(const MeshCheckResult& r, const ReadMeshResult& read, const Unit
   std::printf("  volume %.3f ml, area %.3f cm2, bounding box %.2f x %.2f x %.2f mm\n", r.volume_ml,
               r.area_cm2, s.x(), s.y(), s.z());
   std::printf("  degenerate faces %zu, needle faces %zu\n", r.degenerate_faces, r.needle_faces);
+  if (mold) print_components(r);
   for (const CheckFinding& w : r.warnings) std::printf("  warning: %s\n", w.message.c_str());
   for (const CheckFinding& e : r.errors) std::fprintf(stderr, "%s: defect: %s\n", path.c_str(), e.message.c_str());
-  std::printf("%s\n", r.valid() ? "valid: the mesh can be used for a FlexMold"
-                                : "INVALID: fix the defects above (exit 2)");
+  if (mold)
+    std::printf("%s\n", r.valid() ? "valid: the mold mesh can be printed" : "INVALID: fix the defects above (exit 2)");
+  else
+    std::printf("%s\n", r.valid() ? "valid: the mesh can be used for a FlexMold"
+                                  : "INVALID: fix the defects above (exit 2)");
+}
+
+/// The mesh to check: the positional MESH, or the FILE of --mold (never both).
+std::string mesh_path(const Arguments& args, const char* usage) {
+  const std::vector<std::string>& given = args.positionals();
+  const std::string mold = args.get("--mold", "");
+  if (!mold.empty()) {
+    if (!given.empty())
+      throw UsageError("--mold " + mold + " and " + given.front() + " given; check takes one mesh\n" + usage);
+    return mold;
+  }
+  if (given.empty()) throw UsageError(std::string("no mesh given\n") + usage);
+  if (given.size() > 1)
+    throw UsageError(std::to_string(given.size()) + " meshes given (" + given[0] + ", " + given[1] +
+                     (given.size() > 2 ? ", ..." : "") + "); check takes one\n" + usage);
+  return given.front();
+}
+
+void write_report(const std::string& report, const nlohmann::json& json) {
+  const std::string temporary = report + ".partial";
+  {
+    std::ofstream out(temporary, std::ios::trunc);
+    out << json.dump(2) << '\n';
+    if (!out) throw IoError(report + ": cannot write the report");
+  }
+  std::filesystem::rename(temporary, report);
 }
 
 }  // namespace
 
 int run_check_command(int argc, char** argv, int first) {
   Arguments args;
-  args.option("--units").option("--size-mm").option("-o").flag("--json").flag("--no-self-intersections");
+  args.option("--units").option("--size-mm").option("-o").option("--mold").flag("--json").flag(
+      "--no-self-intersections");
   args.parse(argc, argv, first);
   constexpr const char* kUsage =
-      "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]";
-  if (args.positionals().empty()) throw UsageError(std::string("no mesh given\n") + kUsage);
-  if (args.positionals().size() > 1)
-    throw UsageError(std::to_string(args.positionals().size()) + " meshes given (" + args.positionals()[0] + ", " +
-                     args.positionals()[1] + (args.positionals().size() > 2 ? ", ..." : "") +
-                     "); check takes one\n" + kUsage);
-  const std::string path = args.positionals().front();
-  const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
+      "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]\n"
+      "       flexmold check --mold FILE [--units mm] [--json] [-o report.json]";
+  const std::string path = mesh_path(args, kUsage);
+  const bool mold = !args.get("--mold", "").empty();
+  // Mold outputs are written in millimetres; an input mesh defaults to metres (DESIGN.md).
+  const LengthUnit unit = parse_length_unit(args.get("--units", mold ? "mm" : "m"));
   const double size_mm = args.number("--size-mm", 0);
   if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
     throw UsageError("--size-mm must be a positive number of millimetres, got " + args.get("--size-mm", ""));
@@ -110,21 +164,15 @@ int run_check_command(int argc, char** argv, int first) {
   const UnitConversion units = convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
   MeshCheckOptions options;
   options.find_self_intersections = !args.has("--no-self-intersections");
+  options.allow_components = mold;
   const MeshCheckResult result = run_mesh_check(read.mesh, options);
-  if (const std::string report = args.get("-o", ""); !report.empty()) {
-    const std::string temporary = report + ".partial";
-    {
-      std::ofstream out(temporary, std::ios::trunc);
-      out << result_json(result, read, units, path).dump(2) << '\n';
-      if (!out) throw IoError(report + ": cannot write the report");
-    }
-    std::filesystem::rename(temporary, report);
-  }
+  const nlohmann::json json = result_json(result, read, units, path, mold);
+  if (const std::string report = args.get("-o", ""); !report.empty()) write_report(report, json);
   if (args.has("--json")) {
-    std::cout << result_json(result, read, units, path).dump(2) << '\n';
+    std::cout << json.dump(2) << '\n';
     for (const CheckFinding& e : result.errors) std::cerr << path << ": defect: " << e.message << '\n';
   } else {
-    print_text(result, read, units, path);
+    print_text(result, read, units, path, mold);
   }
   return result.valid() ? kExitOk : kExitInvalidMesh;
 }

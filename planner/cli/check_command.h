@@ -1,5 +1,6 @@
 #pragma once
-// `flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json]`.
+// `flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json]`, and
+// `flexmold check --mold FILE`: a mold output, whose several pieces are listed with their volumes.
 
 namespace flexcast::cli {
 

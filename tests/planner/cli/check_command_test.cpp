@@ -143,5 +143,56 @@ TEST_F(CheckCommandTest, UsageErrorsExitOne) {
   EXPECT_THAT(version.out, ::testing::MatchesRegex("flexmold [0-9]+\\.[0-9]+.* \\(commit [0-9a-f]+(-dirty)?\\)\n"));
 }
 
+/// Two separate closed cubes (100 mm and 50 mm): the pieces of a mold.
+IndexedMesh two_cube_pieces() {
+  IndexedMesh a = testing::make_cube(100), b = testing::make_cube(50, Eigen::Vector3d(150, 0, 0));
+  const auto offset = static_cast<std::uint32_t>(a.positions.size());
+  a.positions.insert(a.positions.end(), b.positions.begin(), b.positions.end());
+  for (Triangle t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  return a;
+}
+
+TEST_F(CheckCommandTest, MoldAllowsSeveralPiecesAndListsTheirVolumes) {
+  const std::string pieces = write("mold.obj", two_cube_pieces());
+  const testing::ToolRun text = flexmold("check --mold " + pieces);
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("2 components"));
+  EXPECT_THAT(text.out, HasSubstr("component 1: 12 faces, volume 1000.000 ml, 100.00 x 100.00 x 100.00 mm"));
+  EXPECT_THAT(text.out, HasSubstr("component 2: 12 faces, volume 125.000 ml"));
+  const testing::ToolRun json = flexmold("check --mold " + pieces + " --json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(j["mold"].get<bool>());
+  ASSERT_EQ(j["component_list"].size(), 2u);
+  EXPECT_NEAR(j["component_list"][0]["volume_ml"].get<double>(), 1000.0, 1e-9);
+  EXPECT_NEAR(j["component_list"][1]["volume_ml"].get<double>(), 125.0, 1e-9);
+  EXPECT_NEAR(j["volume_ml"].get<double>(), 1125.0, 1e-9);
+  // The same file as an input mesh: two pieces are a defect.
+  const testing::ToolRun input = flexmold("check " + pieces + " --units mm");
+  EXPECT_EQ(input.exit_code, 2);
+  EXPECT_THAT(input.err, HasSubstr("2 connected components"));
+}
+
+TEST_F(CheckCommandTest, MoldKeepsEveryOtherCheck) {
+  // Pieces that intersect, a piece with a hole, an inside-out piece: the mold check still finds
+  // what the input check finds (only the piece count is allowed).
+  const testing::ToolRun overlap = flexmold("check --mold " + write("overlap.obj", testing::make_overlapping_cubes()));
+  EXPECT_EQ(overlap.exit_code, 2);
+  EXPECT_THAT(overlap.err, HasSubstr("pairs of faces intersect"));
+  EXPECT_THAT(overlap.err, Not(HasSubstr("connected components")));
+  const testing::ToolRun hole = flexmold("check --mold " + write("hole.obj", testing::make_open_box()));
+  EXPECT_EQ(hole.exit_code, 2);
+  EXPECT_THAT(hole.err, HasSubstr("1 holes"));
+  IndexedMesh inverted = two_cube_pieces();
+  for (std::size_t f = 12; f < 24; ++f) std::swap(inverted.triangles[f][1], inverted.triangles[f][2]);
+  const testing::ToolRun inward = flexmold("check --mold " + write("inward.obj", inverted) + " --json");
+  EXPECT_EQ(inward.exit_code, 0) << inward.err;  // a void inside a piece is legitimate: a warning
+  EXPECT_THAT(inward.out, HasSubstr("inward_components"));
+  EXPECT_THAT(inward.out, HasSubstr("component 2 (-125 ml)"));
+  const testing::ToolRun both = flexmold("check --mold a.obj b.obj");
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_THAT(both.err, HasSubstr("--mold a.obj and b.obj given; check takes one mesh"));
+}
+
 }  // namespace
 }  // namespace flexcast
