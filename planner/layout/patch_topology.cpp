@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <queue>
 #include <set>
 #include <tuple>
@@ -79,6 +80,50 @@ std::int32_t split_patch_in_two_in_place(const FaceGraph& graph, std::vector<std
   std::vector<char> allowed(labels.size(), 0);
   const std::vector<std::uint32_t> moved = split_in_two(graph, faces, allowed);
   if (moved.empty()) return -1;
+  const auto next = static_cast<std::int32_t>(label_count(labels));
+  for (std::uint32_t f : moved) labels[f] = next;
+  return next;
+}
+
+std::int32_t split_patch_through_face_in_place(const FaceGraph& graph, std::vector<std::int32_t>& labels,
+                                               std::int32_t label, std::uint32_t through) {
+  const std::vector<std::uint32_t> faces = faces_labelled(labels, label);
+  if (faces.size() < 2 || through >= labels.size() || labels[through] != label) return -1;
+  std::vector<char> allowed(labels.size(), 0);
+  for (std::uint32_t f : faces) allowed[f] = 1;
+  const auto farthest = [&](const DualDistanceResult& d) {
+    std::uint32_t best = faces.front();
+    for (std::uint32_t f : faces)
+      if (std::isfinite(d.distance_mm[f]) && d.distance_mm[f] > d.distance_mm[best]) best = f;
+    return best;
+  };
+  const std::uint32_t a = farthest(dual_distance(graph, {through}, allowed));
+  const DualDistanceResult from_a = dual_distance(graph, {a}, allowed);
+  const std::uint32_t b = farthest(from_a);
+  if (a == b) return -1;
+  const DualDistanceResult from_b = dual_distance(graph, {b}, allowed);
+  // key(f) = d_a − d_b grows from a to b; the curve is the level of the failing face, clamped
+  // to the area quartiles of key so that neither half is a sliver.
+  std::vector<std::pair<double, std::uint32_t>> keyed;
+  double total_area = 0;
+  for (std::uint32_t f : faces) {
+    const double da = from_a.distance_mm[f], db = from_b.distance_mm[f];
+    keyed.emplace_back(std::isfinite(da) && std::isfinite(db) ? da - db : std::numeric_limits<double>::infinity(), f);
+    total_area += graph.area_mm2[f];
+  }
+  std::sort(keyed.begin(), keyed.end());
+  double lower = keyed.front().first, upper = keyed.back().first, area = 0;
+  bool lower_set = false;
+  for (const auto& [key, f] : keyed) {
+    area += graph.area_mm2[f];
+    if (!lower_set && area >= 0.25 * total_area) lower = key, lower_set = true;
+    if (area <= 0.75 * total_area) upper = key;
+  }
+  const double level = std::clamp(from_a.distance_mm[through] - from_b.distance_mm[through], lower, std::max(lower, upper));
+  std::vector<std::uint32_t> moved;
+  for (const auto& [key, f] : keyed)
+    if (key > level) moved.push_back(f);
+  if (moved.empty() || moved.size() == faces.size()) return split_patch_in_two_in_place(graph, labels, label);
   const auto next = static_cast<std::int32_t>(label_count(labels));
   for (std::uint32_t f : moved) labels[f] = next;
   return next;

@@ -56,12 +56,15 @@ std::optional<EmbeddedLayout> embed_layout(const IndexedMesh& mesh_mm, const std
 struct PieceRecord {
   double optimised_stretch = 1;
   bool gentle = false;
+  int start = 0;  // 0: the seed's pull, k ≥ 1: a peel from extremity k
 };
 
 /// A piece's verification: its stretch on the remesh and the pull that gave it.
 struct Verdict {
   double stretch = kStuck;
   bool gentle = false;
+  int start = 0;
+  Eigen::Vector3d start_point_mm{0, 0, 0};
 };
 
 class Verifier {
@@ -82,7 +85,8 @@ class Verifier {
       const auto p = static_cast<std::size_t>(optimised.piece_of_face[f]);
       records_.emplace(patches_of_piece_[piece],
                        PieceRecord{p < optimised.piece_max_stretch.size() ? optimised.piece_max_stretch[p] : 1.0,
-                                   p < optimised.piece_gentle.size() && optimised.piece_gentle[p]});
+                                   p < optimised.piece_gentle.size() && optimised.piece_gentle[p],
+                                   p < optimised.piece_start.size() ? optimised.piece_start[p] : 0});
     }
   }
 
@@ -171,7 +175,8 @@ class Verifier {
       return e.status == ExtractionStatus::kExtracted && e.max_stretch <= o_.max_stretch;
     };
     const auto verdict = [](const PieceEvaluation& e, bool gentle) {
-      return Verdict{e.status == ExtractionStatus::kInfeasible ? kStuck : e.max_stretch, gentle};
+      return Verdict{e.status == ExtractionStatus::kInfeasible ? kStuck : e.max_stretch, gentle, gentle ? 0 : e.start,
+                     gentle ? Eigen::Vector3d::Zero() : e.start_point_mm};
     };
     const bool recorded_gentle = records_.at(key.first).gentle && gentle_;
     const PieceEvaluation first = (recorded_gentle ? gentle_ : standard_)(faces, cuts, o_.max_stretch);
@@ -210,7 +215,8 @@ class Verifier {
       const UnfoldRemoval& r = optimised_.removals[i];
       const auto& patches = graph_.polylines[r.polyline].patches;
       for (int side = 0; side < 2; ++side)
-        records_[patches_of_piece_[piece_of_patch(patches[side])]] = {r.stretch_before[side], r.gentle_before[side]};
+        records_[patches_of_piece_[piece_of_patch(patches[side])]] = {r.stretch_before[side], r.gentle_before[side],
+                                                                      r.start_before[side]};
       out.notes.push_back("restored the cut between patches " + std::to_string(patches[0]) + " and " +
                           std::to_string(patches[1]) + " (" + format_number(graph_.polylines[r.polyline].length_mm) +
                           " mm): its piece did not verify");
@@ -224,6 +230,8 @@ class Verifier {
     const bool renumbered = out.restored_cuts > 0;
     r.pieces = patches_of_piece_.size();
     r.piece_gentle.assign(r.pieces, false);
+    r.piece_start.assign(r.pieces, 0);
+    r.piece_start_point_mm.assign(r.pieces, Eigen::Vector3d::Zero());
     r.piece_max_stretch.assign(r.pieces, 1.0);
     out.piece_stretch.assign(r.pieces, 1.0);
     std::vector<std::uint32_t> optimised_id(r.pieces);
@@ -235,6 +243,8 @@ class Verifier {
       const std::uint32_t id = renumbered ? p : optimised_id[p];
       const Verdict& v = verdicts_.at(key_of(p));
       r.piece_gentle[id] = v.gentle;
+      r.piece_start[id] = v.start;
+      r.piece_start_point_mm[id] = v.start_point_mm;
       r.piece_max_stretch[id] = records_.at(patches_of_piece_[p]).optimised_stretch;
       out.piece_stretch[id] = v.stretch;
     }
@@ -296,7 +306,7 @@ VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm, const std::vecto
   }
   ExtractionOptions o = extraction;
   o.target_edge_mm = 0;  // the remesh is the simulation mesh
-  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, o);
+  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, o, options.max_stretch);
   const PieceEvaluator gentle =
       options.gentle_pull ? simulation_evaluator(cast, embedded->remesh.mesh, gentle_pull(o)) : PieceEvaluator{};
   VerificationResult out = Verifier(patch_of_face, graph, optimised, *embedded, standard, gentle, options).run();

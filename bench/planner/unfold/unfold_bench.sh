@@ -26,7 +26,7 @@ if [[ "${FIGURINE:-0}" == 1 && -f "$here/../shared/meshes/elephant.obj" ]]; then
   meshes+=("$work/elephant-193k.obj")
 fi
 ((${#meshes[@]})) || { echo "no meshes (../shared/meshes absent): nothing to measure"; exit 0; }
-printf "%-22s %8s %7s %6s %9s %8s %6s %6s %7s %8s %8s\n" mesh faces patches pieces cut_frac stretch evals stale aborted wall_s peak_MB
+printf "%-22s %8s %7s %6s %9s %8s %6s %6s %7s %8s %8s %8s\n" mesh faces patches pieces cut_frac stretch evals stale aborted wall_s peak_MB cpu_s
 for mesh in "${meshes[@]}"; do
   name="$(basename "$mesh")"
   patchgen_start=$EPOCHREALTIME
@@ -34,18 +34,19 @@ for mesh in "${meshes[@]}"; do
     echo "$name: patchgen failed"; continue; }
   patchgen_s=$(python3 -c "print($EPOCHREALTIME - $patchgen_start)")
   rc=0
-  /usr/bin/time -f "%e %M" -o "$work/time" timeout "${UNFOLD_TIMEOUT_S:-1200}" \
+  /usr/bin/time -f "%e %M %U %S" -o "$work/time" timeout "${UNFOLD_TIMEOUT_S:-1200}" \
     "$build/planner/flexmold" unfold "$work/p.ply" -o "$work/c.json" --json ${UNFOLD_ARGS:-} \
     > "$work/u.json" 2> /dev/null || rc=$?
   # Exit 3 (not removable) still writes the layout and its numbers (issue 17).
   if ((rc != 0 && rc != 3)); then echo "$name: unfold failed or timed out (exit $rc)"; continue; fi
-  read -r wall rss < "$work/time"
-  python3 - "$work/u.json" "$name" "$wall" "$rss" "$(grep -c '^3 ' "$work/p.ply")" <<'PY'
+  read -r wall rss user_s sys_s < "$work/time"
+  python3 - "$work/u.json" "$name" "$wall" "$rss" "$(grep -c '^3 ' "$work/p.ply")" "$user_s" "$sys_s" <<'PY'
 import json, sys
 u = json.load(open(sys.argv[1]))
-print("%-22s %8s %7d %6d %9.3f %8.3f %6d %6d %7d %8.1f %8.0f" % (
+print("%-22s %8s %7d %6d %9.3f %8.3f %6d %6d %7d %8.1f %8.0f %8.1f" % (
     sys.argv[2], sys.argv[5], u["initial_patches"], u["pieces"], u["cut_length_fraction"], u["max_stretch"],
-    u["evaluations"], u["stale_evaluations"], u["aborted_evaluations"], float(sys.argv[3]), int(sys.argv[4]) / 1024))
+    u["evaluations"], u["stale_evaluations"], u["aborted_evaluations"], float(sys.argv[3]), int(sys.argv[4]) / 1024,
+    float(sys.argv[6]) + float(sys.argv[7])))
 PY
   printf "%-22s patchgen %.1f s; simulated %s\n" "" "$patchgen_s" \
     "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces, %s junction pairs merged; %s evaluations on every copy; gentle pull %s tries, %s rescues, pieces %s" % (u.get("simulated_faces", "all"), u.get("simulated_junction_merges"), u.get("evaluations_all_copies"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull")))' "$work/u.json")"
