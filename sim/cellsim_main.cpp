@@ -21,6 +21,7 @@
 #include "flexcast_version.h"
 #include "modbus/modbus_rtu_server.h"
 #include "modbus/modbus_tcp_server.h"
+#include "modbus/register_map.h"
 #include "modbus/resin_dispenser.h"
 #include "modbus/tilt_table.h"
 #include "printer/printer_port.h"
@@ -51,8 +52,9 @@ struct CellsimOptions {
 
 // Parses the command line into `o`; returns an exit code when cellsim must stop (help, error).
 std::optional<int> parse_options(int argc, char** argv, CellsimOptions& o) {
-  CLI::App app{"cellsim: the simulated FlexCast workcell (a Marlin printer on a pty, the dispenser "
-               "and the tilt table on Modbus TCP and on one RTU pty)"};
+  CLI::App app{
+      "cellsim: the simulated FlexCast workcell (a Marlin printer on a pty, the dispenser "
+      "and the tilt table on Modbus TCP and on one RTU pty)"};
   app.name("cellsim");
   app.footer(
       "Exit codes: 0 stopped by SIGINT or SIGTERM, 1 usage error or bad fault spec, 2 the state "
@@ -76,10 +78,10 @@ std::optional<int> parse_options(int argc, char** argv, CellsimOptions& o) {
                  "Modbus TCP port of the dispenser (0 = any free port)");
   app.add_option("--tilt-port", o.tilt_port, "Modbus TCP port of the tilt table (0 = any free)");
   app.add_option("--dispenser-unit", o.dispenser_unit, "dispenser's unit id on the RTU line")
-      ->check(CLI::Range(1, 247))
+      ->check(CLI::Range(flexcast::modbus::kMinUnitId, flexcast::modbus::kMaxUnitId))
       ->capture_default_str();
   app.add_option("--tilt-unit", o.tilt_unit, "tilt table's unit id on the RTU line")
-      ->check(CLI::Range(1, 247))
+      ->check(CLI::Range(flexcast::modbus::kMinUnitId, flexcast::modbus::kMaxUnitId))
       ->capture_default_str();
   try {
     app.parse(argc, argv);
@@ -136,29 +138,29 @@ nlohmann::json endpoints_json(const CellsimOptions& o, const PrinterPort& printe
                               const std::string& printer_link, const ModbusTcpServer& dispenser,
                               const ModbusTcpServer& tilt, const ModbusRtuServer& rtu,
                               const std::filesystem::path& dir) {
-  return {{"printer",
-           {{"pty", printer.pty_path()},
-            {"link", printer_link},
-            {"baud", o.baud},
-            {"protocol", "marlin"},
-            {"advanced_ok", o.advanced_ok}}},
-          {"dispenser",
-           {{"tcp", {{"host", "127.0.0.1"}, {"port", dispenser.port()}}},
-            {"unit_id", o.dispenser_unit}}},
-          {"tilt",
-           {{"tcp", {{"host", "127.0.0.1"}, {"port", tilt.port()}}}, {"unit_id", o.tilt_unit}}},
-          {"modbus_rtu",
-           {{"pty", rtu.pty_path()},
-            {"link", (dir / "modbus_rtu.tty").string()},
-            {"baud", 19200},
-            {"parity", "E"},
-            {"data_bits", 8},
-            {"stop_bits", 1},
-            {"units", {{"dispenser", o.dispenser_unit}, {"tilt", o.tilt_unit}}}}},
-          {"time_scale", o.time_scale},
-          {"seed", o.seed},
-          {"faults", o.faults_text},
-          {"pid", static_cast<long>(::getpid())}};
+  return {
+      {"printer",
+       {{"pty", printer.pty_path()},
+        {"link", printer_link},
+        {"baud", o.baud},
+        {"protocol", "marlin"},
+        {"advanced_ok", o.advanced_ok}}},
+      {"dispenser",
+       {{"tcp", {{"host", "127.0.0.1"}, {"port", dispenser.port()}}},
+        {"unit_id", o.dispenser_unit}}},
+      {"tilt", {{"tcp", {{"host", "127.0.0.1"}, {"port", tilt.port()}}}, {"unit_id", o.tilt_unit}}},
+      {"modbus_rtu",
+       {{"pty", rtu.pty_path()},
+        {"link", (dir / "modbus_rtu.tty").string()},
+        {"baud", 19200},
+        {"parity", "E"},
+        {"data_bits", 8},
+        {"stop_bits", 1},
+        {"units", {{"dispenser", o.dispenser_unit}, {"tilt", o.tilt_unit}}}}},
+      {"time_scale", o.time_scale},
+      {"seed", o.seed},
+      {"faults", o.faults_text},
+      {"pid", static_cast<long>(::getpid())}};
 }
 
 // Writes endpoints.json atomically (a temporary file, then a rename); returns an error or "".
@@ -249,7 +251,8 @@ int main(int argc, char** argv) {
 
   const PrinterPortOptions printer_options = printer_port_options(o, faults.faults, dir);
   PrinterPort printer(printer_io, clock, printer_options);
-  if (auto ec = printer.open()) return fail_endpoint("cannot open the printer pty: " + ec.message());
+  if (auto ec = printer.open())
+    return fail_endpoint("cannot open the printer pty: " + ec.message());
 
   std::FILE* shots_log =
       open_csv(dir / "dispenser_shots.csv", "shot_id,a_ul,b_ul,start_s,end_s,result\n");
@@ -271,9 +274,9 @@ int main(int argc, char** argv) {
   rtu.add_device(o.tilt_unit, tilt);
   if (auto ec = rtu.open((dir / "modbus_rtu.tty").string()))
     return fail_endpoint("cannot open the Modbus RTU pty: " + ec.message());
-  const std::string written = write_endpoints(
-      dir, endpoints_json(o, printer, printer_options.link_path, dispenser_server, tilt_server, rtu,
-                          dir));
+  const std::string written =
+      write_endpoints(dir, endpoints_json(o, printer, printer_options.link_path, dispenser_server,
+                                          tilt_server, rtu, dir));
   if (!written.empty()) return fail_endpoint(written);
 
   printer.start();

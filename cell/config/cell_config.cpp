@@ -115,14 +115,14 @@ void read_modbus(Section& s, ModbusConfig& c) {
 }
 
 void read_dispenser(Section& s, DispenserConfig& c) {
-  s.integer("slave", c.slave, 1, 247);
+  s.integer("slave", c.slave, modbus::kMinUnitId, modbus::kMaxUnitId);
   s.text("line", c.line);
   s.number("purge_volume_ml", c.purge_volume_ml, 0, 1000);
   s.number("reserve_ml", c.reserve_ml, 0, 10000);
 }
 
 void read_tilt(Section& s, TiltConfig& c) {
-  s.integer("slave", c.slave, 1, 247);
+  s.integer("slave", c.slave, modbus::kMinUnitId, modbus::kMaxUnitId);
   s.text("line", c.line);
   s.integer("tray_capacity", c.tray_capacity, 1, 64);
   s.number("max_amplitude_deg", c.max_amplitude_deg, 0.1, 45);

@@ -9,6 +9,7 @@
 
 #include "cellio/cellio_commands.h"
 #include "flexcast_version.h"
+#include "modbus/register_map.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -51,7 +52,7 @@ void add_modbus(CLI::App& app, ModbusFlags& where) {
   app.add_option("--modbus", where.modbus, "rtu:PORT[:BAUD[:8E1]] (default 19200 8E1) or "
                                            "tcp:HOST:PORT");
   app.add_option("--slave", where.slave, "Modbus unit id (default: dispenser 1, tilt table 2)")
-      ->check(CLI::Range(1, 247));
+      ->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
 }
 
 // The actions of a device: subcommands after which the device's own flags may still come.
@@ -149,9 +150,9 @@ void add_estop(CLI::App& app, Flags& f) {
       ->check(CLI::NonNegativeNumber);
   estop->add_option("--dispenser", e.dispenser, "dispenser endpoint");
   estop->add_option("--dispenser-slave", e.dispenser_slave, "its unit id")
-      ->check(CLI::Range(1, 247));
+      ->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
   estop->add_option("--tilt", e.tilt, "tilt-table endpoint (the same RTU line shares one bus)");
-  estop->add_option("--tilt-slave", e.tilt_slave, "its unit id")->check(CLI::Range(1, 247));
+  estop->add_option("--tilt-slave", e.tilt_slave, "its unit id")->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
 }
 
 // The action chosen under a device's subcommand.

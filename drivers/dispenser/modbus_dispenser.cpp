@@ -166,7 +166,7 @@ ModbusDispenser::~ModbusDispenser() {
 }
 
 ReturnType ModbusDispenser::configure() {
-  if (options_.slave_id < 1 || options_.slave_id > 247 || !(options_.poll_interval_s > 0) ||
+  if (options_.slave_id < modbus::kMinUnitId || options_.slave_id > modbus::kMaxUnitId || !(options_.poll_interval_s > 0) ||
       options_.watchdog_ms < 0 || options_.watchdog_ms > 60000 || options_.start_attempts < 1 ||
       !(options_.short_tolerance >= 0) || !(options_.purge_flow_ml_per_s > 0)) {
     return ReturnType::kBadArgument;

@@ -120,10 +120,10 @@ ModbusTiltTable::~ModbusTiltTable() {
 }
 
 ReturnType ModbusTiltTable::configure() {
-  if (options_.slave_id < 1 || options_.slave_id > 247 || !(options_.poll_interval_s > 0) ||
-      !(options_.speed_deg_per_s > 0) || options_.speed_deg_per_s > kMaxSpeedDegPerS ||
-      !(options_.accel_deg_per_s2 > 0) || options_.accel_deg_per_s2 > 360 ||
-      options_.command_attempts < 1) {
+  if (options_.slave_id < modbus::kMinUnitId || options_.slave_id > modbus::kMaxUnitId ||
+      !(options_.poll_interval_s > 0) || !(options_.speed_deg_per_s > 0) ||
+      options_.speed_deg_per_s > kMaxSpeedDegPerS || !(options_.accel_deg_per_s2 > 0) ||
+      options_.accel_deg_per_s2 > 360 || options_.command_attempts < 1) {
     return ReturnType::kBadArgument;
   }
   return ReturnType::kOk;
@@ -248,7 +248,8 @@ void ModbusTiltTable::rock(const RockProgram& program, CompletionHandler done) {
   const auto cycles = static_cast<std::int64_t>(program.cycles);
   // The table refuses a program whose peak speed exceeds its speed limit: raise the limit.
   const double peak_deg_per_s = program.amplitude_deg * 2 * std::numbers::pi / program.period_s;
-  const double speed = std::max(options_.speed_deg_per_s, std::ceil(peak_deg_per_s * 100) / 100);
+  const double step = spec(t::kSpeedCdegPerS).scale;  // the speed limit's resolution, deg/s
+  const double speed = std::max(options_.speed_deg_per_s, std::ceil(peak_deg_per_s / step) * step);
   if (!modbus::in_range(spec(t::kRockAmplitudeCdeg), amplitude) ||
       !modbus::in_range(spec(t::kRockPeriodMs), period) ||
       !modbus::in_range(spec(t::kRockCycles), cycles) || !(program.period_s > 0) ||

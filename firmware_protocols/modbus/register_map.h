@@ -39,6 +39,11 @@ struct RegisterSpec {
   std::string_view description;  ///< what it is for; magic values and bits are listed here
 };
 
+/// Smallest unit id (slave address) of a Modbus server; 0 is the broadcast address.
+inline constexpr int kMinUnitId = 1;
+/// Largest unit id of a Modbus server; 248-255 are reserved.
+inline constexpr int kMaxUnitId = 247;
+
 /// A device's register table.
 using RegisterTable = std::span<const RegisterSpec>;
 

@@ -14,12 +14,18 @@ using modbus::ExceptionCode;
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kRatioErrorFactor = 0.9;  // B pump delivers 10 % too little
+constexpr double kUlPerMl = 1000.0;        // the registers count µL, the options say mL
+constexpr SimTicks kSimTicksPerMs = kSimTicksPerS / 1000;
+
+const modbus::RegisterSpec& spec(std::uint16_t address) {
+  return *modbus::find_register(d::kRegisters, address);
+}
 }  // namespace
 
 ResinDispenser::ResinDispenser(const DispenserOptions& options)
     : options_(options), rng_(options.seed) {
-  reservoir_a_ul_ = options.faults.reservoir_a_ml * 1000.0;
-  reservoir_b_ul_ = options.faults.reservoir_b_ml * 1000.0;
+  reservoir_a_ul_ = options.faults.reservoir_a_ml * kUlPerMl;
+  reservoir_b_ul_ = options.faults.reservoir_b_ml * kUlPerMl;
   load_nv();
 }
 
@@ -56,7 +62,7 @@ void ResinDispenser::save_nv() const {
 }
 
 double ResinDispenser::dose_pressure_bar() const {
-  return options_.base_pressure_bar + options_.pressure_bar_per_ml_s * (flow_ul_s_ / 1000.0);
+  return options_.base_pressure_bar + options_.pressure_bar_per_ml_s * (flow_ul_s_ / kUlPerMl);
 }
 
 void ResinDispenser::delivered(double at_s, double& a_ul, double& b_ul) const {
@@ -74,7 +80,7 @@ void ResinDispenser::on_request(const SimTime& now) {
 void ResinDispenser::advance(const SimTime& now) {
   now_s_ = now.device_s();
   double watchdog_s = kInf;
-  const SimTicks watchdog_ticks = watchdog_ms_ * (kSimTicksPerS / 1000);
+  const SimTicks watchdog_ticks = watchdog_ms_ * kSimTicksPerMs;
   if (watchdog_ms_ > 0 && now.wall_ticks - last_request_wall_ticks_ > watchdog_ticks) {
     watchdog_s = sim_seconds(last_request_wall_ticks_ + watchdog_ticks) * options_.time_scale;
   }
@@ -90,7 +96,10 @@ void ResinDispenser::advance(const SimTime& now) {
         op.flow_a_ul_s > 0 ? op.dose_start_s + op.reservoir_a_at_dose / op.flow_a_ul_s : kInf;
     const double empty_b_s =
         op.flow_b_ul_s > 0 ? op.dose_start_s + op.reservoir_b_at_dose / op.flow_b_ul_s : kInf;
-    const double over_s = dose_pressure_bar() * 100 > d::kOverpressureCbar ? op.dose_start_s : kInf;
+    const double over_s =
+        dose_pressure_bar() > modbus::to_value(spec(d::kPressureCbar), d::kOverpressureCbar)
+            ? op.dose_start_s
+            : kInf;
     const double first = std::min({full_s, stall_s, empty_a_s, empty_b_s, over_s, watchdog_s});
     if (first <= now.device_s()) {
       if (first == watchdog_s) {
@@ -139,7 +148,7 @@ std::int64_t ResinDispenser::read_value(const modbus::RegisterSpec& spec) const 
   delivered(now_s_, a, b);
   const double res_a = op_ ? op_->reservoir_a_at_dose - a : reservoir_a_ul_;
   const double res_b = op_ ? op_->reservoir_b_at_dose - b : reservoir_b_ul_;
-  const double low = options_.reservoir_capacity_ml * 1000.0 * 0.05;
+  const double low = options_.reservoir_capacity_ml * kUlPerMl * 0.05;
   auto ul = [](double v) { return static_cast<std::int64_t>(std::llround(std::max(0.0, v))); };
   switch (spec.address) {
     case d::kDeviceType:
@@ -166,12 +175,12 @@ std::int64_t ResinDispenser::read_value(const modbus::RegisterSpec& spec) const 
     case d::kPressureCbar: {
       if (!op_) return 0;
       const double ramp = std::clamp((now_s_ - op_->start_s) / options_.prime_s, 0.0, 1.0);
-      return std::llround(dose_pressure_bar() * ramp * 100);
+      return modbus::to_raw(spec, dose_pressure_bar() * ramp);  // the register being read
     }
     case d::kShotDispensedUl:
       return op_ && op_->is_shot ? ul(a + b) : ul(last_shot_ul_);
     case d::kReservoirCapacityUl:
-      return ul(options_.reservoir_capacity_ml * 1000.0);
+      return ul(options_.reservoir_capacity_ml * kUlPerMl);
     case d::kRefillVolumeUl:
       return refill_volume_ul_;
     case d::kRatioA:
@@ -266,7 +275,7 @@ ExceptionCode ResinDispenser::command(std::int64_t value, const SimTime& now) {
 }
 
 ExceptionCode ResinDispenser::refill(double& reservoir_ul) {
-  const double capacity_ul = options_.reservoir_capacity_ml * 1000.0;
+  const double capacity_ul = options_.reservoir_capacity_ml * kUlPerMl;
   if (reservoir_ul + static_cast<double>(refill_volume_ul_) > capacity_ul + 0.5)
     return ExceptionCode::kIllegalDataValue;  // would overflow: pour less
   reservoir_ul = std::min(capacity_ul, reservoir_ul + static_cast<double>(refill_volume_ul_));

@@ -10,6 +10,23 @@ using modbus::ExceptionCode;
 
 namespace {
 
+const modbus::RegisterSpec& spec(std::uint16_t address) {
+  return *modbus::find_register(t::kRegisters, address);
+}
+
+// A register's engineering value (deg, deg/s) as a raw value, held in its [min_raw, max_raw].
+std::int64_t raw_clamped(std::uint16_t address, double value) {
+  const modbus::RegisterSpec& s = spec(address);
+  return std::clamp(modbus::to_raw(s, value), s.min_raw, s.max_raw);
+}
+
+// A set point's raw value in its engineering unit (deg, deg/s, deg/s²).
+double value_of(std::uint16_t address, std::int64_t raw) {
+  return modbus::to_value(spec(address), raw);
+}
+
+constexpr SimTicks kSimTicksPerMs = kSimTicksPerS / 1000;
+
 // Trapezoidal (or triangular) profile over `distance` ≥ 0: position and velocity at time s.
 struct Trapezoid {
   double distance, speed, accel;
@@ -94,7 +111,8 @@ void TiltTable::advance(const SimTime& now) {
   if (!motion_) return;
   const Motion& m = *motion_;
   if (m.kind == "rock") {
-    rock_cycles_done_ = whole_cycles(std::min(now_, m.start + m.duration) - m.start, m.period, m.cycles);
+    rock_cycles_done_ =
+        whole_cycles(std::min(now_, m.start + m.duration) - m.start, m.period, m.cycles);
   }
   if (m.fault_at >= 0 && now_ >= m.fault_at) {
     fault_ = t::FaultCode::kDriveFault;
@@ -129,7 +147,8 @@ void TiltTable::begin(Motion motion, bool counts_as_move) {
   ++motions_;
   if (counts_as_move) {
     ++moves_;
-    if (moves_ == options_.faults.fault_at_move) motion.fault_at = motion.start + motion.duration / 2;
+    if (moves_ == options_.faults.fault_at_move)
+      motion.fault_at = motion.start + motion.duration / 2;
   }
   motion_ = std::move(motion);
 }
@@ -147,9 +166,9 @@ std::int64_t TiltTable::read_value(const modbus::RegisterSpec& spec) const {
              (state_ == t::State::kFault ? t::kFlagFault : 0) |
              (state_ == t::State::kEstopped ? t::kFlagEstop : 0);
     case t::kAngleCdeg:
-      return std::clamp<std::int64_t>(std::llround(angle_at(now_) * 100), -4500, 4500);
+      return raw_clamped(t::kAngleCdeg, angle_at(now_));
     case t::kVelocityCdegPerS:
-      return std::clamp<std::int64_t>(std::llround(velocity_at(now_) * 100), -9000, 9000);
+      return raw_clamped(t::kVelocityCdegPerS, velocity_at(now_));
     case t::kFaultCode:
       return static_cast<std::int64_t>(fault_);
     case t::kMoveCounter:
@@ -215,19 +234,20 @@ ExceptionCode TiltTable::command(std::int64_t value, const SimTime& now) {
       m.from_deg = angle;
       if (value == t::kCommandMove) {
         m.kind = "move";
-        m.to_deg = target_ / 100.0;
-        m.speed = speed_ / 100.0;
-        m.accel = accel_ / 100.0;
-        m.duration = sim_ticks(Trapezoid{std::abs(m.to_deg - m.from_deg), m.speed, m.accel}.duration());
+        m.to_deg = value_of(t::kTargetCdeg, target_);
+        m.speed = value_of(t::kSpeedCdegPerS, speed_);
+        m.accel = value_of(t::kAccelCdegPerS2, accel_);
+        m.duration =
+            sim_ticks(Trapezoid{std::abs(m.to_deg - m.from_deg), m.speed, m.accel}.duration());
         state_ = t::State::kMoving;
       } else {
         m.kind = "rock";
         m.to_deg = angle;
-        m.amplitude = rock_amplitude_ / 100.0;
-        m.period = rock_period_ms_ * (kSimTicksPerS / 1000);
+        m.amplitude = value_of(t::kRockAmplitudeCdeg, rock_amplitude_);
+        m.period = rock_period_ms_ * kSimTicksPerMs;
         m.cycles = static_cast<int>(rock_cycles_);
         const double peak_speed = m.amplitude * 2 * std::numbers::pi / sim_seconds(m.period);
-        if (m.period <= 0 || peak_speed > speed_ / 100.0 + 1e-9 ||
+        if (m.period <= 0 || peak_speed > value_of(t::kSpeedCdegPerS, speed_) + 1e-9 ||
             std::abs(angle) + m.amplitude > 45.0) {
           return ExceptionCode::kIllegalDataValue;  // faster than the speed limit or off range
         }
@@ -246,7 +266,8 @@ ExceptionCode TiltTable::command(std::int64_t value, const SimTime& now) {
       m.start = now.device_ticks;
       m.from_deg = angle;
       m.to_deg = 0;
-      m.duration = sim_ticks(std::abs(angle) / options_.homing_speed_deg_s + options_.homing_extra_s);
+      m.duration =
+          sim_ticks(std::abs(angle) / options_.homing_speed_deg_s + options_.homing_extra_s);
       homed_ = false;
       state_ = t::State::kHoming;
       begin(std::move(m), false);
