@@ -2,13 +2,13 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -16,18 +16,20 @@
 namespace flexcast::cell {
 namespace {
 
-// The pid in endpoints.json when that process is alive and is a cellsim.
-pid_t live_cellsim(const std::filesystem::path& endpoints) {
-  std::ifstream in(endpoints);
-  if (!in) return -1;
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("pid") || !j["pid"].is_number_integer()) return -1;
-  const pid_t pid = j["pid"].get<pid_t>();
-  if (pid <= 0 || ::kill(pid, 0) != 0) return -1;
-  std::ifstream cmdline("/proc/" + std::to_string(pid) + "/cmdline");
-  std::stringstream text;
-  text << cmdline.rdbuf();
-  return text.str().find("cellsim") != std::string::npos ? pid : -1;
+// True when a cellsim holds DIR/cellsim.lock: it takes the lock (flock, exclusive) before it
+// writes endpoints.json and holds it as long as it runs; the kernel drops it however it ends.
+bool cellsim_holds_lock(const std::filesystem::path& dir) {
+  const int fd = ::open((dir / "cellsim.lock").c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool locked = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);  // closing releases a shared lock we may have taken
+  return locked;
+}
+
+// A live cellsim has published its endpoints on DIR (endpoints.json is written by a rename).
+bool live_cellsim(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::filesystem::exists(dir / "endpoints.json", ec) && cellsim_holds_lock(dir);
 }
 
 }  // namespace
@@ -51,7 +53,7 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
   std::filesystem::create_directories(dir, ec);
   const std::filesystem::path endpoints = dir / "endpoints.json";
   launch.endpoints = endpoints.string();
-  if (live_cellsim(endpoints) > 0) return launch;
+  if (live_cellsim(dir)) return launch;
   std::filesystem::remove(endpoints, ec);
   std::ostringstream scale, seed;
   scale << options.time_scale;
@@ -83,7 +85,6 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long>(options.wait_s * 1000));
   while (std::chrono::steady_clock::now() < deadline) {
-    if (live_cellsim(endpoints) == pid) return launch;
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
       launch.started = -1;
@@ -91,6 +92,7 @@ SimLaunch start_or_reuse_cellsim(const SimOptions& options) {
           "cellsim exited (status " + std::to_string(WEXITSTATUS(status)) + "); see " + log;
       return launch;
     }
+    if (live_cellsim(dir)) return launch;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   stop_cellsim(pid);

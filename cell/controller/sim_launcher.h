@@ -1,6 +1,7 @@
 #pragma once
-// `celld --sim`: starts cellsim on the state directory, or reuses the live one named in its
-// endpoints.json (so a celld that was killed comes back to the same devices).
+// `celld --sim`: starts cellsim on the state directory, or reuses the one that runs there (it
+// holds DIR/cellsim.lock and has written DIR/endpoints.json), so a celld that was killed comes
+// back to the same devices.
 
 #include <sys/types.h>
 

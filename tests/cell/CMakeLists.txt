@@ -26,6 +26,7 @@ cell_test(cell_packml_test)
 cell_test(cell_schedule_test)
 cell_test(cell_journal_test)
 cell_test(cell_clock_test)
+cell_test(cell_sim_launcher_test)
 
 cell_hil_test(cell_batch_hil_test)
 cell_hil_test(cell_faults_hil_test)
