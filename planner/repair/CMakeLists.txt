@@ -10,6 +10,7 @@ add_library(flexcast_repair STATIC
     deviation.cpp
     budget_decimation.cpp
     surface_rebuild.cpp
+    local_rebuild.cpp
     repair_mesh.cpp
     repair_command.cpp)
 target_include_directories(flexcast_repair PUBLIC ${PROJECT_SOURCE_DIR}/planner)

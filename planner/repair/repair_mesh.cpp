@@ -5,6 +5,7 @@
 
 #include "repair/component_filter.h"
 #include "repair/face_adjacency.h"
+#include "repair/local_rebuild.h"
 #include "repair/mesh_cleanup.h"
 #include "repair/needle_removal.h"
 #include "repair/surface_rebuild.h"
@@ -44,6 +45,9 @@ class Repairer {
     if (!local_fixes()) return finish();
     const MeshCheckResult local = run_mesh_check(mesh_);
     if (local.valid() && !o_.force_rebuild) {
+      remove_needles(&flags_);
+      measure(input_, input_flags_, &flags_);
+    } else if (!o_.force_rebuild && only_self_intersections(local) && cut_and_patch()) {
       remove_needles(&flags_);
       measure(input_, input_flags_, &flags_);
     } else if (rebuild(local)) {
@@ -116,6 +120,35 @@ class Repairer {
            std::to_string(filled.holes.size()) + " holes closed with " +
                std::to_string(filled.added_faces) + " faces (" + format_number(area) +
                " mm2 of patch)");
+    return true;
+  }
+
+  static bool only_self_intersections(const MeshCheckResult& check) {
+    return std::all_of(check.errors.begin(), check.errors.end(),
+                       [](const CheckFinding& e) { return e.key == "self_intersections"; });
+  }
+
+  // Cuts the intersecting faces out with a ring around them and patches the holes, keeping the
+  // valid input's own triangles elsewhere; false (mesh untouched) when that does not give one
+  // closed solid free of intersections, and the caller rebuilds from the level set.
+  bool cut_and_patch() {
+    IndexedMesh cut_mesh = mesh_;
+    std::vector<std::uint8_t> cut_flags = flags_;
+    const LocalRebuildResult cut = cut_and_patch_conflicts(cut_mesh, cut_flags);
+    if (!cut.ok) return false;
+    // A cut that moves more than 1 % of the volume (issue 20's limit) took out a real part of the
+    // shape, not a fold: the level set does better there.
+    const MeshCheckResult cut_check = run_mesh_check(cut_mesh);
+    const double volume_before = run_mesh_check(mesh_, {.find_self_intersections = false}).volume_ml;
+    if (!cut_check.valid() || std::fabs(cut_check.volume_ml - volume_before) > 0.01 * std::fabs(volume_before))
+      return false;
+    mesh_ = std::move(cut_mesh);
+    flags_ = std::move(cut_flags);
+    change("intersections_cut", cut.faces_cut,
+           std::to_string(cut.faces_cut) + " faces around the self-intersections cut out (" +
+               std::to_string(cut.rounds) + " rounds) and " + std::to_string(cut.holes_closed) +
+               " holes patched with " + std::to_string(cut.patch_faces) +
+               " faces; every other face is the input's own");
     return true;
   }
 
