@@ -65,6 +65,11 @@ TEST_F(RepairCommand, DefectiveSharedMeshesRepairToMeshesThatPassCheck) {
     const double before = report["volume_before_ml"], after = report["volume_after_ml"];
     EXPECT_NEAR(after, before, 0.01 * before) << "the inputs are closed: the volume must hold";
     EXPECT_GT(report["deviation"]["samples"].get<int>(), 0);
+    // Issue 20: the bound holds where the input was valid, and the face count stays near the
+    // input's (the level-set rebuild gave 0.22-0.45 mm and up to 15 times the faces).
+    EXPECT_TRUE(report["deviation"]["within_bound"].get<bool>()) << report["deviation"];
+    const double faces_before = report["faces_before"], faces_after = report["faces_after"];
+    EXPECT_NEAR(faces_after, faces_before, 0.05 * faces_before);
     const auto check_after = run_flexmold("check " + out + " --units mm", dir_);
     EXPECT_EQ(check_after.exit_code, 0) << check_after.err;
   }

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <set>
 
 #include "helpers/test_meshes.h"
 
@@ -158,6 +160,40 @@ TEST(RepairMesh, NonManifoldVertexIsSplit) {
   EXPECT_TRUE(has_change(r, "non_manifold_split"));
   EXPECT_EQ(r.after.non_manifold_vertices, 0u);
   EXPECT_NEAR(r.after.volume_ml, r.before.volume_ml, 0.01 * r.before.volume_ml);
+}
+
+TEST(RepairMesh, FoldIsCutOutAndPatchedKeepingEveryOtherFace) {
+  // One vertex of a sphere dragged across its neighbour: its fan folds over the faces beside it
+  // (a local self-intersection, as in the defective scans). Only the fold and a ring around it
+  // may change; every other face stays the input's own, so the deviation is zero there.
+  IndexedMesh sphere = make_icosphere(30, 3);
+  const Triangle t0 = sphere.triangles[0];
+  sphere.positions[t0[0]] += 1.6 * (sphere.positions[t0[1]] - sphere.positions[t0[0]]);
+  const RepairResult r = repair_mesh(sphere);
+  EXPECT_GT(r.before.self_intersections, 0u);
+  ASSERT_TRUE(r.repaired) << defects(r);
+  EXPECT_TRUE(has_change(r, "intersections_cut"));
+  EXPECT_FALSE(r.rebuilt);
+  EXPECT_NEAR(static_cast<double>(r.after.faces), static_cast<double>(sphere.triangles.size()), 40.0);
+  EXPECT_NEAR(r.after.volume_ml, r.before.volume_ml, 0.01 * r.before.volume_ml);
+  EXPECT_TRUE(r.deviation_within_bound) << r.deviation.max_mm;
+  EXPECT_LT(r.deviation.max_mm, 1e-9);  // kept faces are the input's, untouched
+  // Every input face but the cut ones is still there, corner for corner.
+  std::set<std::array<double, 9>> kept;
+  for (const Triangle& t : r.mesh.triangles) {
+    std::array<double, 9> key;
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) key[3 * k + c] = r.mesh.positions[t[k]][c];
+    kept.insert(key);
+  }
+  std::size_t found = 0;
+  for (const Triangle& t : sphere.triangles) {
+    std::array<double, 9> key;
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) key[3 * k + c] = sphere.positions[t[k]][c];
+    found += kept.count(key);
+  }
+  EXPECT_GT(found, sphere.triangles.size() - 40);
 }
 
 TEST(RepairMesh, FinOnAnEdgeIsRemoved) {
