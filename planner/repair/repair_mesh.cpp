@@ -144,11 +144,18 @@ class Repairer {
       return false;
     mesh_ = std::move(cut_mesh);
     flags_ = std::move(cut_flags);
+    // The patches replace invalid faces (and a ring of valid ones): how far from the input
+    // surface they lie, said here because the deviation bound counts the valid input only.
+    std::vector<std::uint8_t> patch(flags_.size());
+    for (std::size_t f = 0; f < patch.size(); ++f) patch[f] = (flags_[f] & kFromInput) == 0;
+    const Deviation patch_deviation = measure_deviation(
+        mesh_, input_, std::vector<std::uint8_t>(input_.triangles.size(), 1), &patch, 100 * o_.max_deviation_mm);
     change("intersections_cut", cut.faces_cut,
            std::to_string(cut.faces_cut) + " faces around the self-intersections cut out (" +
                std::to_string(cut.rounds) + " rounds) and " + std::to_string(cut.holes_closed) +
-               " holes patched with " + std::to_string(cut.patch_faces) +
-               " faces; every other face is the input's own");
+               " holes patched with " + std::to_string(cut.patch_faces) + " faces (within " +
+               format_number(patch_deviation.max_mm) +
+               " mm of the input surface); every other face is the input's own");
     return true;
   }
 

@@ -2,7 +2,8 @@
 # `flexmold repair` on the three defective development meshes (../shared/meshes/defective, closed
 # but self-intersecting) at 120 mm, and the rebuild of a ~100K-face scan (wingnut Loop-subdivided
 # twice by the check bench's make_dense_mesh; the smoothing removes its self-intersections, so
-# --rebuild forces the level-set path). Each run prints wall time, CPU time and peak memory, then
+# --rebuild forces the level-set path), and the same scan split without smoothing (it keeps its
+# self-intersections, so repair cuts and patches them). Each run prints wall time, CPU time and peak memory, then
 # the before/after counts, volumes, faces and deviation.
 # Target (issue 20): a 100K-face scan at 120 mm in under 20 s and 2 GB on 2 cores.
 #   bench/planner/repair/repair_bench.sh [BUILD_DIR]
@@ -27,3 +28,7 @@ run() {
 for mesh in "$defective"/*.obj; do run "$(basename "$mesh" .obj)" "$mesh"; done
 "$build/bench/planner/check/make_dense_mesh" "$defective/wingnut.obj" "$work/wingnut_dense.ply" 90000
 run wingnut_dense "$work/wingnut_dense.ply" --rebuild
+# A ~100K-face scan that still self-intersects: wingnut with every triangle split into four
+# twice (coplanar, so the folds stay): the cut-and-patch path at the size of the speed target.
+"$build/bench/planner/check/make_dense_mesh" "$defective/wingnut.obj" "$work/wingnut_split.ply" 90000 2
+run wingnut_split "$work/wingnut_split.ply"
