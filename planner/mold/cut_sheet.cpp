@@ -112,8 +112,9 @@ CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout, const 
 CutSheets::Ruling CutSheets::make_ruling(const Eigen::Vector3d& q, const Eigen::Vector3d& normal,
                                          const DistanceField& field) const {
   const double t = options_.wall_mm, v = options_.voxel_mm;
-  Ruling r{q, normal.normalized(), 0, 0, 0, -1};
+  Ruling r{q, normal.normalized(), 0, 0, 0, 0, -1};
   const double step = 0.5 * v, cap = options_.max_ruling_walls * t;
+  r.depth = inward_depth(q, r.d, field);
   for (double h = step; h < cap; h += step) {
     const double phi = field.signed_distance_mm(q + h * r.d);
     if (phi > t + v || (h > 4 * step && phi < -step)) {
@@ -123,6 +124,21 @@ CutSheets::Ruling CutSheets::make_ruling(const Eigen::Vector3d& q, const Eigen::
   }
   r.length = cap;
   return r;
+}
+
+// How far back along -d from the cut line the sheet must start: a voxel past the first point
+// where the sampled distance is a voxel inside the object (two voxels where the surface is
+// resolved), not past the middle of a part thinner than that, at most a wall thickness.
+double CutSheets::inward_depth(const Eigen::Vector3d& q, const Eigen::Vector3d& d, const DistanceField& field) const {
+  const double v = options_.voxel_mm, step = 0.5 * v;
+  double lowest = field.signed_distance_mm(q);
+  for (double s = step; s < options_.wall_mm; s += step) {
+    const double phi = field.signed_distance_mm(q - s * d);
+    if (phi < -v) return std::max(2 * v, s + v);
+    if (phi > lowest + v) return std::max(2 * v, s);  // through the middle of a thin part
+    lowest = std::min(lowest, phi);
+  }
+  return options_.wall_mm;
 }
 
 // A ruling whose wall exit lies under a socket (within its radius plus a quad, so the quads to
@@ -146,11 +162,10 @@ void CutSheets::add_rise(std::vector<Ruling>& rulings) const {
 // Two triangles between neighbouring rulings below the knee, two more above it.
 void CutSheets::add_quad(const Ruling& s0, const Ruling& s1) {
   if ((s1.q - s0.q).norm() == 0) return;
-  const double below = -2 * options_.voxel_mm;  // sheets start under the inner surface
-  const Eigen::Vector3d a = s0.q + below * s0.d, b = s0.q + s0.length * s0.d;
-  const Eigen::Vector3d c = s1.q + below * s1.d, d = s1.q + s1.length * s1.d;
-  triangles_.push_back({{a, c, d}, {below, below, s1.length}});
-  triangles_.push_back({{a, d, b}, {below, s1.length, s0.length}});
+  const Eigen::Vector3d a = s0.q - s0.depth * s0.d, b = s0.q + s0.length * s0.d;  // from inside the object
+  const Eigen::Vector3d c = s1.q - s1.depth * s1.d, d = s1.q + s1.length * s1.d;
+  triangles_.push_back({{a, c, d}, {-s0.depth, -s1.depth, s1.length}});
+  triangles_.push_back({{a, d, b}, {-s0.depth, s1.length, s0.length}});
   if (s0.rise <= 0 && s1.rise <= 0) return;
   const Eigen::Vector3d b2 = b + s0.rise * up_, d2 = d + s1.rise * up_;
   triangles_.push_back({{b, d, d2}, {s0.length, s1.length, s1.length + s1.rise}});
@@ -202,13 +217,13 @@ void CutSheets::add_sectors(const CutLayout& layout) {
       const double theta = std::fmod(a1 - a0 + 4 * std::numbers::pi, 2 * std::numbers::pi);
       if (theta >= kMaxFillAngle || theta < 1e-6) continue;
       Sector s{r.q, r.d, r.d.cross(l0.dir), r.d.cross(l1.dir), 0.5 / std::sin(0.5 * theta),
-               std::min(l0.length, l1.length), r.length};
+               std::min(l0.length, l1.length), r.length, r.depth};
       if (s.n1.dot(l1.dir) < 0) s.n1 = -s.n1;
       if (s.n2.dot(l0.dir) < 0) s.n2 = -s.n2;
       s.n1.normalize(), s.n2.normalize();
       const double radius = std::min(s.radius_cap, (2 * max_half_width_ + 2 * options_.voxel_mm) * s.inv_two_sin);
-      const Eigen::Vector3d top = r.q + r.length * r.d;
-      sector_grid_.insert(inflate({r.q.cwiseMin(top), r.q.cwiseMax(top)}, radius + options_.voxel_mm),
+      const Eigen::Vector3d top = r.q + r.length * r.d, bottom = r.q - r.depth * r.d;
+      sector_grid_.insert(inflate({bottom.cwiseMin(top), bottom.cwiseMax(top)}, radius + options_.voxel_mm),
                           static_cast<std::uint32_t>(sectors_.size()));
       sectors_.push_back(s);
     }
@@ -222,7 +237,7 @@ double CutSheets::sector_value(const Sector& s, const Eigen::Vector3d& p) const 
   const double h = rel.dot(s.d);
   const Eigen::Vector3d w = rel - h * s.d;
   const double radius = std::min(s.radius_cap, (2 * half_width(h) + 2 * options_.voxel_mm) * s.inv_two_sin);
-  return std::min({w.dot(s.n1), w.dot(s.n2), radius - w.norm(), h + 2 * options_.voxel_mm, s.length - h});
+  return std::min({w.dot(s.n1), w.dot(s.n2), radius - w.norm(), h + s.depth, s.length - h});
 }
 
 double CutSheets::half_width(double height_mm) const {

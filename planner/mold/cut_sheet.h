@@ -12,6 +12,13 @@
 // ruling at the vertex). The slot is everything closer to the sheet than the half-width of the V at that
 // height: half the cut gap at the inner surface, widening outward.
 //
+// A sheet starts inside the object, where the voxels resolve it: the TPU is wherever the sampled
+// distance is between 0 and the wall, and at a knife edge (two faces at a small angle) the
+// sampled object begins up to a millimetre below the cut line (half its thickness is under a
+// voxel there), so the TPU wraps round the unresolved tip. Every ruling is therefore continued
+// back into the object until the sampled distance is a voxel inside (or the object thins again,
+// or a wall thickness): the sheet cuts through the whole wall wherever the TPU is.
+//
 // Where two sheets meet at an angle (a sharp turn of one cut, or a junction of several), the
 // solid between them ends in a wedge that is thinner than a voxel near its tip; sampled, the tip
 // falls apart into loose specks. The wedge is therefore cut back to where it is two voxels
@@ -84,6 +91,7 @@ class CutSheets {
   struct Ruling {
     Eigen::Vector3d q, d;
     double length = 0;  // along d, through the wall
+    double depth = 0;   // back along -d, into the object as the voxels resolve it
     double rise = 0;    // then along up, through a socket
     double drop = 0;    // and down from the knee to the socket's foot, outside the wall
     std::int64_t vertex = -1;  // index in the cut polyline, -1 between its points
@@ -95,9 +103,10 @@ class CutSheets {
   };
   struct Sector {
     Eigen::Vector3d q, d, n1, n2;  // apex, ruling, inward normals of the two sides
-    double inv_two_sin = 0, radius_cap = 0, length = 0;
+    double inv_two_sin = 0, radius_cap = 0, length = 0, depth = 0;
   };
   Ruling make_ruling(const Eigen::Vector3d& q, const Eigen::Vector3d& normal, const DistanceField& field) const;
+  double inward_depth(const Eigen::Vector3d& q, const Eigen::Vector3d& d, const DistanceField& field) const;
   void add_rise(std::vector<Ruling>& rulings) const;
   void add_quad(const Ruling& r0, const Ruling& r1);
   void add_sectors(const CutLayout& layout);

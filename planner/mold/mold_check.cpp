@@ -31,15 +31,18 @@ class FaceLocator {
   std::int64_t nearest(const Eigen::Vector3d& p) const {
     const std::vector<std::uint32_t>* near = grid_.near(p);
     if (!near) return -1;
-    double best = std::numeric_limits<double>::max();
+    double best = std::numeric_limits<double>::max(), best_facing = 0;
     std::int64_t face = -1;
     for (std::uint32_t f : *near) {
       const Triangle& t = mesh_.triangles[f];
+      const Eigen::Vector3d &a = mesh_.positions[t[0]], &b = mesh_.positions[t[1]], &c = mesh_.positions[t[2]];
       Eigen::Vector3d w;
-      const double d =
-          (p - closest_on_triangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]], mesh_.positions[t[2]], &w))
-              .squaredNorm();
-      if (d < best) best = d, face = f;
+      const double d = (p - closest_on_triangle(p, a, b, c, &w)).squaredNorm();
+      // Above a convex edge or corner several faces are nearest (at the edge): the one whose
+      // plane faces p most is the side p is on.
+      const double facing = (b - a).cross(c - a).normalized().dot(p - a);
+      const bool tie = std::abs(d - best) <= 1e-9 * (1 + best);
+      if ((d < best && !tie) || (tie && facing > best_facing)) best = std::min(best, d), best_facing = facing, face = f;
     }
     return face;
   }
@@ -120,11 +123,12 @@ void curvature_terms(const IndexedMesh& m, const std::vector<std::int32_t>& piec
 }
 
 
-// Shortest path over the mold's edges from the cavity vertices of `from` to each other piece's
-// in the same component; on each path, the vertex closest to a cut is where the pieces are
-// joined (through the wall, when no cavity edge crosses the cut). Appended as junctions.
+// Shortest path over the mold's edges from the cavity vertices of the component's piece to each
+// other piece's; where the path crosses over (its nearest object face changes piece) is where
+// the pieces are joined through the wall. Appended as junctions.
 void locate_wall_junctions(const IndexedMesh& mold, const std::vector<std::int32_t>& vote, std::uint32_t component,
-                           const std::vector<std::uint32_t>& label, const CutLayout& layout, MoldComponent* m) {
+                           const std::vector<std::uint32_t>& label, const std::vector<std::int32_t>& piece,
+                           const FaceLocator& wall_locator, MoldComponent* m) {
   const std::size_t n = mold.positions.size();
   std::vector<std::uint32_t> offset(n + 1, 0), next;
   for (const Triangle& t : mold.triangles)
@@ -154,14 +158,18 @@ void locate_wall_junctions(const IndexedMesh& mold, const std::vector<std::int32
       if (dj < dist[j]) dist[j] = dj, parent[j] = i, queue.push({dj, j});
     }
   }
+  // On the path back from the other piece, the first vertex whose nearest object face is no
+  // longer on that piece: where the path crosses over the cut.
   for (const auto& [other, end] : reached) {
-    Eigen::Vector3d best_point = mold.positions[end];
-    double best = std::numeric_limits<double>::max();
-    for (std::uint32_t i = end; i != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
-      const double d = nearest_cut_place(layout, mold.positions[i]).distance_mm;
-      if (d < best) best = d, best_point = mold.positions[i];
+    Eigen::Vector3d crossing = mold.positions[end];
+    for (std::uint32_t i = end; parent[i] != std::numeric_limits<std::uint32_t>::max(); i = parent[i]) {
+      const std::int64_t f = wall_locator.nearest(mold.positions[parent[i]]);
+      if (f >= 0 && piece[f] != other) {
+        crossing = 0.5 * (mold.positions[i] + mold.positions[parent[i]]);
+        break;
+      }
     }
-    m->junctions_mm.push_back(best_point);
+    m->junctions_mm.push_back(crossing);
     m->junction_edges.push_back(0);
   }
 }
@@ -259,7 +267,10 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
         if (m.other_piece < 0 || votes[c][k] > votes[c][m.other_piece]) m.other_piece = k;
       }
     if (m.other_piece >= 0) m.other_piece_point_mm = sample[c][m.other_piece];
-    if (m.other_piece >= 0 && m.junctions_mm.empty()) locate_wall_junctions(mold, vote, c, label, layout, &m);
+    if (m.other_piece >= 0 && m.junctions_mm.empty()) {
+      const FaceLocator wall_locator(mesh_mm, field.voxel_mm() * 2 + 3.0);
+      locate_wall_junctions(mold, vote, static_cast<std::uint32_t>(c), label, piece, wall_locator, &m);
+    }
   }
   std::sort(out.begin(), out.end(), [](const MoldComponent& a, const MoldComponent& b) { return a.volume_ml > b.volume_ml; });
   return out;

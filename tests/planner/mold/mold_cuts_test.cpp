@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "errors.h"
 #include "helpers/test_meshes.h"
@@ -117,6 +118,57 @@ TEST(MoldCuts, JunctionOfThreeCutsIsOpenAtItsCentre) {
 
 // A cut gap narrower than a voxel cannot be carved: MoldGen must refuse to write that mold and
 // say which cut is closed and where.
+// A fin whose faces meet at 11 degrees (the knight's knife edge, issue 23), cut along its ridge,
+// down its ends and along the middle of its base (the ridge rises to its middle, where the pour
+// hole's socket stands on the cut): for the top 1.7 mm it is thinner than two
+// voxels, so the sampled object starts a millimetre under the ridge and the TPU wraps round the
+// tip. The sheet must reach down to where the object is resolved, or the halves stay one piece.
+TEST(MoldCuts, KnifeEdgeFinCutAlongItsRidgeComesApartInTwoHalves) {
+  const double length = 20, height = 14, half_width = height * std::tan(5.5 * std::numbers::pi / 180);
+  const int sections = 5;
+  IndexedMesh mesh;
+  for (int i = 0; i < sections; ++i) {
+    const double x = length * i / (sections - 1);
+    const double ridge = height + 0.5 * (2 - std::abs(i - 2));  // highest in the middle: the pour hole's socket
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(x, 0, ridge), Eigen::Vector3d(x, -half_width, 0),
+                                     Eigen::Vector3d(x, half_width, 0), Eigen::Vector3d(x, 0, 0)})
+      mesh.positions.push_back(p);
+  }
+  const auto at = [](int i, int k) { return static_cast<std::uint32_t>(4 * i + k); };  // k: apex, left, right, middle
+  const Eigen::Vector3d inside(0.5 * length, 0, 0.3 * height);
+  const auto add = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {  // outward whatever the order
+    const Eigen::Vector3d &pa = mesh.positions[a], &pb = mesh.positions[b], &pc = mesh.positions[c];
+    const bool out = (pb - pa).cross(pc - pa).dot((pa + pb + pc) / 3 - inside) > 0;
+    mesh.triangles.push_back(out ? Triangle{a, b, c} : Triangle{a, c, b});
+  };
+  for (int i = 0; i + 1 < sections; ++i)
+    for (const auto& [k0, k1] : {std::pair{0, 1}, std::pair{0, 2}, std::pair{1, 3}, std::pair{3, 2}}) {
+      add(at(i, k0), at(i + 1, k0), at(i + 1, k1));
+      add(at(i, k0), at(i + 1, k1), at(i, k1));
+    }
+  for (int i : {0, sections - 1}) add(at(i, 0), at(i, 1), at(i, 3)), add(at(i, 0), at(i, 3), at(i, 2));
+  std::vector<std::uint32_t> loop;
+  for (int i = 0; i < sections; ++i) loop.push_back(at(i, 0));
+  for (int i = sections - 1; i >= 0; --i) loop.push_back(at(i, 3));
+  loop.push_back(at(0, 0));
+  const CutLayout layout = testing::make_layout_with_pieces(mesh, {loop});
+  ASSERT_EQ(layout.pieces, 2u);
+  MoldOptions options;
+  options.vents.directions = 100;
+  options.vents.forced_up = Eigen::Vector3d(0, 0, 1);
+  options.pegs = false;
+  options.check = false;  // the test looks at the pieces itself
+  const MoldResult r = run_moldgen(mesh, layout, options);
+  ASSERT_LT(2 * half_width * 1.7 / height, 2 * r.voxel_mm) << "the fin's top must be thinner than two voxels";
+  std::string failures;
+  for (const std::string& f : r.check_failures) failures += "\n  " + f;
+  ASSERT_EQ(r.pieces.size(), 2u) << "the halves are one mold component:" << failures;
+  EXPECT_NE(r.pieces[0].piece, r.pieces[1].piece);
+  EXPECT_NEAR(r.pieces[0].volume_ml, r.pieces[1].volume_ml, 0.02 * r.pieces[0].volume_ml);
+  for (const MoldPiece& p : r.pieces) EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
+  EXPECT_TRUE(r.check_failures.empty()) << failures;
+}
+
 TEST(MoldCuts, ACutNarrowerThanAVoxelIsCaughtByMoldGensOwnCheck) {
   const int rings = 16, segments = 32;
   IndexedMesh mesh = testing::make_uv_sphere(10, rings, segments);
