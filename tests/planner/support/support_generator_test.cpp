@@ -28,6 +28,7 @@ struct Case {
   MoldResult mold;
   SupportOptions options;
   SupportResult support;
+  SupportResult shell;  // the shell of issue 18 (--shell), same options otherwise
   Case() {
     const IndexedMesh urchin = testing::make_sea_urchin(18, 5);
     MoldOptions mo;
@@ -39,6 +40,9 @@ struct Case {
     options.openings = mold.openings;
     options.label = "URCHIN";
     support = run_supportgen(mold.mold_mm, options);
+    SupportOptions shell_options = options;
+    shell_options.shell = true;
+    shell = run_supportgen(mold.mold_mm, shell_options);
   }
 };
 
@@ -98,6 +102,23 @@ class ColumnIndex {
     int n = 0;
     for (std::uint32_t f : it->second) n += testing::inside_by_ray(mesh_, {f}, p, dir);
     return n;
+  }
+  // Heights where the vertical line through (x, y) crosses a face, unsorted.
+  std::vector<double> hits_z(double x, double y) const {
+    std::vector<double> out;
+    const auto it = buckets_.find({key(x), key(y)});
+    if (it == buckets_.end()) return out;
+    for (std::uint32_t f : it->second) {
+      const Triangle& t = mesh_.triangles[f];
+      const Eigen::Vector3d &a = mesh_.positions[t[0]], &b = mesh_.positions[t[1]], &c = mesh_.positions[t[2]];
+      const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+      if (std::abs(det) < 1e-12) continue;
+      const double l1 = ((x - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (y - a.y())) / det;
+      const double l2 = ((b.x() - a.x()) * (y - a.y()) - (x - a.x()) * (b.y() - a.y())) / det;
+      if (l1 < 0 || l2 < 0 || l1 + l2 > 1) continue;
+      out.push_back(a.z() + l1 * (b.z() - a.z()) + l2 * (c.z() - a.z()));
+    }
+    return out;
   }
   // Distance from p to the nearest face whose xy box is within `reach` of p (reach ≤ cell):
   // exact for every face closer than `reach`, `reach` when there is none.
@@ -183,6 +204,119 @@ TEST(SupportGenerator, MoldSitsInTheCradleWithoutTouchingItAndLiftsStraightOut) 
   EXPECT_GT(c.support.cradle_top_z_mm, c.support.base_z_mm + c.options.base_thickness_mm + 3.0);
 }
 
+// Where a cradle holds the mold: on a 0.5 mm grid of vertical lines through the mold's footprint,
+// the highest point of the cradle under the mold's lowest point, when it lies within
+// clearance + 0.2 mm of the mold (distance to the mold's faces).
+std::vector<char> contact_columns(const Case& c, const ColumnIndex& cradle, const ColumnIndex& mold) {
+  const BoundingBox box = bounding_box(c.mold.mold_mm);
+  std::vector<char> contact;
+  for (double y = box.min.y() + 0.13; y < box.max.y(); y += 0.5)
+    for (double x = box.min.x() + 0.13; x < box.max.x(); x += 0.5) {
+      const std::vector<double> m = mold.hits_z(x, y);
+      if (m.empty()) {
+        contact.push_back(0);
+        continue;
+      }
+      const double lowest = *std::min_element(m.begin(), m.end());
+      double highest_below = -1e300;
+      for (double z : cradle.hits_z(x, y))
+        if (z < lowest) highest_below = std::max(highest_below, z);
+      contact.push_back(highest_below > -1e300 &&
+                        mold.distance_within({x, y, highest_below}, 1.0) <= c.options.clearance_mm + 0.2);
+    }
+  return contact;
+}
+
+TEST(SupportGenerator, ShellHoldsTheMoldOverTheSolidCradlesContactAreaWithAFractionOfItsPlastic) {
+  const Case& c = the_case();
+  const ColumnIndex mold(c.mold.mold_mm, 2.0), shell(c.shell.support_mm, 2.0), solid(c.support.support_mm, 2.0);
+  const std::vector<char> before = contact_columns(c, solid, mold), after = contact_columns(c, shell, mold);
+  std::size_t held_before = 0, held_both = 0;
+  for (std::size_t i = 0; i < before.size(); ++i) held_before += before[i], held_both += before[i] && after[i];
+  ::testing::Test::RecordProperty("contact_kept_permille", static_cast<int>(1000 * held_both / std::max<std::size_t>(1, held_before)));
+  EXPECT_GT(held_before, 200u) << "the solid cradle holds the urchin over at least 50 mm2";
+  EXPECT_GE(held_both, 0.9 * held_before) << "contact columns kept by the shell, of " << held_before;
+  // The mold touches the shell nowhere else: every shell vertex keeps the clearance.
+  double gap = 1.0;
+  for (const Eigen::Vector3d& p : c.shell.support_mm.positions) gap = std::min(gap, mold.distance_within(p, 1.0));
+  EXPECT_GE(gap, kMeasuredClearanceFloor * c.options.clearance_mm);
+  ::testing::Test::RecordProperty("shell_ml_x1000", static_cast<int>(1000 * c.shell.volume_ml));
+  ::testing::Test::RecordProperty("solid_ml_x1000", static_cast<int>(1000 * c.support.volume_ml));
+  EXPECT_GT(c.support.volume_ml, 0);
+  EXPECT_LT(c.shell.volume_ml, 0.6 * c.support.volume_ml) << "a shell, not a block";
+  EXPECT_GT(c.shell.fill_voxels, 0u) << "the urchin's flat underside needs fill to print";
+}
+
+// Centre of mass of a closed mesh (divergence theorem over tetrahedra from the origin).
+Eigen::Vector3d centre_of_mass(const IndexedMesh& m) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double six_v = 0;
+  for (const Triangle& t : m.triangles) {
+    const Eigen::Vector3d &a = m.positions[t[0]], &b = m.positions[t[1]], &c = m.positions[t[2]];
+    const double w = a.dot(b.cross(c));
+    six_v += w;
+    sum += w * (a + b + c) / 4;
+  }
+  return sum / six_v;
+}
+
+// Signed distance from q to the boundary of the convex hull of pts (positive inside), 2D.
+double inside_hull_margin(std::vector<Eigen::Vector2d> pts, const Eigen::Vector2d& q) {
+  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); hull[k++] = pts[i++])
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0; hull[k++] = pts[i])
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+  hull.resize(k - 1);
+  double margin = 1e300;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d &a = hull[i], &b = hull[(i + 1) % hull.size()];
+    margin = std::min(margin, cross(a, b, q) / (b - a).norm());
+  }
+  return margin;
+}
+
+TEST(SupportGenerator, ShellIsOnePartThatStandsOnItsWholeOutlineWithRibsUnderLongSpans) {
+  const Case& c = the_case();
+  const SupportResult& s = c.shell;
+  const MeshCheckResult check = run_mesh_check(s.support_mm, {.find_self_intersections = false});
+  EXPECT_TRUE(check.watertight);
+  EXPECT_TRUE(check.manifold);
+  EXPECT_TRUE(check.outward);
+  EXPECT_EQ(check.components, 1u) << "the hollow opens to the bed; tab, rim, ribs and skin are one part";
+  std::vector<Eigen::Vector2d> bed;
+  for (const Triangle& t : s.support_mm.triangles) {
+    bool on_bed = true;
+    for (std::uint32_t v : t) on_bed = on_bed && std::abs(s.support_mm.positions[v].z() - s.base_z_mm) < 1e-3;
+    if (on_bed)
+      for (std::uint32_t v : t) bed.push_back(s.support_mm.positions[v].head<2>());
+  }
+  ASSERT_GT(bed.size(), 100u);
+  // Mold and cradle together do not tip: their centre of mass stands well inside the bed contact.
+  const BoundingBox box = bounding_box(c.mold.mold_mm);
+  const Eigen::Vector3d com = centre_of_mass(c.mold.mold_mm);
+  const double margin = inside_hull_margin(bed, com.head<2>());
+  EXPECT_GT(margin, 0.3 * 0.5 * std::min(box.size().x(), box.size().y())) << "mm from the tipping edge";
+  // A rib runs through the footprint's centre along y: solid from the bed up wherever the
+  // cradle's skin is more than 3 mm above the bed there.
+  const ColumnIndex support(s.support_mm, 2.0);
+  const double x = 0.5 * (box.min.x() + box.max.x()) + 0.3;
+  std::size_t checked = 0;
+  for (double y = box.min.y(); y < box.max.y(); y += 0.5) {
+    const std::vector<double> z = support.hits_z(x, y);
+    if (z.empty() || *std::max_element(z.begin(), z.end()) < s.base_z_mm + 3.0) continue;
+    const Eigen::Vector3d p(x, y, s.base_z_mm + 1.0);
+    EXPECT_EQ(support.crossings_up(p) % 2, 1) << "no rib at y " << y;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20u);
+}
+
 TEST(SupportGenerator, KeepsClearOfThePourHoleAndVents) {
   const Case& c = the_case();
   ASSERT_GE(c.mold.openings.size(), 2u);
@@ -231,6 +365,9 @@ TEST(SupportGenerator, RejectsBadOptions) {
   o.clearance_mm = -1;
   EXPECT_THROW(run_supportgen(testing::make_cube(10), o), UsageError);
   EXPECT_THROW(run_supportgen(IndexedMesh{}, {}), InvalidMesh);
+  SupportOptions no_wall;
+  no_wall.wall_mm = 0;
+  EXPECT_THROW(run_supportgen(testing::make_cube(10), no_wall), UsageError);
 }
 
 TEST(SupportSlicer, ReadsPrusaSlicerDurations) {
