@@ -5,7 +5,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/viewer.js FLEXCAST_VIEWER_JS)
 configure_file(viewer_js.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_js.cpp @ONLY)
 add_library(flexcast_report STATIC
     svg_plot.cpp cut_table.cpp cut_views.cpp extraction_frames.cpp viewer_mesh.cpp viewer_scene.cpp
-    casting_sheet.cpp pdf_export.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_js.cpp)
+    casting_sheet.cpp pdf_export.cpp print_facts.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_js.cpp)
 target_link_libraries(flexcast_report
     PUBLIC flexcast_planner flexcast_render Eigen3::Eigen nlohmann_json::nlohmann_json
     PRIVATE flexcast_simulation flexcast_unfold TBB::tbb)

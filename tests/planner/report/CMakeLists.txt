@@ -5,6 +5,7 @@ flexcast_gtest(report_tests
   SOURCES
     ../helpers/test_meshes.cpp
     report_parts_test.cpp
+    print_facts_test.cpp
   LIBS flexcast_report flexcast_render nlohmann_json::nlohmann_json)
 
 find_program(FLEXCAST_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
