@@ -63,7 +63,7 @@ LocalRebuildResult cut_and_patch_conflicts(IndexedMesh& mesh, std::vector<std::u
       return result;
     }
     ++result.rounds;
-    std::vector<std::uint8_t> keep = conflict_region(work, conflict, result.rounds);
+    std::vector<std::uint8_t> keep = conflict_region(work, conflict, result.rounds - 1);
     for (std::size_t f = 0; f < keep.size(); ++f) {
       result.faces_cut += keep[f] && work_flags[f];
       keep[f] = !keep[f];

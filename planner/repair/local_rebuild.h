@@ -1,13 +1,13 @@
 #pragma once
 // Repairs self-intersections where they are, keeping the valid input's own triangles everywhere
-// else: the faces in conflict (an intersection or no area) and a ring of neighbours around them
-// are cut out, the fans this leaves pinched are split, islands cut loose are dropped, and the
-// holes are closed with least-area patches; repeated with a wider ring while patches still meet
+// else: the faces in conflict (an intersection or no area) are cut out, the fans this leaves
+// pinched are split, islands cut loose are dropped, and the holes are closed with least-area
+// patches; repeated with a ring of neighbours more each round while patches still meet
 // something. Nothing the cut does not touch moves, so the deviation on the valid input is zero
 // there and the face count stays near the input's. It cannot unite shells that overlap (cutting
 // leaves two pieces): the caller then falls back to the level-set rebuild.
 //
-//   conflicts ─► cut them and k rings ─► split pinched fans ─► drop islands ─► close holes ─┐
+//   conflicts ─► cut them and k - 1 rings ─► split pinched fans ─► drop islands ─► close holes ─┐
 //       ▲                                                                                    │
 //       └──────────────────── while a face is in conflict (k = 1, 2, 3, ...) ◄───────────────┘
 
@@ -21,7 +21,7 @@ namespace flexcast::repair {
 
 /// Options of cut_and_patch_conflicts.
 struct LocalRebuildOptions {
-  int max_rounds = 4;                  ///< rounds, the ring growing by one face each round
+  int max_rounds = 4;                  ///< rounds; round k also cuts k - 1 rings of neighbours
   double max_hole_area_fraction = 0.1; ///< a patch larger than this fraction of the area fails
   double island_face_fraction = 0.01;  ///< pieces cut loose with fewer faces (vs the largest) go
 };
