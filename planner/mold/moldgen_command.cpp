@@ -19,7 +19,13 @@ namespace {
 constexpr const char* kUsage =
     "usage: flexmold moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] "
     "[--gap-mm 0.3] [--cut-angle-deg 30] [--shaking-angle-deg 10] [--directions 1000] [--up X,Y,Z] "
-    "[--peg-spacing-mm 12] [--no-pegs] [--no-3mf] [--accept-infeasible]";
+    "[--peg-spacing-mm 12] [--mesh-error-mm 0] [--no-pegs] [--no-3mf] [--accept-infeasible]";
+
+// Issue 18: the lean mold mesh's error bound by default, mm; 0 writes every voxel's triangles. It
+// stays off until the lean mesh meets the 0.05 mm two-sided target (lean_mesh_test.cpp measures it).
+constexpr double kDefaultMeshErrorMm = 0;
+// The mold's material, named in its 3MF (seed: TPU 92A by SLS).
+constexpr const char* kMoldMaterial = "TPU 92A";
 
 Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
   std::stringstream in(text);
@@ -46,13 +52,23 @@ std::vector<std::string> check_removable(const CutLayout& layout, const std::str
   return why;
 }
 
-// Records in flexmold.json that the mold was built from a layout accepted as infeasible, and why.
-void record_accepted_infeasible(const std::filesystem::path& summary, const std::vector<std::string>& why) {
+// Adds to flexmold.json what the command knows beyond the mold summary: the cut gap asked for
+// and carved, the mesh's error bound and face counts, and, for a layout accepted as infeasible,
+// why it is not removable.
+void amend_summary(const std::filesystem::path& summary, const MoldOptions& options, const MoldResult& r,
+                   const std::vector<std::string>& why) {
   std::ifstream in(summary);
   nlohmann::json doc = nlohmann::json::parse(in);
   in.close();
-  doc["accepted_infeasible"] = true;
-  doc["infeasible_reasons"] = why;
+  doc["cut_gap_mm"] = options.cut_gap_mm;
+  doc["carved_cut_gap_mm"] = r.cut_gap_mm;
+  doc["mesh_error_mm"] = options.mesh_error_mm;
+  doc["faces"] = r.mold_mm.triangles.size();
+  doc["full_resolution_faces"] = r.full_faces;
+  if (!why.empty()) {
+    doc["accepted_infeasible"] = true;
+    doc["infeasible_reasons"] = why;
+  }
   std::filesystem::path temporary = summary;
   temporary += ".partial";
   {
@@ -68,7 +84,7 @@ void record_accepted_infeasible(const std::filesystem::path& summary, const std:
 int run_moldgen_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--thickness-mm").option("--voxel-mm").option("--gap-mm").option("--cut-angle-deg");
-  args.option("--shaking-angle-deg").option("--directions").option("--up").option("--peg-spacing-mm");
+  args.option("--shaking-angle-deg").option("--directions").option("--up").option("--peg-spacing-mm").option("--mesh-error-mm");
   args.flag("--no-pegs").flag("--no-3mf").flag("--accept-infeasible");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 2 || args.get("-o", "").empty()) throw UsageError(kUsage);
@@ -84,6 +100,7 @@ int run_moldgen_command(int argc, char** argv, int first) {
   options.vents.directions = static_cast<int>(args.number("--directions", options.vents.directions));
   options.peg_spacing_mm = args.number("--peg-spacing-mm", options.peg_spacing_mm);
   options.pegs = !args.has("--no-pegs");
+  options.mesh_error_mm = args.number("--mesh-error-mm", kDefaultMeshErrorMm);
   if (!args.get("--up", "").empty()) options.vents.forced_up = parse_vector(args.get("--up", ""), "--up");
   if (!(options.shell_thickness_mm > 0))
     throw UsageError("--thickness-mm must be a positive number of millimetres (seed: 2-3), got " +
@@ -104,6 +121,9 @@ int run_moldgen_command(int argc, char** argv, int first) {
                 o.cavity_point_mm.z(), o.hole_diameter_mm, o.socket_diameter_mm, o.covered_vertices);
   std::printf("%zu cuts, %zu pegs; mold %zu vertices, %zu faces; %.1f s\n", layout.cuts.size(), r.pegs,
               r.mold_mm.positions.size(), r.mold_mm.triangles.size(), r.seconds);
+  if (options.mesh_error_mm > 0)
+    std::printf("lean mesh: %zu of %zu faces, error bound %.3f mm (%.1f s)\n",
+                r.mold_mm.triangles.size(), r.full_faces, options.mesh_error_mm, r.lean_seconds);
   std::printf("%zu mold %s of TPU:", r.pieces.size(), r.pieces.size() == 1 ? "piece" : "pieces");
   for (const MoldPiece& p : r.pieces) std::printf(" %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
   double cut_mm = 0, open_mm = 0;
@@ -114,9 +134,10 @@ int run_moldgen_command(int argc, char** argv, int first) {
   write_mesh(r.mold_mm, out);
   std::filesystem::path threemf = out;
   threemf.replace_extension(".3mf");
-  if (!args.has("--no-3mf") && threemf != out) write_mesh(r.mold_mm, threemf);
+  if (!args.has("--no-3mf") && threemf != out)
+    write_mesh(r.mold_mm, threemf, MeshEncoding::kBinary, {"FlexMold " + out.stem().string(), kMoldMaterial});
   write_mold_summary(summarize_mold(r, options, out.filename().string()), mold_summary_path(out));
-  if (!accepted.empty()) record_accepted_infeasible(mold_summary_path(out), accepted);
+  amend_summary(mold_summary_path(out), options, r, accepted);
   std::printf("cast volume: %.2f ml (cavity %.2f ml, mesh %.2f ml, pour channel %.2f ml, vents %.2f ml)\n",
               r.cast_volume_ml, r.cavity_volume_ml, r.mesh_volume_ml, r.pour_channel_volume_ml, r.vent_volume_ml);
   std::printf("wrote %s%s and %s\n", out.string().c_str(),

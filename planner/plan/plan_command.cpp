@@ -32,7 +32,8 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: flexmold plan MESH -o DIR [--units auto|m|cm|mm] [--size-mm L] [--patches N]\n"
-    "       [--max-stretch S] [--thickness-mm T] [--voxel-mm V] [--resin NAME] [--threads N] [--force] [--repair]";
+    "       [--max-stretch S] [--thickness-mm T] [--voxel-mm V] [--gap-mm G] [--mesh-error-mm E] [--resin NAME]\n"
+    "       [--threads N] [--force] [--repair]";
 
 using StageRunner = int (*)(int, char**, int);
 
@@ -134,7 +135,7 @@ std::vector<PlanStage> plan_stages(const Arguments& args, const std::filesystem:
                 {in_dir("cut_layout.json"), mesh.string(), "-o", in_dir("flexmold.stl")},
                 {in_dir("cut_layout.json"), mesh},
                 {in_dir("flexmold.stl"), in_dir("flexmold.json")}};
-    for (const char* o : {"--thickness-mm", "--voxel-mm"})
+    for (const char* o : {"--thickness-mm", "--voxel-mm", "--gap-mm", "--mesh-error-mm"})
       if (args.get(o, "") != "") s.arguments.insert(s.arguments.end(), {o, args.get(o, "")});
     stages.push_back(s);
   }
@@ -189,7 +190,7 @@ int run_plan_stages(const std::vector<PlanStage>& stages, const std::filesystem:
 int run_plan_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o").option("--units").option("--size-mm").option("--patches").option("--max-stretch")
-      .option("--thickness-mm").option("--voxel-mm").option("--resin").option("--threads").flag("--force").flag("--repair");
+      .option("--thickness-mm").option("--voxel-mm").option("--gap-mm").option("--mesh-error-mm").option("--resin").option("--threads").flag("--force").flag("--repair");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 1 || args.get("-o", "").empty())
     throw UsageError(std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +

@@ -86,6 +86,10 @@ void validate_plan_options(const cli::Arguments& args) {
   require_above(args, "--max-stretch", 1, false, "");
   require_above(args, "--thickness-mm", 0, false, " mm");
   require_above(args, "--voxel-mm", 0, true, " mm (0: choose)");
+  require_above(args, "--gap-mm", 0, false, " mm");
+  require_above(args, "--mesh-error-mm", 0, true, " mm (0: full resolution)");
+  if (args.number("--mesh-error-mm", 0) > 0.5)
+    throw UsageError("--mesh-error-mm must be at most 0.5 mm (MoldGen's limit), got " + args.get("--mesh-error-mm", ""));
   require_whole(args, "--threads", 0);
   if (const std::string resin = args.get("--resin", ""); !resin.empty())
     read_resin_library(bundled_resin_library_path()).find(resin);
