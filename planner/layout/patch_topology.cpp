@@ -85,6 +85,44 @@ std::int32_t split_patch_in_two_in_place(const FaceGraph& graph, std::vector<std
   return next;
 }
 
+namespace {
+
+// A level set can cut a patch into more than two pieces: every component of a side but its
+// largest goes to the other side, so the split leaves no fragments (`side`: 1 or 2 per face).
+void keep_largest_component_per_side(const FaceGraph& graph, const std::vector<std::uint32_t>& faces,
+                                     std::vector<char>& side) {
+  std::vector<std::int32_t> component(side.size(), -1);
+  std::vector<std::vector<std::uint32_t>> members;
+  for (std::uint32_t seed : faces) {
+    if (component[seed] >= 0) continue;
+    const auto id = static_cast<std::int32_t>(members.size());
+    members.emplace_back();
+    std::vector<std::uint32_t> stack{seed};
+    component[seed] = id;
+    while (!stack.empty()) {
+      const std::uint32_t f = stack.back();
+      stack.pop_back();
+      members[id].push_back(f);
+      for (std::int32_t g : graph.neighbour[f])
+        if (g >= 0 && side[g] == side[f] && component[g] < 0) {
+          component[g] = id;
+          stack.push_back(static_cast<std::uint32_t>(g));
+        }
+    }
+  }
+  for (char s : {char{1}, char{2}}) {
+    std::size_t largest = members.size();
+    for (std::size_t c = 0; c < members.size(); ++c)
+      if (side[members[c].front()] == s && (largest == members.size() || members[c].size() > members[largest].size()))
+        largest = c;
+    for (std::size_t c = 0; c < members.size(); ++c)
+      if (c != largest && side[members[c].front()] == s)
+        for (std::uint32_t f : members[c]) side[f] = static_cast<char>(3 - s);
+  }
+}
+
+}  // namespace
+
 std::int32_t split_patch_through_face_in_place(const FaceGraph& graph, std::vector<std::int32_t>& labels,
                                                std::int32_t label, std::uint32_t through) {
   const std::vector<std::uint32_t> faces = faces_labelled(labels, label);
@@ -120,9 +158,12 @@ std::int32_t split_patch_through_face_in_place(const FaceGraph& graph, std::vect
     if (area <= 0.75 * total_area) upper = key;
   }
   const double level = std::clamp(from_a.distance_mm[through] - from_b.distance_mm[through], lower, std::max(lower, upper));
+  std::vector<char> side(labels.size(), 0);  // 1: stays, 2: moves
+  for (const auto& [key, f] : keyed) side[f] = key > level ? 2 : 1;
+  keep_largest_component_per_side(graph, faces, side);
   std::vector<std::uint32_t> moved;
-  for (const auto& [key, f] : keyed)
-    if (key > level) moved.push_back(f);
+  for (std::uint32_t f : faces)
+    if (side[f] == 2) moved.push_back(f);
   if (moved.empty() || moved.size() == faces.size()) return split_patch_in_two_in_place(graph, labels, label);
   const auto next = static_cast<std::int32_t>(label_count(labels));
   for (std::uint32_t f : moved) labels[f] = next;
