@@ -10,6 +10,7 @@
 #include <set>
 
 #include "helpers/test_meshes.h"
+#include "repair/local_rebuild.h"
 
 namespace flexcast {
 namespace {
@@ -194,6 +195,21 @@ TEST(RepairMesh, FoldIsCutOutAndPatchedKeepingEveryOtherFace) {
     found += kept.count(key);
   }
   EXPECT_GT(found, sphere.triangles.size() - 40);
+}
+
+TEST(RepairMesh, CuttingOverlappingShellsFailsAndLeavesTheMeshAsItWas) {
+  // Two cubes through each other: cutting their crossing faces leaves two pieces (or holes that
+  // patches cannot close without meeting), never their union; the mesh must come back untouched
+  // so the level-set rebuild starts from the input.
+  const IndexedMesh cubes = scaled(testing::make_overlapping_cubes(), 30);
+  IndexedMesh mesh = cubes;
+  std::vector<std::uint8_t> flags(mesh.triangles.size(), 3);
+  const repair::LocalRebuildResult cut = repair::cut_and_patch_conflicts(mesh, flags);
+  EXPECT_FALSE(cut.ok);
+  EXPECT_FALSE(cut.failure.empty());
+  EXPECT_EQ(mesh.triangles, cubes.triangles);
+  EXPECT_EQ(mesh.positions, cubes.positions);
+  EXPECT_EQ(flags, std::vector<std::uint8_t>(cubes.triangles.size(), 3));
 }
 
 TEST(RepairMesh, FinOnAnEdgeIsRemoved) {
