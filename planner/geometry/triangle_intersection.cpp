@@ -111,6 +111,9 @@ bool edge_neighbours_overlap(const Eigen::Vector3d& s0, const Eigen::Vector3d& s
 
 bool vertex_neighbours_meet(const Eigen::Vector3d& v, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
                             const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+  // a1 and a2 strictly on one side of b's plane: a meets that plane at v only, so it meets b
+  // nowhere else (the common case, decided with two orientations instead of four).
+  if (orient3d(v, b1, b2, a1) * orient3d(v, b1, b2, a2) > 0) return false;
   return segment_meets_triangle(a1, a2, {v, b1, b2}) || segment_meets_triangle(b1, b2, {v, a1, a2});
 }
 
