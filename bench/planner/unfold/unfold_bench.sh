@@ -7,7 +7,8 @@
 # FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles
 # (patchgen's time is printed apart). UNFOLD_ARGS adds options to every unfold run, e.g.
 # "--sim-edge-mm 0" to simulate every mesh at its own resolution. A third line per mesh gives the
-# gate and the verification on a 2 mm remesh (issue 17): feasible, verified and optimised stretch,
+# gate and the verification on a 2 mm remesh (issue 17); the second gives the evaluations freed
+# by a peel from an extremity and the start of every piece (0: the seed's pull; issue 25): feasible, verified and optimised stretch,
 # cuts restored, cut tortuosity; a layout that is not removable (exit 3) is still measured.
 #   bench/planner/unfold/unfold_bench.sh [BUILD_DIR] [MESH ...]
 set -uo pipefail
@@ -49,7 +50,7 @@ print("%-22s %8s %7d %6d %9.3f %8.3f %6d %6d %7d %8.1f %8.0f %8.1f" % (
     float(sys.argv[6]) + float(sys.argv[7])))
 PY
   printf "%-22s patchgen %.1f s; simulated %s\n" "" "$patchgen_s" \
-    "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces, %s junction pairs merged; %s evaluations on every copy; gentle pull %s tries, %s rescues, pieces %s" % (u.get("simulated_faces", "all"), u.get("simulated_junction_merges"), u.get("evaluations_all_copies"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull")))' "$work/u.json")"
+    "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("%s faces, %s junction pairs merged; %s evaluations on every copy; gentle pull %s tries, %s rescues, pieces %s; peels freed %s evaluations, starts %s" % (u.get("simulated_faces", "all"), u.get("simulated_junction_merges"), u.get("evaluations_all_copies"), u.get("gentle_evaluations"), u.get("gentle_rescues"), u.get("piece_pull"), u.get("peel_rescues"), u.get("piece_start")))' "$work/u.json")"
   printf "%-22s %s\n" "" \
     "$(python3 -c 'import json,sys; u = json.load(open(sys.argv[1])); print("feasible %s; verified %s at %s mm: stretch %s (optimised %s), %s cuts restored; tortuosity %.3f" % (u.get("feasible"), u.get("verified"), u.get("verified_edge_mm"), u.get("verified_max_stretch"), u.get("max_stretch"), u.get("restored_cuts"), u.get("tortuosity", 0)))' "$work/u.json")"
 done
