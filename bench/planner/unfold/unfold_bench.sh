@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Unfolder results (issue 6) for meshes scaled to 120 mm: initial patches, final pieces, cut length
 # as a fraction of the initial patch-boundary length, max stretch, evaluations (stale, aborted),
-# wall time and peak memory, the kept copy's merged junction pairs, the evaluations on every copy
+# wall time, peak memory and CPU time, the kept copy's merged junction pairs, the evaluations on every copy
 # tried, and the gentle second pull's tries and rescues. Default: every mesh
 # in ../shared/meshes (skipped if absent).
 # FIGURINE=1 adds the seed's figurine size: the elephant Loop-subdivided to 193K triangles
 # (patchgen's time is printed apart). UNFOLD_ARGS adds options to every unfold run, e.g.
 # "--sim-edge-mm 0" to simulate every mesh at its own resolution. A third line per mesh gives the
-# gate and the verification on a 2 mm remesh (issue 17); the second gives the evaluations freed
-# by a peel from an extremity and the start of every piece (0: the seed's pull; issue 25): feasible, verified and optimised stretch,
-# cuts restored, cut tortuosity; a layout that is not removable (exit 3) is still measured.
+# gate and the verification on a 2 mm remesh (issue 17): feasible, verified and optimised stretch,
+# cuts restored, cut tortuosity; a layout that is not removable (exit 3) is still measured. The
+# second line ends with the evaluations freed by a peel from an extremity and the start of every
+# piece (0: the seed's pull; issue 25).
 #   bench/planner/unfold/unfold_bench.sh [BUILD_DIR] [MESH ...]
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../../.." && pwd)"
