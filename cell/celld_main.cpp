@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   }
   const CelldOptionsParse parsed = parse_celld_options(argc, argv);
   if (parsed.options.help) {
-    std::cout << celld_usage();
+    std::cout << celld_help();
     return 0;
   }
   if (!parsed.error.empty()) {

@@ -45,15 +45,23 @@ int with_client(const Connection& c, const std::function<int(const CellctlIo&)>&
   return verb(CellctlIo{client, std::cout, std::cerr});
 }
 
-}  // namespace
+// What the verbs' callbacks fill in: the flags of every verb, and the exit code of the one run.
+struct Verbs {
+  Connection connection;
+  int code = kExitOk;
+  std::string job_dir;
+  int replicas = 0, molds = 0;
+  bool as_json = false;
+  std::string prompt_id;
+  bool good = false, faulty = false;
+  WaitOptions wait_options;
+  DryRunFlags dry;
+  void run(const std::function<int(const CellctlIo&)>& verb) {
+    code = with_client(connection, verb);
+  }
+};
 
-int main(int argc, char** argv) {
-  CLI::App app{"cellctl: run batches on the FlexCast casting cell (celld) from the command line"};
-  app.footer(kExitCodes);
-  app.set_version_flag("--version", std::string("cellctl ") + FLEXCAST_VERSION + " (commit " +
-                                        FLEXCAST_GIT_COMMIT + ")");
-  app.require_subcommand(1);
-  Connection c;
+void add_connection_flags(CLI::App& app, Connection& c) {
   app.add_option("--url", c.url, "the cell API's base URL")->capture_default_str();
   app.add_option("--token-file", c.token_file,
                  "file holding the bearer token (default: $FLEXCAST_TOKEN, else STATE_DIR/token)");
@@ -62,66 +70,91 @@ int main(int argc, char** argv) {
                  "/var/lib/flexcast)");
   app.add_option("--request-timeout", c.timeout_s, "seconds one request may take")
       ->capture_default_str();
-  int code = kExitOk;
-  auto run = [&](std::function<int(const CellctlIo&)> verb) { code = with_client(c, verb); };
+}
 
-  std::string job_dir;
-  int replicas = 0, molds = 0;
+// submit: a batch from a planned job folder.
+void add_submit_verb(CLI::App& app, Verbs& v) {
   auto* submit = app.add_subcommand(
       "submit", "submit a batch: JOB_DIR (from `flexmold plan`), replicas, molds");
-  submit->add_option("JOB_DIR", job_dir, "job folder")->required();
-  submit->add_option("--replicas", replicas, "good replicas wanted")->required();
-  submit->add_option("--molds", molds, "molds to cast with")->required();
-  submit->callback(
-      [&] { run([&](const CellctlIo& io) { return run_submit(io, job_dir, replicas, molds); }); });
+  submit->add_option("JOB_DIR", v.job_dir, "job folder")->required();
+  submit->add_option("--replicas", v.replicas, "good replicas wanted")->required();
+  submit->add_option("--molds", v.molds, "molds to cast with")->required();
+  submit->callback([&v] {
+    v.run([&v](const CellctlIo& io) { return run_submit(io, v.job_dir, v.replicas, v.molds); });
+  });
+}
 
-  bool as_json = false;
-  auto* status = app.add_subcommand("status", "the cell's state and the batch's counts");
-  status->add_flag("--json", as_json,
-                   "print the API's document (state, batch.{id,target,good,...})");
-  status->callback([&] { run([&](const CellctlIo& io) { return run_status(io, as_json); }); });
-  auto* devices = app.add_subcommand("devices", "the printer, dispenser and tilt table");
-  devices->add_flag("--json", as_json, "print the API's document");
-  devices->callback([&] { run([&](const CellctlIo& io) { return run_devices(io, as_json); }); });
-  auto* prompts = app.add_subcommand("prompts", "the open operator prompts");
-  prompts->add_flag("--json", as_json, "print the API's document");
-  prompts->callback([&] { run([&](const CellctlIo& io) { return run_prompts(io, as_json); }); });
-
+// The batch commands of the API (start, hold, ...), one verb each.
+void add_command_verbs(CLI::App& app, Verbs& v) {
   for (const std::string& name : api_command_names()) {
     auto* command = app.add_subcommand(name, "send the " + name + " command to the batch");
     command->callback(
-        [&, name] { run([&](const CellctlIo& io) { return run_command(io, name); }); });
+        [&v, name] { v.run([name](const CellctlIo& io) { return run_command(io, name); }); });
   }
+}
 
-  std::string prompt_id;
-  bool good = false, faulty = false;
+// status, devices, prompts: what the cell reports.
+void add_report_verbs(CLI::App& app, Verbs& v) {
+  auto* status = app.add_subcommand("status", "the cell's state and the batch's counts");
+  status->add_flag("--json", v.as_json,
+                   "print the API's document (state, batch.{id,target,good,...})");
+  status->callback(
+      [&v] { v.run([&v](const CellctlIo& io) { return run_status(io, v.as_json); }); });
+  auto* devices = app.add_subcommand("devices", "the printer, dispenser and tilt table");
+  devices->add_flag("--json", v.as_json, "print the API's document");
+  devices->callback(
+      [&v] { v.run([&v](const CellctlIo& io) { return run_devices(io, v.as_json); }); });
+  auto* prompts = app.add_subcommand("prompts", "the open operator prompts");
+  prompts->add_flag("--json", v.as_json, "print the API's document");
+  prompts->callback(
+      [&v] { v.run([&v](const CellctlIo& io) { return run_prompts(io, v.as_json); }); });
+}
+
+// confirm and wait: the operator's answers and waiting for the batch.
+void add_operator_verbs(CLI::App& app, Verbs& v) {
   auto* confirm = app.add_subcommand(
       "confirm", "answer an operator prompt (demold prompts: --good or --faulty)");
-  confirm->add_option("ID", prompt_id, "prompt id (see `cellctl prompts`)")->required();
-  auto* good_flag = confirm->add_flag("--good", good, "the demolded replica is good");
-  confirm->add_flag("--faulty", faulty, "the demolded replica is faulty")->excludes(good_flag);
-  confirm->callback([&] {
-    const std::string answer = good ? "good" : faulty ? "faulty" : "confirm";
-    run([&](const CellctlIo& io) { return run_confirm(io, prompt_id, answer); });
+  confirm->add_option("ID", v.prompt_id, "prompt id (see `cellctl prompts`)")->required();
+  auto* good_flag = confirm->add_flag("--good", v.good, "the demolded replica is good");
+  confirm->add_flag("--faulty", v.faulty, "the demolded replica is faulty")->excludes(good_flag);
+  confirm->callback([&v] {
+    const std::string answer = v.good ? "good" : v.faulty ? "faulty" : "confirm";
+    v.run([&v, answer](const CellctlIo& io) { return run_confirm(io, v.prompt_id, answer); });
   });
-
-  WaitOptions wait_options;
   auto* wait =
       app.add_subcommand("wait", "wait until the batch is Complete, Held, Aborted or Stopped");
-  wait->add_option("--timeout", wait_options.timeout_s, "give up after S seconds (0: never)")
+  wait->add_option("--timeout", v.wait_options.timeout_s, "give up after S seconds (0: never)")
       ->capture_default_str();
-  wait->add_option("--poll", wait_options.poll_s, "seconds between status requests")
+  wait->add_option("--poll", v.wait_options.poll_s, "seconds between status requests")
       ->capture_default_str();
-  wait->add_flag("--ready", wait_options.until_ready,
+  wait->add_flag("--ready", v.wait_options.until_ready,
                  "wait only until celld has started up and takes commands (then exit 0)");
-  wait->callback([&] { run([&](const CellctlIo& io) { return run_wait(io, wait_options); }); });
+  wait->callback(
+      [&v] { v.run([&v](const CellctlIo& io) { return run_wait(io, v.wait_options); }); });
+}
 
-  DryRunFlags dry;
+void add_dry_run_verb(CLI::App& app, Verbs& v) {
   auto* dry_run = app.add_subcommand(
       "dry-run", "plan a batch without the cell: makespan, resin, filament, operator timeline");
-  add_dry_run_flags(*dry_run, dry);
-  dry_run->callback([&] { code = run_dry_run_verb(dry, std::cout, std::cerr); });
+  add_dry_run_flags(*dry_run, v.dry);
+  dry_run->callback([&v] { v.code = run_dry_run_verb(v.dry, std::cout, std::cerr); });
+}
 
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cellctl: run batches on the FlexCast casting cell (celld) from the command line"};
+  app.footer(kExitCodes);
+  app.set_version_flag("--version", std::string("cellctl ") + FLEXCAST_VERSION + " (commit " +
+                                        FLEXCAST_GIT_COMMIT + ")");
+  app.require_subcommand(1);
+  Verbs verbs;
+  add_connection_flags(app, verbs.connection);
+  add_submit_verb(app, verbs);
+  add_report_verbs(app, verbs);
+  add_command_verbs(app, verbs);
+  add_operator_verbs(app, verbs);
+  add_dry_run_verb(app, verbs);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForVersion& e) {
@@ -135,5 +168,5 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitUsage;
   }
-  return code;
+  return verbs.code;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // celld's command line: --config, or --sim / --endpoints for the simulated cell, and the
-// overrides (--state-dir, --listen). Parsing only; celld_main.cpp runs the daemon.
+// overrides (--state-dir, --listen), parsed with CLI11. Parsing only; celld_main.cpp runs the
+// daemon.
 
 #include <optional>
 #include <string>
@@ -30,10 +31,12 @@ struct CelldOptionsParse {
   std::string error;     ///< a usage error for stderr
 };
 
-/// Parses argv.
+/// Parses argv (CLI11; a flag given twice keeps its last value).
 CelldOptionsParse parse_celld_options(int argc, char** argv);
-/// The usage text.
+/// The usage synopsis, printed after a usage error.
 const char* celld_usage();
+/// The --help text: every flag with its unit and default, the synopsis and the exit codes.
+std::string celld_help();
 /// The configuration from the file (or defaults) with the command line's overrides applied;
 /// the device endpoints still come from --sim / --endpoints when given. "" or what is wrong.
 std::string build_cell_config(const CelldOptions& options, CellConfig& config);

@@ -27,6 +27,8 @@ cell_test(cell_schedule_test)
 cell_test(cell_journal_test)
 cell_test(cell_clock_test)
 cell_test(cell_sim_launcher_test)
+cell_test(celld_cli_test)
+add_dependencies(celld_cli_test celld)
 
 cell_hil_test(cell_batch_hil_test)
 cell_hil_test(cell_faults_hil_test)

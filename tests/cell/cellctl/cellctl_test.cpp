@@ -143,6 +143,15 @@ TEST(CellctlVerbs, TokenConnectionAndUsageFailuresHaveTheirOwnCodes) {
   r = cellctl("--help", true);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("Exit codes:"), std::string::npos);
+  EXPECT_NE(r.out.find("http://127.0.0.1:8480"), std::string::npos) << "--url's default";
+  for (const char* verb : {"submit", "status", "devices", "prompts", "confirm", "wait", "dry-run"})
+    EXPECT_NE(r.out.find(verb), std::string::npos) << "no verb " << verb << " in\n" << r.out;
+  r = cellctl("wait --help", true);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--timeout"), std::string::npos) << r.out;
+  r = cellctl("--request-timeout x status", true);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--request-timeout"), std::string::npos) << r.err;
 }
 
 TEST(CellctlVerbs, WaitExitsWithTheBatchsState) {
