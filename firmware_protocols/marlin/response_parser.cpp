@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
 
 namespace flexcast::marlin {
@@ -125,6 +126,14 @@ std::optional<TemperatureReport> parse_temperatures(std::string_view text) {
   report.bed_power = power("B@:");
   report.heating_wait = find_word(text, "W:") != std::string_view::npos;
   return report;
+}
+
+std::string temperature_text(const TemperatureReport& report) {
+  char text[160];
+  std::snprintf(text, sizeof text, "T:%.2f /%.2f B:%.2f /%.2f @:%d B@:%d", report.hotend_c,
+                report.hotend_target_c, report.bed_c, report.bed_target_c,
+                report.hotend_power.value_or(0), report.bed_power.value_or(0));
+  return text;
 }
 
 Response parse_response(std::string_view raw) {

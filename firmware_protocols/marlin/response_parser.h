@@ -39,12 +39,12 @@ enum class ErrorKind {
 
 /// Temperatures of one report, in °C (NaN-free: absent sensors have has_* false).
 struct TemperatureReport {
-  bool has_hotend = false;     ///< T: present
-  double hotend_c = 0;         ///< measured hotend temperature, °C
-  double hotend_target_c = 0;  ///< hotend set point, °C
-  bool has_bed = false;        ///< B: present
-  double bed_c = 0;            ///< measured bed temperature, °C
-  double bed_target_c = 0;     ///< bed set point, °C
+  bool has_hotend = false;          ///< T: present
+  double hotend_c = 0;              ///< measured hotend temperature, °C
+  double hotend_target_c = 0;       ///< hotend set point, °C
+  bool has_bed = false;             ///< B: present
+  double bed_c = 0;                 ///< measured bed temperature, °C
+  double bed_target_c = 0;          ///< bed set point, °C
   std::optional<int> hotend_power;  ///< @: heater PWM, 0..127 (Marlin's scale)
   std::optional<int> bed_power;     ///< B@: bed heater PWM, 0..127
   /// W: present: the report of an M109/M190 wait (seconds of residency left, or `?`), which
@@ -74,6 +74,11 @@ Response parse_response(std::string_view line);
 
 /// Parses `T:200.0 /200.0 B:60.0 /60.0 ...` anywhere in `text`; nullopt when no T: or B:.
 std::optional<TemperatureReport> parse_temperatures(std::string_view text);
+
+/// A heater report as Marlin prints it (M105, M155, M109/M190 waits), without a W: part:
+/// `T:200.00 /200.00 B:60.00 /60.00 @:20 B@:20`. The hotend and the bed are both written
+/// (has_* are not looked at); absent powers are written 0.
+std::string temperature_text(const TemperatureReport& report);
 
 /// Splits a byte stream into lines; bytes of an unfinished line are kept for the next push.
 class LineSplitter {

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "marlin/line_framing.h"
+#include "marlin/response_parser.h"
 
 namespace flexcast::sim {
 namespace {
@@ -259,9 +260,15 @@ std::string MarlinPrinter::temperature_text(double now_s) const {
     return std::clamp(static_cast<int>(std::lround(20 + 10 * (h.target_c - h.temperature(now_s)))),
                       0, 127);
   };
-  return "T:" + format2(hotend_.temperature(now_s)) + " /" + format2(hotend_.target_c) +
-         " B:" + format2(bed_.temperature(now_s)) + " /" + format2(bed_.target_c) +
-         " @:" + std::to_string(power(hotend_)) + " B@:" + std::to_string(power(bed_));
+  marlin::TemperatureReport report;
+  report.has_hotend = report.has_bed = true;
+  report.hotend_c = hotend_.temperature(now_s);
+  report.hotend_target_c = hotend_.target_c;
+  report.bed_c = bed_.temperature(now_s);
+  report.bed_target_c = bed_.target_c;
+  report.hotend_power = power(hotend_);
+  report.bed_power = power(bed_);
+  return marlin::temperature_text(report);
 }
 
 bool MarlinPrinter::drop_ok_fault() {

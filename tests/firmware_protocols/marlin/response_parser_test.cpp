@@ -137,6 +137,31 @@ TEST(ProtoResponseParser, HaltingErrorsAreFlagged) {
   EXPECT_FALSE(parse_response("Error:checksum mismatch, Last Line: 3").halts());
 }
 
+// The simulator writes its reports with temperature_text(): the host must read back what it wrote.
+TEST(ProtoResponseParser, AHeaterReportWrittenIsReadBack) {
+  TemperatureReport written;
+  written.hotend_c = 187.254;
+  written.hotend_target_c = 200;
+  written.bed_c = -3.5;  // a cold sensor below zero keeps its sign
+  written.bed_target_c = 0;
+  written.hotend_power = 127;
+  written.bed_power = 0;
+  const std::string text = temperature_text(written);
+  EXPECT_EQ(text, "T:187.25 /200.00 B:-3.50 /0.00 @:127 B@:0");
+  const Response r = parse_response("ok " + text);
+  ASSERT_EQ(r.kind, ResponseKind::kOk);
+  ASSERT_TRUE(r.temperature);
+  EXPECT_TRUE(r.temperature->has_hotend);
+  EXPECT_TRUE(r.temperature->has_bed);
+  EXPECT_DOUBLE_EQ(r.temperature->hotend_c, 187.25);
+  EXPECT_DOUBLE_EQ(r.temperature->hotend_target_c, 200);
+  EXPECT_DOUBLE_EQ(r.temperature->bed_c, -3.5);
+  EXPECT_EQ(r.temperature->hotend_power, 127);
+  EXPECT_EQ(r.temperature->bed_power, 0);
+  EXPECT_FALSE(r.temperature->heating_wait);
+  EXPECT_FALSE(r.line_number) << "an ok with temperatures carries no ADVANCED_OK fields";
+}
+
 TEST(ProtoResponseParser, HeaterReportsCarryPowerAndTellAWaitFromAnAutoReport) {
   const Response wait = parse_response(" T:187.42 /200.00 B:59.80 /60.00 @:127 B@:40 W:?");
   ASSERT_TRUE(wait.temperature.has_value());
