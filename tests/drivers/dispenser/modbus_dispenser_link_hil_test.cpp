@@ -24,28 +24,7 @@ using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
 
-class DriversModbusDispenserLinkHil : public ::testing::Test {
- protected:
-  void start_sim(std::vector<std::string> args) {
-    ASSERT_TRUE(sim_.start(args)) << sim_.stderr_text();
-  }
-  ModbusBusOptions bus_options(int port) { return testing::hil_bus_options(port); }
-  std::error_code wait(const std::function<void(CompletionHandler)>& start,
-                       std::chrono::milliseconds limit = 10s) {
-    const std::error_code result = testing::complete(io_, start, limit);
-    EXPECT_NE(result, std::make_error_code(std::errc::timed_out)) << "no completion";
-    return result;
-  }
-  bool saw(EventKind kind, const std::string& text = "") const {
-    return std::any_of(events_.begin(), events_.end(), [&](const DeviceEvent& e) {
-      return e.kind == kind && e.message.find(text) != std::string::npos;
-    });
-  }
-
-  boost::asio::io_context io_;
-  CellsimProcess sim_;
-  std::vector<DeviceEvent> events_;
-};
+class DriversModbusDispenserLinkHil : public testing::ModbusDeviceHilTest {};
 
 TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExactlyOnce) {
   start_sim({"--time-scale", "100", "--faults", "dispenser.drop_response=0.05", "--seed", "11"});
@@ -308,7 +287,9 @@ TEST_F(DriversModbusDispenserLinkHil, KeepAlivePollingFeedsTheWatchdog) {
   bool armed = false;
   bus.write(sim_.dispenser_unit, modbus::dispenser::kWatchdogMs, {1000},
             [&](std::error_code ec) { armed = !ec; });
-  ASSERT_TRUE(run_until(io_, [&] { return armed; }, 5s)) << "the watchdog was not armed";
+  ASSERT_TRUE(run_until(
+      io_, [&] { return armed; }, 5s))
+      << "the watchdog was not armed";
   testing::run_for(io_, 2000ms);
   ModbusDispenser probe(io_, bus, options);
   probe.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });

@@ -13,7 +13,7 @@ namespace flexcast::drivers::testing {
 
 /// Runs `io` in small slices until `done()` or `limit` passes; returns done().
 inline bool run_until(boost::asio::io_context& io, const std::function<bool()>& done,
-                      std::chrono::milliseconds limit) {
+                      std::chrono::milliseconds limit = std::chrono::seconds(5)) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
   while (!done() && std::chrono::steady_clock::now() < deadline) {
     io.run_for(std::chrono::milliseconds(2));

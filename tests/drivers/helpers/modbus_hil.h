@@ -1,11 +1,20 @@
 #pragma once
 // Helpers of the Modbus hardware-in-the-loop tests: bus options for a loaded two-core machine,
-// and the simulator's CSV logs (dispenser_shots.csv, tilt_moves.csv) read back as rows.
+// the simulator's CSV logs (dispenser_shots.csv, tilt_moves.csv) read back as rows, and the
+// fixture of a device test against one cellsim (ModbusDeviceHilTest).
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <boost/asio/io_context.hpp>
+#include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "device.h"
 #include "helpers/cellsim_process.h"
+#include "helpers/hil.h"
 #include "modbus/modbus_bus.h"
 
 namespace flexcast::drivers::testing {
@@ -49,5 +58,34 @@ inline ModbusBusOptions hil_bus_options(int port) {
   options.reconnect_interval_s = 0.05;
   return options;
 }
+
+/// A Modbus device driver against one cellsim: the simulator, the io_context the driver runs
+/// on, and the events it raised (push them from the driver's event handler).
+class ModbusDeviceHilTest : public ::testing::Test {
+ protected:
+  /// Starts cellsim with `args`; fails the test when it does not start.
+  void start_sim(std::vector<std::string> args) {
+    ASSERT_TRUE(sim_.start(args)) << sim_.stderr_text();
+  }
+  /// The bus options of hil_bus_options() for cellsim's TCP `port`.
+  ModbusBusOptions bus_options(int port) { return hil_bus_options(port); }
+  /// Runs `start` and waits up to `limit` for its completion, which must come.
+  std::error_code wait(const std::function<void(CompletionHandler)>& start,
+                       std::chrono::milliseconds limit = std::chrono::seconds(10)) {
+    const std::error_code result = complete(io_, start, limit);
+    EXPECT_NE(result, std::make_error_code(std::errc::timed_out)) << "no completion";
+    return result;
+  }
+  /// True when an event of `kind` whose message contains `text` was raised.
+  bool saw(EventKind kind, const std::string& text = "") const {
+    return std::any_of(events_.begin(), events_.end(), [&](const DeviceEvent& e) {
+      return e.kind == kind && e.message.find(text) != std::string::npos;
+    });
+  }
+
+  boost::asio::io_context io_;
+  CellsimProcess sim_;
+  std::vector<DeviceEvent> events_;
+};
 
 }  // namespace flexcast::drivers::testing

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <functional>
 
+#include "helpers/hil.h"
 #include "helpers/modbus_test_peer.h"
 
 namespace flexcast::drivers {
@@ -20,15 +21,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using testing::ModbusTestPeer;
-
-void run_until(boost::asio::io_context& io, const std::function<bool()>& done,
-               std::chrono::milliseconds limit = 5000ms) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (!done() && std::chrono::steady_clock::now() < deadline) {
-    io.run_for(5ms);
-    if (io.stopped()) io.restart();
-  }
-}
+using testing::run_until;
 
 ModbusBusOptions tcp_options(int port) {
   ModbusBusOptions options;
@@ -249,9 +242,8 @@ TEST(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
   bus.start();
   std::vector<int> order;
   for (int i = 0; i < 10; ++i) {
-    bus.read(
-        1, 0, 1, [&, i](std::error_code, std::vector<std::uint16_t>) { order.push_back(i); },
-        {.retry = true, .background = true});
+    bus.read(1, 0, 1, [&, i](std::error_code, std::vector<std::uint16_t>) { order.push_back(i); },
+             {.retry = true, .background = true});
   }
   bus.write(1, 1, {1}, [&](std::error_code) { order.push_back(100); });
   bus.write(1, 2, {1}, [&](std::error_code) { order.push_back(101); });
@@ -288,9 +280,10 @@ TEST(DriversModbusBus, AStopDoesNotWaitForTheReconnectInterval) {
   run_until(io, [&] { return poll != make_error_code(DriverError::kBusy); });
   EXPECT_EQ(poll, make_error_code(DriverError::kNotConnected));  // waits for the interval
   std::error_code stop = make_error_code(DriverError::kBusy);
-  bus.write(
-      1, 1, {0x0F0F}, [&](std::error_code ec) { stop = ec; }, {.retry = true, .urgent = true});
-  run_until(io, [&] { return stop != make_error_code(DriverError::kBusy); }, 2000ms);
+  bus.write(1, 1, {0x0F0F}, [&](std::error_code ec) { stop = ec; },
+            {.retry = true, .urgent = true});
+  run_until(
+      io, [&] { return stop != make_error_code(DriverError::kBusy); }, 2000ms);
   EXPECT_FALSE(stop) << stop.message();
   EXPECT_EQ(peer->reg(1, 1), 0x0F0F);
 }

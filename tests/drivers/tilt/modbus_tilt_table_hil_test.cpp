@@ -19,28 +19,7 @@ using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
 
-class DriversModbusTiltTableHil : public ::testing::Test {
- protected:
-  void start_sim(std::vector<std::string> args) {
-    ASSERT_TRUE(sim_.start(args)) << sim_.stderr_text();
-  }
-  ModbusBusOptions bus_options(int port) { return testing::hil_bus_options(port); }
-  std::error_code wait(const std::function<void(CompletionHandler)>& start,
-                       std::chrono::milliseconds limit = 10s) {
-    const std::error_code result = testing::complete(io_, start, limit);
-    EXPECT_NE(result, std::make_error_code(std::errc::timed_out)) << "no completion";
-    return result;
-  }
-  bool saw(EventKind kind, const std::string& text = "") const {
-    return std::any_of(events_.begin(), events_.end(), [&](const DeviceEvent& e) {
-      return e.kind == kind && e.message.find(text) != std::string::npos;
-    });
-  }
-
-  boost::asio::io_context io_;
-  CellsimProcess sim_;
-  std::vector<DeviceEvent> events_;
-};
+class DriversModbusTiltTableHil : public testing::ModbusDeviceHilTest {};
 
 TEST_F(DriversModbusTiltTableHil, TiltHomesMovesRocksAndStops) {
   start_sim({"--time-scale", "10", "--faults", "tilt.drop_response=0.05", "--seed", "5"});
