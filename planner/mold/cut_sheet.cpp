@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <unordered_map>
@@ -16,6 +17,7 @@ using mold_detail::inflate;
 namespace {
 
 constexpr double kSubQuadMm = 0.5;  // sheet quads along the polyline, at most
+constexpr double kSplitCos = 0.0;  // the medial split where the nearest faces of two pieces are more than 90 degrees apart
 
 std::uint64_t edge_key(std::uint32_t a, std::uint32_t b) {
   return (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
@@ -60,7 +62,7 @@ std::vector<Eigen::Vector3d> angle_weighted_normals(const IndexedMesh& mesh) {
 CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout, const DistanceField& field,
                      const Eigen::Vector3d& up, const std::vector<SheetSocket>& sockets,
                      const CutSheetOptions& options)
-    : options_(options), up_(up.normalized()), sockets_(sockets), grid_(1.5), sector_grid_(2.0) {
+    : options_(options), up_(up.normalized()), sockets_(sockets), grid_(1.5), sector_grid_(2.0), face_grid_(1.0) {
   tan_half_ = std::tan(0.5 * options.angle_deg * std::numbers::pi / 180.0);
   max_half_width_ = half_width(options.wall_mm + options.voxel_mm);
   const std::vector<Eigen::Vector3d> normals = angle_weighted_normals(mesh_mm);
@@ -106,6 +108,54 @@ CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout, const 
     grid_.insert(inflate(box, max_half_width_ + options.voxel_mm), i);
   }
   add_sectors(layout);
+  add_piece_faces(mesh_mm, layout);
+}
+
+void CutSheets::add_piece_faces(const IndexedMesh& mesh_mm, const CutLayout& layout) {
+  if (layout.cuts.empty() || layout.piece_of_face.size() != mesh_mm.triangles.size()) return;
+  const double reach = options_.wall_mm + options_.voxel_mm + 2 * max_half_width_;
+  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f) {
+    const Triangle& t = mesh_mm.triangles[f];
+    const std::array<Eigen::Vector3d, 3> c{mesh_mm.positions[t[0]], mesh_mm.positions[t[1]], mesh_mm.positions[t[2]]};
+    face_grid_.insert(inflate({c[0].cwiseMin(c[1]).cwiseMin(c[2]), c[0].cwiseMax(c[1]).cwiseMax(c[2])}, reach), f);
+    faces_.push_back(c);
+    face_piece_.push_back(layout.piece_of_face[f]);
+  }
+}
+
+// Positive near the medial surface between two pieces that face each other across the wall.
+double CutSheets::split_value(const Eigen::Vector3d& p, double phi) const {
+  if (faces_.empty() || phi <= 0 || phi > options_.wall_mm + options_.voxel_mm) return -1e9;
+  const std::vector<std::uint32_t>* near = face_grid_.near(p);
+  if (!near) return -1e9;
+  struct Nearest {
+    double d2 = std::numeric_limits<double>::max();
+    std::int32_t piece = -1;
+    Eigen::Vector3d foot;
+  };
+  Nearest own;
+  std::vector<std::pair<std::int32_t, std::pair<double, Eigen::Vector3d>>> per_piece;  // nearest of each piece
+  for (std::uint32_t f : *near) {
+    Eigen::Vector3d w;
+    const Eigen::Vector3d c = closest_on_triangle(p, faces_[f][0], faces_[f][1], faces_[f][2], &w);
+    const double d2 = (p - c).squaredNorm();
+    auto it = std::find_if(per_piece.begin(), per_piece.end(), [&](const auto& e) { return e.first == face_piece_[f]; });
+    if (it == per_piece.end()) per_piece.push_back({face_piece_[f], {d2, c}});
+    else if (d2 < it->second.first) it->second = {d2, c};
+    if (d2 < own.d2) own = {d2, face_piece_[f], c};
+  }
+  double best = -1e9;
+  const double d_own = std::sqrt(own.d2), half = half_width(phi);
+  const Eigen::Vector3d to_own = own.foot - p;
+  for (const auto& [piece, nearest] : per_piece) {
+    if (piece == own.piece) continue;
+    const double d_other = std::sqrt(nearest.first);
+    const double value = half - 0.5 * (d_other - d_own);
+    if (value <= best) continue;
+    const Eigen::Vector3d to_other = nearest.second - p;
+    if (to_own.dot(to_other) < kSplitCos * d_own * d_other) best = value;
+  }
+  return best;
 }
 
 // Along the vertex normal until out of the wall (or back inside the object across a crevice).
@@ -256,7 +306,7 @@ double CutSheets::slot_value(const Eigen::Vector3d& p, double phi) const {
     }
   if (const std::vector<std::uint32_t>* near = sector_grid_.near(p))
     for (std::uint32_t id : *near) best = std::max(best, sector_value(sectors_[id], p));
-  return best;
+  return best > 0 ? best : std::max(best, split_value(p, phi));
 }
 
 std::vector<SheetProbe> CutSheets::probes() const {

@@ -24,12 +24,20 @@
 // falls apart into loose specks. The wedge is therefore cut back to where it is two voxels
 // thick (a sector fill at every vertex whose sheets meet at less than 135 degrees).
 //
+// Where the object faces itself across a gap narrower than two walls (a groove, the space between
+// an ear and the head), the TPU of the two sides is one solid; when the two sides belong to
+// different pieces, no sheet along a cut splits it. The slot therefore also runs along the
+// medial surface between the pieces there: a wall point whose nearest face of its own piece and
+// nearest face of another piece lie on opposite sides of it (more than 120 degrees apart, seen
+// from the point) is in the slot when it is closer to the middle than the V's half-width.
+//
 // Why not measure the slot on the object's surface (the foot point of p against the polyline)?
 // Above a concave crease (where patch boundaries like to run) the foot of a wall point lies on
 // either face, up to a wall height away from the crease: the slot closed a fraction of a
 // millimetre above the inner surface along every concave crease. A sheet has no such blind spot.
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "io/cut_layout.h"
@@ -111,6 +119,8 @@ class CutSheets {
   void add_quad(const Ruling& r0, const Ruling& r1);
   void add_sectors(const CutLayout& layout);
   double sector_value(const Sector& s, const Eigen::Vector3d& p) const;
+  void add_piece_faces(const IndexedMesh& mesh_mm, const CutLayout& layout);
+  double split_value(const Eigen::Vector3d& p, double phi) const;
   double half_width(double height_mm) const;
 
   CutSheetOptions options_;
@@ -122,7 +132,9 @@ class CutSheets {
   std::vector<SheetTriangle> triangles_;
   std::vector<Sector> sectors_;
   std::vector<std::uint32_t> stuck_cuts_;
-  mold_detail::PrimitiveGrid grid_, sector_grid_;
+  mold_detail::PrimitiveGrid grid_, sector_grid_, face_grid_;
+  std::vector<std::array<Eigen::Vector3d, 3>> faces_;  // the object's faces, for the medial split
+  std::vector<std::int32_t> face_piece_;
 };
 
 /// Angle-weighted unit normal of every vertex of a closed outward mesh.
