@@ -120,6 +120,8 @@ nlohmann::json repair_report_json(const RepairResult& r, const RepairOptions& o)
           {"changes", changes},
           {"holes", holes},
           {"rebuilt", r.rebuilt},
+          {"faces_cut", r.faces_cut},
+          {"patch_deviation_mm", r.patch_deviation_mm},
           {"voxel_mm", r.voxel_mm},
           {"volume_before_ml", r.before.volume_ml},
           {"volume_after_ml", r.after.volume_ml},

@@ -150,6 +150,8 @@ class Repairer {
     for (std::size_t f = 0; f < patch.size(); ++f) patch[f] = (flags_[f] & kFromInput) == 0;
     const Deviation patch_deviation = measure_deviation(
         mesh_, input_, std::vector<std::uint8_t>(input_.triangles.size(), 1), &patch, 100 * o_.max_deviation_mm);
+    r_.faces_cut = cut.faces_cut;
+    r_.patch_deviation_mm = patch_deviation.max_mm;
     change("intersections_cut", cut.faces_cut,
            std::to_string(cut.faces_cut) + " faces around the self-intersections cut out (" +
                std::to_string(cut.rounds) + " rounds) and " + std::to_string(cut.holes_closed) +

@@ -59,6 +59,8 @@ struct RepairResult {
   double voxel_mm = 0;                    ///< level-set voxel used (rebuilt only)
   repair::Deviation deviation;            ///< distance of the result from the valid input
   bool deviation_within_bound = true;     ///< deviation.max_mm <= max_deviation_mm
+  std::size_t faces_cut = 0;              ///< faces cut out around self-intersections (cut and patch)
+  double patch_deviation_mm = 0;          ///< farthest point of those patches from the input surface
 };
 
 /// Repairs a mesh in millimetres; never throws for a defect, says in `failure` what stops it.

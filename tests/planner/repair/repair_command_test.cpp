@@ -70,6 +70,10 @@ TEST_F(RepairCommand, DefectiveSharedMeshesRepairToMeshesThatPassCheck) {
     EXPECT_TRUE(report["deviation"]["within_bound"].get<bool>()) << report["deviation"];
     const double faces_before = report["faces_before"], faces_after = report["faces_after"];
     EXPECT_NEAR(faces_after, faces_before, 0.05 * faces_before);
+    // Cut and patched where they intersect, not rebuilt; the patches stay near the input surface.
+    EXPECT_FALSE(report["rebuilt"].get<bool>());
+    EXPECT_GT(report["faces_cut"].get<int>(), 0);
+    EXPECT_LT(report["patch_deviation_mm"].get<double>(), 1.0);
     const auto check_after = run_flexmold("check " + out + " --units mm", dir_);
     EXPECT_EQ(check_after.exit_code, 0) << check_after.err;
   }
