@@ -91,6 +91,37 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))];
 }
 
+/// Requests of the mix at `rate` per second for `seconds` on one keep-alive connection; each
+/// one's latency in ms from the time it was due. `failures` counts the unexpected replies.
+std::vector<double> measure_requests(const Target& t, double rate, double seconds, int& failures) {
+  boost::asio::io_context io;
+  tcp::socket socket(io);
+  socket.connect({boost::asio::ip::make_address(t.host), t.port});
+  beast::flat_buffer buffer;
+  const std::pair<http::verb, const char*> mix[] = {
+      {http::verb::get, "/api/status"}, {http::verb::get, "/api/prompts"},
+      {http::verb::get, "/api/status"}, {http::verb::get, "/api/devices"},
+      {http::verb::get, "/api/status"}, {http::verb::post, "/api/commands/unhold"},  // 409
+      {http::verb::get, "/api/status"}, {http::verb::get, "/metrics"}};
+  const auto period =
+      std::chrono::duration_cast<clock_type::duration>(std::chrono::duration<double>(1.0 / rate));
+  const long total = static_cast<long>(rate * seconds);
+  std::vector<double> latency_ms;
+  latency_ms.reserve(total);
+  auto due = clock_type::now();
+  for (long i = 0; i < total; ++i) {
+    due += period;
+    std::this_thread::sleep_until(due);
+    int status = 0;
+    const auto& [verb, target] = mix[i % std::size(mix)];
+    if (!request(socket, buffer, t, verb, target, status) || (status != 200 && status != 409))
+      ++failures;
+    latency_ms.push_back(
+        std::chrono::duration<double, std::milli>(clock_type::now() - due).count());
+  }
+  return latency_ms;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,32 +163,9 @@ int main(int argc, char** argv) {
     if (server) pump_events(*server, events_per_s, stop);
   });
 
-  boost::asio::io_context io;
-  tcp::socket socket(io);
-  socket.connect({boost::asio::ip::make_address(t.host), t.port});
-  beast::flat_buffer buffer;
-  const std::pair<http::verb, const char*> mix[] = {
-      {http::verb::get, "/api/status"}, {http::verb::get, "/api/prompts"},
-      {http::verb::get, "/api/status"}, {http::verb::get, "/api/devices"},
-      {http::verb::get, "/api/status"}, {http::verb::post, "/api/commands/unhold"},  // 409
-      {http::verb::get, "/api/status"}, {http::verb::get, "/metrics"}};
-  const auto period =
-      std::chrono::duration_cast<clock_type::duration>(std::chrono::duration<double>(1.0 / rate));
-  const long total = static_cast<long>(rate * seconds);
-  std::vector<double> latency_ms;
-  latency_ms.reserve(total);
   int failures = 0;
-  auto due = clock_type::now();
-  for (long i = 0; i < total; ++i) {
-    due += period;
-    std::this_thread::sleep_until(due);
-    int status = 0;
-    const auto& [verb, target] = mix[i % std::size(mix)];
-    if (!request(socket, buffer, t, verb, target, status) || (status != 200 && status != 409))
-      ++failures;
-    latency_ms.push_back(
-        std::chrono::duration<double, std::milli>(clock_type::now() - due).count());
-  }
+  const std::vector<double> latency_ms = measure_requests(t, rate, seconds, failures);
+  const long total = static_cast<long>(latency_ms.size());
   stop = true;
   emitter.join();
   ::shutdown(ws.next_layer().native_handle(), SHUT_RDWR);  // ends the reader's blocking read
