@@ -49,14 +49,45 @@ struct EventStream {
   }
 };
 
-TEST(CellctlCelldE2e, AnOperatorRunsABatchOnTheSimulatedCellWithCellctlOnly) {
-  testing::TempDir dir;
-  const auto job = dir.path / "job";
+/// The job folder the batch runs: the sample job when the repository has it, else one written.
+std::filesystem::path prepare_job(const std::filesystem::path& dir) {
+  const auto job = dir / "job";
   const std::filesystem::path sample = FLEXCAST_SOURCE_DIR "/tests/cell/data/sample_job";
   if (std::filesystem::exists(sample / "recipe.json"))
     std::filesystem::copy(sample, job);
   else
     testing::write_job(job);
+  return job;
+}
+
+/// The batch of `status --json` is the one the dry run planned, Complete with its target.
+void expect_complete_as_planned(const json& status, const json& planned) {
+  EXPECT_EQ(status["state"], "Complete");
+  const json& batch = status["batch"];
+  EXPECT_EQ(batch["good"], 6);
+  EXPECT_EQ(batch["target"], 6);
+  EXPECT_EQ(batch["shots"].get<int>(), batch["good"].get<int>() + batch["faulty"].get<int>());
+  EXPECT_EQ(batch["shots"], planned["shots"]);  // the same auto_faulty judgments
+  for (const char* key : {"id", "faulty", "molds", "planned_finish_s"})
+    EXPECT_TRUE(batch.contains(key)) << key;
+}
+
+/// The cell's makespan is within a factor of two of the dry run's.
+void expect_makespan_in_step(const json& batch, const json& planned) {
+  if (!batch.contains("started_s") || !batch.contains("finished_s")) return;
+  const double took_s = batch["finished_s"].get<double>() - batch["started_s"].get<double>();
+  const double plan_s = planned["makespan_s"].get<double>();
+  ::testing::Test::RecordProperty("cell_makespan_s", std::to_string(took_s));
+  ::testing::Test::RecordProperty("dry_run_makespan_s", std::to_string(plan_s));
+  EXPECT_GT(took_s, 0.5 * plan_s);
+  EXPECT_LT(took_s, 2.0 * plan_s);
+  std::cout << "cell took " << took_s << " s, dry run planned " << plan_s << " s (lower bound "
+            << planned["lower_bound_s"] << " s)\n";
+}
+
+TEST(CellctlCelldE2e, AnOperatorRunsABatchOnTheSimulatedCellWithCellctlOnly) {
+  testing::TempDir dir;
+  const auto job = prepare_job(dir.path);
   const auto state = dir.path / "state";
   testing::CelldProcess celld;
   ASSERT_TRUE(celld.start({"--sim", "--state-dir", state.string(), "--time-scale", "300",
@@ -105,14 +136,7 @@ TEST(CellctlCelldE2e, AnOperatorRunsABatchOnTheSimulatedCellWithCellctlOnly) {
   r = testing::run_cellctl(dir.path, base + "status --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json status = json::parse(r.out);
-  EXPECT_EQ(status["state"], "Complete");
-  const json& batch = status["batch"];
-  EXPECT_EQ(batch["good"], 6);
-  EXPECT_EQ(batch["target"], 6);
-  EXPECT_EQ(batch["shots"].get<int>(), batch["good"].get<int>() + batch["faulty"].get<int>());
-  EXPECT_EQ(batch["shots"], planned["shots"]);  // the same auto_faulty judgments
-  for (const char* key : {"id", "faulty", "molds", "planned_finish_s"})
-    EXPECT_TRUE(batch.contains(key)) << key;
+  expect_complete_as_planned(status, planned);
   r = testing::run_cellctl(dir.path, base + "devices --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json devices = json::parse(r.out);
@@ -123,16 +147,7 @@ TEST(CellctlCelldE2e, AnOperatorRunsABatchOnTheSimulatedCellWithCellctlOnly) {
   EXPECT_EQ(r.exit_code, 4);  // Complete: start is not allowed (409)
   EXPECT_NE(r.err.find("409"), std::string::npos) << r.err;
 
-  if (batch.contains("started_s") && batch.contains("finished_s")) {
-    const double took_s = batch["finished_s"].get<double>() - batch["started_s"].get<double>();
-    const double plan_s = planned["makespan_s"].get<double>();
-    RecordProperty("cell_makespan_s", std::to_string(took_s));
-    RecordProperty("dry_run_makespan_s", std::to_string(plan_s));
-    EXPECT_GT(took_s, 0.5 * plan_s);
-    EXPECT_LT(took_s, 2.0 * plan_s);
-    std::cout << "cell took " << took_s << " s, dry run planned " << plan_s << " s (lower bound "
-              << planned["lower_bound_s"] << " s)\n";
-  }
+  expect_makespan_in_step(status["batch"], planned);
 }
 
 }  // namespace
