@@ -24,7 +24,33 @@ using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
 
-class DriversModbusDispenserLinkHil : public testing::ModbusDeviceHilTest {};
+class DriversModbusDispenserLinkHil : public testing::ModbusDeviceHilTest {
+ protected:
+  /// The simulator's shot log holds shots 1..`shots`, each once and done, pouring `commanded_ml`.
+  void expect_each_shot_poured_once(std::size_t shots, double commanded_ml) {
+    std::map<std::uint32_t, int> count;
+    double dispensed_ul = 0;
+    for (const CsvRow& row : read_csv(sim_, "dispenser_shots.csv")) {
+      ++count[static_cast<std::uint32_t>(row.number(0))];
+      dispensed_ul += row.number(1) + row.number(2);
+      EXPECT_EQ(row.cells.at(5), "done");
+    }
+    ASSERT_EQ(count.size(), shots);
+    for (const auto& [id, n] : count) EXPECT_EQ(n, 1) << "shot id " << id;
+    EXPECT_NEAR(dispensed_ul / 1000.0, commanded_ml, commanded_ml * 0.001);
+  }
+  /// The dispenser's status read now.
+  void refresh(ModbusDispenser& dispenser, DispenserStatus& status) {
+    bool refreshed = false;
+    dispenser.refresh([&](std::error_code ec, const DispenserStatus& s) {
+      EXPECT_FALSE(ec);
+      status = s;
+      refreshed = true;
+    });
+    ASSERT_TRUE(run_until(
+        io_, [&] { return refreshed; }, 2s));
+  }
+};
 
 TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExactlyOnce) {
   start_sim({"--time-scale", "100", "--faults", "dispenser.drop_response=0.05", "--seed", "11"});
@@ -68,28 +94,11 @@ TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExa
   RecordProperty("readbacks", readbacks);
   RecordProperty("restarts", restarts);
 
-  const auto rows = read_csv(sim_, "dispenser_shots.csv");
-  std::map<std::uint32_t, int> count;
-  double dispensed_ul = 0;
-  for (const CsvRow& row : rows) {
-    ++count[static_cast<std::uint32_t>(row.number(0))];
-    dispensed_ul += row.number(1) + row.number(2);
-    EXPECT_EQ(row.cells.at(5), "done");
-  }
-  ASSERT_EQ(count.size(), 200u);
-  for (const auto& [id, n] : count) EXPECT_EQ(n, 1) << "shot id " << id;
-  EXPECT_NEAR(dispensed_ul / 1000.0, commanded_ml, commanded_ml * 0.001);
+  ASSERT_NO_FATAL_FAILURE(expect_each_shot_poured_once(200, commanded_ml));
 
   // The device's own counters agree.
   DispenserStatus status;
-  bool refreshed = false;
-  dispenser.refresh([&](std::error_code ec, const DispenserStatus& s) {
-    EXPECT_FALSE(ec);
-    status = s;
-    refreshed = true;
-  });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return refreshed; }, 2s));
+  ASSERT_NO_FATAL_FAILURE(refresh(dispenser, status));
   EXPECT_EQ(status.last_shot_id, 200u);
   EXPECT_EQ(status.shot_counter, 200u);
   EXPECT_NEAR(status.total_a_ml + status.total_b_ml, commanded_ml, commanded_ml * 0.001);
