@@ -46,11 +46,16 @@ TEST(LeanMesh, HasAFractionOfTheTrianglesWithinTheBoundOfTheFullSurfaceBothWays)
   EXPECT_LT(c.lean.mold_mm.triangles.size(), c.full.mold_mm.triangles.size() / 4)
       << c.lean.mold_mm.triangles.size() << " of " << c.full.mold_mm.triangles.size();
   // Both molds are in the same casting frame (same orientation): lean to full and full to lean.
-  // Issue 18's target is 0.05 mm both ways; measured here 0.052 (lean to full) and 0.055 mm
-  // (full to lean) whatever the bound below 0.04 mm, so something other than the decimation
-  // bound sets the last 5 µm (not found yet). Without the Hausdorff module it was 0.13 mm.
-  EXPECT_LE(testing::sampled_distance_mm(c.lean.mold_mm, c.full.mold_mm, 200000, 0.2), 0.06);
-  EXPECT_LE(testing::sampled_distance_mm(c.full.mold_mm, c.lean.mold_mm, 200000, 0.2), 0.06);
+  // Issue 18's target is 0.05 mm both ways; measured here 0.048-0.052 (lean to full) and 0.055 mm
+  // (full to lean). Not the bound: OpenMesh's decimater does queued collapses without checking
+  // them again, and nothing bounds lean to full (docs/planner.md, lean mold meshes). Without the
+  // Hausdorff module it was 0.13 mm.
+  const double lean_to_full = testing::sampled_distance_mm(c.lean.mold_mm, c.full.mold_mm, 200000, 0.2);
+  const double full_to_lean = testing::sampled_distance_mm(c.full.mold_mm, c.lean.mold_mm, 200000, 0.2);
+  std::printf("lean %zu of %zu faces; lean to full %.4f mm, full to lean %.4f mm\n", c.lean.mold_mm.triangles.size(),
+              c.full.mold_mm.triangles.size(), lean_to_full, full_to_lean);
+  EXPECT_LE(lean_to_full, 0.06);
+  EXPECT_LE(full_to_lean, 0.06);
   EXPECT_NEAR(signed_volume_ml(c.lean.mold_mm), signed_volume_ml(c.full.mold_mm), 0.003 * signed_volume_ml(c.full.mold_mm));
 }
 
