@@ -125,7 +125,8 @@ void CutSheets::add_piece_faces(const IndexedMesh& mesh_mm, const CutLayout& lay
 
 // Positive near the medial surface between two pieces that face each other across the wall.
 double CutSheets::split_value(const Eigen::Vector3d& p, double phi) const {
-  if (faces_.empty() || phi <= 0 || phi > options_.wall_mm + options_.voxel_mm) return -1e9;
+  const bool any_height = phi < 0;  // piece_split_value
+  if (faces_.empty() || phi == 0 || phi > options_.wall_mm + options_.voxel_mm) return -1e9;
   const std::vector<std::uint32_t>* near = face_grid_.near(p);
   if (!near) return -1e9;
   struct Nearest {
@@ -145,7 +146,7 @@ double CutSheets::split_value(const Eigen::Vector3d& p, double phi) const {
     if (d2 < own.d2) own = {d2, face_piece_[f], c};
   }
   double best = -1e9;
-  const double d_own = std::sqrt(own.d2), half = half_width(phi);
+  const double d_own = std::sqrt(own.d2), half = any_height ? max_half_width_ : half_width(phi);
   const Eigen::Vector3d to_own = own.foot - p;
   for (const auto& [piece, nearest] : per_piece) {
     if (piece == own.piece) continue;

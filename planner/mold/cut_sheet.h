@@ -83,6 +83,10 @@ class CutSheets {
   /// Positive inside a slot: the V's half-width at the nearest sheet point minus the distance to
   /// that point, mm; -1e9 far from every sheet. `phi_mm` is the object's signed distance at p.
   double slot_value(const Eigen::Vector3d& p_mm, double phi_mm) const;
+  /// Positive near the medial surface between two pieces that face each other across a gap (the
+  /// V's widest half-width minus the distance to it, mm), at any height; -1e9 elsewhere. Pegs
+  /// keep clear of it as of the sheets.
+  double piece_split_value(const Eigen::Vector3d& p_mm) const { return split_value(p_mm, -1); }
   /// Points on the sheets, at every ruling (half a millimetre apart at most along each cut), at
   /// four depths of the wall and half-way up a socket where the ruling rises through one.
   std::vector<SheetProbe> probes() const;

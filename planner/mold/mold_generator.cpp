@@ -259,6 +259,7 @@ bool peg_fits(const Peg& peg, const CutSheets& sheets, const std::vector<Socket>
   for (int i = 0; i <= 8; ++i) {
     const Eigen::Vector3d x = peg.a + (i / 8.0) * (peg.b - peg.a);
     if (sheets.slot_value(x, 1e9) > -(peg.head_radius + 2 * voxel_mm)) return false;
+    if (sheets.piece_split_value(x) > -(peg.head_radius + 2 * voxel_mm)) return false;
   }
   for (const Socket& s : sockets)
     if (s.solid.sdf(peg.b) < peg.head_radius + 1.0) return false;
