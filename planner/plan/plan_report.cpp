@@ -16,9 +16,9 @@
 #include "report/cut_views.h"
 #include "report/extraction_frames.h"
 #include "report/pdf_export.h"
+#include "report/print_facts.h"
 #include "report/svg_plot.h"
 #include "report/viewer_scene.h"
-#include "support/prusa_slicer.h"
 
 namespace flexcast {
 namespace {
@@ -69,12 +69,6 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
     if (!out) throw IoError(path.string() + ": cannot write: " + std::strerror(errno));
   }
   std::filesystem::rename(temporary, path);
-}
-
-/// The slicer's print-time estimate, for the page.
-std::string print_time(const std::filesystem::path& gcode) {
-  const std::string text = print_time_estimate(gcode);
-  return text.empty() ? "–" : escape(text);
 }
 
 IndexedMesh read_stage_mesh(const std::filesystem::path& stl) {
@@ -346,7 +340,8 @@ std::string mold_and_support_sections(const ReportInputs& in) {
        << row("Voxel size", value(mold, "voxel_mm", 3) + " mm")
        << row("Cavity volume", value(mold, "cavity_volume_ml") + " ml")
        << row("Cast volume (cavity + pour channel + vents)", value(mold, "cast_volume_ml") + " ml")
-       << row("Pegs for bands or thread", value(mold, "pegs"));
+       << row("Pegs for bands or thread", value(mold, "pegs"))
+       << mold_file_rows_html(read_mold_file_facts(in.dir / "flexmold.stl"));
   int vent = 0;
   for (const auto& o : mold.value("openings", nlohmann::json::array()))
     html << row(o.value("kind", "") == "pour"
@@ -355,7 +350,7 @@ std::string mold_and_support_sections(const ReportInputs& in) {
                 point(o.value("cavity_point_mm", nlohmann::json())) + ", Ø " +
                     value(o, "hole_diameter_mm") + " mm");
   html << "</table>\n<h2>4. Support</h2>\n<img src=\"support.png\" alt=\"support\">\n<table>\n"
-       << row("Estimated print time (PrusaSlicer)", print_time(in.dir / "support.gcode"))
+       << gcode_rows_html(read_gcode_facts(in.dir / "support.gcode"))
        << "</table>\n";
   return html.str();
 }

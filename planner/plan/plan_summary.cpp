@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "support/prusa_slicer.h"
+#include "text_format.h"
 
 namespace flexcast {
 namespace {
@@ -14,19 +15,6 @@ constexpr const char* kJobFiles[] = {"flexmold.stl",  "flexmold.3mf", "support.s
                                      "support.gcode", "recipe.json",  "report.html"};
 
 }  // namespace
-
-std::string file_size_text(std::uintmax_t bytes) {
-  char buf[32];
-  if (bytes < 1000)
-    std::snprintf(buf, sizeof buf, "%ju B", bytes);
-  else if (bytes < 1000 * 1000)
-    std::snprintf(buf, sizeof buf, "%.1f KB", bytes / 1e3);
-  else if (bytes < 1000ull * 1000 * 1000)
-    std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
-  else
-    std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
-  return buf;
-}
 
 std::string plan_summary(const std::filesystem::path& dir) {
   std::string out = "job folder " + dir.string() + ":\n";

@@ -11,7 +11,5 @@ namespace flexcast {
 /// print time as the slicer estimated it, and the folder's total size.
 std::string plan_summary(const std::filesystem::path& dir);
 
-/// A size for people: "812 B", "40.1 KB", "126 MB" (powers of 1000, as file managers show).
-std::string file_size_text(std::uintmax_t bytes);
 
 }  // namespace flexcast

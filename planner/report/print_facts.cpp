@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "report/svg_plot.h"
+#include "text_format.h"
 
 namespace flexcast {
 namespace {
@@ -102,12 +103,6 @@ std::string comment_text(const std::string& text, const std::string& key) {
 }
 
 }  // namespace
-
-std::string file_size_text(std::uintmax_t bytes) {
-  if (bytes >= 1000000) return number(bytes / 1e6, 1) + " MB";
-  if (bytes >= 1000) return number(bytes / 1e3, 0) + " kB";
-  return std::to_string(bytes) + " B";
-}
 
 MoldFileFacts read_mold_file_facts(const std::filesystem::path& stl) {
   MoldFileFacts facts;

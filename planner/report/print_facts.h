@@ -41,8 +41,6 @@ MoldFileFacts read_mold_file_facts(const std::filesystem::path& stl);
 /// the G-code's own weight is 0 (a profile without filament density). Never throws.
 GcodeFacts read_gcode_facts(const std::filesystem::path& gcode, double density_g_cm3 = kPlaDensity_g_cm3);
 
-/// "146.0 MB", "812 kB", "300 B" (decimal units, as upload limits are written).
-std::string file_size_text(std::uintmax_t bytes);
 
 /// Table rows (<tr><th>…</th><td>…</td></tr>) for the mold section.
 std::string mold_file_rows_html(const MoldFileFacts& facts);

@@ -72,6 +72,12 @@ TEST_F(PlanCommandTest, MakesTheWholeJobFolderAndResumes) {
   EXPECT_THAT(report, HasSubstr("Maximum stretch verified on a 2.0 mm remesh"));
   for (const char* section : {"1. Input mesh", "2. Cut layout", "3. Mold", "4. Support", "5. Casting recipe"})
     EXPECT_THAT(report, HasSubstr(section));
+  // Issue 18: what a print shop and a printer ask, read from the files themselves.
+  const std::size_t mold_triangles = read_mesh(job / "flexmold.stl").mesh.triangles.size();
+  EXPECT_THAT(report, HasSubstr("<th>Mold triangles</th><td>" + std::to_string(mold_triangles) + "</td>"));
+  for (const char* fact : {"Mold file size", "TPU volume (mold)", "Estimated print time (PrusaSlicer)", "Filament (PLA)",
+                           "G-code size"})
+    EXPECT_THAT(report, HasSubstr(fact));
 
   // Issue 24: the end of plan lists the files with their sizes and the folder's total, and the
   // unfold stage shows its progress instead of a silent minute.

@@ -12,6 +12,7 @@
 #include "helpers/scratch_dir.h"
 #include "helpers/test_meshes.h"
 #include "io/mesh_writer.h"
+#include "text_format.h"
 
 namespace flexcast {
 namespace {
@@ -43,7 +44,7 @@ TEST(ReportPrintFacts, MoldFileSizeTrianglesAndVolumeFromABinaryStl) {
   EXPECT_NEAR(f.tpu_volume_ml, 8.0, 1e-3) << "a 20 mm cube";
   const std::string rows = mold_file_rows_html(f);
   EXPECT_THAT(rows, HasSubstr("684 B"));
-  EXPECT_THAT(rows, HasSubstr("flexmold.3mf 2 kB"));
+  EXPECT_THAT(rows, HasSubstr("flexmold.3mf 1.5 KB"));
   EXPECT_THAT(rows, HasSubstr("<td>12</td>"));
   EXPECT_THAT(rows, HasSubstr("8.0 ml"));
 }
