@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "helpers/test_meshes.h"
+#include "mold/mold_geometry.h"
 
 namespace flexcast::testing {
 
@@ -276,13 +277,38 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
       }
     }
   const MoldFaces faces(mold_mm, near, wall_mm + 2);
+  // At a concave corner a point `depth` out along the edge normal can be much closer to another
+  // face of the object: it is not in the slot's wall there but in the solid beside the corner.
+  // Points closer to the mesh than half their depth are skipped.
+  mold_detail::PrimitiveGrid mesh_faces(2.0);
+  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f) {
+    const Triangle& t = mesh_mm.triangles[f];
+    const Eigen::Vector3d &a = mesh_mm.positions[t[0]], &b = mesh_mm.positions[t[1]], &c = mesh_mm.positions[t[2]];
+    mesh_faces.insert(mold_detail::inflate({a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)}, wall_mm), f);
+  }
+  const auto mesh_distance = [&](const Eigen::Vector3d& p) {
+    double best = std::numeric_limits<double>::max();
+    if (const std::vector<std::uint32_t>* ids = mesh_faces.near(p))
+      for (std::uint32_t f : *ids) {
+        const Triangle& t = mesh_mm.triangles[f];
+        Eigen::Vector3d w;
+        best = std::min(best, (p - mold_detail::closest_on_triangle(p, mesh_mm.positions[t[0]], mesh_mm.positions[t[1]],
+                                                                    mesh_mm.positions[t[2]], &w))
+                                  .norm());
+      }
+    return best;
+  };
+  const Eigen::Matrix3d to_mesh = rotation.transpose();
   CutProbe out;
   for (const Station& s : stations) {
     ++out.stations;
     out.length_mm += s.length;
     int closed_at = 0;
-    for (int k = 2; k >= 0; --k)
+    for (int k = 2; k >= 0; --k) {
+      const double depth = 0.25 * (k + 1) * wall_mm;
+      if (mesh_distance(to_mesh * s.probes[k]) < 0.5 * depth) continue;
       if (faces.inside(s.probes[k])) closed_at = k + 1;
+    }
     if (closed_at == 0) {
       out.open_mm += s.length;
       continue;

@@ -57,7 +57,9 @@ struct CutProbe {
 /// Probes every cut of `layout` on `mold_mm` (casting frame, `rotation` from the mesh frame):
 /// from points on the cut, along the normal of the mesh edge they lie on, points a quarter, half
 /// and three quarters of `wall_mm` deep must lie outside the mold solid (the side of the nearest
-/// mold face they are on decides). Independent of MoldGen's code: mold faces and mesh edges only.
+/// mold face they are on decides); points closer to the mesh than half their depth (beside a
+/// concave corner, in the solid next to the slot) are skipped. Independent of MoldGen's code:
+/// mold faces and mesh faces only.
 CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation, const IndexedMesh& mesh_mm,
                     const CutLayout& layout, double wall_mm);
 
