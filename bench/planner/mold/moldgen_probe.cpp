@@ -81,6 +81,9 @@ int main(int argc, char** argv) {
   const MoldResult r = run_moldgen(mesh, layout, options);
   std::printf("voxel %.3f mm, %zu cuts, %zu pegs, %zu faces, %.1f s\n", r.voxel_mm, layout.cuts.size(), r.pegs,
               r.mold_mm.triangles.size(), r.seconds);
+  std::printf("mold frame = R * mesh frame, R rows: [%.4f %.4f %.4f] [%.4f %.4f %.4f] [%.4f %.4f %.4f]\n",
+              r.rotation(0, 0), r.rotation(0, 1), r.rotation(0, 2), r.rotation(1, 0), r.rotation(1, 1),
+              r.rotation(1, 2), r.rotation(2, 0), r.rotation(2, 1), r.rotation(2, 2));
   for (const MoldOpening& o : r.openings)
     std::printf("  %s at (%.2f, %.2f, %.2f) mm in the mold frame, socket %.1f mm wide, top at z %.1f mm\n",
                 o.pour ? "pour hole" : "vent", o.cavity_point_mm.x(), o.cavity_point_mm.y(), o.cavity_point_mm.z(),
