@@ -30,7 +30,7 @@ struct Subcommand {
 
 constexpr Subcommand kSubcommands[] = {
     {"check", flexcast::cli::run_check_command,
-     "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json]   validate a mesh for casting"},
+     "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] | check --mold FLEXMOLD.stl   validate a mesh (or a mold) for casting"},
     {"repair", flexcast::cli::run_repair_command,
      "repair MESH -o FIXED [--units U] [--size-mm L] [--voxel-mm V] [--max-deviation-mm D] [--keep-components] [--json]   make it castable"},
     {"patchgen", flexcast::cli::run_patchgen_command,
@@ -40,7 +40,7 @@ constexpr Subcommand kSubcommands[] = {
     {"moldgen", flexcast::cli::run_moldgen_command,
      "moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] ...   build the mold"},
     {"supportgen", flexcast::cli::run_supportgen_command,
-     "supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile INI] [--name TEXT]   PLA cradle"},
+     "supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile INI] [--name TEXT] [--shell]   PLA cradle"},
     {"plan", flexcast::cli::run_plan_command,
      "plan MESH -o DIR [--units U] [--size-mm L] [--resin NAME] [--force]   every stage, resumable, report.html"},
     {"recipe", flexcast::cli::run_recipe_command,
