@@ -70,10 +70,10 @@ struct Verdict {
 class Verifier {
  public:
   Verifier(const std::vector<std::int32_t>& patch_of_face, const CutGraph& graph, const UnfoldResult& optimised,
-           const EmbeddedLayout& embedded, const PieceEvaluator& standard, const PieceEvaluator& gentle,
-           const VerificationOptions& options)
+           const EmbeddedLayout& embedded, const PieceEvaluator& standard, const PieceEvaluator& peeling,
+           const PieceEvaluator& gentle, const VerificationOptions& options)
       : patch_of_face_(patch_of_face), graph_(graph), optimised_(optimised), embedded_(embedded), standard_(standard),
-        gentle_(gentle), o_(options), undone_(optimised.removals.size(), false) {
+        peeling_(peeling), gentle_(gentle), o_(options), undone_(optimised.removals.size(), false) {
     for (std::int32_t p : patch_of_face) patch_index_.emplace(p, 0);
     std::uint32_t next = 0;
     for (auto& [patch, index] : patch_index_) index = next++;
@@ -179,7 +179,9 @@ class Verifier {
                      gentle ? Eigen::Vector3d::Zero() : e.start_point_mm};
     };
     const bool recorded_gentle = records_.at(key.first).gentle && gentle_;
-    const PieceEvaluation first = (recorded_gentle ? gentle_ : standard_)(faces, cuts, o_.max_stretch);
+    // Each piece with its pull: the peels from extremities only for a piece a peel freed.
+    const PieceEvaluator& standard = records_.at(key.first).start > 0 && peeling_ ? peeling_ : standard_;
+    const PieceEvaluation first = (recorded_gentle ? gentle_ : standard)(faces, cuts, o_.max_stretch);
     if (within(first) || recorded_gentle || !gentle_ || !o_.gentle_pull) return verdict(first, recorded_gentle);
     const PieceEvaluation second = gentle_(faces, cuts, o_.max_stretch);
     return within(second) ? verdict(second, true) : verdict(first, false);
@@ -272,6 +274,7 @@ class Verifier {
   const UnfoldResult& optimised_;
   const EmbeddedLayout& embedded_;
   const PieceEvaluator& standard_;
+  const PieceEvaluator& peeling_;  // the standard pull with the peels from extremities
   const PieceEvaluator& gentle_;
   const VerificationOptions& o_;
   std::vector<bool> undone_, removed_, restored_, optimised_kept_;
@@ -306,10 +309,14 @@ VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm, const std::vecto
   }
   ExtractionOptions o = extraction;
   o.target_edge_mm = 0;  // the remesh is the simulation mesh
-  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, o, options.max_stretch);
+  ExtractionOptions seed_only = o;
+  seed_only.extremity_starts = 0;
+  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, seed_only);
+  const PieceEvaluator peeling = simulation_evaluator(cast, embedded->remesh.mesh, o, options.max_stretch);
   const PieceEvaluator gentle =
       options.gentle_pull ? simulation_evaluator(cast, embedded->remesh.mesh, gentle_pull(o)) : PieceEvaluator{};
-  VerificationResult out = Verifier(patch_of_face, graph, optimised, *embedded, standard, gentle, options).run();
+  VerificationResult out =
+      Verifier(patch_of_face, graph, optimised, *embedded, standard, peeling, gentle, options).run();
   out.remesh_faces = embedded->remesh.mesh.triangles.size();
   return out;
 }
