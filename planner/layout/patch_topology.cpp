@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <limits>
 #include <queue>
 #include <set>
 #include <tuple>
@@ -80,91 +79,6 @@ std::int32_t split_patch_in_two_in_place(const FaceGraph& graph, std::vector<std
   std::vector<char> allowed(labels.size(), 0);
   const std::vector<std::uint32_t> moved = split_in_two(graph, faces, allowed);
   if (moved.empty()) return -1;
-  const auto next = static_cast<std::int32_t>(label_count(labels));
-  for (std::uint32_t f : moved) labels[f] = next;
-  return next;
-}
-
-namespace {
-
-// A level set can cut a patch into more than two pieces: every component of a side but its
-// largest goes to the other side, so the split leaves no fragments (`side`: 1 or 2 per face).
-void keep_largest_component_per_side(const FaceGraph& graph, const std::vector<std::uint32_t>& faces,
-                                     std::vector<char>& side) {
-  std::vector<std::int32_t> component(side.size(), -1);
-  std::vector<std::vector<std::uint32_t>> members;
-  for (std::uint32_t seed : faces) {
-    if (component[seed] >= 0) continue;
-    const auto id = static_cast<std::int32_t>(members.size());
-    members.emplace_back();
-    std::vector<std::uint32_t> stack{seed};
-    component[seed] = id;
-    while (!stack.empty()) {
-      const std::uint32_t f = stack.back();
-      stack.pop_back();
-      members[id].push_back(f);
-      for (std::int32_t g : graph.neighbour[f])
-        if (g >= 0 && side[g] == side[f] && component[g] < 0) {
-          component[g] = id;
-          stack.push_back(static_cast<std::uint32_t>(g));
-        }
-    }
-  }
-  for (char s : {char{1}, char{2}}) {
-    std::size_t largest = members.size();
-    for (std::size_t c = 0; c < members.size(); ++c)
-      if (side[members[c].front()] == s && (largest == members.size() || members[c].size() > members[largest].size()))
-        largest = c;
-    for (std::size_t c = 0; c < members.size(); ++c)
-      if (c != largest && side[members[c].front()] == s)
-        for (std::uint32_t f : members[c]) side[f] = static_cast<char>(3 - s);
-  }
-}
-
-}  // namespace
-
-std::int32_t split_patch_through_face_in_place(const FaceGraph& graph, std::vector<std::int32_t>& labels,
-                                               std::int32_t label, std::uint32_t through) {
-  const std::vector<std::uint32_t> faces = faces_labelled(labels, label);
-  if (faces.size() < 2 || through >= labels.size() || labels[through] != label) return -1;
-  std::vector<char> allowed(labels.size(), 0);
-  for (std::uint32_t f : faces) allowed[f] = 1;
-  const auto farthest = [&](const DualDistanceResult& d) {
-    std::uint32_t best = faces.front();
-    for (std::uint32_t f : faces)
-      if (std::isfinite(d.distance_mm[f]) && d.distance_mm[f] > d.distance_mm[best]) best = f;
-    return best;
-  };
-  const std::uint32_t a = farthest(dual_distance(graph, {through}, allowed));
-  const DualDistanceResult from_a = dual_distance(graph, {a}, allowed);
-  const std::uint32_t b = farthest(from_a);
-  if (a == b) return -1;
-  const DualDistanceResult from_b = dual_distance(graph, {b}, allowed);
-  // key(f) = d_a − d_b grows from a to b; the curve is the level of the failing face, clamped
-  // to the area quartiles of key so that neither half is a sliver.
-  std::vector<std::pair<double, std::uint32_t>> keyed;
-  double total_area = 0;
-  for (std::uint32_t f : faces) {
-    const double da = from_a.distance_mm[f], db = from_b.distance_mm[f];
-    keyed.emplace_back(std::isfinite(da) && std::isfinite(db) ? da - db : std::numeric_limits<double>::infinity(), f);
-    total_area += graph.area_mm2[f];
-  }
-  std::sort(keyed.begin(), keyed.end());
-  double lower = keyed.front().first, upper = keyed.back().first, area = 0;
-  bool lower_set = false;
-  for (const auto& [key, f] : keyed) {
-    area += graph.area_mm2[f];
-    if (!lower_set && area >= 0.25 * total_area) lower = key, lower_set = true;
-    if (area <= 0.75 * total_area) upper = key;
-  }
-  const double level = std::clamp(from_a.distance_mm[through] - from_b.distance_mm[through], lower, std::max(lower, upper));
-  std::vector<char> side(labels.size(), 0);  // 1: stays, 2: moves
-  for (const auto& [key, f] : keyed) side[f] = key > level ? 2 : 1;
-  keep_largest_component_per_side(graph, faces, side);
-  std::vector<std::uint32_t> moved;
-  for (std::uint32_t f : faces)
-    if (side[f] == 2) moved.push_back(f);
-  if (moved.empty() || moved.size() == faces.size()) return split_patch_in_two_in_place(graph, labels, label);
   const auto next = static_cast<std::int32_t>(label_count(labels));
   for (std::uint32_t f : moved) labels[f] = next;
   return next;

@@ -22,14 +22,6 @@ std::size_t split_into_disks_in_place(const IndexedMesh& mesh, const FaceGraph& 
 std::int32_t split_patch_in_two_in_place(const FaceGraph& graph, std::vector<std::int32_t>& labels,
                                          std::int32_t label);
 
-/// Splits patch `label` in two in place with the dividing curve through face `through` (where
-/// the patch fails: its most stretched face), as far as each half keeps at least a quarter of the
-/// patch's area: the level set through `through` of d_a − d_b, the geodesic distances to the two
-/// far ends a (farthest from `through`) and b (farthest from a). The new half gets the next free
-/// label, which is returned (-1 if the patch has a single face or cannot be split).
-std::int32_t split_patch_through_face_in_place(const FaceGraph& graph, std::vector<std::int32_t>& labels,
-                                               std::int32_t label, std::uint32_t through);
-
 /// Merges, in place, neighbouring patches whose area-weighted mean normals differ by less than
 /// `max_angle_rad`, smallest angle first, keeping every patch a disk. Labels are renumbered
 /// 0..k-1; returns the number of merges.

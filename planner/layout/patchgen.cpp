@@ -14,30 +14,6 @@
 
 namespace flexcast {
 
-namespace {
-
-// Where a patch that does not come off is: its centroid and its most stretched face.
-UnremovablePatch describe_unremovable(const FaceGraph& graph, std::int32_t patch, const std::vector<std::uint32_t>& faces,
-                                      const std::vector<double>& face_stretch, const PatchRemovability& r) {
-  UnremovablePatch u;
-  u.patch = patch;
-  u.faces = faces.size();
-  u.status = r.status;
-  u.max_stretch = r.max_stretch;
-  double area = 0;
-  std::size_t worst = 0;
-  for (std::size_t i = 0; i < faces.size(); ++i) {
-    u.centre_mm += graph.area_mm2[faces[i]] * graph.centroid[faces[i]];
-    area += graph.area_mm2[faces[i]];
-    if (i < face_stretch.size() && face_stretch[i] > face_stretch[worst]) worst = i;
-  }
-  if (area > 0) u.centre_mm /= area;
-  if (!faces.empty()) u.worst_point_mm = graph.centroid[faces[worst]];
-  return u;
-}
-
-}  // namespace
-
 PatchGenResult run_patchgen(const IndexedMesh& mesh_mm, const PatchGenOptions& options, const ExtractionCast* cast) {
   if (mesh_mm.triangles.empty()) throw InvalidMesh("the mesh has no faces");
   const FaceGraph graph = build_face_graph(mesh_mm);
@@ -80,14 +56,12 @@ PatchGenResult run_patchgen(const IndexedMesh& mesh_mm, const PatchGenOptions& o
   // for at most `refinement_rounds` rounds (the seed needs every initial patch removable).
   std::vector<PatchRemovability> removability;
   std::vector<std::vector<double>> stretch;
-  std::vector<int> start;
   std::vector<char> fresh(result.patches, 1);
   for (int round = 0;; ++round) {
     std::vector<std::vector<std::uint32_t>> members(result.patches);
     for (std::uint32_t f = 0; f < result.patch_of_face.size(); ++f) members[result.patch_of_face[f]].push_back(f);
     removability.resize(result.patches);
     stretch.resize(result.patches);
-    start.resize(result.patches, 0);
     fresh.resize(result.patches, 1);
     tbb::parallel_for(std::size_t{0}, result.patches, [&](std::size_t patch) {
       if (!fresh[patch]) return;
@@ -95,7 +69,6 @@ PatchGenResult run_patchgen(const IndexedMesh& mesh_mm, const PatchGenOptions& o
       const ExtractionResult r = simulate_extraction(*cast, piece.mesh, options.extraction);
       removability[patch] = {r.status, r.max_principal_stretch, r.steps};
       stretch[patch] = r.face_max_stretch;
-      start[patch] = r.start;
     });
     std::fill(fresh.begin(), fresh.end(), 0);
     if (round >= options.refinement_rounds) break;
@@ -105,14 +78,7 @@ PatchGenResult run_patchgen(const IndexedMesh& mesh_mm, const PatchGenOptions& o
       if ((r.status == ExtractionStatus::kExtracted && r.max_stretch <= options.stretch_limit) ||
           members[patch].size() < options.min_split_faces)
         continue;
-      // Split where it fails: through its most stretched face.
-      const auto worst = static_cast<std::size_t>(std::max_element(stretch[patch].begin(), stretch[patch].end()) -
-                                                  stretch[patch].begin());
-      const std::int32_t added =
-          worst < members[patch].size()
-              ? split_patch_through_face_in_place(graph, result.patch_of_face, static_cast<std::int32_t>(patch),
-                                                  members[patch][worst])
-              : split_patch_in_two_in_place(graph, result.patch_of_face, static_cast<std::int32_t>(patch));
+      const std::int32_t added = split_patch_in_two_in_place(graph, result.patch_of_face, static_cast<std::int32_t>(patch));
       if (added < 0) continue;
       fresh[patch] = 1;
       fresh.resize(added + 1, 1);
@@ -139,12 +105,7 @@ PatchGenResult run_patchgen(const IndexedMesh& mesh_mm, const PatchGenOptions& o
       result.worst_stretch = r.max_stretch;
       result.worst_patch = static_cast<std::int32_t>(patch);
     }
-    if (start[patch] > 0) ++result.peeled;
-    if (r.status != ExtractionStatus::kExtracted || r.max_stretch > options.stretch_limit) {
-      ++result.not_removable;
-      result.unremovable.push_back(describe_unremovable(graph, static_cast<std::int32_t>(patch), members[patch],
-                                                        stretch[patch], r));
-    }
+    if (r.status != ExtractionStatus::kExtracted || r.max_stretch > options.stretch_limit) ++result.not_removable;
   }
   return result;
 }

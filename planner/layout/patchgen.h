@@ -5,12 +5,7 @@
 //
 //   partition (VSA or geodesic Voronoi + Lloyd) ─► split non-disks ─► merge normals < π/16
 //        ─► (split again if needed) ─► extraction simulation of every patch
-//        ─► split the ones that do not come off through their most stretched face, simulate the
-//           halves, until all come off or are too small to split ─► boundaries χ_ij
-//
-// Every patch is tried with the seed's pull and, if that fails, peeled from its extremities
-// (extraction_simulation.h), as the Unfolder does; a patch that still does not come off at the
-// smallest size is reported with its place: the shape may not be moldable there.
+//        ─► split the ones that do not come off, simulate the halves (a few rounds) ─► boundaries χ_ij
 
 #include <cstdint>
 #include <numbers>
@@ -35,12 +30,11 @@ struct PatchGenOptions {
   double merge_angle_rad = std::numbers::pi / 16;  ///< merge neighbours whose normals differ less
   bool check_removable = true;         ///< simulate the extraction of every patch
   double stretch_limit = 1.2;          ///< a patch is "low deformation" below this stretch
-  int refinement_rounds = 16;          ///< at most this many rounds of splitting patches that are not removable
+  int refinement_rounds = 6;           ///< rounds of splitting patches that are not removable
   std::size_t min_split_faces = 8;     ///< patches smaller than this are never split
   ExtractionOptions extraction = [] {  ///< simulation options for the removability check
     ExtractionOptions o;
     o.max_steps = 400;
-    o.extremity_starts = 3;
     return o;
   }();
 };
@@ -50,16 +44,6 @@ struct PatchRemovability {
   ExtractionStatus status = ExtractionStatus::kInfeasible;  ///< how its extraction ended
   double max_stretch = 1;                                   ///< its maximum principal stretch
   int steps = 0;                                            ///< simulation steps
-};
-
-/// A patch that does not come off and cannot be split further: where it is, for the user.
-struct UnremovablePatch {
-  std::int32_t patch = -1;                     ///< its label
-  std::size_t faces = 0;                       ///< its faces
-  Eigen::Vector3d centre_mm{0, 0, 0};          ///< area-weighted centroid, mm
-  Eigen::Vector3d worst_point_mm{0, 0, 0};     ///< centroid of its most stretched face, mm
-  ExtractionStatus status = ExtractionStatus::kInfeasible;  ///< how its extraction ended
-  double max_stretch = 1;                      ///< its stretch
 };
 
 /// The patch layout and its report.
@@ -76,8 +60,6 @@ struct PatchGenResult {
   std::int32_t worst_patch = -1;                ///< the patch with it
   std::size_t not_removable = 0;                ///< patches not extracted or above the limit
   std::vector<double> face_max_stretch;         ///< per face, from its patch's simulation
-  std::vector<UnremovablePatch> unremovable;    ///< patches not removable at the smallest size, with their place
-  std::size_t peeled = 0;                       ///< patches freed by a peel from an extremity, not the seed's pull
 };
 
 /// Runs PatchGen on a closed manifold mesh in millimetres. `cast` (built from the same mesh) is

@@ -132,16 +132,6 @@ int run_patchgen_command(int argc, char** argv, int first) {
                         {"stretch_limit", options.stretch_limit},
                         {"scale_to_mm", units.scale_to_mm},
                         {"seconds", seconds}};
-    nlohmann::json unremovable = nlohmann::json::array();
-    for (const UnremovablePatch& u : result.unremovable)
-      unremovable.push_back({{"patch", u.patch},
-                             {"faces", u.faces},
-                             {"centre_mm", {u.centre_mm.x(), u.centre_mm.y(), u.centre_mm.z()}},
-                             {"worst_point_mm", {u.worst_point_mm.x(), u.worst_point_mm.y(), u.worst_point_mm.z()}},
-                             {"status", extraction_status_name(u.status)},
-                             {"max_stretch", u.max_stretch}});
-    j["not_removable_patches"] = unremovable;
-    j["peeled_patches"] = result.peeled;
     std::cout << j.dump(2) << '\n';
   } else {
     if (!units.note.empty()) std::printf("%s\n", units.note.c_str());
@@ -155,13 +145,6 @@ int run_patchgen_command(int argc, char** argv, int first) {
                   "not removable on their own\n",
                   result.worst_patch, result.worst_stretch, options.stretch_limit, result.not_removable,
                   result.patches);
-      if (result.peeled > 0)
-        std::printf("%zu patches come off only when peeled from an extremity\n", result.peeled);
-      for (const UnremovablePatch& u : result.unremovable)
-        std::printf("not removable: patch %d (%zu faces, too small to split) around (%.1f, %.1f, %.1f) mm, worst at "
-                    "(%.1f, %.1f, %.1f) mm: %s, stretch %.3f; the shape may not be moldable there\n",
-                    u.patch, u.faces, u.centre_mm.x(), u.centre_mm.y(), u.centre_mm.z(), u.worst_point_mm.x(),
-                    u.worst_point_mm.y(), u.worst_point_mm.z(), extraction_status_name(u.status), u.max_stretch);
     }
   }
   return kExitOk;

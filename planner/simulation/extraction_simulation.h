@@ -14,15 +14,6 @@
 //        └─ step limit reached ─► kInfeasible                                  └─ else next step
 //
 // The score is the maximum principal stretch over all triangles and steps. Deterministic.
-//
-// Extraction search (issue 25): a piece is removable when *some* movement frees it. When the
-// seed's pull leaves it on the cast or over the abort stretch, and `extremity_starts` is set, the
-// same piece (remesh, factorised system, contact) is pulled again from each of its k most
-// protruding geodesic extremities — farthest-point samples of the geodesic distance from its
-// innermost point — with the moving forces reversed: isolines of the distance from the tip, the
-// rigid motion taking each ring to the next one nearer the tip, the 30 % of vertices nearest the
-// tip pulled (a sleeve slides off a limb's end, a cap peels from its corner). Every later start
-// aborts once it is worse than the best kept so far.
 
 #include <cstdint>
 #include <limits>
@@ -51,10 +42,6 @@ struct ExtractionOptions {
   double inner_fraction = 0.3;             ///< share of vertices, farthest from the border, pulled
   double isoline_spacing = 1.0 / 20.0;     ///< geodesic isoline step, fraction of the bbox diagonal
   int record_frames_every = 0;             ///< keep the positions every N steps (0: none)
-  /// When the seed's pull (moving forces from the border) does not free the piece, peel it from
-  /// up to this many of its geodesic extremities in turn (a limb's tip, a horn, an ear: where a
-  /// technician starts) and keep the best; 0: the seed's pull only.
-  int extremity_starts = 0;
 };
 
 /// How an evaluation ended.
@@ -78,9 +65,6 @@ struct ExtractionResult {
   std::vector<double> simulation_face_max_stretch;    ///< per simulation triangle
   std::vector<std::vector<Eigen::Vector3d>> frames;   ///< recorded positions (see record_frames_every)
   std::vector<int> frame_steps;                       ///< step of every recorded frame
-  int start = 0;                             ///< the pull kept: 0 the seed's from the border, k ≥ 1 a peel from extremity k
-  Eigen::Vector3d start_point_mm{0, 0, 0};   ///< rest position of the extremity a peel started from, mm
-  int starts_tried = 1;                      ///< pulls simulated: the seed's and the peels tried
   /// True when the piece came off.
   bool extracted() const { return status == ExtractionStatus::kExtracted; }
 };

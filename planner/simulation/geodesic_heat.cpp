@@ -2,7 +2,6 @@
 
 #include <Eigen/SparseCholesky>
 #include <algorithm>
-#include <string>
 
 #include "errors.h"
 #include "simulation/shell_operators.h"
@@ -24,12 +23,14 @@ Eigen::Vector3d face_gradient_of(const IndexedMesh& mesh, const Triangle& t, con
 
 }  // namespace
 
-namespace {
-
-// Heat-method distance from the vertices with `source[i]` set (held at zero).
-void distance_from_sources(const IndexedMesh& piece, const ShellOperators& ops, const std::vector<char>& source,
-                           const GeodesicHeatOptions& options, GeodesicHeatResult& result) {
+GeodesicHeatResult geodesic_distance_from_border(const IndexedMesh& piece, const GeodesicHeatOptions& options) {
   const std::size_t n = piece.positions.size();
+  GeodesicHeatResult result;
+  result.distance_mm.assign(n, 0.0);
+  result.face_gradient.assign(piece.triangles.size(), Eigen::Vector3d::Zero());
+  const ShellOperators ops = build_shell_operators(piece);
+  if (ops.border_vertex_count == 0 || n == 0) return result;
+  result.has_border = true;
 
   // 1. Heat flow: (M + t L) u = M u0, u0 = 1 on the border.
   const double t = options.time_factor * ops.mean_edge_mm * ops.mean_edge_mm;
@@ -37,7 +38,7 @@ void distance_from_sources(const IndexedMesh& piece, const ShellOperators& ops, 
   Eigen::VectorXd rhs(n);
   for (std::size_t i = 0; i < n; ++i) {
     heat.coeffRef(i, i) += ops.vertex_area_mm2[i];
-    rhs[i] = source[i] ? std::max(ops.vertex_area_mm2[i], 1e-12) : 0.0;
+    rhs[i] = ops.border_vertex[i] ? ops.vertex_area_mm2[i] : 0.0;
   }
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> heat_solver(heat);
   if (heat_solver.info() != Eigen::Success)
@@ -66,7 +67,7 @@ void distance_from_sources(const IndexedMesh& piece, const ShellOperators& ops, 
   std::vector<int> inner_index(n, -1);
   int inner = 0;
   for (std::size_t i = 0; i < n; ++i)
-    if (!source[i]) inner_index[i] = inner++;
+    if (!ops.border_vertex[i]) inner_index[i] = inner++;
   if (inner > 0) {
     std::vector<Eigen::Triplet<double>> triplets;
     for (int k = 0; k < ops.laplacian.outerSize(); ++k)
@@ -92,35 +93,6 @@ void distance_from_sources(const IndexedMesh& piece, const ShellOperators& ops, 
     const Eigen::Vector3d g = face_gradient_of(piece, piece.triangles[f], result.distance_mm);
     result.face_gradient[f] = g.norm() > 0 ? Eigen::Vector3d(g.normalized()) : Eigen::Vector3d::Zero();
   }
-}
-
-}  // namespace
-
-GeodesicHeatResult geodesic_distance_from_border(const IndexedMesh& piece, const GeodesicHeatOptions& options) {
-  GeodesicHeatResult result;
-  result.distance_mm.assign(piece.positions.size(), 0.0);
-  result.face_gradient.assign(piece.triangles.size(), Eigen::Vector3d::Zero());
-  const ShellOperators ops = build_shell_operators(piece);
-  if (ops.border_vertex_count == 0 || piece.positions.empty()) return result;
-  result.has_border = true;
-  distance_from_sources(piece, ops, ops.border_vertex, options, result);
-  return result;
-}
-
-GeodesicHeatResult geodesic_distance_from_vertices(const IndexedMesh& piece, const std::vector<std::uint32_t>& sources,
-                                                   const GeodesicHeatOptions& options) {
-  GeodesicHeatResult result;
-  result.distance_mm.assign(piece.positions.size(), 0.0);
-  result.face_gradient.assign(piece.triangles.size(), Eigen::Vector3d::Zero());
-  std::vector<char> source(piece.positions.size(), 0);
-  for (std::uint32_t v : sources) {
-    if (v >= source.size())
-      throw UsageError("geodesic source vertex " + std::to_string(v) + " is beyond the piece's " +
-                       std::to_string(source.size()) + " vertices");
-    source[v] = 1;
-  }
-  if (sources.empty()) return result;
-  distance_from_sources(piece, build_shell_operators(piece), source, options, result);
   return result;
 }
 

@@ -4,7 +4,6 @@
 // whose gradient best matches it (one Poisson solve with the border held at zero).
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <vector>
 
 #include "mesh/indexed_mesh.h"
@@ -27,11 +26,5 @@ struct GeodesicHeatResult {
 /// factorisation fails (a degenerate mesh).
 GeodesicHeatResult geodesic_distance_from_border(const IndexedMesh& piece,
                                                  const GeodesicHeatOptions& options = {});
-
-/// Geodesic distance of every vertex of `piece` from the vertices `sources` (held at zero; the
-/// border is free). `has_border` is left false. UsageError naming a source out of range,
-/// SolverFailed as above; no sources give all distances 0.
-GeodesicHeatResult geodesic_distance_from_vertices(const IndexedMesh& piece, const std::vector<std::uint32_t>& sources,
-                                                   const GeodesicHeatOptions& options = {});
 
 }  // namespace flexcast

@@ -56,24 +56,21 @@ std::optional<EmbeddedLayout> embed_layout(const IndexedMesh& mesh_mm, const std
 struct PieceRecord {
   double optimised_stretch = 1;
   bool gentle = false;
-  int start = 0;  // 0: the seed's pull, k ≥ 1: a peel from extremity k
 };
 
 /// A piece's verification: its stretch on the remesh and the pull that gave it.
 struct Verdict {
   double stretch = kStuck;
   bool gentle = false;
-  int start = 0;
-  Eigen::Vector3d start_point_mm{0, 0, 0};
 };
 
 class Verifier {
  public:
   Verifier(const std::vector<std::int32_t>& patch_of_face, const CutGraph& graph, const UnfoldResult& optimised,
-           const EmbeddedLayout& embedded, const PieceEvaluator& standard, const PieceEvaluator& peeling,
-           const PieceEvaluator& gentle, const VerificationOptions& options)
+           const EmbeddedLayout& embedded, const PieceEvaluator& standard, const PieceEvaluator& gentle,
+           const VerificationOptions& options)
       : patch_of_face_(patch_of_face), graph_(graph), optimised_(optimised), embedded_(embedded), standard_(standard),
-        peeling_(peeling), gentle_(gentle), o_(options), undone_(optimised.removals.size(), false) {
+        gentle_(gentle), o_(options), undone_(optimised.removals.size(), false) {
     for (std::int32_t p : patch_of_face) patch_index_.emplace(p, 0);
     std::uint32_t next = 0;
     for (auto& [patch, index] : patch_index_) index = next++;
@@ -85,8 +82,7 @@ class Verifier {
       const auto p = static_cast<std::size_t>(optimised.piece_of_face[f]);
       records_.emplace(patches_of_piece_[piece],
                        PieceRecord{p < optimised.piece_max_stretch.size() ? optimised.piece_max_stretch[p] : 1.0,
-                                   p < optimised.piece_gentle.size() && optimised.piece_gentle[p],
-                                   p < optimised.piece_start.size() ? optimised.piece_start[p] : 0});
+                                   p < optimised.piece_gentle.size() && optimised.piece_gentle[p]});
     }
   }
 
@@ -175,13 +171,10 @@ class Verifier {
       return e.status == ExtractionStatus::kExtracted && e.max_stretch <= o_.max_stretch;
     };
     const auto verdict = [](const PieceEvaluation& e, bool gentle) {
-      return Verdict{e.status == ExtractionStatus::kInfeasible ? kStuck : e.max_stretch, gentle, gentle ? 0 : e.start,
-                     gentle ? Eigen::Vector3d::Zero() : e.start_point_mm};
+      return Verdict{e.status == ExtractionStatus::kInfeasible ? kStuck : e.max_stretch, gentle};
     };
     const bool recorded_gentle = records_.at(key.first).gentle && gentle_;
-    // Each piece with its pull: the peels from extremities only for a piece a peel freed.
-    const PieceEvaluator& standard = records_.at(key.first).start > 0 && peeling_ ? peeling_ : standard_;
-    const PieceEvaluation first = (recorded_gentle ? gentle_ : standard)(faces, cuts, o_.max_stretch);
+    const PieceEvaluation first = (recorded_gentle ? gentle_ : standard_)(faces, cuts, o_.max_stretch);
     if (within(first) || recorded_gentle || !gentle_ || !o_.gentle_pull) return verdict(first, recorded_gentle);
     const PieceEvaluation second = gentle_(faces, cuts, o_.max_stretch);
     return within(second) ? verdict(second, true) : verdict(first, false);
@@ -217,8 +210,7 @@ class Verifier {
       const UnfoldRemoval& r = optimised_.removals[i];
       const auto& patches = graph_.polylines[r.polyline].patches;
       for (int side = 0; side < 2; ++side)
-        records_[patches_of_piece_[piece_of_patch(patches[side])]] = {r.stretch_before[side], r.gentle_before[side],
-                                                                      r.start_before[side]};
+        records_[patches_of_piece_[piece_of_patch(patches[side])]] = {r.stretch_before[side], r.gentle_before[side]};
       out.notes.push_back("restored the cut between patches " + std::to_string(patches[0]) + " and " +
                           std::to_string(patches[1]) + " (" + format_number(graph_.polylines[r.polyline].length_mm) +
                           " mm): its piece did not verify");
@@ -232,8 +224,6 @@ class Verifier {
     const bool renumbered = out.restored_cuts > 0;
     r.pieces = patches_of_piece_.size();
     r.piece_gentle.assign(r.pieces, false);
-    r.piece_start.assign(r.pieces, 0);
-    r.piece_start_point_mm.assign(r.pieces, Eigen::Vector3d::Zero());
     r.piece_max_stretch.assign(r.pieces, 1.0);
     out.piece_stretch.assign(r.pieces, 1.0);
     std::vector<std::uint32_t> optimised_id(r.pieces);
@@ -245,8 +235,6 @@ class Verifier {
       const std::uint32_t id = renumbered ? p : optimised_id[p];
       const Verdict& v = verdicts_.at(key_of(p));
       r.piece_gentle[id] = v.gentle;
-      r.piece_start[id] = v.start;
-      r.piece_start_point_mm[id] = v.start_point_mm;
       r.piece_max_stretch[id] = records_.at(patches_of_piece_[p]).optimised_stretch;
       out.piece_stretch[id] = v.stretch;
     }
@@ -274,7 +262,6 @@ class Verifier {
   const UnfoldResult& optimised_;
   const EmbeddedLayout& embedded_;
   const PieceEvaluator& standard_;
-  const PieceEvaluator& peeling_;  // the standard pull with the peels from extremities
   const PieceEvaluator& gentle_;
   const VerificationOptions& o_;
   std::vector<bool> undone_, removed_, restored_, optimised_kept_;
@@ -309,14 +296,10 @@ VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm, const std::vecto
   }
   ExtractionOptions o = extraction;
   o.target_edge_mm = 0;  // the remesh is the simulation mesh
-  ExtractionOptions seed_only = o;
-  seed_only.extremity_starts = 0;
-  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, seed_only);
-  const PieceEvaluator peeling = simulation_evaluator(cast, embedded->remesh.mesh, o, options.max_stretch);
+  const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, o);
   const PieceEvaluator gentle =
       options.gentle_pull ? simulation_evaluator(cast, embedded->remesh.mesh, gentle_pull(o)) : PieceEvaluator{};
-  VerificationResult out =
-      Verifier(patch_of_face, graph, optimised, *embedded, standard, peeling, gentle, options).run();
+  VerificationResult out = Verifier(patch_of_face, graph, optimised, *embedded, standard, gentle, options).run();
   out.remesh_faces = embedded->remesh.mesh.triangles.size();
   return out;
 }

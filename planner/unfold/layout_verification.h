@@ -4,8 +4,7 @@
 // stretch of one evaluation is a maximum over every triangle and step, so that choice is biased
 // towards the lucky run. The final layout is therefore simulated once more on an isotropic
 // remesh of the cast (simulation/labelled_remesh.h) with its cuts embedded, on a freshly built
-// cast with a finer distance grid, every piece with the pull it was recorded with (the seed's, the
-// gentle one, or the search of peels from its extremities when a peel freed it).
+// cast with a finer distance grid, every piece with the pull it was recorded with.
 //
 //   remesh the patches at E mm ─► match its borders to the layout's polylines
 //        │

@@ -15,7 +15,7 @@ ResolutionRun unfold_copy(const IndexedMesh& mesh_mm, const std::vector<std::int
   const IndexedMesh& simulated = proxy ? proxy->mesh : mesh_mm;
   run.simulated_faces = simulated.triangles.size();
   run.merged_junctions = proxy ? proxy->merged_junctions : 0;
-  const PieceEvaluator evaluate = simulation_evaluator(cast, simulated, extraction, options.max_stretch);
+  const PieceEvaluator evaluate = simulation_evaluator(cast, simulated, extraction);
   UnfoldOptions o = options;
   if (second_pull) o.gentle_evaluate = simulation_evaluator(cast, simulated, gentle_pull(extraction));
   run.result = proxy ? lift_to_full_layout(*proxy, graph,

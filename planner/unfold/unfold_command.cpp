@@ -36,17 +36,11 @@ constexpr double kDefaultSimulationEdgeMm = 4.0;
 /// (fertility and gargo reach one piece at 20, two at 10).
 constexpr int kDefaultIterationsPerStep = 20;
 
-/// Extremities a piece is also peeled from when the seed's pull does not free it (issue 25): a
-/// body with four limbs and a head has five free ends; three cover the most protruding ones and
-/// keep a failing evaluation within four pulls.
-constexpr int kDefaultExtremityStarts = 3;
-
 constexpr const char* kUsage =
     "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
     "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-edge-mm L] [--mesh MESH]\n"
     "       [--scale-to-mm K] [--history FILE.csv] [--plot FILE.png] [--png layout.png]\n"
-    "       [--stretch-png stretch.png] [--verify-edge-mm V] [--extremity-starts K] [--no-gentle-pull]\n"
-    "       [--json] [--quiet]";
+    "       [--stretch-png stretch.png] [--verify-edge-mm V] [--no-gentle-pull] [--json] [--quiet]";
 
 /// A one-line progress bar on stderr; on a terminal it redraws in place.
 // The unfold progress on stderr: redrawn in place on a terminal (at most 10 times a second), and
@@ -116,10 +110,6 @@ UnfoldCommandOptions parse_unfold_options(const Arguments& args) {
   if (iterations < 1 || iterations != std::floor(iterations))
     throw UsageError("--pd-iterations must be a whole number >= 1");
   extraction.iterations_per_step = static_cast<int>(iterations);
-  const double starts = args.number("--extremity-starts", kDefaultExtremityStarts);
-  if (starts < 0 || starts > 16 || starts != std::floor(starts))
-    throw UsageError("--extremity-starts must be a whole number in 0..16 (0: the seed's pull only)");
-  extraction.extremity_starts = static_cast<int>(starts);
   o.sim_edge_mm = args.number("--sim-edge-mm", kDefaultSimulationEdgeMm);
   if (!(o.sim_edge_mm >= 0))
     throw UsageError("--sim-edge-mm must be >= 0 (0: simulate the full mesh)");
@@ -271,8 +261,6 @@ void print_result(const Arguments& args, const std::filesystem::path& input,
                                 {"gentle_evaluations", r.gentle_evaluations},
                                 {"gentle_rescues", r.gentle_rescues},
                                 {"piece_pull", layout.piece_pull},
-                                {"piece_start", r.piece_start},
-                                {"peel_rescues", r.peel_rescues},
                                 {"simulated_faces", run.simulated_faces},
                                 {"simulated_edge_mm", run.edge_mm},
                                 {"simulated_junction_merges", run.merged_junctions},
@@ -342,7 +330,6 @@ int run_unfold_command(int argc, char** argv, int first) {
       .option("--png")
       .option("--stretch-png")
       .option("--verify-edge-mm")
-      .option("--extremity-starts")
       .flag("--json")
       .flag("--quiet")
       .flag("--no-gentle-pull");

@@ -37,8 +37,6 @@ struct PieceEvaluation {
   ExtractionStatus status = ExtractionStatus::kInfeasible;  ///< extracted, infeasible or aborted
   double max_stretch = 1;                                   ///< worst principal stretch seen
   std::vector<double> face_max_stretch;                     ///< per face of the piece, in `faces` order
-  int start = 0;                            ///< pull that freed it: 0 the seed's, k ≥ 1 a peel from extremity k
-  Eigen::Vector3d start_point_mm{0, 0, 0};  ///< where that peel started (rest position), mm
 };
 
 /// Scores the piece made of `faces`, slit open along `cuts`, aborting past `abort_stretch`.
@@ -47,14 +45,12 @@ using PieceEvaluator = std::function<PieceEvaluation(const std::vector<std::uint
                                                      const std::vector<MeshEdge>& cuts, double abort_stretch)>;
 
 /// The real evaluator: builds the piece on `surface_mm` and simulates its extraction from `cast`.
-/// Both must outlive the evaluator. The peels from extremities (`options.extremity_starts`) run
-/// only in final evaluations, those aborting at `final_abort_stretch` or above: an early abort
-/// of the greedy loop is redone in full when it surfaces, so its search would be wasted.
+/// Both must outlive the evaluator.
 PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMesh& surface_mm,
-                                    const ExtractionOptions& options = {}, double final_abort_stretch = 0);
+                                    const ExtractionOptions& options = {});
 
 /// The second, gentler extraction movement: half the detaching and moving accelerations of
-/// `standard` and twice its step limit; the seed's pull only (no peels: they ran in the first try).
+/// `standard` and twice its step limit.
 ExtractionOptions gentle_pull(const ExtractionOptions& standard);
 
 /// Where the greedy loop is, for a progress bar.
@@ -93,7 +89,6 @@ struct UnfoldRemoval {
   bool merge = false;                          ///< it joined two pieces (else it closed a cut in one)
   std::array<double, 2> stretch_before{1, 1};  ///< stretch of the piece(s) on its two sides before (+inf: stuck)
   std::array<bool, 2> gentle_before{false, false};  ///< their pulls before: the gentle one
-  std::array<int, 2> start_before{0, 0};            ///< their pulls before: the start (0: the seed's)
 };
 
 /// The optimised layout and the statistics of the run.
@@ -113,9 +108,6 @@ struct UnfoldResult {
   std::size_t gentle_evaluations = 0;         ///< second, gentle tries (counted in `evaluations` too)
   std::size_t gentle_rescues = 0;             ///< gentle tries that came off within the limit
   std::vector<bool> piece_gentle;             ///< per final piece: freed by the gentle pull
-  std::vector<int> piece_start;               ///< per final piece: 0 the seed's pull, k ≥ 1 a peel from extremity k
-  std::vector<Eigen::Vector3d> piece_start_point_mm;  ///< per final piece: where its peel started, mm
-  std::size_t peel_rescues = 0;               ///< evaluations freed by a peel when the seed's pull failed
   std::vector<UnfoldStep> history;            ///< one record per step, starting with the initial layout
   std::vector<std::string> warnings;          ///< e.g. nothing could be removed
   std::vector<double> piece_max_stretch;      ///< per final piece: its stretch (+inf: it stays on the cast)

@@ -56,34 +56,6 @@ TEST(LayoutDisk, SplittingMakesEveryPatchADisk) {
   }
 }
 
-TEST(LayoutDisk, SplitThroughAFaceRunsTheNewBorderBesideItAndLeavesTwoSubstantialDisks) {
-  // The upper cap of a sphere, split through a face off its centre: the blind split would put
-  // its border across the middle, this one must pass within a face of the failing face.
-  const IndexedMesh sphere = testing::make_icosphere(50.0, 4);
-  const FaceGraph g = build_face_graph(sphere);
-  std::vector<std::int32_t> labels = labels_where(sphere, 0.0);
-  std::uint32_t through = 0;
-  double best = 1e9;
-  for (std::uint32_t f = 0; f < sphere.triangles.size(); ++f) {
-    // Aim at the face nearest (20, 0, ·) on the cap: 0.4 r from the pole towards +x.
-    const double d = (g.centroid[f] - Eigen::Vector3d(20, 0, std::sqrt(2500.0 - 400.0))).norm();
-    if (labels[f] == 0 && d < best) best = d, through = f;
-  }
-  const std::int32_t added = split_patch_through_face_in_place(g, labels, 0, through);
-  ASSERT_EQ(added, 2);
-  bool beside = false;
-  for (std::int32_t n : g.neighbour[through])
-    for (std::int32_t m : g.neighbour[n]) beside = beside || labels[n] == added || labels[m] == added;
-  EXPECT_TRUE(beside || labels[through] == added);
-  double area[3] = {0, 0, 0};
-  for (std::uint32_t f = 0; f < labels.size(); ++f) area[labels[f]] += g.area_mm2[f];
-  EXPECT_GT(area[0], 0.2 * (area[0] + area[2]));
-  EXPECT_GT(area[2], 0.2 * (area[0] + area[2]));
-  EXPECT_TRUE(is_topological_disk(sphere, g, labels, 0));
-  EXPECT_TRUE(is_topological_disk(sphere, g, labels, 2));
-  EXPECT_EQ(split_patch_through_face_in_place(g, labels, 0, static_cast<std::uint32_t>(labels.size())), -1);
-}
-
 TEST(LayoutPartition, VsaAndVoronoiLabelEveryFaceWithConnectedRegions) {
   const IndexedMesh torus = testing::make_torus(2.0, 0.7, 48, 24);
   const FaceGraph g = build_face_graph(torus);

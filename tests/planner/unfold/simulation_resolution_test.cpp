@@ -123,28 +123,24 @@ KnightRun unfold_knight(const std::string& folder, const std::string& unfold_arg
 TEST(SimulationResolution, OnAnAlreadyCoarseScanTheUnfoldCommandFallsBackToAFinerCopy) {
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
   // The knight has 1,000 faces at 120 mm; decimated to 4 mm edges and simulated with 10 iterations
-  // per step and the seed's pull only, its patches may stretch past 1.5. The rule held: a 4 mm
-  // result over the limit is never kept while a finer copy is within it. (Since PatchGen splits
-  // through the failing face, issue 25, the 4 mm copy of this layout may already be within the
-  // limit; the fallback itself is held on stand-in evaluators above.)
-  const KnightRun k =
-      unfold_knight("flexcast_resolution_cli", "--pd-iterations 10 --extremity-starts 0 --json --verify-edge-mm 0");
+  // per step, two of its patches stretch past 1.5 and stay apart; at 2 mm (998 faces) the result
+  // is within the limit.
+  const KnightRun k = unfold_knight("flexcast_resolution_cli", "--pd-iterations 10 --json --verify-edge-mm 0");
   ASSERT_EQ(k.run.exit_code, 0) << k.run.err;
   const nlohmann::json summary = nlohmann::json::parse(k.run.out);
-  EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
+  EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 2.0);
   EXPECT_GT(summary["evaluations_all_copies"].get<std::size_t>(), summary["evaluations"].get<std::size_t>());
+  EXPECT_TRUE(summary["initial_feasible"].get<bool>());
+  EXPECT_LE(summary["max_stretch"].get<double>(), 1.5);
   ASSERT_FALSE(summary["warnings"].empty());
-  const std::string note = summary["warnings"][0].get<std::string>();
-  if (summary["simulated_edge_mm"].get<double>() == 2.0)
-    EXPECT_NE(note.find("simulated at 4 mm edges the layout ends over the limit ("), std::string::npos) << note;
-  else
-    EXPECT_EQ(summary["simulated_edge_mm"].get<double>(), 4.0) << note;
+  EXPECT_NE(summary["warnings"][0].get<std::string>().find("simulated at 4 mm edges the layout ends over the limit ("),
+            std::string::npos) << summary["warnings"][0];
 }
 
 TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsMerged) {
   if (!testing::shared_meshes_dir()) GTEST_SKIP() << "../shared/meshes is absent (plain clone)";
   // At 15 iterations the knight's 4 mm copy ends in several pieces within the limit, so the copy
-  // that merges its pairs of junctions closer than 4 mm is tried too, and the one with fewer
+  // that merges its one pair of junctions closer than 4 mm is tried too, and the one with fewer
   // pieces is kept. (Which one wins moves with the last digits of the input: the stretch of an
   // evaluation is a maximum over every triangle and step.)
   const KnightRun k = unfold_knight("flexcast_resolution_merge", "--pd-iterations 15 --json --verify-edge-mm 0");
@@ -157,15 +153,15 @@ TEST(SimulationResolution, AResultInSeveralPiecesIsTriedAgainWithCloseJunctionsM
   const std::string note = summary["warnings"][0].get<std::string>();
   std::smatch m;
   ASSERT_TRUE(std::regex_search(note, m,
-                                std::regex("the copy that keeps every junction ends in ([0-9]+) pieces; the copy with ([0-9]+) "
-                                           "pairs? of close junctions merged in ([0-9]+) pieces")))
+                                std::regex("the copy that keeps every junction ends in ([0-9]+) pieces; the copy with 1 "
+                                           "pair of close junctions merged in ([0-9]+) pieces")))
       << note;
-  const std::size_t kept_all = std::stoul(m[1]), pairs = std::stoul(m[2]), merged = std::stoul(m[3]);
+  const std::size_t kept_all = std::stoul(m[1]), merged = std::stoul(m[2]);
   EXPECT_GT(kept_all, 1u) << "a single piece is not tried again";
   EXPECT_EQ(summary["pieces"].get<std::size_t>(), std::min(kept_all, merged));
   const bool merged_kept = merged < kept_all;
   EXPECT_EQ(note.substr(note.size() - 6), merged_kept ? ", kept" : "t kept") << note;
-  EXPECT_EQ(summary["simulated_junction_merges"].get<std::size_t>(), merged_kept ? pairs : 0u);
+  EXPECT_EQ(summary["simulated_junction_merges"].get<std::size_t>(), merged_kept ? 1u : 0u);
 
   // On the full layout every candidate cut that was closed joins two patches of one piece.
   const PatchPly patches = read_patch_ply(k.patches);

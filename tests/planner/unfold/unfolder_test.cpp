@@ -199,42 +199,6 @@ TEST(UnfoldGreedy, TheGentlePullHalvesTheForcesAndDoublesTheSteps) {
   EXPECT_DOUBLE_EQ(gentle.move_acceleration, standard.move_acceleration / 2);
   EXPECT_EQ(gentle.max_steps, 600);
   EXPECT_EQ(gentle.iterations_per_step, standard.iterations_per_step);
-  standard.extremity_starts = 3;
-  EXPECT_EQ(gentle_pull(standard).extremity_starts, 0);  // the peels ran in the first try
-}
-
-TEST(UnfoldGreedy, EveryPieceRecordsTheStartThatFreedIt) {
-  // A stand-in for the extraction search: pieces of more than one patch come off only when
-  // peeled from their second extremity, which is at their first face's first vertex.
-  SphereCase s;
-  std::map<std::int32_t, std::size_t> patch_faces;
-  for (std::int32_t p : s.patches) ++patch_faces[p];
-  std::size_t largest = 0;
-  for (const auto& [p, n] : patch_faces) largest = std::max(largest, n);
-  const PieceEvaluator geometric = geometric_evaluator(s.mesh);
-  const PieceEvaluator peeling = [&](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts,
-                                     double abort) {
-    PieceEvaluation e = geometric(faces, cuts, abort);
-    if (faces.size() > largest && e.status == ExtractionStatus::kExtracted) {
-      e.start = 2;
-      e.start_point_mm = s.mesh.positions[s.mesh.triangles[faces.front()][0]];
-    }
-    return e;
-  };
-  UnfoldOptions options;
-  options.max_stretch = 1.25;
-  const UnfoldResult r = run_unfolder(s.mesh, s.patches, s.graph, peeling, options);
-  ASSERT_EQ(r.piece_start.size(), r.pieces);
-  ASSERT_EQ(r.piece_start_point_mm.size(), r.pieces);
-  EXPECT_LT(r.pieces, 16u);
-  EXPECT_GT(r.peel_rescues, 0u);
-  for (std::size_t p = 0; p < r.pieces; ++p) {
-    const FinalPiece piece = final_piece(r, s.graph, p);
-    const bool merged = piece.faces.size() > largest;
-    EXPECT_EQ(r.piece_start[p], merged ? 2 : 0) << "piece " << p;
-    if (merged)
-      EXPECT_EQ(r.piece_start_point_mm[p], s.mesh.positions[s.mesh.triangles[piece.faces.front()][0]]) << "piece " << p;
-  }
 }
 
 // --- with the real extraction simulation -------------------------------------------------------
