@@ -14,6 +14,13 @@ inline std::string format_number(double v, int significant = 4) {
   return buf;
 }
 
+/// `v` with `digits` digits after the point, in printf's %f style ("2.50", "120").
+inline std::string fixed_number(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
 /// A file size in decimal units, as upload limits are written: "300 B", "81.2 KB", "146.0 MB",
 /// "1.20 GB".
 inline std::string file_size_text(std::uintmax_t bytes) {

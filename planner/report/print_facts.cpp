@@ -13,12 +13,6 @@
 namespace flexcast {
 namespace {
 
-std::string number(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 std::string row(const std::string& name, const std::string& value) {
   return "<tr><th>" + name + "</th><td>" + value + "</td></tr>\n";
 }
@@ -151,14 +145,14 @@ std::string mold_file_rows_html(const MoldFileFacts& f) {
   std::string files = "flexmold.stl " + file_size_text(f.stl_bytes);
   if (f.threemf_bytes > 0) files += ", flexmold.3mf " + file_size_text(f.threemf_bytes);
   return row("Mold file size", files) + row("Mold triangles", std::to_string(f.triangles)) +
-         row("TPU volume (mold)", number(f.tpu_volume_ml, 1) + " ml");
+         row("TPU volume (mold)", fixed_number(f.tpu_volume_ml, 1) + " ml");
 }
 
 std::string gcode_rows_html(const GcodeFacts& f) {
   if (!f.present) return row("Support G-code", "<span class=\"warning\">" + xml_escape(f.note) + "</span>");
   return row("Estimated print time (PrusaSlicer)", xml_escape(f.print_time_text)) +
-         row("Filament (PLA)", number(f.filament_g, 0) + " g, " + number(f.filament_mm / 1000, 1) + " m (" +
-                                   number(f.filament_cm3, 1) + " cm³)") +
+         row("Filament (PLA)", fixed_number(f.filament_g, 0) + " g, " + fixed_number(f.filament_mm / 1000, 1) + " m (" +
+                                   fixed_number(f.filament_cm3, 1) + " cm³)") +
          row("G-code size", file_size_text(f.bytes));
 }
 

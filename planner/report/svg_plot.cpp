@@ -5,15 +5,10 @@
 #include <cstdio>
 
 #include "render/ray_cast_renderer.h"
+#include "text_format.h"
 
 namespace flexcast {
 namespace {
-
-std::string num(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 // Decimals a tick label needs at this step.
 int tick_digits(const std::vector<double>& ticks) {
@@ -29,13 +24,13 @@ std::string colour_text(const Rgb& c) {
 }
 
 std::string text(double x, double y, const std::string& body, const std::string& attributes = "") {
-  return "<text x=\"" + num(x, 1) + "\" y=\"" + num(y, 1) + "\" " + attributes + ">" +
+  return "<text x=\"" + fixed_number(x, 1) + "\" y=\"" + fixed_number(y, 1) + "\" " + attributes + ">" +
          xml_escape(body) + "</text>\n";
 }
 
 std::string line(double x0, double y0, double x1, double y1, const std::string& attributes) {
-  return "<line x1=\"" + num(x0, 1) + "\" y1=\"" + num(y0, 1) + "\" x2=\"" + num(x1, 1) +
-         "\" y2=\"" + num(y1, 1) + "\" " + attributes + "/>\n";
+  return "<line x1=\"" + fixed_number(x0, 1) + "\" y1=\"" + fixed_number(y0, 1) + "\" x2=\"" + fixed_number(x1, 1) +
+         "\" y2=\"" + fixed_number(y1, 1) + "\" " + attributes + "/>\n";
 }
 
 // Data range to pixels on one axis.
@@ -61,11 +56,11 @@ std::string axes(const LinePlot& p, const Axis& x, const Axis& y, const std::vec
   const int xd = tick_digits(xt), yd = tick_digits(yt);
   for (double v : xt) {
     s += line(x(v), y.px_lo, x(v), y.px_hi, "stroke=\"#e4e4e4\"");
-    s += text(x(v), y.px_lo + 18, num(v, xd), "text-anchor=\"middle\" class=\"tick\"");
+    s += text(x(v), y.px_lo + 18, fixed_number(v, xd), "text-anchor=\"middle\" class=\"tick\"");
   }
   for (double v : yt) {
     s += line(f.left, y(v), p.width_px - f.right, y(v), "stroke=\"#e4e4e4\"");
-    s += text(f.left - 6, y(v) + 4, num(v, yd), "text-anchor=\"end\" class=\"tick\"");
+    s += text(f.left - 6, y(v) + 4, fixed_number(v, yd), "text-anchor=\"end\" class=\"tick\"");
   }
   s += line(f.left, y.px_lo, p.width_px - f.right, y.px_lo, "stroke=\"#222\" stroke-width=\"1.5\"");
   s += line(f.left, y.px_lo, f.left, y.px_hi, "stroke=\"#222\" stroke-width=\"1.5\"");
@@ -74,7 +69,7 @@ std::string axes(const LinePlot& p, const Axis& x, const Axis& y, const std::vec
   const double mid_y = 0.5 * (y.px_lo + y.px_hi);
   s += text(18, mid_y, p.y_title,
             "text-anchor=\"middle\" class=\"axis-title\" transform=\"rotate(-90 18 " +
-                num(mid_y, 1) + ")\"");
+                fixed_number(mid_y, 1) + ")\"");
   s += text(f.left, 22, p.title, "class=\"plot-title\"");
   return s;
 }
@@ -83,8 +78,8 @@ std::string series(const LinePlot& p, const Axis& x, const Axis& y) {
   std::string path, dots;
   for (const Eigen::Vector2d& q : p.points) {
     if (!std::isfinite(q.y()) || !std::isfinite(q.x())) continue;
-    path += (path.empty() ? "M" : " L") + num(x(q.x()), 1) + " " + num(y(q.y()), 1);
-    dots += "<circle cx=\"" + num(x(q.x()), 1) + "\" cy=\"" + num(y(q.y()), 1) +
+    path += (path.empty() ? "M" : " L") + fixed_number(x(q.x()), 1) + " " + fixed_number(y(q.y()), 1);
+    dots += "<circle cx=\"" + fixed_number(x(q.x()), 1) + "\" cy=\"" + fixed_number(y(q.y()), 1) +
             "\" r=\"2.5\" fill=\"#1a5ac8\"/>\n";
   }
   return "<path d=\"" + path +
@@ -102,7 +97,7 @@ std::string marks(const LinePlot& p, const Axis& x, const Axis& y, const Frame& 
   if (p.marked_point >= 0 && p.marked_point < static_cast<int>(p.points.size()) &&
       std::isfinite(p.points[p.marked_point].y())) {
     const double cx = x(p.points[p.marked_point].x()), cy = y(p.points[p.marked_point].y());
-    s += "<circle cx=\"" + num(cx, 1) + "\" cy=\"" + num(cy, 1) +
+    s += "<circle cx=\"" + fixed_number(cx, 1) + "\" cy=\"" + fixed_number(cy, 1) +
          "\" r=\"7\" fill=\"none\" stroke=\"#0a8a2a\" stroke-width=\"3\" class=\"marked\"/>\n";
     const bool left = cx > 0.6 * p.width_px;
     s += text(left ? cx - 12 : cx + 12, cy + 20, p.marked_label,
@@ -181,13 +176,13 @@ std::string svg_stretch_colour_bar(const StretchColourBar& bar) {
   std::string s = "<g class=\"colour-bar\">\n<defs><linearGradient id=\"" + id +
                   "\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">";
   for (int k = 0; k <= 8; ++k)
-    s += "<stop offset=\"" + num(k / 8.0, 3) + "\" stop-color=\"" +
+    s += "<stop offset=\"" + fixed_number(k / 8.0, 3) + "\" stop-color=\"" +
          colour_text(stretch_colour(1 + (bar.limit - 1) * k / 8.0, bar.limit)) + "\"/>";
   s += "</linearGradient></defs>\n";
-  s += "<rect x=\"" + num(bar.x_px, 1) + "\" y=\"" + num(top, 1) + "\" width=\"" + num(width, 1) +
-       "\" height=\"" + num(gradient, 1) + "\" fill=\"url(#" + id + ")\" stroke=\"#444\"/>\n";
-  s += "<rect x=\"" + num(bar.x_px, 1) + "\" y=\"" + num(bar.y_px, 1) + "\" width=\"" +
-       num(width, 1) + "\" height=\"" + num(over - 2, 1) + "\" fill=\"" +
+  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(top, 1) + "\" width=\"" + fixed_number(width, 1) +
+       "\" height=\"" + fixed_number(gradient, 1) + "\" fill=\"url(#" + id + ")\" stroke=\"#444\"/>\n";
+  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(bar.y_px, 1) + "\" width=\"" +
+       fixed_number(width, 1) + "\" height=\"" + fixed_number(over - 2, 1) + "\" fill=\"" +
        colour_text(stretch_colour(bar.limit + 1, bar.limit)) + "\" stroke=\"#444\"/>\n";
   s += text(bar.x_px + width + 6, bar.y_px + over / 2 + 4, "over the limit", "class=\"tick\"");
   const std::vector<double> ticks = nice_ticks(1, bar.limit, 5);
@@ -195,16 +190,16 @@ std::string svg_stretch_colour_bar(const StretchColourBar& bar) {
   for (double v : ticks) {
     if (v > bar.limit - 1e-9 * bar.limit) continue;
     s += line(bar.x_px + width, y_of(v), bar.x_px + width + 4, y_of(v), "stroke=\"#444\"");
-    s += text(bar.x_px + width + 6, y_of(v) + 4, num(v, digits), "class=\"tick\"");
+    s += text(bar.x_px + width + 6, y_of(v) + 4, fixed_number(v, digits), "class=\"tick\"");
   }
   s += line(bar.x_px - 4, y_of(bar.limit), bar.x_px + width + 4, y_of(bar.limit),
             "stroke=\"#d21e1e\" stroke-width=\"2\" class=\"limit\"");
-  s += text(bar.x_px + width + 6, y_of(bar.limit) + 4, "limit " + num(bar.limit, 2),
+  s += text(bar.x_px + width + 6, y_of(bar.limit) + 4, "limit " + fixed_number(bar.limit, 2),
             "fill=\"#d21e1e\" class=\"limit-label\"");
   const double mid = top + gradient / 2, tx = bar.x_px - 10;
   s += text(tx, mid, bar.title,
-            "text-anchor=\"middle\" class=\"axis-title\" transform=\"rotate(-90 " + num(tx, 1) +
-                " " + num(mid, 1) + ")\"");
+            "text-anchor=\"middle\" class=\"axis-title\" transform=\"rotate(-90 " + fixed_number(tx, 1) +
+                " " + fixed_number(mid, 1) + ")\"");
   return s + "</g>\n";
 }
 
