@@ -1,6 +1,5 @@
 #include "mesh/labelled_decimation.h"
 
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
@@ -13,18 +12,12 @@
 #include <string>
 
 #include "errors.h"
+#include "mesh/decimation_mesh.h"
 
 namespace flexcast {
 namespace {
 
-struct Traits : OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-  VertexAttributes(OpenMesh::Attributes::Status);
-  EdgeAttributes(OpenMesh::Attributes::Status);
-  FaceAttributes(OpenMesh::Attributes::Status | OpenMesh::Attributes::Normal);
-};
-using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+using Mesh = DecimationMesh;
 
 /// Small sorted set of labels (a vertex touches a handful of regions).
 using LabelSet = std::vector<std::int32_t>;

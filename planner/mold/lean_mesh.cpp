@@ -15,19 +15,13 @@
 #include <string>
 
 #include "errors.h"
+#include "mesh/decimation_mesh.h"
 #include "mold/mold_geometry.h"
 
 namespace flexcast {
 namespace {
 
-struct Traits : OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-  VertexAttributes(OpenMesh::Attributes::Status);
-  EdgeAttributes(OpenMesh::Attributes::Status);
-  FaceAttributes(OpenMesh::Attributes::Status | OpenMesh::Attributes::Normal);
-};
-using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+using Mesh = DecimationMesh;
 using Quadric = OpenMesh::Geometry::QuadricT<double>;
 
 /// Priority by area-weighted error quadrics (Garland and Heckbert, collapsing into the kept
