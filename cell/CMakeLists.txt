@@ -16,7 +16,7 @@ add_library(flexcast_cell STATIC
     controller/controller_recovery.cpp
     controller/celld_options.cpp
     controller/sim_launcher.cpp)
-target_include_directories(flexcast_cell PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_cell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_cell
     PUBLIC flexcast_drivers Boost::headers nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads)
 

@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <iostream>
 
-#include "api/api_token.h"
-#include "api/http_server.h"
-#include "controller/cell_devices.h"
-#include "controller/celld_options.h"
-#include "controller/controller.h"
-#include "controller/sim_launcher.h"
+#include "cell/api/api_token.h"
+#include "cell/api/http_server.h"
+#include "cell/controller/cell_devices.h"
+#include "cell/controller/celld_options.h"
+#include "cell/controller/controller.h"
+#include "cell/controller/sim_launcher.h"
 #include "flexcast_version.h"
 
 namespace {

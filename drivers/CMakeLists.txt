@@ -14,7 +14,7 @@ add_library(flexcast_drivers STATIC
     tilt/modbus_tilt_table.cpp
     emergency_stop.cpp
     cell_watch.cpp)
-target_include_directories(flexcast_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_drivers
     PUBLIC flexcast_firmware_protocols Boost::headers Threads::Threads
     PRIVATE PkgConfig::SERIALPORT PkgConfig::MODBUS nlohmann_json::nlohmann_json)

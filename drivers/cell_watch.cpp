@@ -1,4 +1,4 @@
-#include "cell_watch.h"
+#include "drivers/cell_watch.h"
 
 namespace flexcast::drivers {
 
@@ -8,7 +8,9 @@ CellWatch::CellWatch(boost::asio::io_context& io, const CellDevices& devices,
   schedule();
 }
 
-CellWatch::~CellWatch() { stop(); }
+CellWatch::~CellWatch() {
+  stop();
+}
 
 void CellWatch::stop() {
   *alive_ = false;

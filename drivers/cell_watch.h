@@ -12,9 +12,9 @@
 #include <memory>
 #include <optional>
 
-#include "dispenser/dispenser.h"
-#include "printer/printer.h"
-#include "tilt/tilt_table.h"
+#include "drivers/dispenser/dispenser.h"
+#include "drivers/printer/printer.h"
+#include "drivers/tilt/tilt_table.h"
 
 namespace flexcast::drivers {
 

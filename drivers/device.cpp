@@ -1,4 +1,4 @@
-#include "device.h"
+#include "drivers/device.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -26,24 +26,24 @@ enum class ReturnType {
 
 /// Error codes carried by asynchronous completions (category "flexcast.drivers").
 enum class DriverError {
-  kTimeout = 1,    ///< the device did not answer in time (after pokes or retries)
-  kLinkLost,       ///< the port or socket closed (unplugged, peer killed)
-  kNotConnected,   ///< the device is not activated or its link is down
-  kOpenFailed,     ///< the port or endpoint could not be opened
-  kWrongDevice,    ///< the peer answered but is not the expected device
-  kDeviceAlarm,    ///< the device stopped with an alarm or fault
-  kRejected,       ///< the device refused the request (Modbus exception, unknown command)
-  kAborted,        ///< cancelled by the host (abort, emergency stop, deactivate)
-  kBusy,           ///< another operation of the same kind is running
-  kPrinterReset,   ///< the printer rebooted (`start`) in the middle of a job
-  kPrinterHalted,  ///< the firmware halted (kill(), thermal runaway, M112)
-  kProtocolError,  ///< the peer broke the protocol (e.g. resend outside the history)
-  kBadArgument,    ///< a request argument is out of range
-  kShortShot,      ///< a shot or purge ended before its volume (stopped); the result says how much
-  kShotIdUsed,     ///< the shot id is below the device's last shot id (used by someone else)
-  kQueueFull,      ///< the request queue is full (the device or bus cannot keep up)
-  kNotEnoughResin, ///< a reservoir holds less than the shot needs (refused before it starts)
-  kPortInUse,      ///< the serial port is held by another process (exclusive open)
+  kTimeout = 1,     ///< the device did not answer in time (after pokes or retries)
+  kLinkLost,        ///< the port or socket closed (unplugged, peer killed)
+  kNotConnected,    ///< the device is not activated or its link is down
+  kOpenFailed,      ///< the port or endpoint could not be opened
+  kWrongDevice,     ///< the peer answered but is not the expected device
+  kDeviceAlarm,     ///< the device stopped with an alarm or fault
+  kRejected,        ///< the device refused the request (Modbus exception, unknown command)
+  kAborted,         ///< cancelled by the host (abort, emergency stop, deactivate)
+  kBusy,            ///< another operation of the same kind is running
+  kPrinterReset,    ///< the printer rebooted (`start`) in the middle of a job
+  kPrinterHalted,   ///< the firmware halted (kill(), thermal runaway, M112)
+  kProtocolError,   ///< the peer broke the protocol (e.g. resend outside the history)
+  kBadArgument,     ///< a request argument is out of range
+  kShortShot,       ///< a shot or purge ended before its volume (stopped); the result says how much
+  kShotIdUsed,      ///< the shot id is below the device's last shot id (used by someone else)
+  kQueueFull,       ///< the request queue is full (the device or bus cannot keep up)
+  kNotEnoughResin,  ///< a reservoir holds less than the shot needs (refused before it starts)
+  kPortInUse,       ///< the serial port is held by another process (exclusive open)
 };
 
 /// The error category of DriverError.

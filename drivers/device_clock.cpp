@@ -1,6 +1,6 @@
-#include "device_clock.h"
+#include "drivers/device_clock.h"
 
-#include "json_file.h"
+#include "drivers/json_file.h"
 
 namespace flexcast::drivers {
 

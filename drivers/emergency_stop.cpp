@@ -1,4 +1,4 @@
-#include "emergency_stop.h"
+#include "drivers/emergency_stop.h"
 
 #include <chrono>
 #include <memory>

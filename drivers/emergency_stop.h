@@ -10,9 +10,9 @@
 #include <functional>
 #include <system_error>
 
-#include "dispenser/dispenser.h"
-#include "printer/printer.h"
-#include "tilt/tilt_table.h"
+#include "drivers/dispenser/dispenser.h"
+#include "drivers/printer/printer.h"
+#include "drivers/tilt/tilt_table.h"
 
 namespace flexcast::drivers {
 

@@ -1,4 +1,4 @@
-#include "json_file.h"
+#include "drivers/json_file.h"
 
 #include <filesystem>
 #include <fstream>

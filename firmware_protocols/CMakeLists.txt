@@ -6,7 +6,7 @@ add_library(flexcast_firmware_protocols STATIC
     marlin/send_window.cpp
     modbus/register_map.cpp
     modbus/rtu_frame.cpp)
-target_include_directories(flexcast_firmware_protocols PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_firmware_protocols PUBLIC ${PROJECT_SOURCE_DIR})
 
 # register_tables: prints the published register tables (modbus/*.csv are its output; a test
 # checks they agree with the constexpr tables).

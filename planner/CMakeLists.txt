@@ -1,5 +1,5 @@
-# planner/: mesh intake and checks (and, as later issues land, patch layout, extraction
-# simulation, cut optimisation, mold, support, recipe). Tool: flexmold.
+# planner/: the FlexMold planner. This folder's library is the mesh intake (readers, writers,
+# checks, geometry); each stage is a library in its own folder. Tool: flexmold.
 
 # The readers depend on the standard library, Eigen and lib3mf only, so the fuzzer can build them
 # with clang on their own (tests/planner/fuzz).
@@ -20,6 +20,7 @@ add_library(flexcast_planner STATIC
     io/cut_layout.cpp
     mesh/surface_mesh.cpp
     mesh/labelled_decimation.cpp
+    mesh/disjoint_sets.cpp
     units.cpp
     geometry/exact_predicates.cpp
     geometry/triangle_intersection.cpp
@@ -28,19 +29,17 @@ add_library(flexcast_planner STATIC
     check/mesh_check.cpp
     cli/arguments.cpp
     cli/check_command.cpp)
-target_include_directories(flexcast_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_planner
     PUBLIC Eigen3::Eigen
     PRIVATE OpenMeshCore OpenMeshTools TBB::tbb lib3mf::lib3mf nlohmann_json::nlohmann_json Boost::headers)
 
-# Stages land as sub-libraries in their own folders; each appends itself to
-# FLEXMOLD_STAGE_LIBRARIES so the tool links it.
-foreach(stage layout simulation render unfold mold support recipe repair report plan)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+# One library per stage, in the folder named after its command.
+foreach(stage render extraction patchgen unfolder moldgen supportgen recipe repair report pipeline)
+  add_subdirectory(${stage})
 endforeach()
-get_property(flexmold_stage_libraries GLOBAL PROPERTY FLEXMOLD_STAGE_LIBRARIES)
 
 add_executable(flexmold cli/flexmold_main.cpp)
-target_link_libraries(flexmold PRIVATE ${flexmold_stage_libraries} flexcast_planner)
+target_link_libraries(flexmold PRIVATE flexcast_pipeline flexcast_patchgen flexcast_unfolder flexcast_moldgen
+                                       flexcast_supportgen flexcast_recipe flexcast_repair flexcast_report
+                                       flexcast_planner)

@@ -12,7 +12,8 @@ enum ExitCode : int {
   kExitOk = 0,           ///< success; the mesh is valid
   kExitUsageOrIo = 1,    ///< bad command line, missing or unreadable file, unwritable output
   kExitInvalidMesh = 2,  ///< the input is not a usable mesh (parse error or geometric defect)
-  kExitNotRemovable = 3, ///< not removable: a layout over --max-stretch, or mold pieces that do not come off
+  kExitNotRemovable =
+      3,  ///< not removable: a layout over --max-stretch, or mold pieces that do not come off
 };
 
 /// Base of every planner error; carries the exit code a tool should return.

@@ -1,9 +1,9 @@
-#include "units.h"
+#include "planner/units.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast {
 
@@ -17,20 +17,28 @@ LengthUnit parse_length_unit(std::string_view text) {
 
 std::string_view unit_name(LengthUnit unit) {
   switch (unit) {
-    case LengthUnit::kAuto: return "auto";
-    case LengthUnit::kMetre: return "m";
-    case LengthUnit::kCentimetre: return "cm";
-    case LengthUnit::kMillimetre: return "mm";
+    case LengthUnit::kAuto:
+      return "auto";
+    case LengthUnit::kMetre:
+      return "m";
+    case LengthUnit::kCentimetre:
+      return "cm";
+    case LengthUnit::kMillimetre:
+      return "mm";
   }
   return "?";
 }
 
 double mm_per_unit(LengthUnit unit) {
   switch (unit) {
-    case LengthUnit::kMetre: return 1000.0;
-    case LengthUnit::kCentimetre: return 10.0;
-    case LengthUnit::kMillimetre: return 1.0;
-    case LengthUnit::kAuto: break;
+    case LengthUnit::kMetre:
+      return 1000.0;
+    case LengthUnit::kCentimetre:
+      return 10.0;
+    case LengthUnit::kMillimetre:
+      return 1.0;
+    case LengthUnit::kAuto:
+      break;
   }
   throw UsageError("mm_per_unit: the unit must be resolved before conversion");
 }
@@ -71,7 +79,8 @@ UnitConversion convert_to_mm_in_place(IndexedMesh& mesh, LengthUnit unit, double
   conversion.unit = unit;
   conversion.scale_to_mm = mm_per_unit(unit);
   if (size_mm > 0) {
-    if (!(largest > 0)) throw InvalidMesh("--size-mm: the mesh has zero extent and cannot be scaled");
+    if (!(largest > 0))
+      throw InvalidMesh("--size-mm: the mesh has zero extent and cannot be scaled");
     conversion.scale_to_mm = size_mm / largest;
     std::snprintf(buf, sizeof buf, "size: scaled by %.6g so the largest dimension is %.4g mm",
                   conversion.scale_to_mm, size_mm);

@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

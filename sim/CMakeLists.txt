@@ -11,7 +11,7 @@ add_library(flexcast_sim STATIC
     modbus/tilt_table.cpp
     modbus/modbus_tcp_server.cpp
     modbus/modbus_rtu_server.cpp)
-target_include_directories(flexcast_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_sim
     PUBLIC flexcast_firmware_protocols Boost::headers PkgConfig::MODBUS Threads::Threads
     PRIVATE nlohmann_json::nlohmann_json)

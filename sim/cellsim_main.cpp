@@ -17,15 +17,15 @@
 #include <string>
 #include <thread>
 
-#include "fault_spec.h"
+#include "firmware_protocols/modbus/register_map.h"
 #include "flexcast_version.h"
-#include "modbus/modbus_rtu_server.h"
-#include "modbus/modbus_tcp_server.h"
-#include "modbus/register_map.h"
-#include "modbus/resin_dispenser.h"
-#include "modbus/tilt_table.h"
-#include "printer/printer_port.h"
-#include "sim_clock.h"
+#include "sim/fault_spec.h"
+#include "sim/modbus/modbus_rtu_server.h"
+#include "sim/modbus/modbus_tcp_server.h"
+#include "sim/modbus/resin_dispenser.h"
+#include "sim/modbus/tilt_table.h"
+#include "sim/printer/printer_port.h"
+#include "sim/sim_clock.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "fault_spec.h"
+#include "sim/fault_spec.h"
 
 #include <charconv>
 #include <cmath>

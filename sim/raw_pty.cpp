@@ -1,4 +1,4 @@
-#include "raw_pty.h"
+#include "sim/raw_pty.h"
 
 #include <fcntl.h>
 #include <termios.h>
@@ -11,13 +11,16 @@
 namespace flexcast::sim {
 namespace {
 
-std::error_code last_error() { return {errno, std::system_category()}; }
+std::error_code last_error() {
+  return {errno, std::system_category()};
+}
 
 }  // namespace
 
 std::error_code open_raw_pty(RawPty& pty, const std::string& link_path) {
   pty.master_fd = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
-  if (pty.master_fd < 0 || ::grantpt(pty.master_fd) != 0 || ::unlockpt(pty.master_fd) != 0) return last_error();
+  if (pty.master_fd < 0 || ::grantpt(pty.master_fd) != 0 || ::unlockpt(pty.master_fd) != 0)
+    return last_error();
   const char* name = ::ptsname(pty.master_fd);
   if (!name) return last_error();
   pty.path = name;

@@ -9,9 +9,9 @@ namespace flexcast::sim {
 
 /// The two ends of an open pty.
 struct RawPty {
-  int master_fd = -1;    ///< the simulator's end, non-blocking
-  int slave_fd = -1;     ///< held open so the pty survives hosts closing it
-  std::string path;      ///< the slave's device path, e.g. /dev/pts/4
+  int master_fd = -1;  ///< the simulator's end, non-blocking
+  int slave_fd = -1;   ///< held open so the pty survives hosts closing it
+  std::string path;    ///< the slave's device path, e.g. /dev/pts/4
 };
 
 /// Opens a pty, puts the slave in raw mode and, if `link_path` is not empty, points a symlink

@@ -59,8 +59,8 @@ class SimClock {
   /// The time at a steady-clock point.
   /// Device time is rounded up to a tick, so a timer set at wall_point(t) sees device time ≥ t.
   SimTime at(std::chrono::steady_clock::time_point point) const {
-    const double wall_ns =
-        static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(point - start_).count());
+    const double wall_ns = static_cast<double>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(point - start_).count());
     const double ns_per_tick = 1e9 / static_cast<double>(kSimTicksPerS);
     return {static_cast<SimTicks>(std::ceil(wall_ns * time_scale_ / ns_per_tick)),
             static_cast<SimTicks>(std::floor(wall_ns / ns_per_tick))};

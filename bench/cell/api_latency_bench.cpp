@@ -17,8 +17,8 @@
 #include <iostream>
 #include <thread>
 
-#include "api_test_server.h"
-#include "api_token.h"
+#include "cell/api/api_token.h"
+#include "tests/cell/api/api_test_server.h"
 
 namespace {
 

@@ -10,12 +10,12 @@
 #include <cstdlib>
 #include <vector>
 
-#include "dispenser/modbus_dispenser.h"
-#include "emergency_stop.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "printer/marlin_host.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/emergency_stop.h"
+#include "drivers/printer/marlin_host.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace {
 

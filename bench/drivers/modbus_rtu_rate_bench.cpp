@@ -12,8 +12,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "helpers/modbus_test_peer.h"
-#include "modbus/modbus_bus.h"
+#include "drivers/modbus/modbus_bus.h"
+#include "tests/drivers/helpers/modbus_test_peer.h"
 
 namespace {
 

@@ -12,10 +12,10 @@
 #include <random>
 #include <vector>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace {
 

@@ -2,9 +2,9 @@
 // microseconds at most.
 #include <benchmark/benchmark.h>
 
-#include "marlin/line_framing.h"
-#include "marlin/response_parser.h"
-#include "marlin/send_window.h"
+#include "firmware_protocols/marlin/line_framing.h"
+#include "firmware_protocols/marlin/response_parser.h"
+#include "firmware_protocols/marlin/send_window.h"
 
 namespace {
 

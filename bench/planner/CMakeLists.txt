@@ -1,6 +1,4 @@
-# Planner benchmarks: check here; each stage's benchmarks in the folder of the same name.
-foreach(stage check layout simulation render unfold mold support recipe plan shapes)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+# Planner benchmarks, one folder per stage; scripts-only folders (repair, unfolder) have no CMake.
+foreach(stage check extraction moldgen patchgen shapes)
+  add_subdirectory(${stage})
 endforeach()

@@ -9,8 +9,8 @@
 #include <thread>
 #include <vector>
 
-#include "modbus/modbus_tcp_server.h"
-#include "modbus/resin_dispenser.h"
+#include "sim/modbus/modbus_tcp_server.h"
+#include "sim/modbus/resin_dispenser.h"
 
 namespace {
 

@@ -7,5 +7,5 @@ add_library(flexcast_cell_api STATIC
     event_auth.cpp
     event_session.cpp
     http_server.cpp)
-target_include_directories(flexcast_cell_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_cell_api PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_cell_api PUBLIC Boost::headers nlohmann_json::nlohmann_json Threads::Threads)

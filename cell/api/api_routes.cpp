@@ -1,4 +1,4 @@
-#include "api_routes.h"
+#include "cell/api/api_routes.h"
 
 #include <algorithm>
 #include <cctype>

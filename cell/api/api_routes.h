@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "cell_api.h"
+#include "cell/api/cell_api.h"
 
 namespace flexcast::cell {
 

@@ -1,4 +1,4 @@
-#include "api_token.h"
+#include "cell/api/api_token.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -18,9 +18,10 @@ namespace flexcast::cell {
 
 /// The outcome of a request that may change the cell.
 struct ApiOutcome {
-  int http_status = 200;  ///< 200/202 done or accepted, 400 bad value, 409 not allowed in this state
-  std::string field;      ///< with 400: the request field that is wrong ("replicas")
-  std::string error;      ///< with 4xx: one line for people
+  int http_status =
+      200;            ///< 200/202 done or accepted, 400 bad value, 409 not allowed in this state
+  std::string field;  ///< with 400: the request field that is wrong ("replicas")
+  std::string error;  ///< with 4xx: one line for people
   nlohmann::json body = nlohmann::json::object();  ///< with 2xx: the reply document
 };
 
@@ -40,7 +41,8 @@ class CellApi {
   virtual ApiOutcome command(const std::string& name) = 0;
   /// POST /api/prompts/ID {"answer": "confirm"|"good"|"faulty"}.
   virtual ApiOutcome confirm(const std::string& prompt_id, const std::string& answer) = 0;
-  /// GET /metrics: Prometheus text exposition (states, counts, resin used, link errors, journal latency).
+  /// GET /metrics: Prometheus text exposition (states, counts, resin used, link errors, journal
+  /// latency).
   virtual std::string metrics() const = 0;
   /// Calls `on_event` with every event (`{"type": ..., "time_s": ..., ...}`); returns its id.
   virtual std::uint64_t subscribe(std::function<void(const nlohmann::json&)> on_event) = 0;

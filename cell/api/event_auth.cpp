@@ -1,7 +1,7 @@
-#include "event_auth.h"
+#include "cell/api/event_auth.h"
 
-#include "api_token.h"
-#include "http_session.h"
+#include "cell/api/api_token.h"
+#include "cell/api/http_session.h"
 
 namespace flexcast::cell::detail {
 

@@ -1,8 +1,8 @@
-#include "event_session.h"
+#include "cell/api/event_session.h"
 
 #include <boost/asio/buffer.hpp>
 
-#include "event_auth.h"
+#include "cell/api/event_auth.h"
 
 namespace flexcast::cell::detail {
 

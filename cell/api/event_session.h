@@ -16,7 +16,7 @@
 #include <memory>
 #include <string>
 
-#include "server_state.h"
+#include "cell/api/server_state.h"
 
 namespace flexcast::cell::detail {
 

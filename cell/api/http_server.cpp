@@ -1,12 +1,12 @@
-#include "http_server.h"
+#include "cell/api/http_server.h"
 
 #include <boost/asio/ip/address.hpp>
 #include <boost/asio/socket_base.hpp>
 #include <charconv>
 #include <vector>
 
-#include "http_session.h"
-#include "server_state.h"
+#include "cell/api/http_session.h"
+#include "cell/api/server_state.h"
 
 namespace flexcast::cell {
 

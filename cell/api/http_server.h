@@ -17,7 +17,7 @@
 #include <memory>
 #include <string>
 
-#include "cell_api.h"
+#include "cell/api/cell_api.h"
 
 namespace flexcast::cell {
 

@@ -1,10 +1,10 @@
-#include "http_session.h"
+#include "cell/api/http_session.h"
 
 #include <boost/beast/websocket/rfc6455.hpp>
 
-#include "api_token.h"
-#include "event_auth.h"
-#include "event_session.h"
+#include "cell/api/api_token.h"
+#include "cell/api/event_auth.h"
+#include "cell/api/event_session.h"
 
 namespace flexcast::cell::detail {
 

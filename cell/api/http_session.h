@@ -16,8 +16,8 @@
 #include <memory>
 #include <optional>
 
-#include "event_auth.h"
-#include "server_state.h"
+#include "cell/api/event_auth.h"
+#include "cell/api/server_state.h"
 
 namespace flexcast::cell::detail {
 

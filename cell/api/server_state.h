@@ -10,9 +10,9 @@
 #include <memory>
 #include <string>
 
-#include "api_routes.h"
-#include "cell_api.h"
-#include "http_server.h"
+#include "cell/api/api_routes.h"
+#include "cell/api/cell_api.h"
+#include "cell/api/http_server.h"
 
 namespace flexcast::cell::detail {
 

@@ -1,9 +1,9 @@
-#include "batch/batch_model.h"
+#include "cell/batch/batch_model.h"
 
 #include <array>
 #include <utility>
 
-#include "batch/enum_names.h"
+#include "cell/batch/enum_names.h"
 
 namespace flexcast::cell {
 namespace {

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "batch/job.h"
-#include "batch/packml.h"
+#include "cell/batch/job.h"
+#include "cell/batch/packml.h"
 
 namespace flexcast::cell {
 

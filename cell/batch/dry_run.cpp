@@ -1,4 +1,4 @@
-#include "batch/dry_run.h"
+#include "cell/batch/dry_run.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 #include <queue>
 #include <set>
 
-#include "batch/schedule.h"
-#include "printer/gcode_job.h"
+#include "cell/batch/schedule.h"
+#include "drivers/printer/gcode_job.h"
 
 namespace flexcast::cell {
 

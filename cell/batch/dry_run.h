@@ -26,8 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "batch/job.h"
-#include "config/cell_config.h"
+#include "cell/batch/job.h"
+#include "cell/config/cell_config.h"
 
 namespace flexcast::cell {
 

@@ -1,4 +1,4 @@
-#include "batch/job.h"
+#include "cell/batch/job.h"
 
 #include <cmath>
 #include <cstdint>
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "printer/gcode_job.h"
+#include "drivers/printer/gcode_job.h"
 
 namespace flexcast::cell {
 namespace {

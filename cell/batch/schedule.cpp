@@ -1,4 +1,4 @@
-#include "batch/schedule.h"
+#include "cell/batch/schedule.h"
 
 #include <algorithm>
 #include <cmath>

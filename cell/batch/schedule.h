@@ -4,9 +4,9 @@
 // of the tray's first pour), how many molds a tray may pour for that to hold, when the mixer
 // needs a purge, which demolded replicas the auto-operator marks faulty, and the planned finish.
 
-#include "batch/batch_model.h"
-#include "config/cell_config.h"
-#include "tilt/tilt_table.h"
+#include "cell/batch/batch_model.h"
+#include "cell/config/cell_config.h"
+#include "drivers/tilt/tilt_table.h"
 
 namespace flexcast::cell {
 

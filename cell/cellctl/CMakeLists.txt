@@ -10,7 +10,7 @@ else()
 endif()
 
 add_library(flexcast_cellctl STATIC api_client.cpp cellctl_format.cpp cellctl_verbs.cpp cellctl_dry_run.cpp)
-target_include_directories(flexcast_cellctl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_cellctl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_cellctl PUBLIC flexcast_cell_api flexcast_cell_dry_run Boost::headers
                       nlohmann_json::nlohmann_json)
 

@@ -1,4 +1,4 @@
-#include "api_client.h"
+#include "cell/cellctl/api_client.h"
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>

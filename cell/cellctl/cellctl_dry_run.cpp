@@ -1,12 +1,12 @@
-#include "cellctl_dry_run.h"
+#include "cell/cellctl/cellctl_dry_run.h"
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
 #include <ostream>
 
-#include "cellctl_format.h"
-#include "cellctl_verbs.h"
+#include "cell/cellctl/cellctl_format.h"
+#include "cell/cellctl/cellctl_verbs.h"
 
 namespace flexcast::cell {
 

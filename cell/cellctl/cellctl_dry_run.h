@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "batch/dry_run.h"
+#include "cell/batch/dry_run.h"
 
 namespace CLI {
 class App;

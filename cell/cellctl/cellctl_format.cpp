@@ -1,4 +1,4 @@
-#include "cellctl_format.h"
+#include "cell/cellctl/cellctl_format.h"
 
 #include <cmath>
 #include <cstdio>

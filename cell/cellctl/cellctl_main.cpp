@@ -3,9 +3,9 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "api_routes.h"
-#include "cellctl_dry_run.h"
-#include "cellctl_verbs.h"
+#include "cell/api/api_routes.h"
+#include "cell/cellctl/cellctl_dry_run.h"
+#include "cell/cellctl/cellctl_verbs.h"
 #include "flexcast_version.h"
 
 namespace {

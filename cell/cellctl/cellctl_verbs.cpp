@@ -1,4 +1,4 @@
-#include "cellctl_verbs.h"
+#include "cell/cellctl/cellctl_verbs.h"
 
 #include <chrono>
 #include <cmath>
@@ -10,8 +10,8 @@
 #include <sstream>
 #include <thread>
 
-#include "api_token.h"
-#include "cellctl_format.h"
+#include "cell/api/api_token.h"
+#include "cell/cellctl/cellctl_format.h"
 
 namespace flexcast::cell {
 

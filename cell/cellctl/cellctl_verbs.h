@@ -9,7 +9,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "api_client.h"
+#include "cell/cellctl/api_client.h"
 
 namespace flexcast::cell {
 

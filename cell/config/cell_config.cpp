@@ -1,4 +1,4 @@
-#include "config/cell_config.h"
+#include "cell/config/cell_config.h"
 
 #define TOML_HEADER_ONLY 1
 #define TOML_EXCEPTIONS 0
@@ -10,7 +10,7 @@
 #include <set>
 #include <sstream>
 
-#include "modbus/modbus_bus.h"
+#include "drivers/modbus/modbus_bus.h"
 
 namespace flexcast::cell {
 namespace {

@@ -1,4 +1,4 @@
-#include "controller/cell_devices.h"
+#include "cell/controller/cell_devices.h"
 
 #include <fstream>
 #include <nlohmann/json.hpp>

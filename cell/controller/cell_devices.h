@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "config/cell_config.h"
-#include "device_clock.h"
-#include "dispenser/modbus_dispenser.h"
-#include "printer/marlin_host.h"
-#include "tilt/modbus_tilt_table.h"
+#include "cell/config/cell_config.h"
+#include "drivers/device_clock.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/printer/marlin_host.h"
+#include "drivers/tilt/modbus_tilt_table.h"
 
 namespace flexcast::cell {
 

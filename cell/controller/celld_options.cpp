@@ -1,4 +1,4 @@
-#include "controller/celld_options.h"
+#include "cell/controller/celld_options.h"
 
 #include <CLI/CLI.hpp>
 #include <charconv>

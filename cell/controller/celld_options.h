@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "config/cell_config.h"
-#include "controller/controller.h"
+#include "cell/config/cell_config.h"
+#include "cell/controller/controller.h"
 
 namespace flexcast::cell {
 

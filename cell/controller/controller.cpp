@@ -1,13 +1,13 @@
 // The controller's state, journal plumbing, prompts and the CellApi (what the HTTP API serves).
-#include "controller/controller.h"
-#include "dispenser/volume_text.h"
+#include "cell/controller/controller.h"
+#include "drivers/dispenser/volume_text.h"
 
 #include <boost/asio/post.hpp>
 #include <cmath>
 #include <sstream>
 
-#include "batch/dry_run.h"
-#include "batch/schedule.h"
+#include "cell/batch/dry_run.h"
+#include "cell/batch/schedule.h"
 
 namespace flexcast::cell {
 

@@ -27,15 +27,15 @@
 #include <string>
 #include <tuple>
 
-#include "api/cell_api.h"
-#include "batch/batch_model.h"
-#include "batch/dry_run.h"
-#include "config/cell_config.h"
-#include "controller/async_chain.h"
-#include "controller/cell_clock.h"
-#include "controller/cell_devices.h"
-#include "journal/batch_store.h"
-#include "journal/journal.h"
+#include "cell/api/cell_api.h"
+#include "cell/batch/batch_model.h"
+#include "cell/batch/dry_run.h"
+#include "cell/config/cell_config.h"
+#include "cell/controller/async_chain.h"
+#include "cell/controller/cell_clock.h"
+#include "cell/controller/cell_devices.h"
+#include "cell/journal/batch_store.h"
+#include "cell/journal/journal.h"
 
 namespace flexcast::cell {
 

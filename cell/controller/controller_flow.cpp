@@ -5,10 +5,10 @@
 #include <cmath>
 #include <sstream>
 
-#include "batch/schedule.h"
-#include "controller/controller.h"
-#include "dispenser/volume_text.h"
-#include "printer/gcode_job.h"
+#include "cell/batch/schedule.h"
+#include "cell/controller/controller.h"
+#include "drivers/dispenser/volume_text.h"
+#include "drivers/printer/gcode_job.h"
 
 namespace flexcast::cell {
 namespace {

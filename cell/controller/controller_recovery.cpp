@@ -13,11 +13,11 @@
 #include <boost/asio/post.hpp>
 #include <cmath>
 
-#include "batch/schedule.h"
-#include "controller/async_chain.h"
-#include "controller/controller.h"
-#include "dispenser/volume_text.h"
-#include "emergency_stop.h"
+#include "cell/batch/schedule.h"
+#include "cell/controller/async_chain.h"
+#include "cell/controller/controller.h"
+#include "drivers/dispenser/volume_text.h"
+#include "drivers/emergency_stop.h"
 
 namespace flexcast::cell {
 

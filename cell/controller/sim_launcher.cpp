@@ -1,4 +1,4 @@
-#include "controller/sim_launcher.h"
+#include "cell/controller/sim_launcher.h"
 
 #include <fcntl.h>
 #include <signal.h>

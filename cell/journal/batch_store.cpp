@@ -1,4 +1,4 @@
-#include "journal/batch_store.h"
+#include "cell/journal/batch_store.h"
 
 #include <cstdio>
 #include <cstdlib>

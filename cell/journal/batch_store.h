@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "batch/batch_model.h"
-#include "controller/cell_clock.h"
-#include "journal/journal.h"
+#include "cell/batch/batch_model.h"
+#include "cell/controller/cell_clock.h"
+#include "cell/journal/journal.h"
 
 namespace flexcast::cell {
 

@@ -1,4 +1,4 @@
-#include "journal/journal.h"
+#include "cell/journal/journal.h"
 
 #include <boost/asio/post.hpp>
 #include <future>

@@ -28,7 +28,7 @@
 #include <system_error>
 #include <thread>
 
-#include "journal/sqlite_db.h"
+#include "cell/journal/sqlite_db.h"
 
 namespace flexcast::cell {
 

@@ -1,4 +1,4 @@
-#include "journal/sqlite_db.h"
+#include "cell/journal/sqlite_db.h"
 
 #include <sqlite3.h>
 

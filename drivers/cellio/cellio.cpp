@@ -1,15 +1,15 @@
 // cellio's command line (CLI11): each device's flags and actions, mapped to the functions of
 // cellio_commands.h. Every error, of the command line or of an input file, is one line on stderr
 // and an exit code of CellioExit; nothing escapes run_cellio as an exception.
-#include "cellio/cellio.h"
+#include "drivers/cellio/cellio.h"
 
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <vector>
 
-#include "cellio/cellio_commands.h"
+#include "drivers/cellio/cellio_commands.h"
+#include "firmware_protocols/modbus/register_map.h"
 #include "flexcast_version.h"
-#include "modbus/register_map.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -49,8 +49,9 @@ void add_common(CLI::App& app, CommonFlags& common, bool modbus) {
 
 void add_modbus(CLI::App& app, ModbusFlags& where) {
   add_common(app, where.common, true);
-  app.add_option("--modbus", where.modbus, "rtu:PORT[:BAUD[:8E1]] (default 19200 8E1) or "
-                                           "tcp:HOST:PORT");
+  app.add_option("--modbus", where.modbus,
+                 "rtu:PORT[:BAUD[:8E1]] (default 19200 8E1) or "
+                 "tcp:HOST:PORT");
   app.add_option("--slave", where.slave, "Modbus unit id (default: dispenser 1, tilt table 2)")
       ->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
 }
@@ -83,9 +84,10 @@ void add_printer(CLI::App& app, Flags& f) {
   printer->add_option("--window", p.window, "lines in flight")
       ->check(CLI::Range(1, 4))
       ->capture_default_str();
-  printer->add_option("--start-wait-s", p.start_wait_s,
-                      "wait for the boot banner after opening (default 2 s; 0.1 s with "
-                      "--endpoints)")
+  printer
+      ->add_option("--start-wait-s", p.start_wait_s,
+                   "wait for the boot banner after opening (default 2 s; 0.1 s with "
+                   "--endpoints)")
       ->check(CLI::NonNegativeNumber);
   add_action(*printer, "stream", "stream a G-code file, with progress")
       ->add_option("FILE", p.file, "the G-code file")
@@ -145,14 +147,16 @@ void add_estop(CLI::App& app, Flags& f) {
   add_common(*estop, e.common, true);
   estop->add_option("--port", e.port, "printer port");
   estop->add_option("--baud", e.baud, "printer line rate")->capture_default_str();
-  estop->add_option("--start-wait-s", e.start_wait_s,
-                    "printer: wait for the boot banner after opening (default 2 s)")
+  estop
+      ->add_option("--start-wait-s", e.start_wait_s,
+                   "printer: wait for the boot banner after opening (default 2 s)")
       ->check(CLI::NonNegativeNumber);
   estop->add_option("--dispenser", e.dispenser, "dispenser endpoint");
   estop->add_option("--dispenser-slave", e.dispenser_slave, "its unit id")
       ->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
   estop->add_option("--tilt", e.tilt, "tilt-table endpoint (the same RTU line shares one bus)");
-  estop->add_option("--tilt-slave", e.tilt_slave, "its unit id")->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
+  estop->add_option("--tilt-slave", e.tilt_slave, "its unit id")
+      ->check(CLI::Range(modbus::kMinUnitId, modbus::kMaxUnitId));
 }
 
 // The action chosen under a device's subcommand.

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "cellio/cellio_common.h"
+#include "drivers/cellio/cellio_common.h"
 
 namespace flexcast::drivers::cellio {
 
@@ -43,26 +43,26 @@ struct ModbusFlags {
 
 /// `cellio dispenser ACTION`.
 struct DispenserFlags {
-  ModbusFlags where;                 ///< the device
-  std::string action;                ///< status|shot|prime|purge|refill|clear|stop
-  std::string part;                  ///< refill: A or B
-  std::optional<double> volume_ml;   ///< shot, prime, purge, refill: volume, ml
-  std::optional<long> shot_id;       ///< shot: id (default: the device's last + 1)
-  std::string ratio;                 ///< shot: A:B by volume ("" = the device's 1:1)
-  double flow_ml_s = 10;             ///< shot: flow, ml/s
+  ModbusFlags where;                ///< the device
+  std::string action;               ///< status|shot|prime|purge|refill|clear|stop
+  std::string part;                 ///< refill: A or B
+  std::optional<double> volume_ml;  ///< shot, prime, purge, refill: volume, ml
+  std::optional<long> shot_id;      ///< shot: id (default: the device's last + 1)
+  std::string ratio;                ///< shot: A:B by volume ("" = the device's 1:1)
+  double flow_ml_s = 10;            ///< shot: flow, ml/s
 };
 /// Runs one dispenser action.
 int run_dispenser(const DispenserFlags& flags, std::ostream& out, std::ostream& err);
 
 /// `cellio tilt ACTION`.
 struct TiltFlags {
-  ModbusFlags where;                   ///< the device
-  std::string action;                  ///< status|home|move|rock|stop|clear
-  std::optional<double> speed_deg_s;   ///< move speed, °/s
-  double angle_deg = 0;                ///< move: target angle, °
-  double amplitude_deg = 0;            ///< rock: amplitude, °
-  double period_s = 0;                 ///< rock: period, s
-  int cycles = 0;                      ///< rock: cycles
+  ModbusFlags where;                  ///< the device
+  std::string action;                 ///< status|home|move|rock|stop|clear
+  std::optional<double> speed_deg_s;  ///< move speed, °/s
+  double angle_deg = 0;               ///< move: target angle, °
+  double amplitude_deg = 0;           ///< rock: amplitude, °
+  double period_s = 0;                ///< rock: period, s
+  int cycles = 0;                     ///< rock: cycles
 };
 /// Runs one tilt-table action.
 int run_tilt(const TiltFlags& flags, std::ostream& out, std::ostream& err);

@@ -1,4 +1,4 @@
-#include "cellio/cellio_common.h"
+#include "drivers/cellio/cellio_common.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "json_file.h"
+#include "drivers/json_file.h"
 
 namespace flexcast::drivers::cellio {
 namespace {

@@ -9,10 +9,10 @@
 #include <string>
 #include <system_error>
 
-#include "cellio/cellio.h"
-#include "device.h"
-#include "device_clock.h"
-#include "modbus/modbus_bus.h"
+#include "drivers/cellio/cellio.h"
+#include "drivers/device.h"
+#include "drivers/device_clock.h"
+#include "drivers/modbus/modbus_bus.h"
 
 namespace flexcast::drivers::cellio {
 
@@ -28,9 +28,9 @@ struct UnreachableError {
 
 /// The flags every device command takes.
 struct CommonFlags {
-  std::string endpoints;               ///< cellsim's DIR/endpoints.json ("" = none)
-  std::optional<double> timeout_s;     ///< printer: silence before a poke; Modbus: reply timeout, s
-  int retries = 2;                     ///< Modbus retries of idempotent requests after a timeout
+  std::string endpoints;            ///< cellsim's DIR/endpoints.json ("" = none)
+  std::optional<double> timeout_s;  ///< printer: silence before a poke; Modbus: reply timeout, s
+  int retries = 2;                  ///< Modbus retries of idempotent requests after a timeout
 };
 
 /// Where cellsim's devices are, from its endpoints.json.

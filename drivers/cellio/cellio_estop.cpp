@@ -2,11 +2,11 @@
 #include <iomanip>
 #include <memory>
 
-#include "cellio/cellio_commands.h"
-#include "dispenser/modbus_dispenser.h"
-#include "emergency_stop.h"
-#include "printer/marlin_host.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/cellio/cellio_commands.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/emergency_stop.h"
+#include "drivers/printer/marlin_host.h"
+#include "drivers/tilt/modbus_tilt_table.h"
 
 namespace flexcast::drivers::cellio {
 namespace {
@@ -25,8 +25,9 @@ int open_devices(boost::asio::io_context& io, const EstopFlags& flags, EstopDevi
   std::optional<CellsimEndpoints> sim;
   if (!flags.common.endpoints.empty()) sim = read_cellsim_endpoints(flags.common.endpoints);
   const std::string port = !flags.port.empty() ? flags.port : sim ? sim->printer_port : "";
-  const std::string dispenser_ep =
-      !flags.dispenser.empty() ? flags.dispenser : sim ? sim->dispenser : "";
+  const std::string dispenser_ep = !flags.dispenser.empty() ? flags.dispenser
+                                   : sim                    ? sim->dispenser
+                                                            : "";
   const std::string tilt_ep = !flags.tilt.empty() ? flags.tilt : sim ? sim->tilt : "";
   if (port.empty() && dispenser_ep.empty() && tilt_ep.empty())
     throw UsageError{"estop needs --port P, --dispenser EP, --tilt EP or --endpoints FILE"};
@@ -48,7 +49,8 @@ int open_devices(boost::asio::io_context& io, const EstopFlags& flags, EstopDevi
     }
   }
   if (!dispenser_ep.empty()) {
-    devices.dispenser_bus = std::make_unique<ModbusBus>(io, bus_options(flags.common, dispenser_ep));
+    devices.dispenser_bus =
+        std::make_unique<ModbusBus>(io, bus_options(flags.common, dispenser_ep));
     devices.dispenser_bus->start();
     ModbusDispenserOptions options;
     options.slave_id = flags.dispenser_slave.value_or(sim ? sim->dispenser_slave : 1);

@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <iomanip>
 
-#include "cellio/cellio_commands.h"
-#include "dispenser/modbus_dispenser.h"
-#include "modbus/dispenser_registers.h"
-#include "modbus/register_map.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/cellio/cellio_commands.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 namespace flexcast::drivers::cellio {
 namespace {
@@ -34,8 +34,9 @@ std::pair<std::string, int> modbus_target(const ModbusFlags& flags, const std::s
     slave = device == "dispenser" ? e.dispenser_slave : e.tilt_slave;
   }
   if (endpoint.empty())
-    throw UsageError{device + " needs --modbus rtu:PORT[:BAUD[:8E1]]|tcp:HOST:PORT (or --endpoints "
-                              "FILE)"};
+    throw UsageError{device +
+                     " needs --modbus rtu:PORT[:BAUD[:8E1]]|tcp:HOST:PORT (or --endpoints "
+                     "FILE)"};
   return {endpoint, flags.slave.value_or(slave)};
 }
 
@@ -96,12 +97,11 @@ std::error_code run_shot(boost::asio::io_context& io, ModbusDispenser& dispenser
   });
   run_until(io, done);
   if (result == make_error_code(DriverError::kBadArgument)) {
-    throw UsageError{"shot rejected: it needs " +
-                     accepted_range(d::kShotVolumeUl, "--volume-ml", "mL", "ml") + ", " +
-                     accepted_range(d::kFlowRateUlPerS, "--flow-ml-s", "mL/s", "ml/s") + ", " +
-                     accepted_range(d::kRatioA, "--ratio parts", "parts", "") +
-                     "each, and a --shot-id from 1 (the last executed id is " +
-                     std::to_string(last) + ")"};
+    throw UsageError{
+        "shot rejected: it needs " + accepted_range(d::kShotVolumeUl, "--volume-ml", "mL", "ml") +
+        ", " + accepted_range(d::kFlowRateUlPerS, "--flow-ml-s", "mL/s", "ml/s") + ", " +
+        accepted_range(d::kRatioA, "--ratio parts", "parts", "") +
+        "each, and a --shot-id from 1 (the last executed id is " + std::to_string(last) + ")"};
   }
   if (result && !r.message.empty()) err << "cellio: " << r.message << "\n";
   if (r.already_executed) {
@@ -126,8 +126,8 @@ std::error_code run_refill(boost::asio::io_context& io, ModbusDispenser& dispens
   out << std::fixed << std::setprecision(1);
   if (result == make_error_code(DriverError::kBadArgument)) {
     err << "cellio: refill " << flags.part << " by " << volume
-        << " ml refused: the reservoir holds " << std::fixed << std::setprecision(1)
-        << level_before << " of " << after.reservoir_capacity_ml << " ml\n";
+        << " ml refused: the reservoir holds " << std::fixed << std::setprecision(1) << level_before
+        << " of " << after.reservoir_capacity_ml << " ml\n";
   } else if (!result) {
     out << "reservoir " << flags.part << ": " << level << " of " << after.reservoir_capacity_ml
         << " ml\n";
@@ -175,8 +175,7 @@ int run_dispenser(const DispenserFlags& flags, std::ostream& out, std::ostream& 
     });
     if (result == make_error_code(DriverError::kBadArgument))
       throw UsageError{flags.action + " needs " +
-                       accepted_range(d::kPurgeVolumeUl, "--volume-ml", "mL", "ml") +
-                       " above 0"};
+                       accepted_range(d::kPurgeVolumeUl, "--volume-ml", "mL", "ml") + " above 0"};
     if (!result) out << flags.action << " of " << volume << " ml done\n";
   } else if (flags.action == "refill") {
     result = run_refill(io, dispenser, flags, out, err);
@@ -241,7 +240,7 @@ int run_tilt(const TiltFlags& flags, std::ostream& out, std::ostream& err) {
     const TiltStatus& t = tilt.read();
     const bool latched = t.state == TiltState::kFault || t.state == TiltState::kEstopped;
     err << "cellio: tilt " << flags.action << ": refused in state " << to_string(t.state)
-        << (latched ? " (the latch needs `cellio tilt ... clear` first, then home)"
+        << (latched   ? " (the latch needs `cellio tilt ... clear` first, then home)"
             : t.homed ? ""
                       : " (not homed: run `cellio tilt ... home` first)")
         << "\n";

@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "cellio/cellio_commands.h"
-#include "serial/serial_ports.h"
+#include "drivers/cellio/cellio_commands.h"
+#include "drivers/serial/serial_ports.h"
 
 namespace flexcast::drivers::cellio {
 namespace {

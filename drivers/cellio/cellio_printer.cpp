@@ -6,8 +6,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "cellio/cellio_commands.h"
-#include "printer/marlin_host.h"
+#include "drivers/cellio/cellio_commands.h"
+#include "drivers/printer/marlin_host.h"
 
 namespace flexcast::drivers::cellio {
 namespace {
@@ -110,8 +110,7 @@ int stream_file(boost::asio::io_context& io, MarlinHost& host, GcodeJob job, std
                 std::ostream& err) {
   const bool bar = isatty(STDERR_FILENO);
   int last_decile = -1;
-  host.set_progress_handler(
-      [&](const JobProgress& p) { show_progress(p, bar, last_decile, err); });
+  host.set_progress_handler([&](const JobProgress& p) { show_progress(p, bar, last_decile, err); });
   bool done = false;
   std::error_code result;
   JobSummary summary;

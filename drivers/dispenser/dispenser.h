@@ -10,7 +10,7 @@
 #include <system_error>
 #include <vector>
 
-#include "device.h"
+#include "drivers/device.h"
 
 namespace flexcast::drivers {
 
@@ -67,8 +67,8 @@ struct ShotResult {
   double requested_ml = 0;        ///< A+B asked for, mL
   std::uint32_t device_last_shot_id = 0;  ///< the device's last_shot_id as last read
   DispenserState device_state = DispenserState::kOffline;  ///< device state at the end
-  std::vector<std::string> alarms;  ///< the alarms that ended the shot
-  std::string message;              ///< on error: what happened, for people
+  std::vector<std::string> alarms;                         ///< the alarms that ended the shot
+  std::string message;                                     ///< on error: what happened, for people
 };
 
 /// Completion of a shot.

@@ -1,11 +1,11 @@
-#include "dispenser/modbus_dispenser.h"
+#include "drivers/dispenser/modbus_dispenser.h"
 
 #include <boost/asio/post.hpp>
 #include <chrono>
 #include <cmath>
 
-#include "dispenser/volume_text.h"
-#include "modbus/dispenser_registers.h"
+#include "drivers/dispenser/volume_text.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -166,9 +166,10 @@ ModbusDispenser::~ModbusDispenser() {
 }
 
 ReturnType ModbusDispenser::configure() {
-  if (options_.slave_id < modbus::kMinUnitId || options_.slave_id > modbus::kMaxUnitId || !(options_.poll_interval_s > 0) ||
-      options_.watchdog_ms < 0 || options_.watchdog_ms > 60000 || options_.start_attempts < 1 ||
-      !(options_.short_tolerance >= 0) || !(options_.purge_flow_ml_per_s > 0)) {
+  if (options_.slave_id < modbus::kMinUnitId || options_.slave_id > modbus::kMaxUnitId ||
+      !(options_.poll_interval_s > 0) || options_.watchdog_ms < 0 || options_.watchdog_ms > 60000 ||
+      options_.start_attempts < 1 || !(options_.short_tolerance >= 0) ||
+      !(options_.purge_flow_ml_per_s > 0)) {
     return ReturnType::kBadArgument;
   }
   if (options_.watchdog_ms > 0 && options_.poll_interval_s * 1000 * 2 > options_.watchdog_ms) {

@@ -35,9 +35,9 @@
 #include <memory>
 #include <optional>
 
-#include "device_clock.h"
-#include "dispenser/dispenser.h"
-#include "modbus/modbus_bus.h"
+#include "drivers/device_clock.h"
+#include "drivers/dispenser/dispenser.h"
+#include "drivers/modbus/modbus_bus.h"
 
 namespace flexcast::drivers {
 

@@ -1,4 +1,4 @@
-#include "modbus/modbus_bus.h"
+#include "drivers/modbus/modbus_bus.h"
 
 #include <modbus/modbus.h>
 #include <sys/file.h>

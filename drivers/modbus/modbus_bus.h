@@ -29,8 +29,8 @@
 #include <thread>
 #include <vector>
 
-#include "device.h"
-#include "modbus/register_map.h"
+#include "drivers/device.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 namespace flexcast::drivers {
 

@@ -1,10 +1,10 @@
-#include "printer/gcode_job.h"
+#include "drivers/printer/gcode_job.h"
 
 #include <cctype>
 #include <charconv>
 #include <fstream>
 
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -132,7 +132,8 @@ void JobModes::note(std::string_view command) {
     const auto at = command.find(" F");
     if (at == std::string_view::npos) return;
     const auto end = command.find(' ', at + 1);
-    feedrate = std::string(command.substr(at + 1, end == std::string_view::npos ? end : end - at - 1));
+    feedrate =
+        std::string(command.substr(at + 1, end == std::string_view::npos ? end : end - at - 1));
   }
 }
 

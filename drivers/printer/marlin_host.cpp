@@ -1,9 +1,9 @@
-#include "printer/marlin_host.h"
+#include "drivers/printer/marlin_host.h"
 
 #include <algorithm>
 #include <boost/asio/post.hpp>
 
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -41,35 +41,35 @@
 #include <string>
 #include <vector>
 
-#include "device_clock.h"
-#include "marlin/response_parser.h"
-#include "marlin/send_window.h"
-#include "printer/printer.h"
-#include "serial/serial_link.h"
+#include "drivers/device_clock.h"
+#include "drivers/printer/printer.h"
+#include "drivers/serial/serial_link.h"
+#include "firmware_protocols/marlin/response_parser.h"
+#include "firmware_protocols/marlin/send_window.h"
 
 namespace flexcast::drivers {
 
 /// Configuration of a Marlin host.
 struct MarlinHostOptions {
-  SerialLinkOptions serial;           ///< port and baud rate
-  double start_wait_s = 2.0;          ///< wait for the boot banner after opening, s
-  double sync_timeout_s = 2.0;        ///< wait for the M110 answer per attempt, s
-  int sync_attempts = 3;              ///< M110 attempts before activation fails
-  double response_timeout_s = 4.0;    ///< silence before an M105 poke, s (Marlin busy: every 2 s)
-  int max_pokes = 3;                  ///< unanswered pokes before the link is declared lost
-  std::size_t window_lines = 1;       ///< lines in flight (1 = ping-pong; >1 needs ADVANCED_OK)
-  int temperature_interval_s = 1;     ///< M155 S<n> auto-report period, s; 0 = off
-  double progress_interval_s = 0.25;  ///< minimum time between progress callbacks, s
-  std::size_t history_lines = 64;     ///< lines kept for late Resend requests
-  bool finish_with_m400 = true;       ///< a job completes when an M400 after it is answered
+  SerialLinkOptions serial;            ///< port and baud rate
+  double start_wait_s = 2.0;           ///< wait for the boot banner after opening, s
+  double sync_timeout_s = 2.0;         ///< wait for the M110 answer per attempt, s
+  int sync_attempts = 3;               ///< M110 attempts before activation fails
+  double response_timeout_s = 4.0;     ///< silence before an M105 poke, s (Marlin busy: every 2 s)
+  int max_pokes = 3;                   ///< unanswered pokes before the link is declared lost
+  std::size_t window_lines = 1;        ///< lines in flight (1 = ping-pong; >1 needs ADVANCED_OK)
+  int temperature_interval_s = 1;      ///< M155 S<n> auto-report period, s; 0 = off
+  double progress_interval_s = 0.25;   ///< minimum time between progress callbacks, s
+  std::size_t history_lines = 64;      ///< lines kept for late Resend requests
+  bool finish_with_m400 = true;        ///< a job completes when an M400 after it is answered
   const DeviceClock* clock = nullptr;  ///< device time of job times and events (null: steady)
   double idle_poll_s = 5.0;  ///< M105 to an idle printer this often, s (0 = off); silence → kSilent
   /// Sent after abort() (behind M108, which ends a heating wait): heaters off, then park.
-  std::vector<std::string> abort_commands = {"M104 S0", "M140 S0", "M107", "G91",
-                                             "G1 Z10 F600", "G90", "G28 X Y"};
+  std::vector<std::string> abort_commands = {"M104 S0",     "M140 S0", "M107",   "G91",
+                                             "G1 Z10 F600", "G90",     "G28 X Y"};
   /// Sent once a paused job's lines in flight are acknowledged: save the position (G60 needs
   /// Marlin's SAVED_POSITIONS), lift 10 mm, move aside, wait for the moves (M400: then parked).
-  std::vector<std::string> park_commands = {"G60 S0", "G91", "G1 Z10 F600", "G90",
+  std::vector<std::string> park_commands = {"G60 S0",           "G91", "G1 Z10 F600", "G90",
                                             "G1 X10 Y10 F6000", "M400"};
   /// Sent by resume() after a park, before the job's modes and next line: back over the print
   /// at the lifted height, then down to it.

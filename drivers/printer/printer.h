@@ -11,8 +11,8 @@
 #include <system_error>
 #include <vector>
 
-#include "device.h"
-#include "printer/gcode_job.h"
+#include "drivers/device.h"
+#include "drivers/printer/gcode_job.h"
 
 namespace flexcast::drivers {
 

@@ -1,11 +1,11 @@
-#include "serial/serial_link.h"
+#include "drivers/serial/serial_link.h"
 
 #include <fcntl.h>
+#include <libserialport.h>
 #include <sys/file.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
-#include <libserialport.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -19,8 +19,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "serial/custom_baud.h"
-#include "serial/serial_ports.h"
+#include "drivers/serial/custom_baud.h"
+#include "drivers/serial/serial_ports.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -72,7 +72,7 @@ std::string sp_error_text() {
 
 // The pid holding an flock on the file `fd` refers to, from /proc/locks; 0 when not known.
 long flock_holder(int fd) {
-  struct stat st{};
+  struct stat st {};
   if (fstat(fd, &st) != 0) return 0;
   std::ifstream locks("/proc/locks");
   std::string line;

@@ -26,7 +26,7 @@
 #include <string_view>
 #include <system_error>
 
-#include "device.h"
+#include "drivers/device.h"
 
 struct sp_port;
 

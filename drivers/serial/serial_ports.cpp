@@ -1,4 +1,4 @@
-#include "serial/serial_ports.h"
+#include "drivers/serial/serial_ports.h"
 
 #include <libserialport.h>
 

@@ -1,11 +1,11 @@
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/tilt/modbus_tilt_table.h"
 
 #include <boost/asio/post.hpp>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 
-#include "modbus/tilt_registers.h"
+#include "firmware_protocols/modbus/tilt_registers.h"
 
 namespace flexcast::drivers {
 namespace {

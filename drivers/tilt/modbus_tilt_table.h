@@ -14,20 +14,20 @@
 #include <boost/asio/steady_timer.hpp>
 #include <memory>
 
-#include "device_clock.h"
-#include "modbus/modbus_bus.h"
-#include "tilt/tilt_table.h"
+#include "drivers/device_clock.h"
+#include "drivers/modbus/modbus_bus.h"
+#include "drivers/tilt/tilt_table.h"
 
 namespace flexcast::drivers {
 
 /// Configuration of a Modbus tilt table.
 struct ModbusTiltTableOptions {
-  int slave_id = 2;                  ///< Modbus slave (unit) id
-  double poll_interval_s = 0.2;      ///< state polling period, s
-  double speed_deg_per_s = 30;       ///< speed limit of moves, °/s
-  double accel_deg_per_s2 = 90;      ///< acceleration limit, °/s²
-  int command_attempts = 3;          ///< command writes allowed when their replies are lost
-  double motion_time_margin_s = 10;  ///< slack on the expected motion time, s
+  int slave_id = 2;                    ///< Modbus slave (unit) id
+  double poll_interval_s = 0.2;        ///< state polling period, s
+  double speed_deg_per_s = 30;         ///< speed limit of moves, °/s
+  double accel_deg_per_s2 = 90;        ///< acceleration limit, °/s²
+  int command_attempts = 3;            ///< command writes allowed when their replies are lost
+  double motion_time_margin_s = 10;    ///< slack on the expected motion time, s
   const DeviceClock* clock = nullptr;  ///< device time of deadlines and snapshots (null: steady)
 };
 

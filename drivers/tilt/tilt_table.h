@@ -8,7 +8,7 @@
 #include <string>
 #include <system_error>
 
-#include "device.h"
+#include "drivers/device.h"
 
 namespace flexcast::drivers {
 
@@ -25,13 +25,13 @@ enum class TiltState {
 
 /// Snapshot of the table (read()).
 struct TiltStatus {
-  TiltState state = TiltState::kOffline;  ///< what it is doing
-  bool homed = false;                     ///< the angle is referenced
-  double angle_deg = 0;                   ///< table angle, °
-  double velocity_deg_per_s = 0;          ///< angular velocity, °/s
-  int fault_code = 0;                     ///< last fault (1 = drive fault)
-  std::uint32_t move_counter = 0;         ///< moves, rocks and homings completed
-  int rock_cycles_done = 0;               ///< cycles of the running or last rocking program
+  TiltState state = TiltState::kOffline;       ///< what it is doing
+  bool homed = false;                          ///< the angle is referenced
+  double angle_deg = 0;                        ///< table angle, °
+  double velocity_deg_per_s = 0;               ///< angular velocity, °/s
+  int fault_code = 0;                          ///< last fault (1 = drive fault)
+  std::uint32_t move_counter = 0;              ///< moves, rocks and homings completed
+  int rock_cycles_done = 0;                    ///< cycles of the running or last rocking program
   std::chrono::steady_clock::time_point time;  ///< when the device was read (driver clock)
 };
 

@@ -1,4 +1,4 @@
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 #include <charconv>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "marlin/response_parser.h"
+#include "firmware_protocols/marlin/response_parser.h"
 
 #include <cctype>
 #include <charconv>

@@ -1,8 +1,8 @@
-#include "marlin/send_window.h"
+#include "firmware_protocols/marlin/send_window.h"
 
 #include <algorithm>
 
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 namespace flexcast::marlin {
 

@@ -13,34 +13,34 @@
 #include <array>
 #include <cstdint>
 
-#include "modbus/register_map.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 namespace flexcast::modbus::dispenser {
 
 /// Register addresses (holding registers).
 enum Address : std::uint16_t {
-  kDeviceType = 0,        ///< constant kDeviceTypeValue
-  kFirmwareVersion = 1,   ///< major × 256 + minor
-  kState = 2,             ///< State
-  kAlarms = 3,            ///< AlarmBit set
-  kLastShotId = 4,        ///< u32: id of the last executed shot (non-volatile)
-  kShotCounter = 6,       ///< u32: executed shots since manufacture (non-volatile)
-  kTotalAUl = 8,          ///< u32: component A dispensed since manufacture, µL
-  kTotalBUl = 10,         ///< u32: component B dispensed since manufacture, µL
-  kReservoirAUl = 12,     ///< u32: component A left in its reservoir, µL
-  kReservoirBUl = 14,     ///< u32: component B left in its reservoir, µL
-  kPressureCbar = 16,     ///< mix-head pressure, 0.01 bar
-  kShotDispensedUl = 17,  ///< u32: A+B dispensed by the running (or last) shot, µL
+  kDeviceType = 0,            ///< constant kDeviceTypeValue
+  kFirmwareVersion = 1,       ///< major × 256 + minor
+  kState = 2,                 ///< State
+  kAlarms = 3,                ///< AlarmBit set
+  kLastShotId = 4,            ///< u32: id of the last executed shot (non-volatile)
+  kShotCounter = 6,           ///< u32: executed shots since manufacture (non-volatile)
+  kTotalAUl = 8,              ///< u32: component A dispensed since manufacture, µL
+  kTotalBUl = 10,             ///< u32: component B dispensed since manufacture, µL
+  kReservoirAUl = 12,         ///< u32: component A left in its reservoir, µL
+  kReservoirBUl = 14,         ///< u32: component B left in its reservoir, µL
+  kPressureCbar = 16,         ///< mix-head pressure, 0.01 bar
+  kShotDispensedUl = 17,      ///< u32: A+B dispensed by the running (or last) shot, µL
   kReservoirCapacityUl = 19,  ///< u32: capacity of each reservoir, µL
-  kRatioA = 32,           ///< parts of A, 0.01 parts
-  kRatioB = 33,           ///< parts of B, 0.01 parts
-  kShotVolumeUl = 34,     ///< u32: A+B volume of the next shot, µL
-  kFlowRateUlPerS = 36,   ///< u32: A+B flow rate, µL/s
-  kShotId = 38,           ///< u32: host-chosen id of the next shot (must increase)
-  kPurgeVolumeUl = 40,    ///< u32: volume a purge pushes through the mixer, µL
-  kWatchdogMs = 42,       ///< communication watchdog, ms; 0 disables it
-  kCommand = 43,          ///< write a Command magic value
-  kRefillVolumeUl = 44,   ///< u32: volume the next refill command adds, µL
+  kRatioA = 32,               ///< parts of A, 0.01 parts
+  kRatioB = 33,               ///< parts of B, 0.01 parts
+  kShotVolumeUl = 34,         ///< u32: A+B volume of the next shot, µL
+  kFlowRateUlPerS = 36,       ///< u32: A+B flow rate, µL/s
+  kShotId = 38,               ///< u32: host-chosen id of the next shot (must increase)
+  kPurgeVolumeUl = 40,        ///< u32: volume a purge pushes through the mixer, µL
+  kWatchdogMs = 42,           ///< communication watchdog, ms; 0 disables it
+  kCommand = 43,              ///< write a Command magic value
+  kRefillVolumeUl = 44,       ///< u32: volume the next refill command adds, µL
 };
 
 /// Value of kDeviceType ("DP").
@@ -115,8 +115,8 @@ inline constexpr std::array kRegisters = {
                  65535, "mix-head pressure; above 1000 (10 bar) the overpressure alarm stops"},
     RegisterSpec{kShotDispensedUl, "shot_dispensed_ul", RegisterType::kU32, Access::kRead, "uL", 1,
                  0, 4294967295, "A+B dispensed by the running or last shot"},
-    RegisterSpec{kReservoirCapacityUl, "reservoir_capacity_ul", RegisterType::kU32,
-                 Access::kRead, "uL", 1, 0, 4294967295, "capacity of each reservoir (A and B)"},
+    RegisterSpec{kReservoirCapacityUl, "reservoir_capacity_ul", RegisterType::kU32, Access::kRead,
+                 "uL", 1, 0, 4294967295, "capacity of each reservoir (A and B)"},
     RegisterSpec{kRatioA, "ratio_a_centiparts", RegisterType::kU16, Access::kReadWrite, "parts",
                  0.01, 1, 10000, "mix ratio A:B by volume, A side (default 100 = 1 part)"},
     RegisterSpec{kRatioB, "ratio_b_centiparts", RegisterType::kU16, Access::kReadWrite, "parts",
@@ -134,8 +134,8 @@ inline constexpr std::array kRegisters = {
     RegisterSpec{kCommand, "command", RegisterType::kU16, Access::kWrite, "", 1, 0, 65535,
                  "0x5AA5 start shot; 0x5555 purge; 0xAAAA clear alarm; 0x0F0F stop; 0x5241 refill "
                  "A; 0x5242 refill B; reads 0"},
-    RegisterSpec{kRefillVolumeUl, "refill_volume_ul", RegisterType::kU32, Access::kReadWrite,
-                 "uL", 1, 1, 100000000,
+    RegisterSpec{kRefillVolumeUl, "refill_volume_ul", RegisterType::kU32, Access::kReadWrite, "uL",
+                 1, 1, 100000000,
                  "volume a refill command adds; exception 3 if the reservoir would overflow"},
 };
 

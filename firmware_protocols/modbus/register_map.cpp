@@ -1,4 +1,4 @@
-#include "modbus/register_map.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 #include <cmath>
 #include <cstdio>

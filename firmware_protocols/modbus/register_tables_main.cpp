@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "modbus/dispenser_registers.h"
-#include "modbus/tilt_registers.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "firmware_protocols/modbus/tilt_registers.h"
 
 int main(int argc, char** argv) {
   using namespace flexcast::modbus;

@@ -1,4 +1,4 @@
-#include "modbus/rtu_frame.h"
+#include "firmware_protocols/modbus/rtu_frame.h"
 
 namespace flexcast::modbus {
 

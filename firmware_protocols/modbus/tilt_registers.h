@@ -11,7 +11,7 @@
 #include <array>
 #include <cstdint>
 
-#include "modbus/register_map.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 namespace flexcast::modbus::tilt {
 

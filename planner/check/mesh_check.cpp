@@ -1,4 +1,4 @@
-#include "check/mesh_check.h"
+#include "planner/check/mesh_check.h"
 
 #include <tbb/parallel_sort.h>
 
@@ -6,30 +6,13 @@
 #include <numbers>
 #include <numeric>
 
-#include "check/self_intersection.h"
-#include "geometry/exact_predicates.h"
-#include "text_format.h"
+#include "planner/check/self_intersection.h"
+#include "planner/geometry/exact_predicates.h"
+#include "planner/mesh/disjoint_sets.h"
+#include "planner/text_format.h"
 
 namespace flexcast {
 namespace {
-
-/// Union-find over indices with path halving.
-class DisjointSets {
- public:
-  explicit DisjointSets(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
 
 /// A directed edge of a face: (lo, hi) plus which face and whether it runs lo→hi.
 struct HalfEdge {
@@ -122,8 +105,8 @@ class Checker {
         const HalfEdge& g = half[i + 1];
         const bool same_direction = e.forward == g.forward;
         if (same_direction && r_.flipped_faces == 0 && first_misoriented_.empty())
-          first_misoriented_ = "faces " + std::to_string(e.face) + " and " + std::to_string(g.face) +
-                               " along " + edge_name(e.lo, e.hi);
+          first_misoriented_ = "faces " + std::to_string(e.face) + " and " +
+                               std::to_string(g.face) + " along " + edge_name(e.lo, e.hi);
         neighbours_[3 * e.face + e.corner] = {g.face, same_direction};
         neighbours_[3 * g.face + g.corner] = {e.face, same_direction};
         // Corners at the same vertex across this edge belong to one fan.
@@ -131,7 +114,8 @@ class Checker {
           corner_sets_->unite(corner_of(e.face, v), corner_of(g.face, v));
       } else {
         if (r_.non_manifold_edges++ == 0)
-          first_non_manifold_edge_ = edge_name(e.lo, e.hi) + " shared by " + std::to_string(uses) + " faces";
+          first_non_manifold_edge_ =
+              edge_name(e.lo, e.hi) + " shared by " + std::to_string(uses) + " faces";
       }
       ++r_.edges;
       i = j;
@@ -161,7 +145,8 @@ class Checker {
         }
       }
     used_vertices_ = 0;
-    for (std::uint32_t v = 0; v < m_.positions.size(); ++v) used_vertices_ += fan_of[v] != UINT32_MAX;
+    for (std::uint32_t v = 0; v < m_.positions.size(); ++v)
+      used_vertices_ += fan_of[v] != UINT32_MAX;
     r_.manifold = r_.non_manifold_edges == 0 && r_.non_manifold_vertices == 0;
     r_.watertight = r_.boundary_edges == 0;
   }
@@ -251,8 +236,9 @@ class Checker {
     }
     for (std::size_t i = 0; i < volume6.size(); ++i)
       r_.component_list[i].volume_ml = static_cast<double>(volume6[i] / 6.0L) / 1000.0;
-    std::stable_sort(r_.component_list.begin(), r_.component_list.end(),
-                     [](const MeshComponent& x, const MeshComponent& y) { return x.volume_ml > y.volume_ml; });
+    std::stable_sort(
+        r_.component_list.begin(), r_.component_list.end(),
+        [](const MeshComponent& x, const MeshComponent& y) { return x.volume_ml > y.volume_ml; });
     r_.components = r_.component_list.size();
   }
 
@@ -262,12 +248,13 @@ class Checker {
     r_.intersecting_pairs = found.pairs;
   }
 
-  void error(const std::string& key, std::size_t count, const std::string& example, const std::string& what,
-             const std::string& fix) {
+  void error(const std::string& key, std::size_t count, const std::string& example,
+             const std::string& what, const std::string& fix) {
     r_.errors.push_back({key, count, example,
                          std::to_string(count) + " " + what + ", e.g. " + example + "; " + fix});
   }
-  void warning(const std::string& key, std::size_t count, const std::string& example, const std::string& message) {
+  void warning(const std::string& key, std::size_t count, const std::string& example,
+               const std::string& message) {
     r_.warnings.push_back({key, count, example, message});
   }
 
@@ -283,17 +270,21 @@ class Checker {
             "split or remove them (MeshLab: Repair non-manifold vertices)");
     if (r_.boundary_edges)
       error("holes", r_.boundary_loops, first_boundary_,
-            "holes (" + std::to_string(r_.boundary_edges) + " boundary edges); the mesh is not watertight",
+            "holes (" + std::to_string(r_.boundary_edges) +
+                " boundary edges); the mesh is not watertight",
             "close them (MeshLab: Close holes)");
     if (!r_.orientable)
       error("non_orientable", 1, "face " + std::to_string(first_non_orientable_),
             "non-orientable region (the surface has no consistent inside)", "rebuild the surface");
     if (r_.flipped_faces)
-      error("flipped_faces", r_.flipped_faces, "face " + std::to_string(first_flipped_face_) +
-                                                    (first_misoriented_.empty() ? "" : " (" + first_misoriented_ + ")"),
-            "faces oriented against their neighbours", "re-orient them (MeshLab: Re-orient all faces coherently)");
+      error("flipped_faces", r_.flipped_faces,
+            "face " + std::to_string(first_flipped_face_) +
+                (first_misoriented_.empty() ? "" : " (" + first_misoriented_ + ")"),
+            "faces oriented against their neighbours",
+            "re-orient them (MeshLab: Re-orient all faces coherently)");
     if (r_.consistently_oriented && r_.volume_ml <= 0)
-      error("inward_normals", r_.faces, "face 0", "faces point inward (the signed volume is negative)",
+      error("inward_normals", r_.faces, "face 0",
+            "faces point inward (the signed volume is negative)",
             "invert the face orientation (MeshLab: Invert faces orientation)");
     if (r_.degenerate_faces)
       error("degenerate_faces", r_.degenerate_faces, "face " + std::to_string(first_degenerate_),
@@ -303,32 +294,39 @@ class Checker {
       const auto [i, j] = r_.intersecting_pairs.front();
       error("self_intersections", r_.self_intersections,
             "faces " + std::to_string(i) + " and " + std::to_string(j), "pairs of faces intersect",
-            "separate overlapping shells or remove the fold (MeshLab: Select self intersecting faces)");
+            "separate overlapping shells or remove the fold (MeshLab: Select self intersecting "
+            "faces)");
     }
     if (r_.components > 1 && !o_.allow_components)
-      error("components", r_.components, "the mesh has " + std::to_string(r_.components) + " pieces",
+      error("components", r_.components,
+            "the mesh has " + std::to_string(r_.components) + " pieces",
             "connected components; a mold needs exactly one", "keep the main piece or join them");
 
     if (o_.allow_components) warn_inward_components();
     if (r_.faces > o_.face_budget)
       warning("face_budget", r_.faces, std::to_string(r_.faces) + " faces",
               std::to_string(r_.faces) + " faces exceed the " + std::to_string(o_.face_budget) +
-                  "-face budget; simplify the mesh for speed (MeshLab: Quadric edge collapse decimation)");
+                  "-face budget; simplify the mesh for speed (MeshLab: Quadric edge collapse "
+                  "decimation)");
     if (r_.needle_faces)
       warning("needle_faces", r_.needle_faces, "face " + std::to_string(first_needle_),
               std::to_string(r_.needle_faces) + " needle triangles (an angle under " +
-                  format_number(o_.needle_min_angle_deg) + " deg), e.g. face " + std::to_string(first_needle_) +
+                  format_number(o_.needle_min_angle_deg) + " deg), e.g. face " +
+                  std::to_string(first_needle_) +
                   "; consider remeshing (MeshLab: Isotropic explicit remeshing)");
-    // The largest dimension decides the scale; a thin axis (a coin, a relief) is not a size problem.
+    // The largest dimension decides the scale; a thin axis (a coin, a relief) is not a size
+    // problem.
     const Eigen::Vector3d size = r_.bbox_mm.size();
     Eigen::Index axis = 0;
     const double largest = size.maxCoeff(&axis);
     const char* axis_names[3] = {"x", "y", "z"};
     if (largest < o_.min_dimension_mm || largest > o_.max_dimension_mm)
-      warning("size_range", 1, std::string(axis_names[axis]) + " = " + format_number(largest) + " mm",
-              "the largest dimension (along " + std::string(axis_names[axis]) + ") is " + format_number(largest) +
-                  " mm, outside the castable range " + format_number(o_.min_dimension_mm) + "-" +
-                  format_number(o_.max_dimension_mm) + " mm; scale it with --size-mm or read it with --units");
+      warning("size_range", 1,
+              std::string(axis_names[axis]) + " = " + format_number(largest) + " mm",
+              "the largest dimension (along " + std::string(axis_names[axis]) + ") is " +
+                  format_number(largest) + " mm, outside the castable range " +
+                  format_number(o_.min_dimension_mm) + "-" + format_number(o_.max_dimension_mm) +
+                  " mm; scale it with --size-mm or read it with --units");
   }
 
   /// A mold's pieces each enclose positive volume; a negative one is inside out (or a void).
@@ -339,7 +337,8 @@ class Checker {
     if (!inward || r_.components < 2) return;
     warning("inward_components", inward, "component " + std::to_string(first + 1),
             std::to_string(inward) + " components enclose a negative volume, e.g. component " +
-                std::to_string(first + 1) + " (" + format_number(r_.component_list[first].volume_ml) +
+                std::to_string(first + 1) + " (" +
+                format_number(r_.component_list[first].volume_ml) +
                 " ml): inward normals, or a void inside another piece");
   }
 
@@ -348,7 +347,8 @@ class Checker {
   MeshCheckResult r_;
   std::vector<bool> degenerate_;
   std::unique_ptr<DisjointSets> corner_sets_;
-  std::vector<std::pair<std::uint32_t, bool>> neighbours_;  // per face edge: (face across, same direction)
+  std::vector<std::pair<std::uint32_t, bool>>
+      neighbours_;  // per face edge: (face across, same direction)
   std::size_t used_vertices_ = 0;
   std::size_t first_degenerate_ = 0, first_needle_ = 0, first_non_manifold_vertex_ = 0;
   std::size_t first_non_orientable_ = 0, first_flipped_face_ = 0;

@@ -1,11 +1,11 @@
-#include "check/self_intersection.h"
+#include "planner/check/self_intersection.h"
 
 #include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 
-#include "geometry/aabb_tree.h"
-#include "geometry/triangle_intersection.h"
+#include "planner/geometry/aabb_tree.h"
+#include "planner/geometry/triangle_intersection.h"
 
 namespace flexcast {
 namespace {
@@ -36,7 +36,8 @@ bool pair_intersects(const IndexedMesh& mesh, const Triangle& a, const Triangle&
 
 }  // namespace
 
-SelfIntersectionResult find_self_intersections(const IndexedMesh& mesh, const std::vector<bool>& skip,
+SelfIntersectionResult find_self_intersections(const IndexedMesh& mesh,
+                                               const std::vector<bool>& skip,
                                                const SelfIntersectionOptions& options) {
   std::vector<Box3> boxes(mesh.triangles.size());
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 
@@ -18,12 +18,13 @@ struct SelfIntersectionOptions {
 
 /// Intersecting triangle pairs, sorted, with their total count.
 struct SelfIntersectionResult {
-  std::size_t pair_count = 0;                                   ///< all intersecting pairs
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;   ///< the first pairs (i < j), sorted
+  std::size_t pair_count = 0;                                  ///< all intersecting pairs
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  ///< the first pairs (i < j), sorted
 };
 
 /// Intersecting pairs among the triangles whose `skip` flag is false (degenerate ones are skipped).
-SelfIntersectionResult find_self_intersections(const IndexedMesh& mesh, const std::vector<bool>& skip,
+SelfIntersectionResult find_self_intersections(const IndexedMesh& mesh,
+                                               const std::vector<bool>& skip,
                                                const SelfIntersectionOptions& options = {});
 
 }  // namespace flexcast

@@ -1,9 +1,9 @@
-#include "cli/arguments.h"
+#include "planner/cli/arguments.h"
 
 #include <cmath>
 #include <cstdlib>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast::cli {
 

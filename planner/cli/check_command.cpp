@@ -1,4 +1,4 @@
-#include "cli/check_command.h"
+#include "planner/cli/check_command.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -6,11 +6,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "check/mesh_check.h"
-#include "cli/arguments.h"
-#include "errors.h"
-#include "io/mesh_reader.h"
-#include "units.h"
+#include "planner/check/mesh_check.h"
+#include "planner/cli/arguments.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/units.h"
 
 namespace flexcast::cli {
 namespace {
@@ -18,7 +18,8 @@ namespace {
 nlohmann::json findings_json(const std::vector<CheckFinding>& findings) {
   nlohmann::json list = nlohmann::json::array();
   for (const CheckFinding& f : findings)
-    list.push_back({{"key", f.key}, {"count", f.count}, {"example", f.example}, {"message", f.message}});
+    list.push_back(
+        {{"key", f.key}, {"count", f.count}, {"example", f.example}, {"message", f.message}});
   return list;
 }
 
@@ -26,13 +27,15 @@ nlohmann::json components_json(const std::vector<MeshComponent>& components) {
   nlohmann::json list = nlohmann::json::array();
   for (const MeshComponent& c : components) {
     const Eigen::Vector3d size = c.bbox_mm.size();
-    list.push_back({{"faces", c.faces}, {"volume_ml", c.volume_ml}, {"size_mm", {size.x(), size.y(), size.z()}}});
+    list.push_back({{"faces", c.faces},
+                    {"volume_ml", c.volume_ml},
+                    {"size_mm", {size.x(), size.y(), size.z()}}});
   }
   return list;
 }
 
-nlohmann::json result_json(const MeshCheckResult& r, const ReadMeshResult& read, const UnitConversion& units,
-                           const std::string& path, bool mold) {
+nlohmann::json result_json(const MeshCheckResult& r, const ReadMeshResult& read,
+                           const UnitConversion& units, const std::string& path, bool mold) {
   const Eigen::Vector3d size = r.bbox_mm.size();
   return {
       {"file", path},
@@ -76,7 +79,9 @@ nlohmann::json result_json(const MeshCheckResult& r, const ReadMeshResult& read,
   };
 }
 
-const char* yes_no(bool v) { return v ? "yes" : "NO"; }
+const char* yes_no(bool v) {
+  return v ? "yes" : "NO";
+}
 
 /// The components of a mold, largest first, at most 20 lines.
 void print_components(const MeshCheckResult& r) {
@@ -85,32 +90,38 @@ void print_components(const MeshCheckResult& r) {
   for (std::size_t i = 0; i < r.component_list.size() && i < kShown; ++i) {
     const MeshComponent& c = r.component_list[i];
     const Eigen::Vector3d s = c.bbox_mm.size();
-    std::printf("    component %zu: %zu faces, volume %.3f ml, %.2f x %.2f x %.2f mm\n", i + 1, c.faces, c.volume_ml,
-                s.x(), s.y(), s.z());
+    std::printf("    component %zu: %zu faces, volume %.3f ml, %.2f x %.2f x %.2f mm\n", i + 1,
+                c.faces, c.volume_ml, s.x(), s.y(), s.z());
   }
   if (r.component_list.size() > kShown)
-    std::printf("    ... and %zu smaller components (--json lists all)\n", r.component_list.size() - kShown);
+    std::printf("    ... and %zu smaller components (--json lists all)\n",
+                r.component_list.size() - kShown);
 }
 
 void print_text(const MeshCheckResult& r, const ReadMeshResult& read, const UnitConversion& units,
                 const std::string& path, bool mold) {
   const Eigen::Vector3d s = r.bbox_mm.size();
   std::printf("%s: %s (%s), %zu vertices, %zu faces\n", path.c_str(),
-              std::string(format_name(read.format)).c_str(), read.encoding.c_str(), r.vertices, r.faces);
-  if (read.welded_vertices) std::printf("  welded %zu duplicate STL corners\n", read.welded_vertices);
+              std::string(format_name(read.format)).c_str(), read.encoding.c_str(), r.vertices,
+              r.faces);
+  if (read.welded_vertices)
+    std::printf("  welded %zu duplicate STL corners\n", read.welded_vertices);
   if (!units.note.empty()) std::printf("  %s\n", units.note.c_str());
-  std::printf("  manifold %s, orientable %s, consistently oriented %s, watertight %s\n", yes_no(r.manifold),
-              yes_no(r.orientable), yes_no(r.consistently_oriented), yes_no(r.watertight));
-  std::printf("  self-intersections %zu, components %zu, genus %s\n", r.self_intersections, r.components,
-              r.genus ? std::to_string(*r.genus).c_str() : "undefined");
+  std::printf("  manifold %s, orientable %s, consistently oriented %s, watertight %s\n",
+              yes_no(r.manifold), yes_no(r.orientable), yes_no(r.consistently_oriented),
+              yes_no(r.watertight));
+  std::printf("  self-intersections %zu, components %zu, genus %s\n", r.self_intersections,
+              r.components, r.genus ? std::to_string(*r.genus).c_str() : "undefined");
   std::printf("  volume %.3f ml, area %.3f cm2, bounding box %.2f x %.2f x %.2f mm\n", r.volume_ml,
               r.area_cm2, s.x(), s.y(), s.z());
   std::printf("  degenerate faces %zu, needle faces %zu\n", r.degenerate_faces, r.needle_faces);
   if (mold) print_components(r);
   for (const CheckFinding& w : r.warnings) std::printf("  warning: %s\n", w.message.c_str());
-  for (const CheckFinding& e : r.errors) std::fprintf(stderr, "%s: defect: %s\n", path.c_str(), e.message.c_str());
+  for (const CheckFinding& e : r.errors)
+    std::fprintf(stderr, "%s: defect: %s\n", path.c_str(), e.message.c_str());
   if (mold)
-    std::printf("%s\n", r.valid() ? "valid: the mold mesh can be printed" : "INVALID: fix the defects above (exit 2)");
+    std::printf("%s\n", r.valid() ? "valid: the mold mesh can be printed"
+                                  : "INVALID: fix the defects above (exit 2)");
   else
     std::printf("%s\n", r.valid() ? "valid: the mesh can be used for a FlexMold"
                                   : "INVALID: fix the defects above (exit 2)");
@@ -122,7 +133,8 @@ std::string mesh_path(const Arguments& args, const char* usage) {
   const std::string mold = args.get("--mold", "");
   if (!mold.empty()) {
     if (!given.empty())
-      throw UsageError("--mold " + mold + " and " + given.front() + " given; check takes one mesh\n" + usage);
+      throw UsageError("--mold " + mold + " and " + given.front() +
+                       " given; check takes one mesh\n" + usage);
     return mold;
   }
   if (given.empty()) throw UsageError(std::string("no mesh given\n") + usage);
@@ -146,8 +158,12 @@ void write_report(const std::string& report, const nlohmann::json& json) {
 
 int run_check_command(int argc, char** argv, int first) {
   Arguments args;
-  args.option("--units").option("--size-mm").option("-o").option("--mold").flag("--json").flag(
-      "--no-self-intersections");
+  args.option("--units")
+      .option("--size-mm")
+      .option("-o")
+      .option("--mold")
+      .flag("--json")
+      .flag("--no-self-intersections");
   args.parse(argc, argv, first);
   constexpr const char* kUsage =
       "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]\n"
@@ -158,10 +174,12 @@ int run_check_command(int argc, char** argv, int first) {
   const LengthUnit unit = parse_length_unit(args.get("--units", mold ? "mm" : "m"));
   const double size_mm = args.number("--size-mm", 0);
   if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
-    throw UsageError("--size-mm must be a positive number of millimetres, got " + args.get("--size-mm", ""));
+    throw UsageError("--size-mm must be a positive number of millimetres, got " +
+                     args.get("--size-mm", ""));
 
   ReadMeshResult read = read_mesh(path);
-  const UnitConversion units = convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
+  const UnitConversion units =
+      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
   MeshCheckOptions options;
   options.find_self_intersections = !args.has("--no-self-intersections");
   options.allow_components = mold;
@@ -170,7 +188,8 @@ int run_check_command(int argc, char** argv, int first) {
   if (const std::string report = args.get("-o", ""); !report.empty()) write_report(report, json);
   if (args.has("--json")) {
     std::cout << json.dump(2) << '\n';
-    for (const CheckFinding& e : result.errors) std::cerr << path << ": defect: " << e.message << '\n';
+    for (const CheckFinding& e : result.errors)
+      std::cerr << path << ": defect: " << e.message << '\n';
   } else {
     print_text(result, read, units, path, mold);
   }

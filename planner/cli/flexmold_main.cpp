@@ -8,17 +8,17 @@
 #include <new>
 #include <string>
 
-#include "cli/arguments.h"
-#include "cli/check_command.h"
 #include "flexcast_version.h"
-#include "errors.h"
-#include "layout/patchgen_command.h"
-#include "mold/moldgen_command.h"
-#include "plan/plan_command.h"
-#include "recipe/recipe_command.h"
-#include "repair/repair_command.h"
-#include "support/supportgen_command.h"
-#include "unfold/unfold_command.h"
+#include "planner/cli/arguments.h"
+#include "planner/cli/check_command.h"
+#include "planner/errors.h"
+#include "planner/moldgen/moldgen_command.h"
+#include "planner/patchgen/patchgen_command.h"
+#include "planner/pipeline/plan_command.h"
+#include "planner/recipe/recipe_command.h"
+#include "planner/repair/repair_command.h"
+#include "planner/supportgen/supportgen_command.h"
+#include "planner/unfolder/unfold_command.h"
 
 namespace {
 
@@ -30,27 +30,37 @@ struct Subcommand {
 
 constexpr Subcommand kSubcommands[] = {
     {"check", flexcast::cli::run_check_command,
-     "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] | check --mold FLEXMOLD.stl   validate a mesh (or a mold) for casting"},
+     "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] | check --mold FLEXMOLD.stl   "
+     "validate a mesh (or a mold) for casting"},
     {"repair", flexcast::cli::run_repair_command,
-     "repair MESH -o FIXED [--units U] [--size-mm L] [--voxel-mm V] [--max-deviation-mm D] [--keep-components] [--json]   make it castable"},
+     "repair MESH -o FIXED [--units U] [--size-mm L] [--voxel-mm V] [--max-deviation-mm D] "
+     "[--keep-components] [--json]   make it castable"},
     {"patchgen", flexcast::cli::run_patchgen_command,
-     "patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] [--cuts cut_layout.json]   initial patch layout"},
+     "patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] [--cuts cut_layout.json]   "
+     "initial patch layout"},
     {"unfold", flexcast::cli::run_unfold_command,
-     "unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]   simulation-driven cut optimiser"},
+     "unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]   simulation-driven "
+     "cut optimiser"},
     {"moldgen", flexcast::cli::run_moldgen_command,
-     "moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] ...   build the mold"},
+     "moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] ...   build "
+     "the mold"},
     {"supportgen", flexcast::cli::run_supportgen_command,
-     "supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile INI] [--name TEXT] [--shell]   PLA cradle"},
+     "supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile INI] [--name TEXT] "
+     "[--shell]   PLA cradle"},
     {"plan", flexcast::cli::run_plan_command,
-     "plan MESH -o DIR [--units U] [--size-mm L] [--resin NAME] [--force]   every stage, resumable, report.html"},
+     "plan MESH -o DIR [--units U] [--size-mm L] [--resin NAME] [--force]   every stage, "
+     "resumable, report.html"},
     {"recipe", flexcast::cli::run_recipe_command,
-     "recipe flexmold.json -o recipe.json [--resin NAME] [--resins FILE] [--list-resins]   casting recipe"},
+     "recipe flexmold.json -o recipe.json [--resin NAME] [--resins FILE] [--list-resins]   casting "
+     "recipe"},
 };
 
 int usage(FILE* out) {
   std::fprintf(out, "usage: flexmold COMMAND ...   (flexmold --version: version and commit)\n");
   for (const Subcommand& s : kSubcommands) std::fprintf(out, "  flexmold %s\n", s.summary);
-  std::fprintf(out, "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh (repair: cannot be repaired), 3 not removable\n");
+  std::fprintf(out,
+               "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh (repair: cannot be "
+               "repaired), 3 not removable\n");
   return out == stdout ? 0 : flexcast::kExitUsageOrIo;
 }
 

@@ -1,4 +1,4 @@
-#include "geometry/aabb_tree.h"
+#include "planner/geometry/aabb_tree.h"
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
@@ -36,8 +36,10 @@ AabbTree::AabbTree(const std::vector<Box3>& boxes) : boxes_(boxes) {
   };
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keys(n);
   tbb::parallel_for(std::uint32_t{0}, n, [&](std::uint32_t i) {
-    const Eigen::Vector3d c = ((0.5 * (boxes[i].min + boxes[i].max) - lo).array() / extent.array()) * 2097151.0;
-    keys[i] = {spread(static_cast<std::uint64_t>(c.x())) | spread(static_cast<std::uint64_t>(c.y())) << 1 |
+    const Eigen::Vector3d c =
+        ((0.5 * (boxes[i].min + boxes[i].max) - lo).array() / extent.array()) * 2097151.0;
+    keys[i] = {spread(static_cast<std::uint64_t>(c.x())) |
+                   spread(static_cast<std::uint64_t>(c.y())) << 1 |
                    spread(static_cast<std::uint64_t>(c.z())) << 2,
                i};
   });
@@ -69,7 +71,8 @@ void AabbTree::build(std::uint32_t node, std::uint32_t begin, std::uint32_t end,
   const std::uint32_t mid = begin + (end - begin) / 2;
   const std::uint32_t left = node + 1, right = node + 1 + nodes_for(mid - begin);
   if (depth < kParallelDepth) {
-    tbb::parallel_invoke([&] { build(left, begin, mid, depth + 1); }, [&] { build(right, mid, end, depth + 1); });
+    tbb::parallel_invoke([&] { build(left, begin, mid, depth + 1); },
+                         [&] { build(right, mid, end, depth + 1); });
   } else {
     build(left, begin, mid, depth + 1);
     build(right, mid, end, depth + 1);
@@ -120,7 +123,8 @@ void AabbTree::cross_pairs(std::uint32_t a, std::uint32_t b, int depth,
     return;
   }
   // Descend into the inner node with the larger box (or the only inner one).
-  const bool split_a = !na.count && (nb.count || (na.box.max - na.box.min).sum() >= (nb.box.max - nb.box.min).sum());
+  const bool split_a =
+      !na.count && (nb.count || (na.box.max - na.box.min).sum() >= (nb.box.max - nb.box.min).sum());
   const std::uint32_t c0 = split_a ? na.first : nb.first;
   const std::uint32_t c1 = split_a ? na.right : nb.right;
   const std::uint32_t other = split_a ? b : a;

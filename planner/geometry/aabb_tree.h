@@ -28,7 +28,8 @@ class AabbTree {
 
   /// Calls `visit(i, j)` once for every pair i < j of overlapping boxes, from several threads
   /// at once (TBB); `visit` must be thread-safe.
-  void for_each_overlapping_pair(const std::function<void(std::uint32_t, std::uint32_t)>& visit) const;
+  void for_each_overlapping_pair(
+      const std::function<void(std::uint32_t, std::uint32_t)>& visit) const;
 
  private:
   struct Node {
@@ -39,7 +40,8 @@ class AabbTree {
   };
   void build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth);
   static std::uint32_t nodes_for(std::uint32_t count);
-  void self_pairs(std::uint32_t node, int depth, const std::function<void(std::uint32_t, std::uint32_t)>& visit) const;
+  void self_pairs(std::uint32_t node, int depth,
+                  const std::function<void(std::uint32_t, std::uint32_t)>& visit) const;
   void cross_pairs(std::uint32_t a, std::uint32_t b, int depth,
                    const std::function<void(std::uint32_t, std::uint32_t)>& visit) const;
 

@@ -1,11 +1,11 @@
-#include "geometry/exact_predicates.h"
+#include "planner/geometry/exact_predicates.h"
 
 #include <boost/multiprecision/cpp_int.hpp>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
 
-#include "geometry/expansion_arithmetic.h"
+#include "planner/geometry/expansion_arithmetic.h"
 
 namespace flexcast {
 namespace {
@@ -34,8 +34,8 @@ bool expansion_safe(std::initializer_list<const Eigen::Vector3d*> points) {
 }
 
 /// Expansion of p*q - r*s for expansions of at most two terms; out has room for 16.
-int two_by_two(const double* p, int pl, const double* q, int ql, const double* r, int rl, const double* s, int sl,
-               double* out) {
+int two_by_two(const double* p, int pl, const double* q, int ql, const double* r, int rl,
+               const double* s, int sl, double* out) {
   double x[8], y[8];
   const int xl = expansion::product(pl, p, ql, q, x);
   const int yl = expansion::product(rl, r, sl, s, y);
@@ -67,10 +67,13 @@ int orient3d_expansion(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const
 }
 
 /// orient2d's exact sign by expansion arithmetic.
-int orient2d_expansion(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, int u, int v) {
+int orient2d_expansion(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                       int u, int v) {
   double bu[2], cv[2], bv[2], cu[2], det[16];
-  const int bul = expansion::difference(b[u], a[u], bu), cvl = expansion::difference(c[v], a[v], cv);
-  const int bvl = expansion::difference(b[v], a[v], bv), cul = expansion::difference(c[u], a[u], cu);
+  const int bul = expansion::difference(b[u], a[u], bu),
+            cvl = expansion::difference(c[v], a[v], cv);
+  const int bvl = expansion::difference(b[v], a[v], bv),
+            cul = expansion::difference(c[u], a[u], cu);
   const int dl = two_by_two(bu, bul, cv, cvl, bv, bvl, cu, cul, det);
   return expansion::sign(dl, det);
 }

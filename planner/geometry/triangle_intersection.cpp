@@ -1,8 +1,8 @@
-#include "geometry/triangle_intersection.h"
+#include "planner/geometry/triangle_intersection.h"
 
 #include <cmath>
 
-#include "geometry/exact_predicates.h"
+#include "planner/geometry/exact_predicates.h"
 
 namespace flexcast {
 namespace {
@@ -15,10 +15,11 @@ int dominant_axis(const TriangleCorners& t) {
   return m.y() >= m.z() ? 1 : 2;
 }
 
-bool on_segment_2d(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, int axis) {
+bool on_segment_2d(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                   int axis) {
   const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-  return std::min(a[u], b[u]) <= p[u] && p[u] <= std::max(a[u], b[u]) && std::min(a[v], b[v]) <= p[v] &&
-         p[v] <= std::max(a[v], b[v]);
+  return std::min(a[u], b[u]) <= p[u] && p[u] <= std::max(a[u], b[u]) &&
+         std::min(a[v], b[v]) <= p[v] && p[v] <= std::max(a[v], b[v]);
 }
 
 /// Whether segments [p, q] and [a, b] meet, from the signs d1 = orient2d(a, b, p), d2 =
@@ -48,7 +49,8 @@ bool coplanar_segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vect
   if (inside_from_signs(sp[0], sp[1], sp[2]) || inside_from_signs(sq[0], sq[1], sq[2])) return true;
   for (int e = 0; e < 3; ++e) st[e] = orient2d(p, q, t[e], axis);
   for (int e = 0; e < 3; ++e)
-    if (segments_meet_2d(p, q, t[e], t[(e + 1) % 3], axis, sp[e], sq[e], st[e], st[(e + 1) % 3])) return true;
+    if (segments_meet_2d(p, q, t[e], t[(e + 1) % 3], axis, sp[e], sq[e], st[e], st[(e + 1) % 3]))
+      return true;
   return false;
 }
 
@@ -64,26 +66,29 @@ bool coplanar_triangles_meet(const TriangleCorners& a, const TriangleCorners& b)
       sb[e][k] = orient2d(b[e], b[(e + 1) % 3], a[k], axis);
     }
   for (int k = 0; k < 3; ++k)
-    if (inside_from_signs(sa[0][k], sa[1][k], sa[2][k]) || inside_from_signs(sb[0][k], sb[1][k], sb[2][k]))
+    if (inside_from_signs(sa[0][k], sa[1][k], sa[2][k]) ||
+        inside_from_signs(sb[0][k], sb[1][k], sb[2][k]))
       return true;
   for (int e = 0; e < 3; ++e)
     for (int f = 0; f < 3; ++f)
-      if (segments_meet_2d(b[f], b[(f + 1) % 3], a[e], a[(e + 1) % 3], axis, sa[e][f], sa[e][(f + 1) % 3],
-                           sb[f][e], sb[f][(e + 1) % 3]))
+      if (segments_meet_2d(b[f], b[(f + 1) % 3], a[e], a[(e + 1) % 3], axis, sa[e][f],
+                           sa[e][(f + 1) % 3], sb[f][e], sb[f][(e + 1) % 3]))
         return true;
   return false;
 }
 
 }  // namespace
 
-bool segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const TriangleCorners& t) {
+bool segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                            const TriangleCorners& t) {
   const int op = orient3d(t[0], t[1], t[2], p);
   const int oq = orient3d(t[0], t[1], t[2], q);
   if (op == 0 && oq == 0) return coplanar_segment_meets_triangle(p, q, t);
   if (op * oq > 0) return false;
   // The segment crosses the plane at exactly one point; the line pq passes through the closed
   // triangle iff it is on the same side of all three edges.
-  return inside_from_signs(orient3d(p, q, t[0], t[1]), orient3d(p, q, t[1], t[2]), orient3d(p, q, t[2], t[0]));
+  return inside_from_signs(orient3d(p, q, t[0], t[1]), orient3d(p, q, t[1], t[2]),
+                           orient3d(p, q, t[2], t[0]));
 }
 
 bool triangles_meet(const TriangleCorners& a, const TriangleCorners& b) {
@@ -109,8 +114,9 @@ bool edge_neighbours_overlap(const Eigen::Vector3d& s0, const Eigen::Vector3d& s
   return orient2d(s0, s1, a_apex, axis) == orient2d(s0, s1, b_apex, axis);
 }
 
-bool vertex_neighbours_meet(const Eigen::Vector3d& v, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
-                            const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+bool vertex_neighbours_meet(const Eigen::Vector3d& v, const Eigen::Vector3d& a1,
+                            const Eigen::Vector3d& a2, const Eigen::Vector3d& b1,
+                            const Eigen::Vector3d& b2) {
   // a1 and a2 strictly on one side of b's plane: a meets that plane at v only, so it meets b
   // nowhere else (the common case, decided with two orientations instead of four).
   if (orient3d(v, b1, b2, a1) * orient3d(v, b1, b2, a2) > 0) return false;

@@ -13,7 +13,8 @@ namespace flexcast {
 using TriangleCorners = std::array<Eigen::Vector3d, 3>;
 
 /// True if closed segment [p, q] meets the closed, non-degenerate triangle t.
-bool segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const TriangleCorners& t);
+bool segment_meets_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                            const TriangleCorners& t);
 
 /// True if two closed, non-degenerate triangles with no shared corner meet (touching counts).
 bool triangles_meet(const TriangleCorners& a, const TriangleCorners& b);
@@ -25,7 +26,8 @@ bool edge_neighbours_overlap(const Eigen::Vector3d& s0, const Eigen::Vector3d& s
 
 /// Triangles sharing only corner `v`, with opposite edges [a1, a2] and [b1, b2]: true if they
 /// meet anywhere but at `v`.
-bool vertex_neighbours_meet(const Eigen::Vector3d& v, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
-                            const Eigen::Vector3d& b1, const Eigen::Vector3d& b2);
+bool vertex_neighbours_meet(const Eigen::Vector3d& v, const Eigen::Vector3d& a1,
+                            const Eigen::Vector3d& a2, const Eigen::Vector3d& b1,
+                            const Eigen::Vector3d& b2);
 
 }  // namespace flexcast

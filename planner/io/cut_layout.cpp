@@ -1,4 +1,4 @@
-#include "io/cut_layout.h"
+#include "planner/io/cut_layout.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -9,8 +9,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "errors.h"
-#include "text_format.h"
+#include "planner/errors.h"
+#include "planner/text_format.h"
 
 namespace flexcast {
 
@@ -87,8 +87,9 @@ void read_feasibility(const nlohmann::json& doc, CutLayout& layout) {
   layout.feasible = doc.value("feasible", layout.max_stretch <= layout.max_stretch_limit);
   if (doc.contains("infeasible_pieces"))
     for (const auto& p : doc.at("infeasible_pieces"))
-      layout.infeasible_pieces.push_back(
-          {p.at("piece").get<std::size_t>(), stretch_from_json(p.at("stretch")), p.value("reason", "")});
+      layout.infeasible_pieces.push_back({p.at("piece").get<std::size_t>(),
+                                          stretch_from_json(p.at("stretch")),
+                                          p.value("reason", "")});
   layout.piece_max_stretch = stretches_from_json(doc, "piece_max_stretch");
   layout.verified = doc.value("verified", false);
   if (doc.contains("verified_max_stretch"))
@@ -108,10 +109,11 @@ std::vector<std::string> layout_refusals(const CutLayout& layout) {
     why.push_back("piece " + std::to_string(p.piece) + " " + p.reason + " (limit " + limit + ")");
   if (!layout.feasible && why.empty()) why.push_back("the layout is marked infeasible");
   if (!(layout.max_stretch <= layout.max_stretch_limit))
-    why.push_back("its recorded stretch " + format_number(layout.max_stretch, 6) + " is over its limit " + limit);
+    why.push_back("its recorded stretch " + format_number(layout.max_stretch, 6) +
+                  " is over its limit " + limit);
   if (layout.verified && !(layout.verified_max_stretch <= layout.max_stretch_limit))
-    why.push_back("its verified stretch " + format_number(layout.verified_max_stretch, 6) + " is over its limit " +
-                  limit);
+    why.push_back("its verified stretch " + format_number(layout.verified_max_stretch, 6) +
+                  " is over its limit " + limit);
   return why;
 }
 

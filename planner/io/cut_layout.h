@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 
@@ -54,9 +54,9 @@ struct Cut {
 
 /// A mold piece that does not come off within the limit, as `cut_layout.json` lists it.
 struct InfeasiblePiece {
-  std::size_t piece = 0;       ///< index of the piece (as in piece_of_face)
-  double stretch = 0;          ///< worst principal stretch seen (+inf: it stayed on the cast)
-  std::string reason;          ///< for people: "stretches to 1.62" or "stays on the cast after 600 steps"
+  std::size_t piece = 0;  ///< index of the piece (as in piece_of_face)
+  double stretch = 0;     ///< worst principal stretch seen (+inf: it stayed on the cast)
+  std::string reason;  ///< for people: "stretches to 1.62" or "stays on the cast after 600 steps"
 };
 
 /// The whole layout.
@@ -74,15 +74,16 @@ struct CutLayout {
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting "up" direction (unit)
   std::vector<double> face_max_stretch;     ///< per-face maximum stretch (may be empty)
   std::vector<std::string> piece_pull;      ///< per piece: "standard" or "gentle" pull (or empty)
-  bool feasible = true;                     ///< every piece comes off within the limit (the gate's verdict)
+  bool feasible = true;  ///< every piece comes off within the limit (the gate's verdict)
   std::vector<InfeasiblePiece> infeasible_pieces;  ///< the pieces that do not (empty when feasible)
-  std::vector<double> piece_max_stretch;    ///< per piece, as optimised (+inf: stays on; may be empty)
-  bool verified = false;                    ///< re-simulated on a discretisation it was not optimised on
-  double verified_max_stretch = 0;          ///< worst stretch of that verification (+inf: a piece stays on)
-  double verified_edge_mm = 0;              ///< edge length of the verification's remesh, mm (0: none)
+  std::vector<double>
+      piece_max_stretch;            ///< per piece, as optimised (+inf: stays on; may be empty)
+  bool verified = false;            ///< re-simulated on a discretisation it was not optimised on
+  double verified_max_stretch = 0;  ///< worst stretch of that verification (+inf: a piece stays on)
+  double verified_edge_mm = 0;      ///< edge length of the verification's remesh, mm (0: none)
   std::vector<double> piece_verified_stretch;  ///< per piece, from the verification (may be empty)
-  std::size_t restored_cuts = 0;            ///< cuts the verification put back (undone merges)
-  double tortuosity = 0;                    ///< cut length / length resampled every 5 mm, cuts over 10 mm (0: none)
+  std::size_t restored_cuts = 0;               ///< cuts the verification put back (undone merges)
+  double tortuosity = 0;  ///< cut length / length resampled every 5 mm, cuts over 10 mm (0: none)
 };
 
 /// Why `layout` must not be built into a mold: each infeasible piece with its stretch and the
@@ -92,7 +93,8 @@ std::vector<std::string> layout_refusals(const CutLayout& layout);
 /// Tortuosity of cut polylines (issue 17): their length over the length of the polyline through
 /// their points resampled every `step_mm` of arc length, over the cuts longer than `min_length_mm`,
 /// weighted by length (1 = straight at that scale; 0 when no cut is long enough).
-double cut_tortuosity(const std::vector<Cut>& cuts, double step_mm = 5.0, double min_length_mm = 10.0);
+double cut_tortuosity(const std::vector<Cut>& cuts, double step_mm = 5.0,
+                      double min_length_mm = 10.0);
 
 /// Writes `cut_layout.json` atomically (temporary file, then rename); IoError on failure.
 void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path);

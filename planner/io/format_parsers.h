@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "io/mesh_reader.h"
+#include "planner/io/mesh_reader.h"
 
 namespace flexcast::io {
 

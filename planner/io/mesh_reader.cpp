@@ -1,4 +1,4 @@
-#include "io/mesh_reader.h"
+#include "planner/io/mesh_reader.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -7,14 +7,15 @@
 #include <fstream>
 #include <sstream>
 
-#include "errors.h"
-#include "io/format_parsers.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
 
 namespace flexcast {
 
 MeshFormat format_from_extension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   if (ext == ".stl") return MeshFormat::kStl;
   if (ext == ".obj") return MeshFormat::kObj;
   if (ext == ".ply") return MeshFormat::kPly;
@@ -26,11 +27,16 @@ MeshFormat format_from_extension(const std::filesystem::path& path) {
 
 std::string_view format_name(MeshFormat format) {
   switch (format) {
-    case MeshFormat::kStl: return "stl";
-    case MeshFormat::kObj: return "obj";
-    case MeshFormat::kPly: return "ply";
-    case MeshFormat::kOff: return "off";
-    case MeshFormat::k3mf: return "3mf";
+    case MeshFormat::kStl:
+      return "stl";
+    case MeshFormat::kObj:
+      return "obj";
+    case MeshFormat::kPly:
+      return "ply";
+    case MeshFormat::kOff:
+      return "off";
+    case MeshFormat::k3mf:
+      return "3mf";
   }
   return "?";
 }
@@ -38,10 +44,18 @@ std::string_view format_name(MeshFormat format) {
 ReadMeshResult parse_mesh(std::string_view bytes, MeshFormat format, std::string_view source) {
   ReadMeshResult result;
   switch (format) {
-    case MeshFormat::kStl: result = io::parse_stl(bytes, source); break;
-    case MeshFormat::kObj: result = io::parse_obj(bytes, source); break;
-    case MeshFormat::kPly: result = io::parse_ply(bytes, source); break;
-    case MeshFormat::kOff: result = io::parse_off(bytes, source); break;
+    case MeshFormat::kStl:
+      result = io::parse_stl(bytes, source);
+      break;
+    case MeshFormat::kObj:
+      result = io::parse_obj(bytes, source);
+      break;
+    case MeshFormat::kPly:
+      result = io::parse_ply(bytes, source);
+      break;
+    case MeshFormat::kOff:
+      result = io::parse_off(bytes, source);
+      break;
     case MeshFormat::k3mf:
       throw UsageError(std::string(source) + ": 3MF is read from a file, not from memory");
   }
@@ -51,8 +65,7 @@ ReadMeshResult parse_mesh(std::string_view bytes, MeshFormat format, std::string
 
 ReadMeshResult read_mesh(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    throw IoError(path.string() + ": no such file");
+  if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": no such file");
   if (std::filesystem::is_directory(path, ec))
     throw IoError(path.string() + ": is a directory, not a mesh file");
   const MeshFormat format = format_from_extension(path);

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 
@@ -17,11 +17,11 @@ enum class MeshFormat { kStl, kObj, kPly, kOff, k3mf };
 
 /// What was read, plus facts about the file worth reporting.
 struct ReadMeshResult {
-  IndexedMesh mesh;                   ///< the mesh in file units
+  IndexedMesh mesh;                      ///< the mesh in file units
   MeshFormat format = MeshFormat::kStl;  ///< format the file was parsed as
-  std::string encoding;               ///< "ascii", "binary_little_endian", "binary", "zip"
-  std::size_t welded_vertices = 0;    ///< duplicate STL corners merged into shared vertices
-  std::string declared_units;         ///< unit the file itself declares (3MF), else empty
+  std::string encoding;                  ///< "ascii", "binary_little_endian", "binary", "zip"
+  std::size_t welded_vertices = 0;       ///< duplicate STL corners merged into shared vertices
+  std::string declared_units;            ///< unit the file itself declares (3MF), else empty
 };
 
 /// Format chosen from the file name's extension (case-insensitive); UsageError if unknown.

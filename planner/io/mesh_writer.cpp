@@ -1,4 +1,4 @@
-#include "io/mesh_writer.h"
+#include "planner/io/mesh_writer.h"
 
 #include <Model/COM/NMR_DLLInterfaces.h>
 
@@ -9,14 +9,15 @@
 #include <functional>
 #include <memory>
 
-#include "errors.h"
-#include "io/mesh_reader.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_reader.h"
 
 namespace flexcast {
 namespace {
 
 void put_u32(std::ostream& out, std::uint32_t v) {
-  const char b[4] = {char(v & 0xff), char(v >> 8 & 0xff), char(v >> 16 & 0xff), char(v >> 24 & 0xff)};
+  const char b[4] = {char(v & 0xff), char(v >> 8 & 0xff), char(v >> 16 & 0xff),
+                     char(v >> 24 & 0xff)};
   out.write(b, 4);
 }
 void put_f32(std::ostream& out, float f) {
@@ -38,7 +39,8 @@ void write_stl(const IndexedMesh& m, std::ostream& out, MeshEncoding encoding) {
     char line[160];
     for (const Triangle& t : m.triangles) {
       const Eigen::Vector3d n = face_normal(m, t);
-      std::snprintf(line, sizeof line, "facet normal %.9g %.9g %.9g\n outer loop\n", n.x(), n.y(), n.z());
+      std::snprintf(line, sizeof line, "facet normal %.9g %.9g %.9g\n outer loop\n", n.x(), n.y(),
+                    n.z());
       out << line;
       for (std::uint32_t v : t) {
         const Eigen::Vector3d& p = m.positions[v];
@@ -68,7 +70,8 @@ void write_obj(const IndexedMesh& m, std::ostream& out) {
     std::snprintf(line, sizeof line, "v %.17g %.17g %.17g\n", p.x(), p.y(), p.z());
     out << line;
   }
-  for (const Triangle& t : m.triangles) out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
+  for (const Triangle& t : m.triangles)
+    out << "f " << t[0] + 1 << ' ' << t[1] + 1 << ' ' << t[2] + 1 << '\n';
 }
 
 void write_off(const IndexedMesh& m, std::ostream& out) {
@@ -88,7 +91,8 @@ void write_ply(const IndexedMesh& m, std::ostream& out, MeshEncoding encoding) {
       << "\nproperty double x\nproperty double y\nproperty double z\nelement face "
       << m.triangles.size() << "\nproperty list uchar uint vertex_indices\nend_header\n";
   if (binary) {
-    for (const Eigen::Vector3d& p : m.positions) out.write(reinterpret_cast<const char*>(p.data()), 24);
+    for (const Eigen::Vector3d& p : m.positions)
+      out.write(reinterpret_cast<const char*>(p.data()), 24);
     for (const Triangle& t : m.triangles) {
       out.put(3);
       for (std::uint32_t v : t) put_u32(out, v);
@@ -114,18 +118,22 @@ void label_3mf(NMR::PLib3MFModel* model, NMR::PLib3MFModelMeshObject* object, co
                const std::function<void(LIB3MFRESULT, const char*)>& check) {
   check(NMR::lib3mf_object_setnameutf8(object, part.name.c_str()), "object name");
   check(NMR::lib3mf_model_addmetadatautf8(model, "Title", part.name.c_str()), "title");
-  check(NMR::lib3mf_model_addmetadatautf8(model, "Application", "FlexCast flexmold"), "application");
+  check(NMR::lib3mf_model_addmetadatautf8(model, "Application", "FlexCast flexmold"),
+        "application");
   if (part.material.empty()) return;
   NMR::PLib3MFModelBaseMaterial* group_raw = nullptr;
   check(NMR::lib3mf_model_addbasematerialgroup(model, &group_raw), "material group");
   std::unique_ptr<void, Release> group(group_raw);
   DWORD index = 0, group_id = 0;
-  check(NMR::lib3mf_basematerial_addmaterialutf8(group_raw, part.material.c_str(), 40, 40, 40, &index), "material");
+  check(NMR::lib3mf_basematerial_addmaterialutf8(group_raw, part.material.c_str(), 40, 40, 40,
+                                                 &index),
+        "material");
   check(NMR::lib3mf_basematerial_getresourceid(group_raw, &group_id), "material id");
   NMR::PLib3MFDefaultPropertyHandler* handler_raw = nullptr;
   check(NMR::lib3mf_object_createdefaultpropertyhandler(object, &handler_raw), "property handler");
   std::unique_ptr<void, Release> handler(handler_raw);
-  check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(handler_raw, group_id, index), "object material");
+  check(NMR::lib3mf_defaultpropertyhandler_setbasematerial(handler_raw, group_id, index),
+        "object material");
 }
 
 void write_3mf(const IndexedMesh& m, const std::filesystem::path& path, const MeshPart& part) {
@@ -174,11 +182,20 @@ void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path, Mesh
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
     switch (format) {
-      case MeshFormat::kStl: write_stl(mesh, out, encoding); break;
-      case MeshFormat::kObj: write_obj(mesh, out); break;
-      case MeshFormat::kOff: write_off(mesh, out); break;
-      case MeshFormat::kPly: write_ply(mesh, out, encoding); break;
-      case MeshFormat::k3mf: break;
+      case MeshFormat::kStl:
+        write_stl(mesh, out, encoding);
+        break;
+      case MeshFormat::kObj:
+        write_obj(mesh, out);
+        break;
+      case MeshFormat::kOff:
+        write_off(mesh, out);
+        break;
+      case MeshFormat::kPly:
+        write_ply(mesh, out, encoding);
+        break;
+      case MeshFormat::k3mf:
+        break;
     }
     out.close();
     if (!out) {

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

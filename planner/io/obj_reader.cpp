@@ -5,9 +5,9 @@
 
 #include <string>
 
-#include "errors.h"
-#include "io/format_parsers.h"
-#include "io/text_scanner.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
+#include "planner/io/text_scanner.h"
 
 namespace flexcast::io {
 

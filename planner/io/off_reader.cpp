@@ -3,9 +3,9 @@
 
 #include <string>
 
-#include "errors.h"
-#include "io/format_parsers.h"
-#include "io/text_scanner.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
+#include "planner/io/text_scanner.h"
 
 namespace flexcast::io {
 
@@ -34,8 +34,8 @@ ReadMeshResult parse_off(std::string_view bytes, std::string_view source) {
     in.fail("vertex or face count out of range");
   // Each vertex needs at least 6 bytes of text; reject impossible counts before allocating.
   if (static_cast<std::uint64_t>(vertex_count) > bytes.size())
-    in.fail("header announces " + std::to_string(vertex_count) + " vertices but the file has only " +
-            std::to_string(bytes.size()) + " bytes");
+    in.fail("header announces " + std::to_string(vertex_count) +
+            " vertices but the file has only " + std::to_string(bytes.size()) + " bytes");
   mesh.positions.resize(static_cast<std::size_t>(vertex_count));
   for (Eigen::Vector3d& p : mesh.positions) {
     in.skip_blanks_and_newlines();
@@ -46,7 +46,8 @@ ReadMeshResult parse_off(std::string_view bytes, std::string_view source) {
   for (std::int64_t f = 0; f < face_count; ++f) {
     in.skip_blanks_and_newlines();
     const std::int64_t n = in.integer("face vertex count");
-    if (n < 3 || n > 1000000) in.fail("face " + std::to_string(f) + " has " + std::to_string(n) + " vertices");
+    if (n < 3 || n > 1000000)
+      in.fail("face " + std::to_string(f) + " has " + std::to_string(n) + " vertices");
     polygon.clear();
     for (std::int64_t k = 0; k < n; ++k) {
       const std::int64_t index = in.integer("vertex index");

@@ -6,10 +6,10 @@
 #include <cstring>
 #include <string>
 
-#include "errors.h"
-#include "text_format.h"
-#include "io/format_parsers.h"
-#include "io/text_scanner.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
+#include "planner/io/text_scanner.h"
+#include "planner/text_format.h"
 
 namespace flexcast::io {
 namespace {
@@ -17,7 +17,8 @@ namespace {
 // A file's index as it would read: whole numbers in full, anything else (huge, fractional, NaN)
 // in %g.
 std::string index_text(double index) {
-  if (std::abs(index) < 9e15 && index == std::floor(index)) return std::to_string(static_cast<long long>(index));
+  if (std::abs(index) < 9e15 && index == std::floor(index))
+    return std::to_string(static_cast<long long>(index));
   return format_number(index, 6);
 }
 
@@ -25,7 +26,7 @@ enum class Encoding { kAscii, kLittle, kBig };
 
 struct Property {
   std::string name;
-  int value_bytes = 0;  // size of a scalar, or of the list's items
+  int value_bytes = 0;    // size of a scalar, or of the list's items
   char value_kind = 'f';  // 'i' signed, 'u' unsigned, 'f' floating
   bool is_list = false;
   int count_bytes = 0;
@@ -39,10 +40,15 @@ struct Element {
 };
 
 bool parse_type(std::string_view t, int& bytes, char& kind) {
-  struct Entry { const char* a; const char* b; int bytes; char kind; };
-  static constexpr Entry kTypes[] = {{"char", "int8", 1, 'i'},    {"uchar", "uint8", 1, 'u'},
-                                     {"short", "int16", 2, 'i'},  {"ushort", "uint16", 2, 'u'},
-                                     {"int", "int32", 4, 'i'},    {"uint", "uint32", 4, 'u'},
+  struct Entry {
+    const char* a;
+    const char* b;
+    int bytes;
+    char kind;
+  };
+  static constexpr Entry kTypes[] = {{"char", "int8", 1, 'i'},     {"uchar", "uint8", 1, 'u'},
+                                     {"short", "int16", 2, 'i'},   {"ushort", "uint16", 2, 'u'},
+                                     {"int", "int32", 4, 'i'},     {"uint", "uint32", 4, 'u'},
                                      {"float", "float32", 4, 'f'}, {"double", "float64", 8, 'f'}};
   for (const Entry& e : kTypes)
     if (t == e.a || t == e.b) {
@@ -56,8 +62,13 @@ bool parse_type(std::string_view t, int& bytes, char& kind) {
 /// Reads scalars from the body, either as ASCII tokens or as binary of either endianness.
 class BodyReader {
  public:
-  BodyReader(std::string_view body, std::size_t body_offset, Encoding encoding, std::string_view source)
-      : body_(body), body_offset_(body_offset), encoding_(encoding), source_(source), text_(body, source) {}
+  BodyReader(std::string_view body, std::size_t body_offset, Encoding encoding,
+             std::string_view source)
+      : body_(body),
+        body_offset_(body_offset),
+        encoding_(encoding),
+        source_(source),
+        text_(body, source) {}
 
   double read(int bytes, char kind, std::string_view what) {
     if (encoding_ == Encoding::kAscii) {
@@ -123,7 +134,8 @@ void parse_property(TextScanner& header, std::vector<Element>& elements) {
   std::string_view t = header.token();
   if (t == "list") {
     p.is_list = true;
-    if (!parse_type(header.token(), p.count_bytes, p.count_kind)) header.fail("unknown list count type");
+    if (!parse_type(header.token(), p.count_bytes, p.count_kind))
+      header.fail("unknown list count type");
     t = header.token();
   }
   if (!parse_type(t, p.value_bytes, p.value_kind)) header.fail("unknown property type", t);
@@ -135,7 +147,8 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
   const std::string src(source);
   const std::size_t header_end = bytes.find("end_header");
   if (bytes.substr(0, 3) != "ply" || header_end == std::string_view::npos)
-    throw InvalidMesh(src + ": not a PLY file (no 'ply' magic at byte offset 0 or no 'end_header')");
+    throw InvalidMesh(src +
+                      ": not a PLY file (no 'ply' magic at byte offset 0 or no 'end_header')");
   TextScanner header(bytes.substr(0, header_end), source);
   header.token();  // "ply"
   PlyHeader h;
@@ -143,10 +156,14 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
     std::string_view keyword = header.token();
     if (keyword == "format") {
       std::string_view f = header.token();
-      if (f == "ascii") h.encoding = Encoding::kAscii;
-      else if (f == "binary_little_endian") h.encoding = Encoding::kLittle;
-      else if (f == "binary_big_endian") h.encoding = Encoding::kBig;
-      else header.fail("unknown PLY format", f);
+      if (f == "ascii")
+        h.encoding = Encoding::kAscii;
+      else if (f == "binary_little_endian")
+        h.encoding = Encoding::kLittle;
+      else if (f == "binary_big_endian")
+        h.encoding = Encoding::kBig;
+      else
+        header.fail("unknown PLY format", f);
     } else if (keyword == "element") {
       Element e;
       e.name = std::string(header.token());
@@ -168,7 +185,8 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
   for (const Element& e : h.elements)
     if (e.count > bytes.size())
       throw InvalidMesh(src + ": header announces " + std::to_string(e.count) + " '" + e.name +
-                        "' elements but the file has only " + std::to_string(bytes.size()) + " bytes");
+                        "' elements but the file has only " + std::to_string(bytes.size()) +
+                        " bytes");
   return h;
 }
 
@@ -220,7 +238,8 @@ class ElementReader {
     const double n = body_.read(p.count_bytes, p.count_kind, e.name + " list length");
     if (!(n >= 0 && n <= 1e6))
       throw InvalidMesh(src_ + ": " + e.name + " " + std::to_string(item) + " has a list of " +
-                        index_text(n) + " items (byte offset " + std::to_string(body_.offset()) + ")");
+                        index_text(n) + " items (byte offset " + std::to_string(body_.offset()) +
+                        ")");
     polygon_.clear();
     for (int k = 0; k < static_cast<int>(n); ++k) {
       const double index = body_.read(p.value_bytes, p.value_kind, "face vertex index");

@@ -6,9 +6,9 @@
 #include <cstring>
 #include <string>
 
-#include "errors.h"
-#include "io/format_parsers.h"
-#include "io/text_scanner.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
+#include "planner/io/text_scanner.h"
 
 namespace flexcast::io {
 namespace {
@@ -113,13 +113,15 @@ ReadMeshResult parse_stl(std::string_view bytes, std::string_view source) {
     if (bytes.size() == kHeaderBytes + count * kTriangleBytes) return parse_binary(bytes, source);
   }
   if (starts_solid) return parse_ascii(bytes, source);
-  if (bytes.empty()) throw InvalidMesh(std::string(source) + ": empty file (0 bytes), not an STL mesh");
+  if (bytes.empty())
+    throw InvalidMesh(std::string(source) + ": empty file (0 bytes), not an STL mesh");
   if (looks_like_text(bytes))
-    throw InvalidMesh(std::string(source) + ": neither binary nor ASCII STL: the file is text, but an ASCII STL "
-                                            "starts with 'solid' (is it another format renamed .stl?)");
+    throw InvalidMesh(std::string(source) +
+                      ": neither binary nor ASCII STL: the file is text, but an ASCII STL "
+                      "starts with 'solid' (is it another format renamed .stl?)");
   if (bytes.size() < kHeaderBytes)
-    throw InvalidMesh(std::string(source) + ": truncated binary STL: " +
-                      std::to_string(bytes.size()) +
+    throw InvalidMesh(std::string(source) +
+                      ": truncated binary STL: " + std::to_string(bytes.size()) +
                       " bytes, shorter than the 84-byte header; cut off at byte offset " +
                       std::to_string(bytes.size()));
   return parse_binary(bytes, source);  // reports truncation, or trailing bytes below

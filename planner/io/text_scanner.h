@@ -7,7 +7,7 @@
 #include <string>
 #include <string_view>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast::io {
 
@@ -29,7 +29,8 @@ class TextScanner {
 
   /// Skips spaces and tabs (not newlines).
   void skip_blanks() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r'))
+    while (pos_ < text_.size() &&
+           (text_[pos_] == ' ' || text_[pos_] == '\t' || text_[pos_] == '\r'))
       ++pos_;
   }
   /// Skips whitespace including newlines, and comments from `comment_char` to the end of line.
@@ -74,7 +75,8 @@ class TextScanner {
     double value = 0;
     if (!t.empty() && t.front() == '+') t.remove_prefix(1);
     auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-    if (t.empty() || ec != std::errc() || end != t.data() + t.size()) fail("expected " + std::string(what), t);
+    if (t.empty() || ec != std::errc() || end != t.data() + t.size())
+      fail("expected " + std::string(what), t);
     return value;
   }
   /// Next token parsed as a signed integer; InvalidMesh naming `what` if it is not one.
@@ -83,14 +85,17 @@ class TextScanner {
     std::int64_t value = 0;
     if (!t.empty() && t.front() == '+') t.remove_prefix(1);
     auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-    if (t.empty() || ec != std::errc() || end != t.data() + t.size()) fail("expected " + std::string(what), t);
+    if (t.empty() || ec != std::errc() || end != t.data() + t.size())
+      fail("expected " + std::string(what), t);
     return value;
   }
   /// Throws InvalidMesh "source:line: message (found 'token')".
   [[noreturn]] void fail(const std::string& message, std::string_view found = {}) const {
     std::string text = std::string(source_) + ":" + std::to_string(line_) + ": " + message;
-    if (!found.empty()) text += " (found '" + printable(found) + "')";
-    else text += " (found end of line or file)";
+    if (!found.empty())
+      text += " (found '" + printable(found) + "')";
+    else
+      text += " (found end of line or file)";
     throw InvalidMesh(text);
   }
 

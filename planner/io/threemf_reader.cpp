@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "errors.h"
-#include "io/format_parsers.h"
+#include "planner/errors.h"
+#include "planner/io/format_parsers.h"
 
 namespace flexcast::io {
 namespace {
@@ -46,9 +46,13 @@ class Reader {
     std::string detail;
     DWORD code = 0;
     LPCSTR message = nullptr;
-    if (instance && NMR::lib3mf_getlasterror(static_cast<NMR::PLib3MFBase*>(instance), &code, &message) == LIB3MF_OK && message)
+    if (instance &&
+        NMR::lib3mf_getlasterror(static_cast<NMR::PLib3MFBase*>(instance), &code, &message) ==
+            LIB3MF_OK &&
+        message)
       detail = std::string(": ") + message;
-    throw InvalidMesh(source_ + ": 3MF " + what + " failed (lib3mf error 0x" + hex(hr) + ")" + detail);
+    throw InvalidMesh(source_ + ": 3MF " + what + " failed (lib3mf error 0x" + hex(hr) + ")" +
+                      detail);
   }
 
   void add_object(NMR::PLib3MFModelObjectResource* object, const Affine& transform, int depth,
@@ -60,13 +64,16 @@ class Reader {
     if (is_mesh) {
       DWORD vertex_count = 0, triangle_count = 0;
       check(NMR::lib3mf_meshobject_getvertexcount(object, &vertex_count), object, "vertex count");
-      check(NMR::lib3mf_meshobject_gettrianglecount(object, &triangle_count), object, "triangle count");
+      check(NMR::lib3mf_meshobject_gettrianglecount(object, &triangle_count), object,
+            "triangle count");
       std::vector<NMR::MODELMESHVERTEX> vertices(vertex_count);
       std::vector<NMR::MODELMESHTRIANGLE> triangles(triangle_count);
       if (vertex_count)
-        check(NMR::lib3mf_meshobject_getvertices(object, vertices.data(), vertex_count, nullptr), object, "vertices");
+        check(NMR::lib3mf_meshobject_getvertices(object, vertices.data(), vertex_count, nullptr),
+              object, "vertices");
       if (triangle_count)
-        check(NMR::lib3mf_meshobject_gettriangleindices(object, triangles.data(), triangle_count, nullptr),
+        check(NMR::lib3mf_meshobject_gettriangleindices(object, triangles.data(), triangle_count,
+                                                        nullptr),
               object, "triangles");
       const auto base = static_cast<std::uint32_t>(out.positions.size());
       for (const auto& v : vertices) {
@@ -86,7 +93,8 @@ class Reader {
       }
     } else if (is_components) {
       DWORD count = 0;
-      check(NMR::lib3mf_componentsobject_getcomponentcount(object, &count), object, "component count");
+      check(NMR::lib3mf_componentsobject_getcomponentcount(object, &count), object,
+            "component count");
       for (DWORD i = 0; i < count; ++i) {
         NMR::PLib3MFModelComponent* raw = nullptr;
         check(NMR::lib3mf_componentsobject_getcomponent(object, i, &raw), object, "component");
@@ -112,13 +120,20 @@ class Reader {
 
 std::string unit_name(DWORD unit) {
   switch (unit) {
-    case NMR::MODELUNIT_MICROMETER: return "um";
-    case NMR::MODELUNIT_MILLIMETER: return "mm";
-    case NMR::MODELUNIT_CENTIMETER: return "cm";
-    case NMR::MODELUNIT_INCH: return "in";
-    case NMR::MODELUNIT_FOOT: return "ft";
-    case NMR::MODELUNIT_METER: return "m";
-    default: return "";
+    case NMR::MODELUNIT_MICROMETER:
+      return "um";
+    case NMR::MODELUNIT_MILLIMETER:
+      return "mm";
+    case NMR::MODELUNIT_CENTIMETER:
+      return "cm";
+    case NMR::MODELUNIT_INCH:
+      return "in";
+    case NMR::MODELUNIT_FOOT:
+      return "ft";
+    case NMR::MODELUNIT_METER:
+      return "m";
+    default:
+      return "";
   }
 }
 
@@ -130,15 +145,18 @@ ReadMeshResult read_3mf(const std::filesystem::path& path) {
   reader.check(NMR::lib3mf_createmodel(&model_raw), nullptr, "model creation");
   Handle<void> model(model_raw);
   NMR::PLib3MFModelReader* file_reader_raw = nullptr;
-  reader.check(NMR::lib3mf_model_queryreader(model_raw, "3mf", &file_reader_raw), model_raw, "reader");
+  reader.check(NMR::lib3mf_model_queryreader(model_raw, "3mf", &file_reader_raw), model_raw,
+               "reader");
   Handle<void> file_reader(file_reader_raw);
-  reader.check(NMR::lib3mf_reader_readfromfileutf8(file_reader_raw, path.c_str()), file_reader_raw, "read");
+  reader.check(NMR::lib3mf_reader_readfromfileutf8(file_reader_raw, path.c_str()), file_reader_raw,
+               "read");
 
   ReadMeshResult result;
   result.format = MeshFormat::k3mf;
   result.encoding = "zip";
   DWORD unit = 0;
-  if (NMR::lib3mf_model_getunit(model_raw, &unit) == LIB3MF_OK) result.declared_units = unit_name(unit);
+  if (NMR::lib3mf_model_getunit(model_raw, &unit) == LIB3MF_OK)
+    result.declared_units = unit_name(unit);
 
   NMR::PLib3MFModelBuildItemIterator* items_raw = nullptr;
   reader.check(NMR::lib3mf_model_getbuilditems(model_raw, &items_raw), model_raw, "build items");
@@ -146,13 +164,16 @@ ReadMeshResult read_3mf(const std::filesystem::path& path) {
   BOOL has_next = false;
   while (NMR::lib3mf_builditemiterator_movenext(items_raw, &has_next) == LIB3MF_OK && has_next) {
     NMR::PLib3MFModelBuildItem* item_raw = nullptr;
-    reader.check(NMR::lib3mf_builditemiterator_getcurrent(items_raw, &item_raw), items_raw, "build item");
+    reader.check(NMR::lib3mf_builditemiterator_getcurrent(items_raw, &item_raw), items_raw,
+                 "build item");
     Handle<void> item(item_raw);
     NMR::PLib3MFModelObjectResource* object_raw = nullptr;
-    reader.check(NMR::lib3mf_builditem_getobjectresource(item_raw, &object_raw), item_raw, "build object");
+    reader.check(NMR::lib3mf_builditem_getobjectresource(item_raw, &object_raw), item_raw,
+                 "build object");
     Handle<void> object(object_raw);
     NMR::MODELTRANSFORM t;
-    reader.check(NMR::lib3mf_builditem_getobjecttransform(item_raw, &t), item_raw, "build transform");
+    reader.check(NMR::lib3mf_builditem_getobjecttransform(item_raw, &t), item_raw,
+                 "build transform");
     reader.add_object(object_raw, to_affine(t), 0, result.mesh);
   }
   return result;

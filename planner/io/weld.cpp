@@ -1,7 +1,7 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "io/format_parsers.h"
+#include "planner/io/format_parsers.h"
 
 namespace flexcast::io {
 namespace {

@@ -1,4 +1,4 @@
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

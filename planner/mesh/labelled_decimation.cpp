@@ -1,8 +1,8 @@
-#include "mesh/labelled_decimation.h"
+#include "planner/mesh/labelled_decimation.h"
 
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
+#include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Decimater/ModEdgeLengthT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 
@@ -11,8 +11,8 @@
 #include <map>
 #include <string>
 
-#include "errors.h"
-#include "mesh/decimation_mesh.h"
+#include "planner/errors.h"
+#include "planner/mesh/decimation_mesh.h"
 
 namespace flexcast {
 namespace {
@@ -34,7 +34,8 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
   explicit ModKeepLabels(Mesh& mesh) : Base(mesh, true) {}
 
   /// The face labels and the live number of faces of every label (kept up to date here).
-  void set_labels(OpenMesh::FPropHandleT<std::int32_t> label, std::map<std::int32_t, std::size_t>* count) {
+  void set_labels(OpenMesh::FPropHandleT<std::int32_t> label,
+                  std::map<std::int32_t, std::size_t>* count) {
     label_ = label;
     count_ = count;
   }
@@ -51,12 +52,14 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
     const Mesh& m = mesh_();
     if (!ci.fl.is_valid() || !ci.fr.is_valid()) return ILLEGAL_COLLAPSE;  // closed meshes only
     const std::int32_t left = m.property(label_, ci.fl), right = m.property(label_, ci.fr);
-    if (left == right ? (*count_)[left] < 4 : (*count_)[left] < 3 || (*count_)[right] < 3) return ILLEGAL_COLLAPSE;
+    if (left == right ? (*count_)[left] < 4 : (*count_)[left] < 3 || (*count_)[right] < 3)
+      return ILLEGAL_COLLAPSE;
     const LabelSet around_v0 = labels_around(ci.v0);
     if (around_v0.size() >= 3) {
       // A junction stays put, unless merging is on and it joins the next junction along a border
       // edge without pinching any region at the merged point.
-      if (!merged_ || left == right || labels_around(ci.v1).size() < 3 || !one_run_per_label_after(ci))
+      if (!merged_ || left == right || labels_around(ci.v1).size() < 3 ||
+          !one_run_per_label_after(ci))
         return ILLEGAL_COLLAPSE;
       return same_labels_at_the_wing_vertices(ci) ? LEGAL_COLLAPSE : ILLEGAL_COLLAPSE;
     }
@@ -126,7 +129,8 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
     return true;
   }
 
-  LabelSet labels_around(Mesh::VertexHandle v, Mesh::FaceHandle skip_a = Mesh::FaceHandle(), Mesh::FaceHandle skip_b = Mesh::FaceHandle()) const {
+  LabelSet labels_around(Mesh::VertexHandle v, Mesh::FaceHandle skip_a = Mesh::FaceHandle(),
+                         Mesh::FaceHandle skip_b = Mesh::FaceHandle()) const {
     const Mesh& m = mesh_();
     LabelSet out;
     for (auto f = m.cvf_iter(v); f.is_valid(); ++f)
@@ -155,8 +159,10 @@ class ModKeepLabels : public OpenMesh::Decimater::ModBaseT<Mesh> {
 
 }  // namespace
 
-LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::vector<std::int32_t>& labels,
-                                           std::size_t target_faces, double min_edge, bool merge_junctions) {
+LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh,
+                                           const std::vector<std::int32_t>& labels,
+                                           std::size_t target_faces, double min_edge,
+                                           bool merge_junctions) {
   if (labels.size() != mesh.triangles.size())
     throw InvalidMesh("decimation: " + std::to_string(labels.size()) + " labels for " +
                       std::to_string(mesh.triangles.size()) + " faces");
@@ -173,7 +179,8 @@ LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::v
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Triangle& t = mesh.triangles[f];
     const auto h = m.add_face(m.vertex_handle(t[0]), m.vertex_handle(t[1]), m.vertex_handle(t[2]));
-    if (!h.is_valid()) throw InvalidMesh("decimation: face " + std::to_string(f) + " cannot join (non-manifold)");
+    if (!h.is_valid())
+      throw InvalidMesh("decimation: face " + std::to_string(f) + " cannot join (non-manifold)");
     m.property(label, h) = labels[f];
     ++count[labels[f]];
   }
@@ -214,7 +221,8 @@ LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::v
   for (const auto f : m.faces()) {
     Triangle t{};
     int k = 0;
-    for (auto v = m.cfv_ccwiter(f); v.is_valid() && k < 3; ++v) t[k++] = static_cast<std::uint32_t>(v->idx());
+    for (auto v = m.cfv_ccwiter(f); v.is_valid() && k < 3; ++v)
+      t[k++] = static_cast<std::uint32_t>(v->idx());
     out.mesh.triangles.push_back(t);
     out.labels.push_back(m.property(label, f));
   }

@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 
@@ -30,7 +30,8 @@ struct LabelledDecimation {
 /// than it collapse; with `merge_junctions` two junctions joined by such an edge may merge. Every
 /// label keeps at least two faces. InvalidMesh if `labels` does not match the faces or the mesh
 /// is not manifold.
-LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh, const std::vector<std::int32_t>& labels,
+LabelledDecimation decimate_keeping_labels(const IndexedMesh& mesh,
+                                           const std::vector<std::int32_t>& labels,
                                            std::size_t target_faces, double min_edge = 0,
                                            bool merge_junctions = false);
 

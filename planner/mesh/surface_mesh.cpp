@@ -1,8 +1,8 @@
-#include "mesh/surface_mesh.h"
+#include "planner/mesh/surface_mesh.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast {
 
@@ -20,12 +20,14 @@ SurfaceMesh::SurfaceMesh(const IndexedMesh& mesh) : impl_(std::make_unique<Impl>
   for (const Eigen::Vector3d& p : mesh.positions) m.add_vertex({p.x(), p.y(), p.z()});
   for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
     const Triangle& t = mesh.triangles[f];
-    if (t[0] >= mesh.positions.size() || t[1] >= mesh.positions.size() || t[2] >= mesh.positions.size())
+    if (t[0] >= mesh.positions.size() || t[1] >= mesh.positions.size() ||
+        t[2] >= mesh.positions.size())
       throw InvalidMesh("face " + std::to_string(f) + " uses a vertex index out of range");
     const auto h = m.add_face(m.vertex_handle(t[0]), m.vertex_handle(t[1]), m.vertex_handle(t[2]));
     if (!h.is_valid())
-      throw InvalidMesh("face " + std::to_string(f) +
-                        " cannot join the mesh (non-manifold edge or vertex, or flipped); run flexmold check");
+      throw InvalidMesh(
+          "face " + std::to_string(f) +
+          " cannot join the mesh (non-manifold edge or vertex, or flipped); run flexmold check");
   }
 }
 
@@ -33,9 +35,15 @@ SurfaceMesh::~SurfaceMesh() = default;
 SurfaceMesh::SurfaceMesh(SurfaceMesh&&) noexcept = default;
 SurfaceMesh& SurfaceMesh::operator=(SurfaceMesh&&) noexcept = default;
 
-std::size_t SurfaceMesh::vertex_count() const { return impl_->mesh.n_vertices(); }
-std::size_t SurfaceMesh::face_count() const { return impl_->mesh.n_faces(); }
-std::size_t SurfaceMesh::edge_count() const { return impl_->mesh.n_edges(); }
+std::size_t SurfaceMesh::vertex_count() const {
+  return impl_->mesh.n_vertices();
+}
+std::size_t SurfaceMesh::face_count() const {
+  return impl_->mesh.n_faces();
+}
+std::size_t SurfaceMesh::edge_count() const {
+  return impl_->mesh.n_edges();
+}
 
 Eigen::Vector3d SurfaceMesh::position(std::uint32_t v) const {
   const auto& p = impl_->mesh.point(impl_->mesh.vertex_handle(v));

@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

@@ -1,4 +1,4 @@
-#include "recipe/casting_recipe.h"
+#include "planner/recipe/casting_recipe.h"
 
 #include <cerrno>
 #include <cmath>
@@ -7,11 +7,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast {
 
-CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, const RecipeOptions& options) {
+CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library,
+                          const RecipeOptions& options) {
   if (!(options.waste_fraction >= 0 && options.waste_fraction < 1))
     throw UsageError("--waste must be in [0, 1), got " + std::to_string(options.waste_fraction));
   if (!(options.pour_rate_ml_per_s > 0) || !(options.tilt_period_s > 0))
@@ -19,7 +20,8 @@ CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, 
   if (!(options.pot_life_margin >= 0 && options.pot_life_margin < 1))
     throw UsageError("pot-life margin must be in [0, 1)");
   if (!(options.pour_channel_overfill >= 0))
-    throw UsageError("pour-channel overfill must be >= 0, got " + std::to_string(options.pour_channel_overfill));
+    throw UsageError("pour-channel overfill must be >= 0, got " +
+                     std::to_string(options.pour_channel_overfill));
   if (!(mold.cavity_volume_ml > 0)) throw UsageError("the mold summary has no cavity volume");
   CastingRecipe r;
   r.resin = library.find(options.resin);
@@ -27,7 +29,8 @@ CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, 
   r.pour_channel_volume_ml = mold.pour_channel_volume_ml;
   r.vent_volume_ml = mold.vent_volume_ml;
   r.waste_fraction = options.waste_fraction;
-  r.pour_volume_ml = (r.cavity_volume_ml + r.pour_channel_volume_ml + r.vent_volume_ml) * (1 + r.waste_fraction);
+  r.pour_volume_ml =
+      (r.cavity_volume_ml + r.pour_channel_volume_ml + r.vent_volume_ml) * (1 + r.waste_fraction);
   const Resin& m = r.resin;
   const double va = m.ratio_volume_a / (m.ratio_volume_a + m.ratio_volume_b);
   r.part_a_ml = r.pour_volume_ml * va;
@@ -44,26 +47,31 @@ CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, 
     r.dispense.flow_ml_s = options.pour_rate_ml_per_s;
   }
 
-  r.tilt.amplitude_deg = options.tilt_amplitude_deg > 0 ? options.tilt_amplitude_deg
-                                                        : (mold.shaking_angle_deg > 0 ? mold.shaking_angle_deg : 10.0);
+  r.tilt.amplitude_deg = options.tilt_amplitude_deg > 0
+                             ? options.tilt_amplitude_deg
+                             : (mold.shaking_angle_deg > 0 ? mold.shaking_angle_deg : 10.0);
   r.tilt.period_s = options.tilt_period_s;
   r.tilt.start_s = m.mixing_s + r.pour_s;
   const double end_s = m.pot_life_s * (1 - options.pot_life_margin);
   const double periods = std::floor((end_s - r.tilt.start_s) / r.tilt.period_s);
   if (periods < 1) {
     char why[320];
-    std::snprintf(why, sizeof why,
-                  "%s's pot life of %.0f s leaves no time to tilt: mixing %.0f s and pouring %.0f ml at %.1f ml/s "
-                  "end at %.0f s, past %.0f s (pot life less its %.0f %% margin); choose a slower resin",
-                  m.name.c_str(), m.pot_life_s, m.mixing_s, r.pour_volume_ml, options.pour_rate_ml_per_s,
-                  r.tilt.start_s, end_s, 100 * options.pot_life_margin);
+    std::snprintf(
+        why, sizeof why,
+        "%s's pot life of %.0f s leaves no time to tilt: mixing %.0f s and pouring %.0f ml at %.1f "
+        "ml/s "
+        "end at %.0f s, past %.0f s (pot life less its %.0f %% margin); choose a slower resin",
+        m.name.c_str(), m.pot_life_s, m.mixing_s, r.pour_volume_ml, options.pour_rate_ml_per_s,
+        r.tilt.start_s, end_s, 100 * options.pot_life_margin);
     throw UsageError(why);
   }
   r.tilt.duration_s = periods * r.tilt.period_s;
   r.orientation_up = mold.orientation_up;
   for (const MoldOpening& o : mold.openings) {
-    if (o.pour) r.pour_hole_mm = o.cavity_point_mm;
-    else r.vents_mm.push_back(o.cavity_point_mm);
+    if (o.pour)
+      r.pour_hole_mm = o.cavity_point_mm;
+    else
+      r.vents_mm.push_back(o.cavity_point_mm);
   }
   return r;
 }
@@ -103,11 +111,12 @@ void write_recipe_json(const CastingRecipe& r, const std::filesystem::path& path
         {"period_s", r.tilt.period_s},
         {"start_s", r.tilt.start_s},
         {"duration_s", r.tilt.duration_s}}},
-      {"dispense", r.dispense.possible ? nlohmann::json{{"shot_volume_ml", r.dispense.shot_volume_ml},
-                                                        {"ratio_a", r.dispense.ratio_a},
-                                                        {"ratio_b", r.dispense.ratio_b},
-                                                        {"flow_ml_s", r.dispense.flow_ml_s}}
-                                       : nlohmann::json(nullptr)},
+      {"dispense", r.dispense.possible
+                       ? nlohmann::json{{"shot_volume_ml", r.dispense.shot_volume_ml},
+                                        {"ratio_a", r.dispense.ratio_a},
+                                        {"ratio_b", r.dispense.ratio_b},
+                                        {"flow_ml_s", r.dispense.flow_ml_s}}
+                       : nlohmann::json(nullptr)},
       {"orientation_up", vec(r.orientation_up)},
       {"pour_hole_mm", vec(r.pour_hole_mm)},
       {"vents_mm", vents},
@@ -122,7 +131,9 @@ void write_recipe_json(const CastingRecipe& r, const std::filesystem::path& path
   }
   std::error_code ec;
   std::filesystem::rename(temporary, path, ec);
-  if (ec) throw IoError("cannot rename " + temporary.string() + " to " + path.string() + ": " + ec.message());
+  if (ec)
+    throw IoError("cannot rename " + temporary.string() + " to " + path.string() + ": " +
+                  ec.message());
 }
 
 }  // namespace flexcast

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "mold/mold_summary.h"
-#include "recipe/resin_library.h"
+#include "planner/moldgen/mold_summary.h"
+#include "planner/recipe/resin_library.h"
 
 namespace flexcast {
 
@@ -28,11 +28,11 @@ struct RecipeOptions {
 
 /// One shot of a meter-mix dispenser: mixed in the nozzle, so no cup waste.
 struct DispenseShot {
-  bool possible = false;     ///< false when the maker gives no volume ratio (gypsum: weighed)
-  double shot_volume_ml = 0; ///< cavity + pour channel + vents + the pour channel's overfill
-  double ratio_a = 0;        ///< parts of A by volume
-  double ratio_b = 0;        ///< parts of B by volume
-  double flow_ml_s = 0;      ///< A+B flow rate: the pour rate the funnel takes
+  bool possible = false;      ///< false when the maker gives no volume ratio (gypsum: weighed)
+  double shot_volume_ml = 0;  ///< cavity + pour channel + vents + the pour channel's overfill
+  double ratio_a = 0;         ///< parts of A by volume
+  double ratio_b = 0;         ///< parts of B by volume
+  double flow_ml_s = 0;       ///< A+B flow rate: the pour rate the funnel takes
 };
 
 /// Tilt program for bubble release.
@@ -45,17 +45,17 @@ struct TiltProgram {
 
 /// Everything recipe.json holds.
 struct CastingRecipe {
-  Resin resin;                          ///< the material
-  double cavity_volume_ml = 0;          ///< the cast object
-  double pour_channel_volume_ml = 0;    ///< pour hole and funnel seat
-  double vent_volume_ml = 0;            ///< vents and straws
-  double waste_fraction = 0;            ///< allowance used
-  double pour_volume_ml = 0;            ///< to mix: (cavity + channel + vents) (1 + waste)
-  double part_a_ml = 0, part_b_ml = 0;  ///< parts by volume
-  double part_a_g = 0, part_b_g = 0;    ///< parts by weight
-  double pour_s = 0;                    ///< pouring time at the pour rate
-  TiltProgram tilt;                     ///< bubble release
-  DispenseShot dispense;                ///< the same cast dosed by a meter-mix pump
+  Resin resin;                              ///< the material
+  double cavity_volume_ml = 0;              ///< the cast object
+  double pour_channel_volume_ml = 0;        ///< pour hole and funnel seat
+  double vent_volume_ml = 0;                ///< vents and straws
+  double waste_fraction = 0;                ///< allowance used
+  double pour_volume_ml = 0;                ///< to mix: (cavity + channel + vents) (1 + waste)
+  double part_a_ml = 0, part_b_ml = 0;      ///< parts by volume
+  double part_a_g = 0, part_b_g = 0;        ///< parts by weight
+  double pour_s = 0;                        ///< pouring time at the pour rate
+  TiltProgram tilt;                         ///< bubble release
+  DispenseShot dispense;                    ///< the same cast dosed by a meter-mix pump
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting up in the input mesh's frame
   Eigen::Vector3d pour_hole_mm{0, 0, 0};    ///< pour hole, mold frame
   std::vector<Eigen::Vector3d> vents_mm;    ///< vents, mold frame
@@ -63,7 +63,8 @@ struct CastingRecipe {
 
 /// The recipe for a mold; UsageError if the resin is unknown or its pot life leaves no time to
 /// pour and tilt.
-CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library, const RecipeOptions& options = {});
+CastingRecipe plan_recipe(const MoldSummary& mold, const ResinLibrary& library,
+                          const RecipeOptions& options = {});
 
 /// Writes recipe.json (keys in DESIGN.md) atomically; IoError on failure.
 void write_recipe_json(const CastingRecipe& recipe, const std::filesystem::path& path);

@@ -1,4 +1,4 @@
-#include "recipe/resin_library.h"
+#include "planner/recipe/resin_library.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -6,7 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast {
 namespace {
@@ -41,9 +41,11 @@ Resin parse_resin(const nlohmann::json& j, const std::string& where) {
     r.demold_s = need("demold_s").get<double>();
     r.mixing_s = j.value("mixing_s", 60.0);
     r.source = need("source").get<std::string>();
-    if (!(r.mixed_density_g_per_ml > 0) || !(r.pot_life_s > 0) || !(r.demold_s > 0) || r.mixing_s < 0)
+    if (!(r.mixed_density_g_per_ml > 0) || !(r.pot_life_s > 0) || !(r.demold_s > 0) ||
+        r.mixing_s < 0)
       throw UsageError(at + ": density, pot life and demold time must be positive");
-    if (r.source.empty()) throw UsageError(at + ": 'source' must name the data sheet the numbers come from");
+    if (r.source.empty())
+      throw UsageError(at + ": 'source' must name the data sheet the numbers come from");
     const double fa = r.ratio_weight_a / (r.ratio_weight_a + r.ratio_weight_b), fb = 1 - fa;
     if (j.contains("mix_ratio_by_volume")) {
       key = "mix_ratio_by_volume";
@@ -61,13 +63,15 @@ Resin parse_resin(const nlohmann::json& j, const std::string& where) {
       const double volume_a_per_g = 1.0 / r.mixed_density_g_per_ml - fb / r.density_b_g_per_ml;
       if (!(r.density_b_g_per_ml > 0) || !(volume_a_per_g > 0))
         throw UsageError(at + ": mixed density " + std::to_string(r.mixed_density_g_per_ml) +
-                         " g/ml is not reachable with part B at " + std::to_string(r.density_b_g_per_ml) + " g/ml");
+                         " g/ml is not reachable with part B at " +
+                         std::to_string(r.density_b_g_per_ml) + " g/ml");
       r.density_a_g_per_ml = fa / volume_a_per_g;
       r.ratio_volume_a = fa / r.density_a_g_per_ml;
       r.ratio_volume_b = fb / r.density_b_g_per_ml;
     }
   } catch (const nlohmann::json::exception& e) {
-    throw UsageError(where + ", resin '" + r.name + "': key '" + key + "' has the wrong type: " + e.what());
+    throw UsageError(where + ", resin '" + r.name + "': key '" + key +
+                     "' has the wrong type: " + e.what());
   }
   return r;
 }
@@ -89,7 +93,8 @@ std::filesystem::path bundled_resin_library_path() {
 
 ResinLibrary read_resin_library(const std::filesystem::path& path, ResinLibrary base) {
   std::ifstream in(path);
-  if (!in) throw IoError("cannot open resin library " + path.string() + ": " + std::strerror(errno));
+  if (!in)
+    throw IoError("cannot open resin library " + path.string() + ": " + std::strerror(errno));
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(in);
@@ -103,8 +108,10 @@ ResinLibrary read_resin_library(const std::filesystem::path& path, ResinLibrary 
     Resin r = parse_resin(j, path.string() + " resins[" + std::to_string(index++) + "]");
     auto same = std::find_if(base.resins.begin(), base.resins.end(),
                              [&](const Resin& o) { return lower(o.name) == lower(r.name); });
-    if (same != base.resins.end()) *same = std::move(r);
-    else base.resins.push_back(std::move(r));
+    if (same != base.resins.end())
+      *same = std::move(r);
+    else
+      base.resins.push_back(std::move(r));
   }
   return base;
 }

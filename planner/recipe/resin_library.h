@@ -11,16 +11,16 @@ namespace flexcast {
 
 /// One two-part casting material; part A and part B as the maker names them.
 struct Resin {
-  std::string name;                   ///< e.g. "Smooth-Cast 300"
-  std::string maker;                  ///< e.g. "Smooth-On"
-  std::string kind;                   ///< "urethane", "gypsum", ...
-  std::string part_a = "A";           ///< what part A is ("A", "powder")
-  std::string part_b = "B";           ///< what part B is ("B", "water")
-  double ratio_volume_a = 0;          ///< A:B by volume (derived from the densities when not given)
-  double ratio_volume_b = 0;          ///< A:B by volume
-  bool metered_by_volume = false;     ///< the maker gives a volume ratio: a meter-mix pump can dose it
-  double ratio_weight_a = 0;          ///< A:B by weight
-  double ratio_weight_b = 0;          ///< A:B by weight
+  std::string name;                ///< e.g. "Smooth-Cast 300"
+  std::string maker;               ///< e.g. "Smooth-On"
+  std::string kind;                ///< "urethane", "gypsum", ...
+  std::string part_a = "A";        ///< what part A is ("A", "powder")
+  std::string part_b = "B";        ///< what part B is ("B", "water")
+  double ratio_volume_a = 0;       ///< A:B by volume (derived from the densities when not given)
+  double ratio_volume_b = 0;       ///< A:B by volume
+  bool metered_by_volume = false;  ///< the maker gives a volume ratio: a meter-mix pump can dose it
+  double ratio_weight_a = 0;       ///< A:B by weight
+  double ratio_weight_b = 0;       ///< A:B by weight
   double mixed_density_g_per_ml = 0;  ///< density of the mix
   double density_a_g_per_ml = 0;      ///< part A, derived from the ratios and the mixed density
   double density_b_g_per_ml = 0;      ///< part B, derived (or given, for gypsum's water)

@@ -1,4 +1,4 @@
-#include "render/ray_cast_renderer.h"
+#include "planner/render/ray_cast_renderer.h"
 
 #include <embree3/rtcore.h>
 #include <png.h>
@@ -10,7 +10,7 @@
 #include <limits>
 #include <string>
 
-#include "errors.h"
+#include "planner/errors.h"
 
 namespace flexcast {
 namespace {

@@ -13,8 +13,7 @@ add_library(flexcast_repair STATIC
     local_rebuild.cpp
     repair_mesh.cpp
     repair_command.cpp)
-target_include_directories(flexcast_repair PUBLIC ${PROJECT_SOURCE_DIR}/planner)
+target_include_directories(flexcast_repair PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_repair
     PUBLIC flexcast_planner nlohmann_json::nlohmann_json
-    PRIVATE flexcast_mold OpenMeshCore OpenMeshTools TBB::tbb)
-set_property(GLOBAL APPEND PROPERTY FLEXMOLD_STAGE_LIBRARIES flexcast_repair)
+    PRIVATE flexcast_moldgen OpenMeshCore OpenMeshTools TBB::tbb)

@@ -1,4 +1,4 @@
-#include "repair/budget_decimation.h"
+#include "planner/repair/budget_decimation.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>

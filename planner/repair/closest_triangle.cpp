@@ -1,4 +1,4 @@
-#include "repair/closest_triangle.h"
+#include "planner/repair/closest_triangle.h"
 
 #include <algorithm>
 #include <cmath>

@@ -9,7 +9,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast::repair {
 

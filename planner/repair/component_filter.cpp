@@ -1,9 +1,9 @@
-#include "repair/component_filter.h"
+#include "planner/repair/component_filter.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "repair/face_adjacency.h"
+#include "planner/repair/face_adjacency.h"
 
 namespace flexcast::repair {
 

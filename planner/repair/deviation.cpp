@@ -1,11 +1,11 @@
-#include "repair/deviation.h"
+#include "planner/repair/deviation.h"
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 
-#include "repair/closest_triangle.h"
+#include "planner/repair/closest_triangle.h"
 
 namespace flexcast::repair {
 

@@ -1,4 +1,4 @@
-#include "repair/face_adjacency.h"
+#include "planner/repair/face_adjacency.h"
 
 #include <tbb/parallel_sort.h>
 
@@ -43,21 +43,6 @@ FaceAdjacency build_face_adjacency(const IndexedMesh& mesh) {
     i = j;
   }
   return adjacency;
-}
-
-DisjointSets::DisjointSets(std::size_t n) : parent_(n) {
-  std::iota(parent_.begin(), parent_.end(), 0u);
-}
-
-std::uint32_t DisjointSets::find(std::uint32_t x) {
-  while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-  return x;
-}
-
-void DisjointSets::unite(std::uint32_t a, std::uint32_t b) {
-  a = find(a);
-  b = find(b);
-  if (a != b) parent_[std::max(a, b)] = std::min(a, b);
 }
 
 std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t* count) {

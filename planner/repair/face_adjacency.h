@@ -1,12 +1,13 @@
 #pragma once
 // Edge adjacency of a triangle soup that may hold any defect (the repair stage's view of an
 // IndexedMesh): for every face edge, how many faces use it and, when exactly two do, the face
-// across and whether both run the same way. Plus the union-find the repair passes share.
+// across and whether both run the same way.
 
 #include <cstdint>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/disjoint_sets.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast::repair {
 
@@ -23,20 +24,6 @@ struct FaceAdjacency {
 
 /// Builds the adjacency; faces with a repeated index are included as they are.
 FaceAdjacency build_face_adjacency(const IndexedMesh& mesh);
-
-/// Union-find over indices with path halving; the smaller index is the root.
-class DisjointSets {
- public:
-  /// `n` singleton sets.
-  explicit DisjointSets(std::size_t n);
-  /// Root of `x`'s set.
-  std::uint32_t find(std::uint32_t x);
-  /// Joins the sets of `a` and `b`.
-  void unite(std::uint32_t a, std::uint32_t b);
-
- private:
-  std::vector<std::uint32_t> parent_;
-};
 
 /// Connected components of faces through shared vertices: component id per face (0-based, in
 /// order of first face) and their count.

@@ -1,4 +1,4 @@
-#include "repair/hole_filling.h"
+#include "planner/repair/hole_filling.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <numbers>
 #include <unordered_map>
 
-#include "repair/face_adjacency.h"
-#include "text_format.h"
+#include "planner/repair/face_adjacency.h"
+#include "planner/text_format.h"
 
 namespace flexcast::repair {
 namespace {

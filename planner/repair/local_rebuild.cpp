@@ -1,18 +1,18 @@
-#include "repair/local_rebuild.h"
+#include "planner/repair/local_rebuild.h"
 
 #include <algorithm>
 
-#include "repair/face_adjacency.h"
-#include "repair/hole_filling.h"
-#include "repair/mesh_cleanup.h"
-#include "repair/surface_rebuild.h"
+#include "planner/repair/face_adjacency.h"
+#include "planner/repair/hole_filling.h"
+#include "planner/repair/mesh_cleanup.h"
+#include "planner/repair/surface_rebuild.h"
 
 namespace flexcast::repair {
 namespace {
 
 /// Faces in conflict and every face within `rings` vertex-rings of them.
-std::vector<std::uint8_t> conflict_region(const IndexedMesh& mesh, const std::vector<std::uint8_t>& conflict,
-                                          int rings) {
+std::vector<std::uint8_t> conflict_region(const IndexedMesh& mesh,
+                                          const std::vector<std::uint8_t>& conflict, int rings) {
   std::vector<std::uint8_t> cut = conflict;
   for (int ring = 0; ring < rings; ++ring) {
     std::vector<std::uint8_t> vertex(mesh.positions.size(), 0);
@@ -28,7 +28,8 @@ std::vector<std::uint8_t> conflict_region(const IndexedMesh& mesh, const std::ve
 }
 
 /// Keeps the pieces with at least `fraction` of the largest piece's faces; returns faces dropped.
-std::size_t drop_islands_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>& flags, double fraction) {
+std::size_t drop_islands_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>& flags,
+                                  double fraction) {
   std::size_t count = 0;
   const std::vector<std::uint32_t> component = face_components(mesh, &count);
   if (count < 2) return 0;
@@ -45,7 +46,9 @@ std::size_t drop_islands_in_place(IndexedMesh& mesh, std::vector<std::uint8_t>& 
   return dropped;
 }
 
-bool any(const std::vector<std::uint8_t>& v) { return std::find(v.begin(), v.end(), 1) != v.end(); }
+bool any(const std::vector<std::uint8_t>& v) {
+  return std::find(v.begin(), v.end(), 1) != v.end();
+}
 
 }  // namespace
 
@@ -59,7 +62,8 @@ LocalRebuildResult cut_and_patch_conflicts(IndexedMesh& mesh, std::vector<std::u
   fill.max_area_fraction = options.max_hole_area_fraction;
   while (any(conflict)) {
     if (result.rounds == options.max_rounds) {
-      result.failure = "faces still meet after " + std::to_string(result.rounds) + " rounds of cutting";
+      result.failure =
+          "faces still meet after " + std::to_string(result.rounds) + " rounds of cutting";
       return result;
     }
     ++result.rounds;
@@ -82,10 +86,12 @@ LocalRebuildResult cut_and_patch_conflicts(IndexedMesh& mesh, std::vector<std::u
   std::size_t pieces = 0;
   face_components(work, &pieces);
   if (pieces != 1) {
-    result.failure = "cutting the conflicts leaves " + std::to_string(pieces) + " pieces (overlapping shells)";
+    result.failure =
+        "cutting the conflicts leaves " + std::to_string(pieces) + " pieces (overlapping shells)";
     return result;
   }
-  result.patch_faces = static_cast<std::size_t>(std::count(work_flags.begin(), work_flags.end(), 0));
+  result.patch_faces =
+      static_cast<std::size_t>(std::count(work_flags.begin(), work_flags.end(), 0));
   result.ok = true;
   mesh = std::move(work);
   flags = std::move(work_flags);

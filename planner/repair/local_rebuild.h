@@ -15,25 +15,25 @@
 #include <string>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast::repair {
 
 /// Options of cut_and_patch_conflicts.
 struct LocalRebuildOptions {
-  int max_rounds = 4;                  ///< rounds; round k also cuts k - 1 rings of neighbours
-  double max_hole_area_fraction = 0.1; ///< a patch larger than this fraction of the area fails
-  double island_face_fraction = 0.01;  ///< pieces cut loose with fewer faces (vs the largest) go
+  int max_rounds = 4;                   ///< rounds; round k also cuts k - 1 rings of neighbours
+  double max_hole_area_fraction = 0.1;  ///< a patch larger than this fraction of the area fails
+  double island_face_fraction = 0.01;   ///< pieces cut loose with fewer faces (vs the largest) go
 };
 
 /// What cut_and_patch_conflicts did; `ok` when no face is left in conflict and nothing is open.
 struct LocalRebuildResult {
-  bool ok = false;                ///< the mesh is closed and free of conflicts
-  int rounds = 0;                 ///< rounds run
-  std::size_t faces_cut = 0;      ///< input faces removed in all (patches not counted)
-  std::size_t patch_faces = 0;    ///< patch faces in the result
-  std::size_t holes_closed = 0;   ///< holes the cuts left, closed
-  std::string failure;            ///< why it stopped, when not ok
+  bool ok = false;               ///< the mesh is closed and free of conflicts
+  int rounds = 0;                ///< rounds run
+  std::size_t faces_cut = 0;     ///< input faces removed in all (patches not counted)
+  std::size_t patch_faces = 0;   ///< patch faces in the result
+  std::size_t holes_closed = 0;  ///< holes the cuts left, closed
+  std::string failure;           ///< why it stopped, when not ok
 };
 
 /// Cuts out and patches the conflicts of a closed, consistently oriented mesh in place; `flags`

@@ -1,10 +1,10 @@
-#include "repair/mesh_cleanup.h"
+#include "planner/repair/mesh_cleanup.h"
 
 #include <algorithm>
 #include <numeric>
 
-#include "repair/component_filter.h"
-#include "repair/face_adjacency.h"
+#include "planner/repair/component_filter.h"
+#include "planner/repair/face_adjacency.h"
 
 namespace flexcast::repair {
 namespace {

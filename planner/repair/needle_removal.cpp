@@ -1,4 +1,4 @@
-#include "repair/needle_removal.h"
+#include "planner/repair/needle_removal.h"
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <algorithm>

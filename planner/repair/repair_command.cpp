@@ -1,4 +1,4 @@
-#include "repair/repair_command.h"
+#include "planner/repair/repair_command.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -6,11 +6,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "cli/arguments.h"
-#include "errors.h"
-#include "io/mesh_reader.h"
-#include "io/mesh_writer.h"
-#include "units.h"
+#include "planner/cli/arguments.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/io/mesh_writer.h"
+#include "planner/units.h"
 
 namespace flexcast::cli {
 namespace {

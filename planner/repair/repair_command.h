@@ -6,7 +6,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
-#include "repair/repair_mesh.h"
+#include "planner/repair/repair_mesh.h"
 
 namespace flexcast::cli {
 

@@ -1,15 +1,15 @@
-#include "repair/repair_mesh.h"
+#include "planner/repair/repair_mesh.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "repair/component_filter.h"
-#include "repair/face_adjacency.h"
-#include "repair/local_rebuild.h"
-#include "repair/mesh_cleanup.h"
-#include "repair/needle_removal.h"
-#include "repair/surface_rebuild.h"
-#include "text_format.h"
+#include "planner/repair/component_filter.h"
+#include "planner/repair/face_adjacency.h"
+#include "planner/repair/local_rebuild.h"
+#include "planner/repair/mesh_cleanup.h"
+#include "planner/repair/needle_removal.h"
+#include "planner/repair/surface_rebuild.h"
+#include "planner/text_format.h"
 
 namespace flexcast {
 namespace {
@@ -139,8 +139,10 @@ class Repairer {
     // A cut that moves more than 1 % of the volume (issue 20's limit) took out a real part of the
     // shape, not a fold: the level set does better there.
     const MeshCheckResult cut_check = run_mesh_check(cut_mesh);
-    const double volume_before = run_mesh_check(mesh_, {.find_self_intersections = false}).volume_ml;
-    if (!cut_check.valid() || std::fabs(cut_check.volume_ml - volume_before) > 0.01 * std::fabs(volume_before))
+    const double volume_before =
+        run_mesh_check(mesh_, {.find_self_intersections = false}).volume_ml;
+    if (!cut_check.valid() ||
+        std::fabs(cut_check.volume_ml - volume_before) > 0.01 * std::fabs(volume_before))
       return false;
     mesh_ = std::move(cut_mesh);
     flags_ = std::move(cut_flags);
@@ -148,8 +150,9 @@ class Repairer {
     // surface they lie, said here because the deviation bound counts the valid input only.
     std::vector<std::uint8_t> patch(flags_.size());
     for (std::size_t f = 0; f < patch.size(); ++f) patch[f] = (flags_[f] & kFromInput) == 0;
-    const Deviation patch_deviation = measure_deviation(
-        mesh_, input_, std::vector<std::uint8_t>(input_.triangles.size(), 1), &patch, 100 * o_.max_deviation_mm);
+    const Deviation patch_deviation =
+        measure_deviation(mesh_, input_, std::vector<std::uint8_t>(input_.triangles.size(), 1),
+                          &patch, 100 * o_.max_deviation_mm);
     r_.faces_cut = cut.faces_cut;
     r_.patch_deviation_mm = patch_deviation.max_mm;
     change("intersections_cut", cut.faces_cut,

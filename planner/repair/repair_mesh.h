@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "check/mesh_check.h"
-#include "mesh/indexed_mesh.h"
-#include "repair/deviation.h"
-#include "repair/hole_filling.h"
+#include "planner/check/mesh_check.h"
+#include "planner/mesh/indexed_mesh.h"
+#include "planner/repair/deviation.h"
+#include "planner/repair/hole_filling.h"
 
 namespace flexcast {
 
@@ -59,8 +59,8 @@ struct RepairResult {
   double voxel_mm = 0;                    ///< level-set voxel used (rebuilt only)
   repair::Deviation deviation;            ///< distance of the result from the valid input
   bool deviation_within_bound = true;     ///< deviation.max_mm <= max_deviation_mm
-  std::size_t faces_cut = 0;              ///< faces cut out around self-intersections (cut and patch)
-  double patch_deviation_mm = 0;          ///< farthest point of those patches from the input surface
+  std::size_t faces_cut = 0;      ///< faces cut out around self-intersections (cut and patch)
+  double patch_deviation_mm = 0;  ///< farthest point of those patches from the input surface
 };
 
 /// Repairs a mesh in millimetres; never throws for a defect, says in `failure` what stops it.

@@ -1,17 +1,17 @@
-#include "repair/surface_rebuild.h"
+#include "planner/repair/surface_rebuild.h"
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "check/self_intersection.h"
-#include "geometry/exact_predicates.h"
-#include "mold/distance_field.h"
-#include "repair/budget_decimation.h"
-#include "repair/closest_triangle.h"
-#include "repair/component_filter.h"
-#include "repair/face_adjacency.h"
+#include "planner/check/self_intersection.h"
+#include "planner/geometry/exact_predicates.h"
+#include "planner/moldgen/distance_field.h"
+#include "planner/repair/budget_decimation.h"
+#include "planner/repair/closest_triangle.h"
+#include "planner/repair/component_filter.h"
+#include "planner/repair/face_adjacency.h"
 
 namespace flexcast::repair {
 namespace {

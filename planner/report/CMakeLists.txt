@@ -8,5 +8,4 @@ add_library(flexcast_report STATIC
     casting_sheet.cpp pdf_export.cpp print_facts.cpp ${CMAKE_CURRENT_BINARY_DIR}/viewer_js.cpp)
 target_link_libraries(flexcast_report
     PUBLIC flexcast_planner flexcast_render Eigen3::Eigen nlohmann_json::nlohmann_json
-    PRIVATE flexcast_simulation flexcast_unfold TBB::tbb)
-set_property(GLOBAL APPEND PROPERTY FLEXMOLD_STAGE_LIBRARIES flexcast_report)
+    PRIVATE flexcast_extraction flexcast_unfolder TBB::tbb)

@@ -1,10 +1,10 @@
-#include "report/casting_sheet.h"
+#include "planner/report/casting_sheet.h"
 
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "report/svg_plot.h"
+#include "planner/report/svg_plot.h"
 
 namespace flexcast {
 namespace {

@@ -1,4 +1,4 @@
-#include "report/cut_table.h"
+#include "planner/report/cut_table.h"
 
 #include <algorithm>
 #include <cstdio>

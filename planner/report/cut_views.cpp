@@ -1,10 +1,10 @@
-#include "report/cut_views.h"
+#include "planner/report/cut_views.h"
 
 #include <cmath>
 #include <cstdio>
 
-#include "render/ray_cast_renderer.h"
-#include "report/svg_plot.h"
+#include "planner/render/ray_cast_renderer.h"
+#include "planner/report/svg_plot.h"
 
 namespace flexcast {
 namespace {

@@ -1,4 +1,4 @@
-#include "report/extraction_frames.h"
+#include "planner/report/extraction_frames.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,13 +6,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "errors.h"
-#include "render/ray_cast_renderer.h"
-#include "report/svg_plot.h"
-#include "simulation/extraction_cast.h"
-#include "simulation/extraction_simulation.h"
-#include "simulation/mold_piece.h"
-#include "unfold/unfolder.h"
+#include "planner/errors.h"
+#include "planner/extraction/extraction_cast.h"
+#include "planner/extraction/extraction_simulation.h"
+#include "planner/extraction/mold_piece.h"
+#include "planner/render/ray_cast_renderer.h"
+#include "planner/report/svg_plot.h"
+#include "planner/unfolder/unfolder.h"
 
 namespace flexcast {
 namespace {

@@ -1,4 +1,4 @@
-#include "report/pdf_export.h"
+#include "planner/report/pdf_export.h"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -1,4 +1,4 @@
-#include "report/print_facts.h"
+#include "planner/report/print_facts.h"
 
 #include <Eigen/Geometry>
 #include <cstdio>
@@ -7,8 +7,8 @@
 #include <sstream>
 #include <vector>
 
-#include "report/svg_plot.h"
-#include "text_format.h"
+#include "planner/report/svg_plot.h"
+#include "planner/text_format.h"
 
 namespace flexcast {
 namespace {
@@ -39,7 +39,8 @@ bool read_binary_stl(std::ifstream& in, std::uintmax_t bytes, MoldFileFacts& fac
       const char* p = block.data() + 50 * t + 12;
       Eigen::Vector3d v[3];
       for (int k = 0; k < 3; ++k)
-        v[k] = Eigen::Vector3d(read_float(p + 12 * k), read_float(p + 12 * k + 4), read_float(p + 12 * k + 8));
+        v[k] = Eigen::Vector3d(read_float(p + 12 * k), read_float(p + 12 * k + 4),
+                               read_float(p + 12 * k + 8));
       six_v += v[0].dot(v[1].cross(v[2]));
     }
     done += n;
@@ -135,13 +136,15 @@ GcodeFacts read_gcode_facts(const std::filesystem::path& gcode, double density_g
   facts.filament_cm3 = comment_value(text, "; filament used [cm3]");
   const double grams = comment_value(text, "; total filament used [g]");
   facts.filament_g = grams > 0 ? grams : facts.filament_cm3 * density_g_cm3;
-  facts.present = !facts.print_time_text.empty() && facts.filament_mm >= 0 && facts.filament_cm3 >= 0;
+  facts.present =
+      !facts.print_time_text.empty() && facts.filament_mm >= 0 && facts.filament_cm3 >= 0;
   if (!facts.present) facts.note = gcode.filename().string() + " has no PrusaSlicer totals";
   return facts;
 }
 
 std::string mold_file_rows_html(const MoldFileFacts& f) {
-  if (!f.present) return row("Mold file", "<span class=\"warning\">" + xml_escape(f.note) + "</span>");
+  if (!f.present)
+    return row("Mold file", "<span class=\"warning\">" + xml_escape(f.note) + "</span>");
   std::string files = "flexmold.stl " + file_size_text(f.stl_bytes);
   if (f.threemf_bytes > 0) files += ", flexmold.3mf " + file_size_text(f.threemf_bytes);
   return row("Mold file size", files) + row("Mold triangles", std::to_string(f.triangles)) +
@@ -149,9 +152,11 @@ std::string mold_file_rows_html(const MoldFileFacts& f) {
 }
 
 std::string gcode_rows_html(const GcodeFacts& f) {
-  if (!f.present) return row("Support G-code", "<span class=\"warning\">" + xml_escape(f.note) + "</span>");
+  if (!f.present)
+    return row("Support G-code", "<span class=\"warning\">" + xml_escape(f.note) + "</span>");
   return row("Estimated print time (PrusaSlicer)", xml_escape(f.print_time_text)) +
-         row("Filament (PLA)", fixed_number(f.filament_g, 0) + " g, " + fixed_number(f.filament_mm / 1000, 1) + " m (" +
+         row("Filament (PLA)", fixed_number(f.filament_g, 0) + " g, " +
+                                   fixed_number(f.filament_mm / 1000, 1) + " m (" +
                                    fixed_number(f.filament_cm3, 1) + " cm³)") +
          row("G-code size", file_size_text(f.bytes));
 }

@@ -1,11 +1,11 @@
-#include "report/svg_plot.h"
+#include "planner/report/svg_plot.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
-#include "render/ray_cast_renderer.h"
-#include "text_format.h"
+#include "planner/render/ray_cast_renderer.h"
+#include "planner/text_format.h"
 
 namespace flexcast {
 namespace {
@@ -24,13 +24,13 @@ std::string colour_text(const Rgb& c) {
 }
 
 std::string text(double x, double y, const std::string& body, const std::string& attributes = "") {
-  return "<text x=\"" + fixed_number(x, 1) + "\" y=\"" + fixed_number(y, 1) + "\" " + attributes + ">" +
-         xml_escape(body) + "</text>\n";
+  return "<text x=\"" + fixed_number(x, 1) + "\" y=\"" + fixed_number(y, 1) + "\" " + attributes +
+         ">" + xml_escape(body) + "</text>\n";
 }
 
 std::string line(double x0, double y0, double x1, double y1, const std::string& attributes) {
-  return "<line x1=\"" + fixed_number(x0, 1) + "\" y1=\"" + fixed_number(y0, 1) + "\" x2=\"" + fixed_number(x1, 1) +
-         "\" y2=\"" + fixed_number(y1, 1) + "\" " + attributes + "/>\n";
+  return "<line x1=\"" + fixed_number(x0, 1) + "\" y1=\"" + fixed_number(y0, 1) + "\" x2=\"" +
+         fixed_number(x1, 1) + "\" y2=\"" + fixed_number(y1, 1) + "\" " + attributes + "/>\n";
 }
 
 // Data range to pixels on one axis.
@@ -78,7 +78,8 @@ std::string series(const LinePlot& p, const Axis& x, const Axis& y) {
   std::string path, dots;
   for (const Eigen::Vector2d& q : p.points) {
     if (!std::isfinite(q.y()) || !std::isfinite(q.x())) continue;
-    path += (path.empty() ? "M" : " L") + fixed_number(x(q.x()), 1) + " " + fixed_number(y(q.y()), 1);
+    path +=
+        (path.empty() ? "M" : " L") + fixed_number(x(q.x()), 1) + " " + fixed_number(y(q.y()), 1);
     dots += "<circle cx=\"" + fixed_number(x(q.x()), 1) + "\" cy=\"" + fixed_number(y(q.y()), 1) +
             "\" r=\"2.5\" fill=\"#1a5ac8\"/>\n";
   }
@@ -179,11 +180,13 @@ std::string svg_stretch_colour_bar(const StretchColourBar& bar) {
     s += "<stop offset=\"" + fixed_number(k / 8.0, 3) + "\" stop-color=\"" +
          colour_text(stretch_colour(1 + (bar.limit - 1) * k / 8.0, bar.limit)) + "\"/>";
   s += "</linearGradient></defs>\n";
-  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(top, 1) + "\" width=\"" + fixed_number(width, 1) +
-       "\" height=\"" + fixed_number(gradient, 1) + "\" fill=\"url(#" + id + ")\" stroke=\"#444\"/>\n";
-  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(bar.y_px, 1) + "\" width=\"" +
-       fixed_number(width, 1) + "\" height=\"" + fixed_number(over - 2, 1) + "\" fill=\"" +
-       colour_text(stretch_colour(bar.limit + 1, bar.limit)) + "\" stroke=\"#444\"/>\n";
+  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(top, 1) + "\" width=\"" +
+       fixed_number(width, 1) + "\" height=\"" + fixed_number(gradient, 1) + "\" fill=\"url(#" +
+       id + ")\" stroke=\"#444\"/>\n";
+  s += "<rect x=\"" + fixed_number(bar.x_px, 1) + "\" y=\"" + fixed_number(bar.y_px, 1) +
+       "\" width=\"" + fixed_number(width, 1) + "\" height=\"" + fixed_number(over - 2, 1) +
+       "\" fill=\"" + colour_text(stretch_colour(bar.limit + 1, bar.limit)) +
+       "\" stroke=\"#444\"/>\n";
   s += text(bar.x_px + width + 6, bar.y_px + over / 2 + 4, "over the limit", "class=\"tick\"");
   const std::vector<double> ticks = nice_ticks(1, bar.limit, 5);
   const int digits = std::max(2, tick_digits(ticks));
@@ -198,8 +201,8 @@ std::string svg_stretch_colour_bar(const StretchColourBar& bar) {
             "fill=\"#d21e1e\" class=\"limit-label\"");
   const double mid = top + gradient / 2, tx = bar.x_px - 10;
   s += text(tx, mid, bar.title,
-            "text-anchor=\"middle\" class=\"axis-title\" transform=\"rotate(-90 " + fixed_number(tx, 1) +
-                " " + fixed_number(mid, 1) + ")\"");
+            "text-anchor=\"middle\" class=\"axis-title\" transform=\"rotate(-90 " +
+                fixed_number(tx, 1) + " " + fixed_number(mid, 1) + ")\"");
   return s + "</g>\n";
 }
 

@@ -1,4 +1,4 @@
-#include "report/viewer_mesh.h"
+#include "planner/report/viewer_mesh.h"
 
 #include <algorithm>
 #include <cmath>

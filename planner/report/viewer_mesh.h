@@ -7,7 +7,7 @@
 
 #include <cstddef>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

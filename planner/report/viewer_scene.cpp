@@ -1,13 +1,13 @@
-#include "report/viewer_scene.h"
+#include "planner/report/viewer_scene.h"
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 
-#include "errors.h"
-#include "report/svg_plot.h"
-#include "report/viewer_mesh.h"
+#include "planner/errors.h"
+#include "planner/report/svg_plot.h"
+#include "planner/report/viewer_mesh.h"
 
 namespace flexcast {
 

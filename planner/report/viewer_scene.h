@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
 

@@ -1,4 +1,4 @@
-#include "modbus/modbus_device.h"
+#include "sim/modbus/modbus_device.h"
 
 namespace flexcast::sim {
 

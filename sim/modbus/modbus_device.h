@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <span>
 
-#include "modbus/register_map.h"
-#include "sim_clock.h"
+#include "firmware_protocols/modbus/register_map.h"
+#include "sim/sim_clock.h"
 
 namespace flexcast::sim {
 

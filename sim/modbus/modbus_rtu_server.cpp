@@ -1,6 +1,6 @@
-#include "modbus/modbus_rtu_server.h"
+#include "sim/modbus/modbus_rtu_server.h"
 
-#include "raw_pty.h"
+#include "sim/raw_pty.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -8,8 +8,8 @@
 #include <cerrno>
 #include <cstdlib>
 
-#include "modbus/modbus_tcp_server.h"
-#include "modbus/rtu_frame.h"
+#include "firmware_protocols/modbus/rtu_frame.h"
+#include "sim/modbus/modbus_tcp_server.h"
 
 namespace flexcast::sim {
 namespace {

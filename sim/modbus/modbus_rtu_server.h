@@ -18,8 +18,8 @@
 #include <system_error>
 #include <vector>
 
-#include "modbus/modbus_device.h"
-#include "sim_clock.h"
+#include "sim/modbus/modbus_device.h"
+#include "sim/sim_clock.h"
 
 namespace flexcast::sim {
 

@@ -1,4 +1,4 @@
-#include "modbus/modbus_tcp_server.h"
+#include "sim/modbus/modbus_tcp_server.h"
 
 #include <vector>
 

@@ -17,8 +17,8 @@
 #include <string>
 #include <system_error>
 
-#include "modbus/modbus_device.h"
-#include "sim_clock.h"
+#include "sim/modbus/modbus_device.h"
+#include "sim/sim_clock.h"
 
 namespace flexcast::sim {
 

@@ -1,4 +1,4 @@
-#include "modbus/resin_dispenser.h"
+#include "sim/modbus/resin_dispenser.h"
 
 #include <algorithm>
 #include <cmath>

@@ -10,9 +10,9 @@
 #include <random>
 #include <string>
 
-#include "fault_spec.h"
-#include "modbus/dispenser_registers.h"
-#include "modbus/modbus_device.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "sim/fault_spec.h"
+#include "sim/modbus/modbus_device.h"
 
 namespace flexcast::sim {
 

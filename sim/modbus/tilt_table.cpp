@@ -1,4 +1,4 @@
-#include "modbus/tilt_table.h"
+#include "sim/modbus/tilt_table.h"
 
 #include <algorithm>
 #include <cmath>

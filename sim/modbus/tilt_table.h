@@ -9,9 +9,9 @@
 #include <random>
 #include <string>
 
-#include "fault_spec.h"
-#include "modbus/modbus_device.h"
-#include "modbus/tilt_registers.h"
+#include "firmware_protocols/modbus/tilt_registers.h"
+#include "sim/fault_spec.h"
+#include "sim/modbus/modbus_device.h"
 
 namespace flexcast::sim {
 

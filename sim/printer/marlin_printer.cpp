@@ -1,12 +1,12 @@
-#include "printer/marlin_printer.h"
+#include "sim/printer/marlin_printer.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 
-#include "marlin/line_framing.h"
-#include "marlin/response_parser.h"
+#include "firmware_protocols/marlin/line_framing.h"
+#include "firmware_protocols/marlin/response_parser.h"
 
 namespace flexcast::sim {
 namespace {

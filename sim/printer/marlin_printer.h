@@ -23,7 +23,7 @@
 #include <string_view>
 #include <vector>
 
-#include "fault_spec.h"
+#include "sim/fault_spec.h"
 
 namespace flexcast::sim {
 

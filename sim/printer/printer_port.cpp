@@ -1,6 +1,6 @@
-#include "printer/printer_port.h"
+#include "sim/printer/printer_port.h"
 
-#include "raw_pty.h"
+#include "sim/raw_pty.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -15,8 +15,8 @@
 #include <string>
 #include <system_error>
 
-#include "printer/marlin_printer.h"
-#include "sim_clock.h"
+#include "sim/printer/marlin_printer.h"
+#include "sim/sim_clock.h"
 
 namespace flexcast::sim {
 

@@ -3,8 +3,7 @@
 # share the cell_hil resource lock). tests/cell/api and tests/cell/cellctl belong to the API.
 function(cell_test name)
   flexcast_gtest(${name} SOURCES ${name}.cpp LIBS flexcast_cell)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
-                                             ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
 endfunction()
 
 # A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap. The
@@ -12,8 +11,7 @@ endfunction()
 function(cell_hil_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE flexcast_cell GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/drivers
-                                             ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(${name} cellsim)
@@ -39,7 +37,5 @@ target_link_libraries(cell_crash_hil_test PRIVATE flexcast_cellctl)
 add_dependencies(cell_crash_hil_test celld)
 
 foreach(folder api cellctl)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/CMakeLists.txt)
-    add_subdirectory(${folder})
-  endif()
+  add_subdirectory(${folder})
 endforeach()

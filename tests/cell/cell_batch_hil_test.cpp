@@ -3,8 +3,8 @@
 // exactly 200 good replicas, and the devices' own logs agree with the journal shot for shot.
 #include <gtest/gtest.h>
 
-#include "helpers/cell_fixture.h"
-#include "helpers/journal_check.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/journal_check.h"
 
 namespace flexcast::cell {
 namespace {

@@ -3,9 +3,9 @@
 // at the cell time it was due, neither cut short nor stretched.
 #include <gtest/gtest.h>
 
-#include "helpers/cell_fixture.h"
-#include "helpers/journal_check.h"
-#include "helpers/restartable_sim.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/journal_check.h"
+#include "tests/cell/helpers/restartable_sim.h"
 
 namespace flexcast::cell {
 namespace {

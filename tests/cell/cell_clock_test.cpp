@@ -1,6 +1,6 @@
 // The cell clock across restarts: the timeline resumes where the journal's mark left it, the
 // downtime at the scale then in force, never backwards, and then runs at the new scale.
-#include "controller/cell_clock.h"
+#include "cell/controller/cell_clock.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "config/cell_config.h"
-#include "controller/celld_options.h"
+#include "cell/config/cell_config.h"
+#include "cell/controller/celld_options.h"
 
 namespace flexcast::cell {
 namespace {

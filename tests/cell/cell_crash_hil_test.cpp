@@ -6,9 +6,9 @@
 
 #include <random>
 
-#include "helpers/cell_fixture.h"
-#include "helpers/celld_process.h"
-#include "helpers/journal_check.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/celld_process.h"
+#include "tests/cell/helpers/journal_check.h"
 
 namespace flexcast::cell {
 namespace {

@@ -6,10 +6,10 @@
 #include <cerrno>
 #include <cstring>
 
-#include "helpers/cell_fixture.h"
-#include "helpers/journal_check.h"
-#include "helpers/pty_relay.h"
-#include "helpers/restartable_sim.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/journal_check.h"
+#include "tests/cell/helpers/pty_relay.h"
+#include "tests/cell/helpers/restartable_sim.h"
 
 namespace flexcast::cell {
 namespace {

@@ -7,8 +7,8 @@
 #include <boost/asio/steady_timer.hpp>
 #include <filesystem>
 
-#include "helpers/cell_fixture.h"
-#include "journal/batch_store.h"
+#include "cell/journal/batch_store.h"
+#include "tests/cell/helpers/cell_fixture.h"
 
 namespace flexcast::cell {
 namespace {

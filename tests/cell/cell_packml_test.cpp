@@ -2,7 +2,7 @@
 // end.
 #include <gtest/gtest.h>
 
-#include "batch/packml.h"
+#include "cell/batch/packml.h"
 
 namespace flexcast::cell {
 namespace {

@@ -4,8 +4,8 @@
 // its support is reused.
 #include <gtest/gtest.h>
 
-#include "helpers/cell_fixture.h"
-#include "helpers/journal_check.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/journal_check.h"
 
 namespace flexcast::cell {
 namespace {

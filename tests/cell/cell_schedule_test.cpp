@@ -2,7 +2,7 @@
 // 80 % pot-life deadline, molds per tray, purge after idling, the auto-operator's faulty share.
 #include <gtest/gtest.h>
 
-#include "batch/schedule.h"
+#include "cell/batch/schedule.h"
 
 namespace flexcast::cell {
 namespace {

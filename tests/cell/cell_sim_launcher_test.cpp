@@ -10,8 +10,8 @@
 
 #include <fstream>
 
-#include "controller/sim_launcher.h"
-#include "helpers/scratch_dir.h"
+#include "cell/controller/sim_launcher.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast::cell {
 namespace {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "helpers/scratch_dir.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast::cell {
 namespace {

@@ -1,17 +1,17 @@
 // Telemetry of the whole simulated cell on one io_context: a CellWatch samples the printer, the
 // dispenser and the tilt table (real drivers, cellsim over its pty and Modbus TCP), every sample
 // timed by the drivers' clock, and stops when told.
-#include "cell_watch.h"
+#include "drivers/cell_watch.h"
 
 #include <gtest/gtest.h>
 
 #include <boost/asio/io_context.hpp>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "printer/marlin_host.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/printer/marlin_host.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -68,7 +68,7 @@ TEST(DriversCellWatchHil, SamplesEveryDeviceWithItsTimeUntilStopped) {
     EXPECT_EQ(s.dispenser->state, DispenserState::kIdle);
     EXPECT_EQ(s.tilt->state, TiltState::kIdle);
     if (i == 0) continue;
-    EXPECT_GT(s.printer->time, samples[i - 1].printer->time);  // taken now, in device time
+    EXPECT_GT(s.printer->time, samples[i - 1].printer->time);      // taken now, in device time
     EXPECT_GE(s.dispenser->time, samples[i - 1].dispenser->time);  // when last polled
     EXPECT_GE(s.tilt->time, samples[i - 1].tilt->time);
   }

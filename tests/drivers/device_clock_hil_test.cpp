@@ -1,6 +1,6 @@
 // One clock for the drivers: device time scaled by cellsim's time_scale (read from its
 // endpoints.json), carried by every status snapshot and job time, against the real cellsim.
-#include "device_clock.h"
+#include "drivers/device_clock.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,11 +9,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "helpers/scratch_dir.h"
-#include "printer/marlin_host.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/printer/marlin_host.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -52,8 +52,9 @@ TEST(DriversDeviceClock, RunsAtItsTimeScaleAndReadsCellsimsEndpoints) {
   EXPECT_DOUBLE_EQ(old.time_scale, 1);
   std::ofstream(dir / "bad.json") << R"({"time_scale": -2})";
   EXPECT_NE(read_time_scale((dir / "bad.json").string()).error.find("above 0"), std::string::npos);
-  EXPECT_NE(read_time_scale((dir / "missing.json").string()).error.find("missing.json does not exist"),
-            std::string::npos);
+  EXPECT_NE(
+      read_time_scale((dir / "missing.json").string()).error.find("missing.json does not exist"),
+      std::string::npos);
 }
 
 TEST(DriversDeviceClockHil, SnapshotsAndJobTimesAreInCellsimsDeviceTime) {

@@ -1,7 +1,7 @@
 // Emergency stop of the whole simulated cell (cellsim over its pty and Modbus TCP) while the
 // printer's command queue is full, a shot is pouring and the table rocks: every device stops,
 // fast, and nothing runs afterwards.
-#include "emergency_stop.h"
+#include "drivers/emergency_stop.h"
 
 #include <gtest/gtest.h>
 
@@ -9,11 +9,11 @@
 #include <boost/asio/io_context.hpp>
 #include <optional>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "printer/marlin_host.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/printer/marlin_host.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {

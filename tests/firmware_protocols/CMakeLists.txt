@@ -7,7 +7,7 @@ add_executable(proto_tests
     modbus/register_map_test.cpp
     modbus/rtu_frame_test.cpp)
 target_link_libraries(proto_tests PRIVATE flexcast_firmware_protocols GTest::gtest_main GTest::gmock)
-target_include_directories(proto_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(proto_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(proto_tests PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(proto_tests TEST_PREFIX "proto_" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

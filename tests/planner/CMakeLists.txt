@@ -17,8 +17,7 @@ flexcast_gtest(planner_intake_tests
   LIBS flexcast_planner lib3mf::lib3mf)
 add_dependencies(planner_intake_tests flexmold)
 
-foreach(stage layout simulation render unfold mold support recipe repair plan report shapes fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/CMakeLists.txt)
-    add_subdirectory(${stage})
-  endif()
+foreach(stage render extraction patchgen unfolder moldgen supportgen recipe repair report pipeline shapes
+        fuzz)
+  add_subdirectory(${stage})
 endforeach()

@@ -1,12 +1,12 @@
 // Unit inference and scaling of input meshes.
 
-#include "units.h"
+#include "planner/units.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "errors.h"
-#include "helpers/test_meshes.h"
+#include "planner/errors.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {

@@ -9,7 +9,7 @@ add_executable(sim_tests
     modbus/tilt_table_test.cpp
     modbus/modbus_device_test.cpp)
 target_link_libraries(sim_tests PRIVATE flexcast_sim GTest::gtest_main GTest::gmock)
-target_include_directories(sim_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(sim_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(sim_tests PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_tests TEST_PREFIX "sim_" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 

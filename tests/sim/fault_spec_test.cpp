@@ -1,5 +1,5 @@
 // --faults parsing: every key, combined; typos and bad values are errors.
-#include "fault_spec.h"
+#include "sim/fault_spec.h"
 
 #include <gtest/gtest.h>
 

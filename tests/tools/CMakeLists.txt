@@ -6,3 +6,8 @@
 add_test(NAME tools_demo_smoke
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_smoke_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(tools_demo_smoke PROPERTIES TIMEOUT 900 RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})
+
+# clang-format --dry-run -Werror over every C++ file, so the tree stays formatted.
+add_test(NAME tools_clang_format
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools_clang_format PROPERTIES TIMEOUT 300)

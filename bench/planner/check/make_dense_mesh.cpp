@@ -11,14 +11,14 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
-#include <array>
 #include <map>
 #include <string>
 
-#include "io/mesh_reader.h"
-#include "io/mesh_writer.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/io/mesh_writer.h"
 
 using Mesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
   if (std::string(argv[1]) == "box") {
     const flexcast::IndexedMesh box = grid_box(std::strtoull(argv[3], nullptr, 10));
     flexcast::write_mesh(box, argv[2]);
-    std::printf("%s: %zu vertices, %zu faces\n", argv[2], box.positions.size(), box.triangles.size());
+    std::printf("%s: %zu vertices, %zu faces\n", argv[2], box.positions.size(),
+                box.triangles.size());
     return 0;
   }
   const flexcast::ReadMeshResult in = flexcast::read_mesh(argv[1]);

@@ -1,7 +1,7 @@
 # Procedural test shapes (issue 25): the figurine family, a tool that writes them, and the sweep
 # that runs the Unfolder over them. The library is shared with tests/planner/shapes.
 add_library(flexcast_figurines STATIC figurine.cpp)
-target_include_directories(flexcast_figurines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(flexcast_figurines PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_figurines PUBLIC flexcast_planner PRIVATE OpenVDB::openvdb TBB::tbb)
 
 add_executable(make_figurines make_figurines.cpp)

@@ -1,4 +1,4 @@
-#include "figurine.h"
+#include "bench/planner/shapes/figurine.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/SignedFloodFill.h>
@@ -101,15 +101,16 @@ Body quadruped(const FigurineParams& f) {
   for (int h = 0; h < f.horns; ++h) {
     const double side = f.horns == 1 ? 0 : (h == 0 ? -1 : 1);
     const Vector3d base(42, side * 5, 72);
-    add_limb(b, base, base + Vector3d(-6, side * 6, 10), base + Vector3d(-16 - 8 * f.bend, side * 9, 12),
-             2.6);
+    add_limb(b, base, base + Vector3d(-6, side * 6, 10),
+             base + Vector3d(-16 - 8 * f.bend, side * 9, 12), 2.6);
   }
   if (f.tail) {
     // Curves back over the body; the last segment points at the trunk, its tip `gap_mm` clear.
     const Vector3d root(-31, 0, 46);
     const double top = half_width(trunk, -12, 0, trunk.radii.x(), trunk.radii.y(), trunk.radii.z());
     Vector3d n;
-    const Vector3d tip = clear_of(trunk, {-12, 0, trunk.centre.z() + top}, 0.9 * 3.0 + f.gap_mm, &n);
+    const Vector3d tip =
+        clear_of(trunk, {-12, 0, trunk.centre.z() + top}, 0.9 * 3.0 + f.gap_mm, &n);
     const Vector3d joint = tip + (10 + 6 * f.bend) * n;
     b.capsules.push_back({root, joint, 3.0});
     b.capsules.push_back({joint, tip, 2.7});
@@ -147,8 +148,8 @@ Body biped(const FigurineParams& f) {
   for (int h = 0; h < f.horns; ++h) {
     const double side = f.horns == 1 ? 0 : (h == 0 ? -1 : 1);
     const Vector3d base(0, side * 6, 96);
-    add_limb(b, base, base + Vector3d(-5, side * 7, 9), base + Vector3d(-12 - 8 * f.bend, side * 10, 10),
-             2.4);
+    add_limb(b, base, base + Vector3d(-5, side * 7, 9),
+             base + Vector3d(-12 - 8 * f.bend, side * 10, 10), 2.4);
   }
   if (f.tail) {
     const Vector3d root(-13, 0, 34);
@@ -204,11 +205,10 @@ FigurineParams random_figurine(std::uint64_t seed) {
 
 std::string describe(const FigurineParams& f) {
   char text[200];
-  std::snprintf(text, sizeof text,
-                "%s, %d arm%s, %d horn%s, %s, limb %.1f mm, bend %.2f, gap %.1f mm",
-                f.quadruped ? "quadruped" : "biped", f.arms, f.arms == 1 ? "" : "s", f.horns,
-                f.horns == 1 ? "" : "s", f.tail ? "tail" : "no tail", f.limb_radius_mm, f.bend,
-                f.gap_mm);
+  std::snprintf(
+      text, sizeof text, "%s, %d arm%s, %d horn%s, %s, limb %.1f mm, bend %.2f, gap %.1f mm",
+      f.quadruped ? "quadruped" : "biped", f.arms, f.arms == 1 ? "" : "s", f.horns,
+      f.horns == 1 ? "" : "s", f.tail ? "tail" : "no tail", f.limb_radius_mm, f.bend, f.gap_mm);
   return text;
 }
 

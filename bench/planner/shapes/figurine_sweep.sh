@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Unfolder over the procedural figurines (issue 25): writes COUNT figurines from FIRST_SEED
-# and runs bench/planner/unfold/unfold_bench.sh on them (patches, pieces, stretch, time per mesh),
+# and runs bench/planner/unfolder/unfold_bench.sh on them (patches, pieces, stretch, time per mesh),
 # then prints the single-piece rate. UNFOLD_ARGS passes options to every unfold run.
 #   bench/planner/shapes/figurine_sweep.sh [BUILD_DIR] [COUNT] [FIRST_SEED]
 set -euo pipefail
@@ -11,7 +11,7 @@ first="${3:-1}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 "$build/bench/planner/shapes/make_figurines" --first-seed "$first" --count "$count" -o "$work"
-"$here/bench/planner/unfold/unfold_bench.sh" "$build" "$work"/figurine-*.off | tee "$work/table"
+"$here/bench/planner/unfolder/unfold_bench.sh" "$build" "$work"/figurine-*.off | tee "$work/table"
 # One piece within the stretch limit (MAX_STRETCH, default the Unfolder's 1.5): a mesh line with
 # 1 in the pieces column and the stretch column at most the limit.
 awk -v n="$count" -v limit="${MAX_STRETCH:-1.5}" '$1 ~ /^figurine-/ && $4 ~ /^[0-9]+$/ {

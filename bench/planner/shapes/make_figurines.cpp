@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "errors.h"
-#include "figurine.h"
-#include "io/mesh_writer.h"
-#include "render/ray_cast_renderer.h"
+#include "bench/planner/shapes/figurine.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_writer.h"
+#include "planner/render/ray_cast_renderer.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"make_figurines: procedural figurines (bodies, bent limbs, horns, tails) as OFF"};

@@ -1,14 +1,14 @@
 // The API's routes without sockets: every bad request gets its status, names its field, and
 // leaves the cell as it was; good requests reach the cell.
-#include "api_routes.h"
+#include "cell/api/api_routes.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "job_folder.h"
-#include "mini_cell.h"
+#include "tests/cell/api/job_folder.h"
+#include "tests/cell/api/mini_cell.h"
 
 namespace flexcast::cell {
 namespace {

@@ -13,8 +13,8 @@
 #include <string>
 #include <thread>
 
-#include "http_server.h"
-#include "mini_cell.h"
+#include "cell/api/http_server.h"
+#include "tests/cell/api/mini_cell.h"
 
 namespace flexcast::cell::testing {
 

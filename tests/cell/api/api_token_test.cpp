@@ -1,7 +1,7 @@
 // The token file: written once with mode 0600 and 64 hex digits, read back by later runs and by
 // cellctl, a configured file used as it is, and the comparison exact.
-#include "api_token.h"
-#include "event_auth.h"
+#include "cell/api/api_token.h"
+#include "cell/api/event_auth.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

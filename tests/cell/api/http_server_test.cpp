@@ -1,7 +1,7 @@
 // The API server over real loopback sockets: the token on every route and on the WebSocket
 // upgrade, 413 for a large body, the event stream, and clients that stall or fall behind not
 // holding up anyone else.
-#include "http_server.h"
+#include "cell/api/http_server.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "api_test_server.h"
-#include "job_folder.h"
+#include "tests/cell/api/api_test_server.h"
+#include "tests/cell/api/job_folder.h"
 
 namespace flexcast::cell {
 namespace {

@@ -1,4 +1,4 @@
-#include "mini_cell.h"
+#include "tests/cell/api/mini_cell.h"
 
 #include <algorithm>
 #include <filesystem>

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "cell_api.h"
+#include "cell/api/cell_api.h"
 
 namespace flexcast::cell::testing {
 

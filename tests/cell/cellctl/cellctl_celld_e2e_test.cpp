@@ -10,9 +10,9 @@
 #include <chrono>
 #include <sstream>
 
-#include "cellctl_runner.h"
-#include "helpers/cell_fixture.h"
-#include "helpers/celld_process.h"
+#include "tests/cell/cellctl/cellctl_runner.h"
+#include "tests/cell/helpers/cell_fixture.h"
+#include "tests/cell/helpers/celld_process.h"
 
 namespace flexcast::cell {
 namespace {

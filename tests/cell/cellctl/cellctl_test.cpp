@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "api_test_server.h"
-#include "cellctl_runner.h"
+#include "tests/cell/api/api_test_server.h"
+#include "tests/cell/cellctl/cellctl_runner.h"
 
 namespace flexcast::cell {
 namespace {

@@ -1,10 +1,10 @@
 // The dry run against timelines computed by hand from the controller's rules, and properties
 // that hold for any batch: the target is met, nothing beats the lower bound, resin adds up.
-#include "batch/dry_run.h"
+#include "cell/batch/dry_run.h"
 
 #include <gtest/gtest.h>
 
-#include "batch/schedule.h"
+#include "cell/batch/schedule.h"
 
 namespace flexcast::cell {
 namespace {

@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "controller/cell_devices.h"
-#include "controller/controller.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
+#include "cell/controller/cell_devices.h"
+#include "cell/controller/controller.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::cell::testing {
 

@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "api_client.h"
+#include "cell/cellctl/api_client.h"
 
 namespace flexcast::cell::testing {
 

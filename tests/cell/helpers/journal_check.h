@@ -10,8 +10,8 @@
 #include <set>
 #include <string>
 
-#include "helpers/cell_fixture.h"
-#include "journal/sqlite_db.h"
+#include "cell/journal/sqlite_db.h"
+#include "tests/cell/helpers/cell_fixture.h"
 
 namespace flexcast::cell::testing {
 

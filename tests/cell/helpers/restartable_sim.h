@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "controller/cell_devices.h"
-#include "controller/sim_launcher.h"
-#include "helpers/cellsim_process.h"
+#include "cell/controller/cell_devices.h"
+#include "cell/controller/sim_launcher.h"
+#include "tests/drivers/helpers/cellsim_process.h"
 
 namespace flexcast::cell::testing {
 

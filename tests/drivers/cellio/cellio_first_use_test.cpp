@@ -15,7 +15,7 @@
 #include <fstream>
 #include <string>
 
-#include "drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/cellsim_process.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -39,7 +39,9 @@ ToolRun run(const std::string& command_line) {
   return result;
 }
 
-std::string cellio() { return std::string(FLEXCAST_BUILD_DIR) + "/drivers/cellio "; }
+std::string cellio() {
+  return std::string(FLEXCAST_BUILD_DIR) + "/drivers/cellio ";
+}
 
 std::filesystem::path fresh_dir() {
   std::string pattern =
@@ -66,10 +68,10 @@ TEST(CellioFirstUse, EveryBadEndpointsPathGetsOneLineNamingItAndExitOne) {
       {(dir / "bad.json").string(), "is not valid JSON"},
       {(dir / "other.json").string(), "is not cellsim's endpoints.json"}};
   for (const auto& [path, says] : cases) {
-    for (const std::string& verb : {"dispenser --endpoints " + path + " status",
-                                   "tilt --endpoints " + path + " status",
-                                   "printer --endpoints " + path + " send M105",
-                                   "estop --endpoints " + path, "ports --endpoints " + path}) {
+    for (const std::string& verb :
+         {"dispenser --endpoints " + path + " status", "tilt --endpoints " + path + " status",
+          "printer --endpoints " + path + " send M105", "estop --endpoints " + path,
+          "ports --endpoints " + path}) {
       const ToolRun r = run(cellio() + verb);
       EXPECT_EQ(r.code, 1) << verb << "\n" << r.output;
       EXPECT_NE(r.output.find(says), std::string::npos) << verb << "\n" << r.output;
@@ -92,8 +94,7 @@ TEST(CellioFirstUse, EndpointsOfACellsimThatIsGoneSayItIsNotRunning) {
   const std::string path = (sim.state_dir / "endpoints.json").string();
   const ToolRun r = run(cellio() + "dispenser --endpoints " + path + " status");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("cellsim " + std::to_string(pid) + " is not running"),
-            std::string::npos)
+  EXPECT_NE(r.output.find("cellsim " + std::to_string(pid) + " is not running"), std::string::npos)
       << r.output;
 }
 
@@ -102,8 +103,7 @@ TEST(CellioFirstUse, ASecondCellsimOnTheSameStateDirIsRefusedAndChangesNothing) 
   ASSERT_TRUE(sim.start({})) << sim.stderr_text();
   const std::string before = read_file(sim.state_dir / "endpoints.json");
   const long pid = nlohmann::json::parse(before).at("pid").get<long>();
-  const ToolRun second =
-      run(testing::cellsim_binary() + " --state-dir " + sim.state_dir.string());
+  const ToolRun second = run(testing::cellsim_binary() + " --state-dir " + sim.state_dir.string());
   EXPECT_EQ(second.code, 2) << second.output;
   EXPECT_NE(second.output.find("cellsim " + std::to_string(pid) + " is already running"),
             std::string::npos)
@@ -111,7 +111,7 @@ TEST(CellioFirstUse, ASecondCellsimOnTheSameStateDirIsRefusedAndChangesNothing) 
   EXPECT_EQ(read_file(sim.state_dir / "endpoints.json"), before);
   // The first one still answers.
   const ToolRun status = run(cellio() + "dispenser --endpoints " +
-                         (sim.state_dir / "endpoints.json").string() + " status");
+                             (sim.state_dir / "endpoints.json").string() + " status");
   EXPECT_EQ(status.code, 0) << status.output;
 }
 
@@ -134,8 +134,8 @@ TEST(CellioFirstUse, ARejectedShotListsEveryLimitAndAUsedIdSaysItRan) {
   EXPECT_NE(again.output.find("shot 3 already executed"), std::string::npos) << again.output;
   EXPECT_EQ(sim.log_lines("dispenser_shots.csv").size(), 2u);  // header + one shot
   // The flags of the dispenser may also follow its action.
-  const ToolRun after = run(cellio() + "dispenser status --endpoints " +
-                        (sim.state_dir / "endpoints.json").string());
+  const ToolRun after =
+      run(cellio() + "dispenser status --endpoints " + (sim.state_dir / "endpoints.json").string());
   EXPECT_EQ(after.code, 0) << after.output;
   EXPECT_NE(after.output.find("last_shot_id: 3"), std::string::npos) << after.output;
 }
@@ -163,7 +163,7 @@ TEST(CellioFirstUse, TheConsoleLeavesThePrintersAutoReportOff) {
   testing::CellsimProcess sim;
   ASSERT_TRUE(sim.start({"--time-scale", "100"})) << sim.stderr_text();
   const ToolRun send = run(cellio() + "printer --endpoints " +
-                       (sim.state_dir / "endpoints.json").string() + " send M115");
+                           (sim.state_dir / "endpoints.json").string() + " send M115");
   ASSERT_EQ(send.code, 0) << send.output;
   const std::vector<std::string> executed = sim.log_lines("printer_executed.gcode");
   ASSERT_FALSE(executed.empty());
@@ -171,8 +171,8 @@ TEST(CellioFirstUse, TheConsoleLeavesThePrintersAutoReportOff) {
 }
 
 TEST(CellioFirstUse, EveryToolPrintsItsVersionAndHelpSaysWhereDeviceFlagsGo) {
-  for (const std::string& tool :
-       {"drivers/cellio", "sim/cellsim", "cell/celld", "cell/cellctl/cellctl", "planner/flexmold"}) {
+  for (const std::string& tool : {"drivers/cellio", "sim/cellsim", "cell/celld",
+                                  "cell/cellctl/cellctl", "planner/flexmold"}) {
     const ToolRun r = run(std::string(FLEXCAST_BUILD_DIR) + "/" + tool + " --version");
     EXPECT_EQ(r.code, 0) << tool << r.output;
     EXPECT_NE(r.output.find("(commit "), std::string::npos) << tool << r.output;

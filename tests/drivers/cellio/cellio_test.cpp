@@ -1,13 +1,13 @@
 // The cellio console as integrators run it: the real binary against the real cellsim (and a
 // silent pty), checking output and the documented exit codes.
-#include "cellio/cellio.h"
+#include "drivers/cellio/cellio.h"
 
 #include <gtest/gtest.h>
 
-#include <boost/asio/io_context.hpp>
 #include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <boost/asio/io_context.hpp>
 
 #include <array>
 #include <cstdio>
@@ -16,10 +16,10 @@
 #include <string>
 #include <vector>
 
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "helpers/scratch_dir.h"
-#include "serial/serial_link.h"
+#include "drivers/serial/serial_link.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -102,8 +102,7 @@ TEST_F(DriversCellio, ASecondProcessOnAPortInUseIsRefusedWithTheHoldersPid) {
   ASSERT_FALSE(holder.open({sim_->printer_link, 115200})) << holder.error_text();
   CellioRun second = cellio("printer " + endpoints_ + " --start-wait-s 0.1 send M105");
   EXPECT_EQ(second.code, kCellioUnreachable) << second.output;
-  EXPECT_NE(second.output.find("in use by process " + std::to_string(getpid())),
-            std::string::npos)
+  EXPECT_NE(second.output.find("in use by process " + std::to_string(getpid())), std::string::npos)
       << second.output;
   // Nothing of the refused process reached the printer.
   const auto executed = sim_->log_lines("printer_executed.gcode");
@@ -170,19 +169,22 @@ TEST_F(DriversCellio, DispenserRefillStatusAndAUsedShotId) {
 TEST_F(DriversCellio, AShotALowReservoirCannotFeedExitsFourNamingThePart) {
   for (const char* part : {"A", "B"}) {
     SCOPED_TRACE(part);
-    start_sim({"--faults", std::string("dispenser.reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml=5"});
+    start_sim(
+        {"--faults", std::string("dispenser.reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml=5"});
     CellioRun shot =
         cellio("dispenser " + endpoints_ + " shot --volume-ml 20 --shot-id 1 --flow-ml-s 20");
     EXPECT_EQ(shot.code, kCellioDeviceFailed) << shot.output;
-    EXPECT_NE(shot.output.find(std::string("not enough part ") + part + ": 5.0 ml in the reservoir"),
-              std::string::npos)
+    EXPECT_NE(
+        shot.output.find(std::string("not enough part ") + part + ": 5.0 ml in the reservoir"),
+        std::string::npos)
         << shot.output;
     EXPECT_NE(shot.output.find("needs 10.0 ml"), std::string::npos) << shot.output;
     EXPECT_EQ(sim_->log_lines("dispenser_shots.csv").size(), 1u) << "nothing may be poured";
     CellioRun status = cellio("dispenser " + endpoints_ + " status");
     EXPECT_EQ(status.code, kCellioOk) << status.output;
-    EXPECT_NE(status.output.find(std::string("reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml: 5.000"),
-              std::string::npos)
+    EXPECT_NE(
+        status.output.find(std::string("reservoir_") + (part[0] == 'A' ? "a" : "b") + "_ml: 5.000"),
+        std::string::npos)
         << status.output;
   }
 }

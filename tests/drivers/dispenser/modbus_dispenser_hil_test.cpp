@@ -8,9 +8,9 @@
 #include <boost/asio/io_context.hpp>
 #include <memory>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -299,9 +299,8 @@ TEST_F(DriversModbusDispenserHil, AFullBusQueueRefusesRequestsButNeverAStop) {
     });
   }
   std::error_code stop = make_error_code(DriverError::kBusy);
-  bus.write(
-      sim_.dispenser_unit, 43, {0x0F0F}, [&](std::error_code ec) { stop = ec; },
-      {.retry = true, .urgent = true});
+  bus.write(sim_.dispenser_unit, 43, {0x0F0F}, [&](std::error_code ec) { stop = ec; },
+            {.retry = true, .urgent = true});
   ASSERT_TRUE(run_until(
       io_, [&] { return ok + full + other == 50 && stop != make_error_code(DriverError::kBusy); },
       5s));

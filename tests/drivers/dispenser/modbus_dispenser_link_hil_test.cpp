@@ -9,11 +9,11 @@
 #include <map>
 #include <set>
 
-#include "dispenser/modbus_dispenser.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "helpers/modbus_hil.h"
-#include "modbus/dispenser_registers.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/modbus_hil.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -69,7 +69,8 @@ class CellsimProcess {
           dispenser_unit = j["dispenser"]["unit_id"].get<int>();
           tilt_port = j["tilt"]["tcp"]["port"].get<int>();
           tilt_unit = j["tilt"]["unit_id"].get<int>();
-          if (j.contains("modbus_rtu")) modbus_rtu_link = j["modbus_rtu"]["link"].get<std::string>();
+          if (j.contains("modbus_rtu"))
+            modbus_rtu_link = j["modbus_rtu"]["link"].get<std::string>();
           time_scale = j.value("time_scale", 1.0);
           return true;
         }

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "device.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "modbus/modbus_bus.h"
+#include "drivers/device.h"
+#include "drivers/modbus/modbus_bus.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers::testing {
 

@@ -1,4 +1,4 @@
-#include "helpers/tty_speed.h"
+#include "tests/drivers/helpers/tty_speed.h"
 
 #include <asm/termbits.h>
 #include <sys/ioctl.h>

@@ -7,10 +7,10 @@ namespace flexcast::drivers::testing {
 
 /// The line speed set on the tty behind `fd`.
 struct TtySpeed {
-  bool ok = false;            ///< false when `fd` is not a tty (TCGETS2 failed)
-  bool custom = false;        ///< true when the rate is given in bit/s (BOTHER), not as a Bxxx code
-  unsigned output_baud = 0;   ///< output speed, bit/s (only when `custom`)
-  unsigned input_baud = 0;    ///< input speed, bit/s (only when `custom`)
+  bool ok = false;           ///< false when `fd` is not a tty (TCGETS2 failed)
+  bool custom = false;       ///< true when the rate is given in bit/s (BOTHER), not as a Bxxx code
+  unsigned output_baud = 0;  ///< output speed, bit/s (only when `custom`)
+  unsigned input_baud = 0;   ///< input speed, bit/s (only when `custom`)
 };
 
 /// Reads `fd`'s speed; on a pty master it is the slave's (the kernel answers for the slave).

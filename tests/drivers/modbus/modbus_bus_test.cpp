@@ -2,7 +2,7 @@
 // round trips, several slave ids on one bus, timeouts with bounded retries, exception replies,
 // link loss and reconnection, urgent requests overtaking queued ones, commands ahead of polls,
 // stops that do not wait for the reconnect interval.
-#include "modbus/modbus_bus.h"
+#include "drivers/modbus/modbus_bus.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>
@@ -13,8 +13,8 @@
 #include <chrono>
 #include <functional>
 
-#include "helpers/hil.h"
-#include "helpers/modbus_test_peer.h"
+#include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/modbus_test_peer.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -5,11 +5,11 @@
 
 #include <boost/asio/io_context.hpp>
 
-#include "dispenser/modbus_dispenser.h"
-#include "emergency_stop.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/dispenser/modbus_dispenser.h"
+#include "drivers/emergency_stop.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -1,6 +1,6 @@
 // Loading a sliced G-code file into a job: commands without comments, their source lines,
 // PrusaSlicer's time estimate and M73 progress, and the lines Marlin cannot hold.
-#include "printer/gcode_job.h"
+#include "drivers/printer/gcode_job.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "helpers/scratch_dir.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast::drivers {
 namespace {

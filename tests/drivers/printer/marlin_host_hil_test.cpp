@@ -1,6 +1,6 @@
 // Hardware-in-the-loop tests of the Marlin host: the real driver against the real cellsim
 // binary over its pseudo-terminal, streaming a PrusaSlicer-sliced part under faults.
-#include "printer/marlin_host.h"
+#include "drivers/printer/marlin_host.h"
 
 #include <gtest/gtest.h>
 
@@ -14,9 +14,9 @@
 #include <set>
 #include <sstream>
 
-#include "emergency_stop.h"
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
+#include "drivers/emergency_stop.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -89,7 +89,8 @@ TEST_F(DriversMarlinHostHil, SynchronisesAndAnswersASingleCommand) {
   ASSERT_FALSE(reply.empty());
   EXPECT_EQ(reply.back().rfind("ok T:", 0), 0u) << reply.back();
   // M155 S1 auto-reports arrive on their own (the M105 above is answered: wait for a report).
-  EXPECT_TRUE(run_until(io_, [&] { return host.read().temperatures.valid; }, 5s));
+  EXPECT_TRUE(run_until(
+      io_, [&] { return host.read().temperatures.valid; }, 5s));
   EXPECT_NEAR(host.read().temperatures.hotend_c, 25, 1);
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kConnected); }, 1s));  // events are posted
@@ -216,22 +217,28 @@ std::array<double, 3> head_after(const std::vector<std::string>& commands) {
       if (code == "G28" && (args.empty() || arg != args.end())) at[axis] = 0;
       if (arg == args.end() || !arg->second) continue;
       if (code == "G92") at[axis] = *arg->second;
-      if (code == "G0" || code == "G1") at[axis] = relative ? at[axis] + *arg->second : *arg->second;
+      if (code == "G0" || code == "G1")
+        at[axis] = relative ? at[axis] + *arg->second : *arg->second;
     }
   }
   return at;
 }
 
 // Sends `command` through the host and returns the lines the printer answered.
-std::vector<std::string> ask(boost::asio::io_context& io, MarlinHost& host, const std::string& command) {
+std::vector<std::string> ask(boost::asio::io_context& io, MarlinHost& host,
+                             const std::string& command) {
   std::vector<std::string> reply;
   bool done = false;
-  EXPECT_EQ(host.send(command, [&](std::error_code ec, const std::vector<std::string>& lines) {
-    EXPECT_FALSE(ec) << command << ": " << ec.message();
-    reply = lines;
-    done = true;
-  }), ReturnType::kOk);
-  EXPECT_TRUE(run_until(io, [&] { return done; }, 10s)) << command << " unanswered";
+  EXPECT_EQ(host.send(command,
+                      [&](std::error_code ec, const std::vector<std::string>& lines) {
+                        EXPECT_FALSE(ec) << command << ": " << ec.message();
+                        reply = lines;
+                        done = true;
+                      }),
+            ReturnType::kOk);
+  EXPECT_TRUE(run_until(
+      io, [&] { return done; }, 10s))
+      << command << " unanswered";
   return reply;
 }
 
@@ -255,7 +262,9 @@ TEST_F(DriversMarlinHostHil, PauseParksOnceTheQueueHasDrainedHoldsTheHeatersAndR
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done >= 300; }, 30s));
   ASSERT_EQ(host.pause(), ReturnType::kOk);
-  ASSERT_TRUE(run_until(io_, [&] { return host.read().parked; }, 30s)) << "never parked";
+  ASSERT_TRUE(run_until(
+      io_, [&] { return host.read().parked; }, 30s))
+      << "never parked";
   const PrinterStatus paused = host.read();
   EXPECT_EQ(paused.state, PrinterState::kPaused);
   const std::size_t held = paused.job->lines_done;
@@ -342,7 +351,8 @@ TEST_F(DriversMarlinHostHil, ThermalRunawayAbortsTheJobAndRaisesAnAlarm) {
       io_, [&] { return saw(EventKind::kThermalRunaway); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
   // Reported from the runaway line itself, not found by the silence that follows it.
-  EXPECT_NE(host.read().last_error.find("Thermal Runaway"), std::string::npos) << host.read().last_error;
+  EXPECT_NE(host.read().last_error.find("Thermal Runaway"), std::string::npos)
+      << host.read().last_error;
   const std::size_t executed = executed_job_lines().size();
   testing::run_for(io_, 500ms);
   EXPECT_EQ(executed_job_lines().size(), executed);
@@ -397,8 +407,10 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   // records it. What the test holds is the order: M112 ran ahead of the job's queued lines.
   RecordProperty("estop_latency_ms", std::to_string(latency_ms));
   EXPECT_EQ(result, make_error_code(DriverError::kAborted));
-  ASSERT_TRUE(run_until(io_, [&] { return summary.progress.lines_total > 0; }, 2s));
-  EXPECT_LT(summary.progress.lines_done, summary.progress.lines_total) << "the job ran to its end before M112";
+  ASSERT_TRUE(run_until(
+      io_, [&] { return summary.progress.lines_total > 0; }, 2s));
+  EXPECT_LT(summary.progress.lines_done, summary.progress.lines_total)
+      << "the job ran to its end before M112";
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
   // Nothing more is executed.
   const std::size_t executed = sim_.log_lines("printer_executed.gcode").size();

@@ -1,6 +1,6 @@
 // The Marlin host against scripted peers on a real pty pair (openpty): a port where nothing
 // answers, a printer that goes silent after synchronising, bad options.
-#include "printer/marlin_host.h"
+#include "drivers/printer/marlin_host.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>
@@ -11,8 +11,8 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/write.hpp>
 
-#include "helpers/hil.h"
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
+#include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
 namespace {

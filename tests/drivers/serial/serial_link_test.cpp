@@ -1,6 +1,6 @@
 // The serial link over a real pseudo-terminal pair opened here (openpty): bytes both ways,
 // ordering, urgent writes, the 250000 baud path, unplugging reported once, wrong ports.
-#include "serial/serial_link.h"
+#include "drivers/serial/serial_link.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "helpers/tty_speed.h"
+#include "tests/drivers/helpers/tty_speed.h"
 
 namespace flexcast::drivers {
 namespace {

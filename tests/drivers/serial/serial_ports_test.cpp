@@ -1,6 +1,6 @@
 // Finding serial ports: the usb:VID:PID[:SERIAL] selectors, and an enumeration that never lists
 // a pseudo-terminal and never opens a port.
-#include "serial/serial_ports.h"
+#include "drivers/serial/serial_ports.h"
 
 #include <gtest/gtest.h>
 #include <pty.h>

@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <boost/asio/io_context.hpp>
 
-#include "helpers/cellsim_process.h"
-#include "helpers/hil.h"
-#include "helpers/modbus_hil.h"
-#include "tilt/modbus_tilt_table.h"
+#include "drivers/tilt/modbus_tilt_table.h"
+#include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/modbus_hil.h"
 
 namespace flexcast::drivers {
 namespace {

@@ -1,5 +1,5 @@
 // Marlin line framing and the firmware-side checks, with Marlin's exact error texts.
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Marlin reply parsing, driven by the text script scripts/marlin_responses.txt, plus the splitter.
-#include "marlin/response_parser.h"
+#include "firmware_protocols/marlin/response_parser.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Host-side resend bookkeeping: no line lost or sent twice for one error.
-#include "marlin/send_window.h"
+#include "firmware_protocols/marlin/send_window.h"
 
 #include <gtest/gtest.h>
 
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 namespace flexcast::marlin {
 namespace {

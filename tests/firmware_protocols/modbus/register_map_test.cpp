@@ -1,5 +1,5 @@
 // Register maps: packing, request checks, and the published CSV files match the constexpr tables.
-#include "modbus/register_map.h"
+#include "firmware_protocols/modbus/register_map.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "modbus/dispenser_registers.h"
-#include "modbus/tilt_registers.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "firmware_protocols/modbus/tilt_registers.h"
 
 namespace flexcast::modbus {
 namespace {

@@ -1,5 +1,5 @@
 // Modbus RTU request framing: CRC-16 known values and request lengths by function code.
-#include "modbus/rtu_frame.h"
+#include "firmware_protocols/modbus/rtu_frame.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // `flexmold check` properties on tiny meshes built in code: each defect is found, counted and
 // located, valid shapes pass, and exact volumes, areas and genera come out right.
 
-#include "check/mesh_check.h"
+#include "planner/check/mesh_check.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <numbers>
 #include <random>
 
-#include "check/self_intersection.h"
-#include "geometry/exact_predicates.h"
-#include "helpers/test_meshes.h"
+#include "planner/check/self_intersection.h"
+#include "planner/geometry/exact_predicates.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -62,7 +62,8 @@ TEST(MeshCheck, CoplanarNeighboursAreNotSelfIntersections) {
   split.positions = cube.positions;
   for (std::size_t f = 0; f < cube.triangles.size(); ++f) {
     const Triangle t = cube.triangles[f];
-    split.positions.push_back((cube.positions[t[0]] + cube.positions[t[1]] + cube.positions[t[2]]) / 3.0);
+    split.positions.push_back((cube.positions[t[0]] + cube.positions[t[1]] + cube.positions[t[2]]) /
+                              3.0);
     const auto c = static_cast<std::uint32_t>(split.positions.size() - 1);
     split.triangles.push_back({t[0], t[1], c});
     split.triangles.push_back({t[1], t[2], c});
@@ -147,8 +148,8 @@ TEST(MeshCheck, TwoDisjointComponentsAreADefectWithoutIntersections) {
 
 TEST(MeshCheck, SelfTouchingShapesAreFound) {
   // Two cubes touching face to face, with separate vertices: they touch along a square.
-  const MeshCheckResult touching =
-      run_mesh_check(testing::concatenate({testing::make_cube(), testing::make_cube(1.0, {1, 0.25, 0.25})}));
+  const MeshCheckResult touching = run_mesh_check(
+      testing::concatenate({testing::make_cube(), testing::make_cube(1.0, {1, 0.25, 0.25})}));
   EXPECT_GT(touching.self_intersections, 0u);
   // A sphere with one vertex pushed through to the other side: one component folding into itself.
   IndexedMesh dented = testing::make_icosphere(10, 2);
@@ -179,7 +180,8 @@ TEST(MeshCheck, DegenerateAndNeedleTriangles) {
 TEST(MeshCheck, SizeRangeAndFaceBudgetAreWarnings) {
   MeshCheckOptions options;
   options.face_budget = 100;
-  const MeshCheckResult r = run_mesh_check(testing::make_icosphere(150, 2), options);  // 300 mm, 320 faces
+  const MeshCheckResult r =
+      run_mesh_check(testing::make_icosphere(150, 2), options);  // 300 mm, 320 faces
   EXPECT_TRUE(r.valid());
   EXPECT_NE(find(r.warnings, "face_budget"), nullptr);
   const CheckFinding* size = find(r.warnings, "size_range");
@@ -197,7 +199,8 @@ int rational_orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const 
     m[1][k] = Q(b[k]) - Q(d[k]);
     m[2][k] = Q(c[k]) - Q(d[k]);
   }
-  const Q det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) + m[1][0] * (m[2][1] * m[0][2] - m[2][2] * m[0][1]) +
+  const Q det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) +
+                m[1][0] * (m[2][1] * m[0][2] - m[2][2] * m[0][1]) +
                 m[2][0] * (m[0][1] * m[1][2] - m[0][2] * m[1][1]);
   return det > 0 ? -1 : (det < 0 ? 1 : 0);
 }
@@ -249,9 +252,9 @@ IndexedMesh flat_grid_with_overlaps(double zx, double zy) {
       m.triangles.push_back({grid(i, j), grid(i + 1, j), grid(i + 1, j + 1)});
       m.triangles.push_back({grid(i, j), grid(i + 1, j + 1), grid(i, j + 1)});
     }
-  m.triangles.push_back({at(2.5, 2.125), at(2.875, 2.125), at(2.875, 2.5)});    // inside, 1 pair
-  m.triangles.push_back({at(5.25, 5.125), at(5.75, 5.5), at(5.25, 5.75)});      // across, 2 pairs
-  m.triangles.push_back({at(1.5, 7.0), at(1.75, 7.25), at(1.875, 7.125)});      // touching, 2 pairs
+  m.triangles.push_back({at(2.5, 2.125), at(2.875, 2.125), at(2.875, 2.5)});  // inside, 1 pair
+  m.triangles.push_back({at(5.25, 5.125), at(5.75, 5.5), at(5.25, 5.75)});    // across, 2 pairs
+  m.triangles.push_back({at(1.5, 7.0), at(1.75, 7.25), at(1.875, 7.125)});    // touching, 2 pairs
   return m;
 }
 
@@ -261,9 +264,11 @@ TEST(SelfIntersection, CoplanarOverlapsInFlatRegionsAreCountedExactly) {
   // crossing does, and so does a corner touching an edge.
   for (const auto& [zx, zy] : {std::pair{0.0, 0.0}, std::pair{0.5, 0.25}, std::pair{-0.375, 1.5}}) {
     const IndexedMesh m = flat_grid_with_overlaps(zx, zy);
-    const SelfIntersectionResult r = find_self_intersections(m, std::vector<bool>(m.triangles.size(), false));
+    const SelfIntersectionResult r =
+        find_self_intersections(m, std::vector<bool>(m.triangles.size(), false));
     EXPECT_EQ(r.pair_count, 5u) << "plane z = " << zx << " x + " << zy << " y";
-    for (const auto& [i, j] : r.pairs) EXPECT_GE(j, 200u) << "grid faces " << i << " and " << j << " intersect";
+    for (const auto& [i, j] : r.pairs)
+      EXPECT_GE(j, 200u) << "grid faces " << i << " and " << j << " intersect";
   }
 }
 

@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "check/mesh_check.h"
-#include "helpers/test_meshes.h"
-#include "io/mesh_reader.h"
-#include "units.h"
+#include "planner/check/mesh_check.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/units.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -52,11 +52,13 @@ std::vector<ListedMesh> listed_valid_meshes(const std::filesystem::path& sources
       genus_column = static_cast<int>(genus - cells.begin());
       continue;
     }
-    if (genus_column < 0 || cells.size() <= static_cast<std::size_t>(genus_column) || cells[0].find('.') == std::string::npos)
+    if (genus_column < 0 || cells.size() <= static_cast<std::size_t>(genus_column) ||
+        cells[0].find('.') == std::string::npos)
       continue;
     listed.push_back({cells[0], std::stoi(cells[static_cast<std::size_t>(genus_column)])});
   }
-  if (listed.empty()) throw std::runtime_error(sources.string() + " lists no mesh with a Genus column");
+  if (listed.empty())
+    throw std::runtime_error(sources.string() + " lists no mesh with a Genus column");
   return listed;
 }
 
@@ -67,9 +69,11 @@ TEST(SharedMeshes, EveryListedMeshIsPresentAndPassesTheCheckWithItsGenus) {
   EXPECT_GE(listed.size(), 12u) << "SOURCES.md lists fewer meshes than the development set had";
   // Every mesh in the folder is listed (else its genus would go unchecked), and vice versa.
   for (const auto& file : testing::shared_meshes()) {
-    const bool found = std::any_of(listed.begin(), listed.end(),
-                                   [&](const ListedMesh& m) { return m.file == file.filename().string(); });
-    EXPECT_TRUE(found) << file.filename() << " is in ../shared/meshes but not in SOURCES.md's valid set";
+    const bool found = std::any_of(listed.begin(), listed.end(), [&](const ListedMesh& m) {
+      return m.file == file.filename().string();
+    });
+    EXPECT_TRUE(found) << file.filename()
+                       << " is in ../shared/meshes but not in SOURCES.md's valid set";
   }
   for (const ListedMesh& m : listed) {
     SCOPED_TRACE(m.file);

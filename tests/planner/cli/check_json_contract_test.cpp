@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "helpers/scratch_dir.h"
-#include "helpers/test_meshes.h"
-#include "helpers/tool_runner.h"
-#include "io/mesh_writer.h"
+#include "planner/io/mesh_writer.h"
+#include "tests/helpers/scratch_dir.h"
+#include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/helpers/tool_runner.h"
 
 namespace flexcast {
 namespace {
@@ -58,21 +58,27 @@ nlohmann::json checked_report(const testing::ToolRun& run, const std::string& wh
     EXPECT_TRUE(j.contains(key)) << what << ": no " << key;
     if (!j.contains(key)) continue;
     const bool number = type == nlohmann::json::value_t::number_float;
-    EXPECT_TRUE(number ? j[key].is_number() : j[key].type() == type) << what << ": " << key << " = " << j[key];
+    EXPECT_TRUE(number ? j[key].is_number() : j[key].type() == type)
+        << what << ": " << key << " = " << j[key];
   }
-  EXPECT_TRUE(j.contains("genus") && (j["genus"].is_number_integer() || j["genus"].is_null())) << what;
+  EXPECT_TRUE(j.contains("genus") && (j["genus"].is_number_integer() || j["genus"].is_null()))
+      << what;
   for (const char* corner : {"min", "max", "size"}) {
     EXPECT_TRUE(j["bbox_mm"].contains(corner)) << what << ": bbox_mm." << corner;
     EXPECT_EQ(j["bbox_mm"][corner].size(), 3u) << what;
   }
   for (const char* list : {"warnings", "errors"}) {
     for (const nlohmann::json& f : j[list]) {
-      EXPECT_TRUE(f["key"].is_string() && !f["key"].get<std::string>().empty()) << what << ": " << f;
-      EXPECT_TRUE(f["count"].is_number_unsigned() && f["count"].get<std::size_t>() > 0) << what << ": " << f;
-      EXPECT_TRUE(f["example"].is_string() && !f["example"].get<std::string>().empty()) << what << ": " << f;
+      EXPECT_TRUE(f["key"].is_string() && !f["key"].get<std::string>().empty())
+          << what << ": " << f;
+      EXPECT_TRUE(f["count"].is_number_unsigned() && f["count"].get<std::size_t>() > 0)
+          << what << ": " << f;
+      EXPECT_TRUE(f["example"].is_string() && !f["example"].get<std::string>().empty())
+          << what << ": " << f;
       EXPECT_TRUE(f["message"].is_string()) << what << ": " << f;
       // The message is the one on stderr, with its count and its example.
-      EXPECT_THAT(f["message"].get<std::string>(), HasSubstr(std::to_string(f["count"].get<std::size_t>())))
+      EXPECT_THAT(f["message"].get<std::string>(),
+                  HasSubstr(std::to_string(f["count"].get<std::size_t>())))
           << what;
     }
   }
@@ -88,7 +94,9 @@ nlohmann::json finding(const nlohmann::json& report, const std::string& key) {
 
 class CheckJsonContractTest : public ::testing::Test {
  protected:
-  testing::ToolRun flexmold(const std::string& args) { return testing::run_flexmold(args, dir_.path()); }
+  testing::ToolRun flexmold(const std::string& args) {
+    return testing::run_flexmold(args, dir_.path());
+  }
   std::string write(const std::string& name, const IndexedMesh& mesh) {
     write_mesh(mesh, dir_ / name);
     return (dir_ / name).string();
@@ -97,14 +105,16 @@ class CheckJsonContractTest : public ::testing::Test {
 };
 
 TEST_F(CheckJsonContractTest, AValidMeshHasEveryDocumentedKeyAndNoFinding) {
-  const testing::ToolRun run = flexmold("check " + write("cube.obj", testing::make_cube(10)) + " --units cm --json");
+  const testing::ToolRun run =
+      flexmold("check " + write("cube.obj", testing::make_cube(10)) + " --units cm --json");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const nlohmann::json j = checked_report(run, "cube");
   EXPECT_EQ(j["vertices"], 8u);
   EXPECT_EQ(j["faces"], 12u);
   EXPECT_EQ(j["edges"], 18u);
   EXPECT_EQ(j["genus"], 0);
-  EXPECT_TRUE(j["watertight"].get<bool>() && j["outward"].get<bool>() && j["consistently_oriented"].get<bool>());
+  EXPECT_TRUE(j["watertight"].get<bool>() && j["outward"].get<bool>() &&
+              j["consistently_oriented"].get<bool>());
   EXPECT_NEAR(j["volume_ml"].get<double>(), 1000.0, 1e-6);  // a 10 cm cube
   EXPECT_NEAR(j["area_cm2"].get<double>(), 600.0, 1e-6);
   EXPECT_EQ(j["bbox_mm"]["size"], (std::vector<double>{100, 100, 100}));
@@ -123,8 +133,10 @@ TEST_F(CheckJsonContractTest, EachDefectIsAFindingWithItsCountAndExample) {
   };
   const std::vector<Case> cases = {
       {"holes.obj", testing::make_open_box(), "holes", 1, "edge", "holes"},
-      {"fin.obj", testing::make_non_manifold_edge(), "non_manifold_edges", 1, "edge", "non_manifold_edges"},
-      {"fan.obj", testing::make_cubes_sharing_vertex(), "non_manifold_vertices", 1, "vertex", "non_manifold_vertices"},
+      {"fin.obj", testing::make_non_manifold_edge(), "non_manifold_edges", 1, "edge",
+       "non_manifold_edges"},
+      {"fan.obj", testing::make_cubes_sharing_vertex(), "non_manifold_vertices", 1, "vertex",
+       "non_manifold_vertices"},
       {"flip.obj", testing::make_flipped_face(), "flipped_faces", 1, "face 0", "flipped_faces"},
       {"two.obj", testing::make_two_components(), "components", 2, "2 pieces", "components"},
   };
@@ -154,7 +166,8 @@ TEST_F(CheckJsonContractTest, SelfIntersectionsAreFoundUnlessSwitchedOff) {
   EXPECT_THAT(f["example"].get<std::string>(), ::testing::MatchesRegex("faces [0-9]+ and [0-9]+"));
   // Switched off, the pairs are not looked for: no finding, a zero count. (The two overlapping
   // cubes are two components, so the mesh stays invalid for that.)
-  const testing::ToolRun skipped = flexmold("check " + mesh + " --units cm --json --no-self-intersections");
+  const testing::ToolRun skipped =
+      flexmold("check " + mesh + " --units cm --json --no-self-intersections");
   const nlohmann::json s = checked_report(skipped, "overlap, skipped");
   EXPECT_TRUE(finding(s, "self_intersections").is_null()) << s["errors"];
   EXPECT_EQ(s["self_intersections"], 0u);
@@ -179,12 +192,14 @@ TEST_F(CheckJsonContractTest, ALib3mfFileWithABuildTransformAndACentimetreUnit) 
     std::unique_ptr<void, decltype(release)> object_guard(object, release);
     std::vector<NMR::MODELMESHVERTEX> vertices(cube.positions.size());
     for (std::size_t v = 0; v < vertices.size(); ++v)
-      for (int k = 0; k < 3; ++k) vertices[v].m_fPosition[k] = static_cast<float>(cube.positions[v][k]);
+      for (int k = 0; k < 3; ++k)
+        vertices[v].m_fPosition[k] = static_cast<float>(cube.positions[v][k]);
     std::vector<NMR::MODELMESHTRIANGLE> triangles(cube.triangles.size());
     for (std::size_t f = 0; f < triangles.size(); ++f)
       for (int k = 0; k < 3; ++k) triangles[f].m_nIndices[k] = cube.triangles[f][k];
-    ASSERT_EQ(NMR::lib3mf_meshobject_setgeometry(object, vertices.data(), static_cast<DWORD>(vertices.size()),
-                                                 triangles.data(), static_cast<DWORD>(triangles.size())),
+    ASSERT_EQ(NMR::lib3mf_meshobject_setgeometry(
+                  object, vertices.data(), static_cast<DWORD>(vertices.size()), triangles.data(),
+                  static_cast<DWORD>(triangles.size())),
               LIB3MF_OK);
     NMR::MODELTRANSFORM transform{};  // 3 rows by 4 columns: scale 3, then (+2, +1, +5) cm
     for (int k = 0; k < 3; ++k) transform.m_fFields[k][k] = 3.0f;
@@ -219,9 +234,7 @@ TEST_F(CheckJsonContractTest, ALib3mfFileWithABuildTransformAndACentimetreUnit) 
 TEST_F(CheckJsonContractTest, EveryCommandExitsTwoForABadMeshAndOneForAUsageError) {
   const std::string holes = write("holes.obj", testing::make_open_box());
   const std::string garbage = (dir_ / "garbage.stl").string();
-  {
-    std::ofstream(garbage) << std::string(300, 'x') << "\nnot a mesh\n";
-  }
+  { std::ofstream(garbage) << std::string(300, 'x') << "\nnot a mesh\n"; }
   const std::string out = (dir_ / "out").string();
   struct Case {
     std::string args;

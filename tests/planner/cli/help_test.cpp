@@ -6,8 +6,8 @@
 
 #include <filesystem>
 
-#include "helpers/scratch_dir.h"
-#include "helpers/tool_runner.h"
+#include "tests/helpers/scratch_dir.h"
+#include "tests/planner/helpers/tool_runner.h"
 
 namespace flexcast {
 namespace {
@@ -20,11 +20,13 @@ TEST(FlexmoldHelp, EveryCommandPrintsItsUsageAndOptions) {
     const char* command;
     const char* option;  // one option the command is known to take
   };
-  for (const Case c : {Case{"check", "--units"}, Case{"repair", "--max-deviation-mm"}, Case{"patchgen", "--patches"},
-                       Case{"unfold", "--max-stretch"}, Case{"moldgen", "--thickness-mm"},
-                       Case{"supportgen", "--gcode"}, Case{"plan", "--size-mm"}, Case{"recipe", "--resin"}}) {
+  for (const Case c : {Case{"check", "--units"}, Case{"repair", "--max-deviation-mm"},
+                       Case{"patchgen", "--patches"}, Case{"unfold", "--max-stretch"},
+                       Case{"moldgen", "--thickness-mm"}, Case{"supportgen", "--gcode"},
+                       Case{"plan", "--size-mm"}, Case{"recipe", "--resin"}}) {
     for (const char* help : {"--help", "-h"}) {
-      const testing::ToolRun run = testing::run_flexmold(std::string(c.command) + " " + help, dir.path());
+      const testing::ToolRun run =
+          testing::run_flexmold(std::string(c.command) + " " + help, dir.path());
       EXPECT_EQ(run.exit_code, 0) << c.command << " " << help << "\n" << run.err;
       EXPECT_THAT(run.out, HasSubstr(std::string("usage: flexmold ") + c.command)) << c.command;
       EXPECT_THAT(run.out, HasSubstr(std::string(c.option))) << c.command;

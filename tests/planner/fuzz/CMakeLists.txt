@@ -5,7 +5,7 @@ set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/fuzz_mesh_readers.bin)
 add_custom_command(
   OUTPUT ${fuzzer}
   COMMAND ${FLEXCAST_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
-          -fno-sanitize-recover=undefined -I${PROJECT_SOURCE_DIR}/planner -isystem /usr/include/eigen3
+          -fno-sanitize-recover=undefined -I${PROJECT_SOURCE_DIR} -isystem /usr/include/eigen3
           -isystem ${LIB3MF_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_mesh_readers.cpp
           ${FLEXCAST_MESH_READER_SOURCES} ${LIB3MF_LIBRARY} -o ${fuzzer}
   DEPENDS fuzz_mesh_readers.cpp ${FLEXCAST_MESH_READER_SOURCES}

@@ -6,13 +6,14 @@
 #include <cstdint>
 #include <string_view>
 
-#include "errors.h"
-#include "io/mesh_reader.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_reader.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  constexpr flexcast::MeshFormat kFormats[] = {flexcast::MeshFormat::kStl, flexcast::MeshFormat::kObj,
-                                              flexcast::MeshFormat::kOff, flexcast::MeshFormat::kPly};
+  constexpr flexcast::MeshFormat kFormats[] = {
+      flexcast::MeshFormat::kStl, flexcast::MeshFormat::kObj, flexcast::MeshFormat::kOff,
+      flexcast::MeshFormat::kPly};
   const flexcast::MeshFormat format = kFormats[data[0] % 4];
   const std::string_view bytes(reinterpret_cast<const char*>(data + 1), size - 1);
   try {

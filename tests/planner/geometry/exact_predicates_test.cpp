@@ -1,12 +1,12 @@
 // The orientation predicates give the true sign where floating point cannot.
 
-#include "geometry/exact_predicates.h"
+#include "planner/geometry/exact_predicates.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "geometry/triangle_intersection.h"
+#include "planner/geometry/triangle_intersection.h"
 
 namespace flexcast {
 namespace {
@@ -52,22 +52,29 @@ TEST(ExactPredicates, CollinearIsExact) {
 }
 
 TEST(TriangleIntersection, TouchingCountsAndSeparatedDoesNot) {
-  const TriangleCorners t = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)};
+  const TriangleCorners t = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
+                             Eigen::Vector3d(0, 1, 0)};
   // A vertical triangle whose lowest corner touches t's interior.
-  EXPECT_TRUE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, 0), Eigen::Vector3d(0.2, 0.2, 1), Eigen::Vector3d(0.3, 0.2, 1)}));
-  EXPECT_FALSE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, 1e-9), Eigen::Vector3d(0.2, 0.2, 1), Eigen::Vector3d(0.3, 0.2, 1)}));
+  EXPECT_TRUE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, 0), Eigen::Vector3d(0.2, 0.2, 1),
+                                 Eigen::Vector3d(0.3, 0.2, 1)}));
+  EXPECT_FALSE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, 1e-9), Eigen::Vector3d(0.2, 0.2, 1),
+                                  Eigen::Vector3d(0.3, 0.2, 1)}));
   // Coplanar overlap, and coplanar disjoint.
-  EXPECT_TRUE(triangles_meet(t, {Eigen::Vector3d(0.1, 0.1, 0), Eigen::Vector3d(2, 0.1, 0), Eigen::Vector3d(0.1, 2, 0)}));
-  EXPECT_FALSE(triangles_meet(t, {Eigen::Vector3d(2, 2, 0), Eigen::Vector3d(3, 2, 0), Eigen::Vector3d(2, 3, 0)}));
+  EXPECT_TRUE(triangles_meet(
+      t, {Eigen::Vector3d(0.1, 0.1, 0), Eigen::Vector3d(2, 0.1, 0), Eigen::Vector3d(0.1, 2, 0)}));
+  EXPECT_FALSE(triangles_meet(
+      t, {Eigen::Vector3d(2, 2, 0), Eigen::Vector3d(3, 2, 0), Eigen::Vector3d(2, 3, 0)}));
   // Piercing.
-  EXPECT_TRUE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, -1), Eigen::Vector3d(0.2, 0.2, 1), Eigen::Vector3d(0.25, 0.3, 1)}));
+  EXPECT_TRUE(triangles_meet(t, {Eigen::Vector3d(0.2, 0.2, -1), Eigen::Vector3d(0.2, 0.2, 1),
+                                 Eigen::Vector3d(0.25, 0.3, 1)}));
 }
 
 TEST(TriangleIntersection, NeighboursOverlapOnlyWhenFolded) {
   const Eigen::Vector3d s0(0, 0, 0), s1(1, 0, 0);
   EXPECT_FALSE(edge_neighbours_overlap(s0, s1, {0.5, 1, 0}, {0.5, -1, 0}));  // flat, unfolded
-  EXPECT_TRUE(edge_neighbours_overlap(s0, s1, {0.5, 1, 0}, {0.2, 0.5, 0}));  // folded onto each other
-  EXPECT_FALSE(edge_neighbours_overlap(s0, s1, {0.5, 1, 0}, {0.5, 1, 1}));   // a dihedral angle
+  EXPECT_TRUE(
+      edge_neighbours_overlap(s0, s1, {0.5, 1, 0}, {0.2, 0.5, 0}));  // folded onto each other
+  EXPECT_FALSE(edge_neighbours_overlap(s0, s1, {0.5, 1, 0}, {0.5, 1, 1}));  // a dihedral angle
   const Eigen::Vector3d v(0, 0, 0);
   EXPECT_FALSE(vertex_neighbours_meet(v, {1, 0, 0}, {1, 1, 0}, {-1, 0, 0}, {-1, -1, 0}));
   EXPECT_TRUE(vertex_neighbours_meet(v, {1, 0, 0}, {1, 1, 0}, {1, 0.5, -1}, {1, 0.5, 1}));

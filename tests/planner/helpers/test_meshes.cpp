@@ -1,4 +1,4 @@
-#include "helpers/test_meshes.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,7 +27,9 @@ IndexedMesh make_torus(double major, double minor, int ring, int tube) {
                                (major + minor * std::cos(v)) * std::sin(u), minor * std::sin(v));
     }
   }
-  auto at = [&](int i, int j) { return static_cast<std::uint32_t>((i % ring) * tube + (j % tube)); };
+  auto at = [&](int i, int j) {
+    return static_cast<std::uint32_t>((i % ring) * tube + (j % tube));
+  };
   for (int i = 0; i < ring; ++i)
     for (int j = 0; j < tube; ++j) {
       m.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
@@ -39,11 +41,12 @@ IndexedMesh make_torus(double major, double minor, int ring, int tube) {
 IndexedMesh make_icosphere(double radius, int levels) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   IndexedMesh m;
-  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                 {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                 {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                 {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < levels; ++level) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoint;
     auto mid = [&](std::uint32_t a, std::uint32_t b) {
@@ -80,8 +83,8 @@ IndexedMesh make_hemisphere(double radius, int levels) {
   IndexedMesh cap;
   std::vector<std::int64_t> remap(sphere.positions.size(), -1);
   for (const Triangle& t : sphere.triangles) {
-    const double zmin = std::min({sphere.positions[t[0]].z(), sphere.positions[t[1]].z(),
-                                  sphere.positions[t[2]].z()});
+    const double zmin = std::min(
+        {sphere.positions[t[0]].z(), sphere.positions[t[1]].z(), sphere.positions[t[2]].z()});
     if (zmin < -1e-9 * radius) continue;
     Triangle n;
     for (int k = 0; k < 3; ++k) {
@@ -146,7 +149,8 @@ std::filesystem::path sample_path(const std::string& name) {
 }
 
 std::optional<std::filesystem::path> shared_meshes_dir() {
-  const std::filesystem::path dir = std::filesystem::path(FLEXCAST_SOURCE_DIR) / ".." / "shared" / "meshes";
+  const std::filesystem::path dir =
+      std::filesystem::path(FLEXCAST_SOURCE_DIR) / ".." / "shared" / "meshes";
   if (std::filesystem::is_directory(dir)) return std::filesystem::canonical(dir);
   return std::nullopt;
 }
@@ -156,7 +160,8 @@ std::vector<std::filesystem::path> shared_meshes() {
   if (auto dir = shared_meshes_dir())
     for (const auto& entry : std::filesystem::directory_iterator(*dir)) {
       const std::string ext = entry.path().extension().string();
-      if (ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".ply") files.push_back(entry.path());
+      if (ext == ".obj" || ext == ".off" || ext == ".stl" || ext == ".ply")
+        files.push_back(entry.path());
     }
   std::sort(files.begin(), files.end());
   return files;

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "mesh/indexed_mesh.h"
+#include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast::testing {
 

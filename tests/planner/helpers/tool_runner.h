@@ -13,7 +13,8 @@ struct ToolRun {
   std::string err;     ///< standard error
 };
 
-/// Runs `build/planner/flexmold ARGS` (shell words) with a 600 s timeout; scratch files go in `dir`.
+/// Runs `build/planner/flexmold ARGS` (shell words) with a 600 s timeout; scratch files go in
+/// `dir`.
 ToolRun run_flexmold(const std::string& args, const std::filesystem::path& dir);
 
 /// The whole content of a text file ("" if it cannot be read).

@@ -1,6 +1,6 @@
 // cut_layout.json round-trips and malformed files are rejected with the key that is wrong.
 
-#include "io/cut_layout.h"
+#include "planner/io/cut_layout.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,9 +9,9 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "errors.h"
-#include "helpers/test_meshes.h"
-#include "helpers/scratch_dir.h"
+#include "planner/errors.h"
+#include "tests/helpers/scratch_dir.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -38,7 +38,8 @@ TEST(CutLayout, RoundTripsAndFingerprintsTheMesh) {
   write_cut_layout(layout, path);
   const CutLayout back = read_cut_layout(path);
   EXPECT_TRUE(same_mesh(back.mesh, layout.mesh));
-  EXPECT_EQ(back.mesh.position_sketch_mm, layout.mesh.position_sketch_mm);  // JSON keeps every digit
+  EXPECT_EQ(back.mesh.position_sketch_mm,
+            layout.mesh.position_sketch_mm);  // JSON keeps every digit
   ASSERT_EQ(back.cuts.size(), 1u);
   EXPECT_EQ(back.cuts[0].vertices, cut.vertices);
   EXPECT_EQ(back.piece_of_face.size(), sphere.triangles.size());
@@ -126,11 +127,12 @@ TEST(CutLayout, PiecePullRoundTripsAndABadOneIsNamed) {
   layout.piece_pull = {"gentle"};  // one entry for two pieces
   write_cut_layout(layout, path);
   EXPECT_THAT([&] { read_cut_layout(path); },
-              ::testing::ThrowsMessage<InvalidMesh>(::testing::HasSubstr("piece_pull has 1 entries for 2 pieces")));
+              ::testing::ThrowsMessage<InvalidMesh>(
+                  ::testing::HasSubstr("piece_pull has 1 entries for 2 pieces")));
   layout.piece_pull = {"standard", "yank"};
   write_cut_layout(layout, path);
-  EXPECT_THAT([&] { read_cut_layout(path); },
-              ::testing::ThrowsMessage<InvalidMesh>(::testing::HasSubstr("piece_pull holds 'yank'")));
+  EXPECT_THAT([&] { read_cut_layout(path); }, ::testing::ThrowsMessage<InvalidMesh>(
+                                                  ::testing::HasSubstr("piece_pull holds 'yank'")));
   std::filesystem::remove(path);
 }
 

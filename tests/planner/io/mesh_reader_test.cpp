@@ -7,10 +7,10 @@
 #include <fstream>
 #include <random>
 
-#include "errors.h"
-#include "helpers/test_meshes.h"
-#include "io/mesh_reader.h"
-#include "io/mesh_writer.h"
+#include "planner/errors.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/io/mesh_writer.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -48,7 +48,8 @@ void expect_same_mesh(const IndexedMesh& a, const IndexedMesh& b, double toleran
   ASSERT_EQ(a.triangles.size(), b.triangles.size());
   for (std::size_t v = 0; v < a.positions.size(); ++v)
     EXPECT_LE((a.positions[v] - b.positions[v]).norm(), tolerance) << "vertex " << v;
-  for (std::size_t f = 0; f < a.triangles.size(); ++f) EXPECT_EQ(a.triangles[f], b.triangles[f]) << "face " << f;
+  for (std::size_t f = 0; f < a.triangles.size(); ++f)
+    EXPECT_EQ(a.triangles[f], b.triangles[f]) << "face " << f;
 }
 
 TEST_F(MeshReaderTest, EveryFormatRoundTrips) {
@@ -101,8 +102,9 @@ TEST_F(MeshReaderTest, ObjPolygonsSlashesAndNegativeIndices) {
 }
 
 TEST_F(MeshReaderTest, OffWithColoursAndComments) {
-  const auto path = write_bytes("c.off", "COFF\n# comment\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
-                                         "0 1 0 0 0 255 255\n3 0 1 2 10 20 30\n");
+  const auto path = write_bytes("c.off",
+                                "COFF\n# comment\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
+                                "0 1 0 0 0 255 255\n3 0 1 2 10 20 30\n");
   const ReadMeshResult read = read_mesh(path);
   ASSERT_EQ(read.mesh.triangles.size(), 1u);
   EXPECT_DOUBLE_EQ(read.mesh.positions[1].x(), 1.0);
@@ -133,7 +135,8 @@ TEST_F(MeshReaderTest, BigEndianPlyWithExtraProperties) {
 
 TEST_F(MeshReaderTest, MissingFileIsAnIoError) {
   EXPECT_THROW(read_mesh(dir_ / "absent.obj"), IoError);
-  EXPECT_THAT([&] { read_mesh(dir_); }, ::testing::ThrowsMessage<IoError>(HasSubstr("is a directory")));
+  EXPECT_THAT([&] { read_mesh(dir_); },
+              ::testing::ThrowsMessage<IoError>(HasSubstr("is a directory")));
   EXPECT_THROW(read_mesh(write_bytes("mesh.xyz", "1 2 3\n")), UsageError);  // unknown extension
 }
 
@@ -169,32 +172,40 @@ TEST_F(MeshReaderTest, TruncatedBinaryStlNamesTheByteOffset) {
   EXPECT_THAT(message, HasSubstr("12 triangles"));
   EXPECT_THAT(message, HasSubstr("triangle 5"));
   EXPECT_THAT(message, HasSubstr("byte offset 334"));
-  EXPECT_THAT(invalid_message(write_bytes("h.stl", std::string(40, '\x01'))), HasSubstr("84-byte header"));
-  EXPECT_THAT(invalid_message(write_bytes("x.stl", std::string(40, 'x'))), HasSubstr("neither binary nor ASCII STL"));
+  EXPECT_THAT(invalid_message(write_bytes("h.stl", std::string(40, '\x01'))),
+              HasSubstr("84-byte header"));
+  EXPECT_THAT(invalid_message(write_bytes("x.stl", std::string(40, 'x'))),
+              HasSubstr("neither binary nor ASCII STL"));
 }
 
 TEST_F(MeshReaderTest, FaceIndexOutOfRangeNamesTheFace) {
-  EXPECT_THAT(invalid_message(write_bytes("i.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")),
-              HasSubstr("i.obj:5: face 1 uses vertex index 9"));
+  EXPECT_THAT(
+      invalid_message(write_bytes("i.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n")),
+      HasSubstr("i.obj:5: face 1 uses vertex index 9"));
   EXPECT_THAT(invalid_message(write_bytes("i.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n")),
               HasSubstr("face 0 uses vertex index 3"));
-  EXPECT_THAT(invalid_message(write_bytes("i.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                                   "property float y\nproperty float z\nelement face 1\n"
-                                                   "property list uchar int vertex_indices\nend_header\n"
-                                                   "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")),
-              HasSubstr("face 0 uses vertex index 7"));
+  EXPECT_THAT(
+      invalid_message(write_bytes("i.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                  "property float y\nproperty float z\nelement face 1\n"
+                                  "property list uchar int vertex_indices\nend_header\n"
+                                  "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")),
+      HasSubstr("face 0 uses vertex index 7"));
   // An index too large for any integer (found by the fuzzer) is reported as written, not converted.
-  EXPECT_THAT(invalid_message(write_bytes("h.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                                   "property float y\nproperty float z\nelement face 1\n"
-                                                   "property list uchar int vertex_indices\nend_header\n"
-                                                   "0 0 0\n1 0 0\n0 1 0\n3 0 4444444444444444444444\n")),
-              HasSubstr("face 0 uses vertex index 4.44444e+21"));
+  EXPECT_THAT(
+      invalid_message(write_bytes("h.ply",
+                                  "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                  "property float y\nproperty float z\nelement face 1\n"
+                                  "property list uchar int vertex_indices\nend_header\n"
+                                  "0 0 0\n1 0 0\n0 1 0\n3 0 4444444444444444444444\n")),
+      HasSubstr("face 0 uses vertex index 4.44444e+21"));
   for (const char* index : {"nan", "1.5"})
-    EXPECT_THAT(invalid_message(write_bytes("x.ply", std::string("ply\nformat ascii 1.0\nelement vertex 3\n"
-                                                                 "property float x\nproperty float y\nproperty float z\n"
-                                                                 "element face 1\nproperty list uchar int vertex_indices\n"
-                                                                 "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 ") +
-                                                         index + "\n")),
+    EXPECT_THAT(invalid_message(write_bytes(
+                    "x.ply", std::string("ply\nformat ascii 1.0\nelement vertex 3\n"
+                                         "property float x\nproperty float y\nproperty float z\n"
+                                         "element face 1\nproperty list uchar int vertex_indices\n"
+                                         "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 ") +
+                                 index + "\n")),
                 HasSubstr("face 0 uses vertex index " + std::string(index)));
 }
 
@@ -209,10 +220,13 @@ TEST_F(MeshReaderTest, NanAndInfiniteCoordinatesNameTheVertex) {
 }
 
 TEST_F(MeshReaderTest, SyntaxErrorsNameTheLine) {
-  EXPECT_THAT(invalid_message(write_bytes("s.obj", "v 0 0 0\nv 1 x 0\n")), HasSubstr("s.obj:2: expected vertex coordinate"));
-  EXPECT_THAT(invalid_message(write_bytes("s.stl", "solid x\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n")),
+  EXPECT_THAT(invalid_message(write_bytes("s.obj", "v 0 0 0\nv 1 x 0\n")),
+              HasSubstr("s.obj:2: expected vertex coordinate"));
+  EXPECT_THAT(invalid_message(write_bytes(
+                  "s.stl", "solid x\nfacet normal 0 0 1\n outer loop\n  vertex 0 0 0\n")),
               HasSubstr("s.stl:5: expected 'vertex'"));
-  EXPECT_THAT(invalid_message(write_bytes("s.off", "OFF\n100 1 0\n0 0 0\n")), HasSubstr("header announces 100 vertices"));
+  EXPECT_THAT(invalid_message(write_bytes("s.off", "OFF\n100 1 0\n0 0 0\n")),
+              HasSubstr("header announces 100 vertices"));
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 // The OpenMesh-backed adapter keeps indices and adjacency of the IndexedMesh it was built from.
 
-#include "mesh/surface_mesh.h"
+#include "planner/mesh/surface_mesh.h"
 
 #include <gtest/gtest.h>
 
-#include "errors.h"
-#include "helpers/test_meshes.h"
+#include "planner/errors.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -26,7 +26,8 @@ TEST(SurfaceMesh, CubeAdjacency) {
   for (std::size_t f = 0; f < cube.triangles.size(); ++f) {
     // Same cyclic order, possibly starting at another corner.
     const Triangle a = cube.triangles[f], b = back.triangles[f];
-    const bool same = (a == b) || (a == Triangle{b[1], b[2], b[0]}) || (a == Triangle{b[2], b[0], b[1]});
+    const bool same =
+        (a == b) || (a == Triangle{b[1], b[2], b[0]}) || (a == Triangle{b[2], b[0], b[1]});
     EXPECT_TRUE(same) << "face " << f;
   }
 }

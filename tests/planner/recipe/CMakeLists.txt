@@ -1,4 +1,4 @@
 flexcast_gtest(planner_recipe_tests
   SOURCES casting_recipe_test.cpp
-  LIBS flexcast_recipe flexcast_mold flexcast_planner nlohmann_json::nlohmann_json)
+  LIBS flexcast_recipe flexcast_moldgen flexcast_planner nlohmann_json::nlohmann_json)
 add_dependencies(planner_recipe_tests flexmold)

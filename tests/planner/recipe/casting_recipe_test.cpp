@@ -1,4 +1,4 @@
-#include "recipe/casting_recipe.h"
+#include "planner/recipe/casting_recipe.h"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "errors.h"
-#include "helpers/scratch_dir.h"
+#include "planner/errors.h"
+#include "tests/helpers/scratch_dir.h"
 
 namespace flexcast {
 namespace {
@@ -43,7 +43,8 @@ TEST(RecipeResinLibrary, ShipsSmoothCast300AndGypsumWithTheirDataSheets) {
   EXPECT_EQ(sc.ratio_weight_a, 100);
   EXPECT_EQ(sc.ratio_weight_b, 90);
   EXPECT_NEAR(sc.density_a_g_per_ml / sc.density_b_g_per_ml, 100.0 / 90.0, 1e-12);
-  EXPECT_NEAR(0.5 * (sc.density_a_g_per_ml + sc.density_b_g_per_ml), sc.mixed_density_g_per_ml, 1e-12);
+  EXPECT_NEAR(0.5 * (sc.density_a_g_per_ml + sc.density_b_g_per_ml), sc.mixed_density_g_per_ml,
+              1e-12);
   EXPECT_NE(sc.source.find("technical bulletin"), std::string::npos);
   const Resin& gypsum = bundled().find("USG Hydro-Stone gypsum cement");
   EXPECT_EQ(gypsum.kind, "gypsum");
@@ -70,10 +71,13 @@ TEST(RecipeCasting, TiltProgramFitsInsideThePotLife) {
     const CastingRecipe r = plan_recipe(summary(150), bundled(), o);
     EXPECT_GE(r.tilt.start_s, r.resin.mixing_s + r.pour_s - 1e-9) << name;
     EXPECT_GT(r.tilt.duration_s, 0) << name;
-    EXPECT_LE(r.tilt.start_s + r.tilt.duration_s, r.resin.pot_life_s * (1 - o.pot_life_margin) + 1e-9) << name;
+    EXPECT_LE(r.tilt.start_s + r.tilt.duration_s,
+              r.resin.pot_life_s * (1 - o.pot_life_margin) + 1e-9)
+        << name;
     EXPECT_DOUBLE_EQ(r.tilt.amplitude_deg, 10) << "the shaking angle the vents assume";
   }
-  const CastingRecipe gypsum = plan_recipe(summary(150), bundled(), {.resin = "USG Hydro-Stone gypsum cement"});
+  const CastingRecipe gypsum =
+      plan_recipe(summary(150), bundled(), {.resin = "USG Hydro-Stone gypsum cement"});
   EXPECT_NEAR(gypsum.part_a_g / gypsum.part_b_g, 100.0 / 32.0, 1e-9);
   EXPECT_NEAR(gypsum.part_a_g + gypsum.part_b_g, gypsum.pour_volume_ml * 1.906, 1e-6);
 }
@@ -83,7 +87,8 @@ TEST(RecipeCasting, FailsClearlyForAMissingResinOrAPotLifeTooShort) {
     plan_recipe(summary(100), bundled(), {.resin = "Unobtainium 9000"});
     ADD_FAILURE() << "unknown resin accepted";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown resin 'Unobtainium 9000'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown resin 'Unobtainium 9000'"), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("Smooth-Cast 300"), std::string::npos) << e.what();
   }
   try {
@@ -124,11 +129,13 @@ TEST(RecipeCasting, DispenseShotIsTheCastVolumeWithoutCupWastePlusTheChannelOver
   EXPECT_EQ(r.dispense.ratio_a, 1);
   EXPECT_EQ(r.dispense.ratio_b, 1);
   EXPECT_DOUBLE_EQ(r.dispense.flow_ml_s, o.pour_rate_ml_per_s);
-  const CastingRecipe epoxy_like = plan_recipe(summary(100), bundled(), {.resin = "Smooth-Cast 305"});
+  const CastingRecipe epoxy_like =
+      plan_recipe(summary(100), bundled(), {.resin = "Smooth-Cast 305"});
   EXPECT_EQ(epoxy_like.dispense.ratio_a / epoxy_like.dispense.ratio_b,
             epoxy_like.resin.ratio_volume_a / epoxy_like.resin.ratio_volume_b);
   EXPECT_THROW(plan_recipe(summary(100), bundled(), {.pour_channel_overfill = -0.1}), UsageError);
-  const CastingRecipe gypsum = plan_recipe(summary(100), bundled(), {.resin = "USG Hydro-Stone gypsum cement"});
+  const CastingRecipe gypsum =
+      plan_recipe(summary(100), bundled(), {.resin = "USG Hydro-Stone gypsum cement"});
   EXPECT_FALSE(gypsum.dispense.possible) << "gypsum has no volume ratio: it is weighed, not pumped";
 }
 
@@ -139,12 +146,14 @@ TEST(RecipeCasting, RecipeJsonHasTheDesignKeys) {
   std::ifstream in(file);
   const nlohmann::json j = nlohmann::json::parse(in);
   fs::remove(file);
-  for (const char* key : {"cavity_volume_ml", "pour_volume_ml", "resin", "part_a_ml", "part_b_ml", "part_a_g",
-                          "part_b_g", "pot_life_s", "demold_s", "tilt", "orientation_up", "pour_hole_mm", "vents_mm"})
+  for (const char* key :
+       {"cavity_volume_ml", "pour_volume_ml", "resin", "part_a_ml", "part_b_ml", "part_a_g",
+        "part_b_g", "pot_life_s", "demold_s", "tilt", "orientation_up", "pour_hole_mm", "vents_mm"})
     EXPECT_TRUE(j.contains(key)) << key;
   for (const char* key : {"name", "mix_ratio_by_volume", "mix_ratio_by_weight", "density_g_per_ml"})
     EXPECT_TRUE(j["resin"].contains(key)) << key;
-  for (const char* key : {"amplitude_deg", "period_s", "duration_s"}) EXPECT_TRUE(j["tilt"].contains(key)) << key;
+  for (const char* key : {"amplitude_deg", "period_s", "duration_s"})
+    EXPECT_TRUE(j["tilt"].contains(key)) << key;
   for (const char* key : {"shot_volume_ml", "ratio_a", "ratio_b", "flow_ml_s"})
     EXPECT_TRUE(j["dispense"].contains(key)) << key;
   EXPECT_NEAR(j["dispense"]["shot_volume_ml"].get<double>(), 80 + 1 + 2 * 1.25, 1e-9);
@@ -156,9 +165,10 @@ TEST(RecipeCommand, WritesRecipeAndRejectsAMissingResin) {
   const fs::path& dir = scratch.path();
   write_mold_summary(summary(50), dir / "flexmold.json");
   const std::string tool = std::string(FLEXCAST_BUILD_DIR) + "/planner/flexmold";
-  int status = std::system((tool + " recipe " + (dir / "flexmold.stl").string() + " -o " +
-                            (dir / "recipe.json").string() + " > " + (dir / "log").string() + " 2>&1")
-                               .c_str());
+  int status =
+      std::system((tool + " recipe " + (dir / "flexmold.stl").string() + " -o " +
+                   (dir / "recipe.json").string() + " > " + (dir / "log").string() + " 2>&1")
+                      .c_str());
   EXPECT_EQ(WEXITSTATUS(status), 0);
   EXPECT_TRUE(fs::exists(dir / "recipe.json"));
   status = std::system((tool + " recipe " + (dir / "flexmold.json").string() + " --resin Nope -o " +

@@ -1,4 +1,4 @@
-#include "render/ray_cast_renderer.h"
+#include "planner/render/ray_cast_renderer.h"
 
 #include <gtest/gtest.h>
 #include <png.h>
@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "errors.h"
-#include "helpers/test_meshes.h"
-#include "helpers/scratch_dir.h"
+#include "planner/errors.h"
+#include "tests/helpers/scratch_dir.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -37,7 +37,8 @@ TEST(RenderRayCast, FacesShowTheirColoursAndBackgroundStaysWhite) {
 
 TEST(RenderRayCast, WritesAReadablePng) {
   const IndexedMesh sphere = testing::make_icosphere(1.0, 2);
-  const RgbImage image = render_face_colours(sphere, std::vector<Rgb>(sphere.triangles.size(), Rgb{0, 128, 0}));
+  const RgbImage image =
+      render_face_colours(sphere, std::vector<Rgb>(sphere.triangles.size(), Rgb{0, 128, 0}));
   const testing::ScratchDir dir;
   const std::filesystem::path path = dir / "render.png";
   write_png(image, path);
@@ -51,7 +52,8 @@ TEST(RenderRayCast, WritesAReadablePng) {
 }
 
 TEST(RenderRayCast, HeatMapRunsFromBlueToRedAndMarksTheLimit) {
-  const Rgb low = stretch_colour(1.0, 1.2), high = stretch_colour(1.2, 1.2), over = stretch_colour(1.3, 1.2);
+  const Rgb low = stretch_colour(1.0, 1.2), high = stretch_colour(1.2, 1.2),
+            over = stretch_colour(1.3, 1.2);
   EXPECT_GT(low[2], low[0]);
   EXPECT_GT(high[0], high[2]);
   EXPECT_EQ(over, (Rgb{220, 0, 220}));

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "helpers/test_meshes.h"
-#include "helpers/tool_runner.h"
-#include "io/mesh_writer.h"
+#include "planner/io/mesh_writer.h"
+#include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/helpers/tool_runner.h"
 
 namespace flexcast {
 namespace {

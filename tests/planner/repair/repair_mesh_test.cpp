@@ -1,7 +1,7 @@
 // repair_mesh on defects built in code: each result passes the check, keeps the volume where the
 // input was closed, and stays on the valid input.
 
-#include "repair/repair_mesh.h"
+#include "planner/repair/repair_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <cmath>
 #include <set>
 
-#include "helpers/test_meshes.h"
-#include "repair/local_rebuild.h"
+#include "planner/repair/local_rebuild.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {
@@ -175,7 +175,8 @@ TEST(RepairMesh, FoldIsCutOutAndPatchedKeepingEveryOtherFace) {
   ASSERT_TRUE(r.repaired) << defects(r);
   EXPECT_TRUE(has_change(r, "intersections_cut"));
   EXPECT_FALSE(r.rebuilt);
-  EXPECT_NEAR(static_cast<double>(r.after.faces), static_cast<double>(sphere.triangles.size()), 40.0);
+  EXPECT_NEAR(static_cast<double>(r.after.faces), static_cast<double>(sphere.triangles.size()),
+              40.0);
   EXPECT_NEAR(r.after.volume_ml, r.before.volume_ml, 0.01 * r.before.volume_ml);
   EXPECT_TRUE(r.deviation_within_bound) << r.deviation.max_mm;
   EXPECT_LT(r.deviation.max_mm, 1e-9);  // kept faces are the input's, untouched

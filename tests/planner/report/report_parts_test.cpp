@@ -11,12 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 
-#include "helpers/test_meshes.h"
-#include "render/ray_cast_renderer.h"
-#include "report/casting_sheet.h"
-#include "report/cut_table.h"
-#include "report/svg_plot.h"
-#include "report/viewer_mesh.h"
+#include "planner/render/ray_cast_renderer.h"
+#include "planner/report/casting_sheet.h"
+#include "planner/report/cut_table.h"
+#include "planner/report/svg_plot.h"
+#include "planner/report/viewer_mesh.h"
+#include "tests/planner/helpers/test_meshes.h"
 
 namespace flexcast {
 namespace {

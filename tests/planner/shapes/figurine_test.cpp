@@ -3,8 +3,8 @@
 // parameters do what they say (a bent arm comes back to within its gap of the body).
 #include <gtest/gtest.h>
 
-#include "check/mesh_check.h"
-#include "figurine.h"
+#include "bench/planner/shapes/figurine.h"
+#include "planner/check/mesh_check.h"
 
 namespace flexcast::shapes {
 namespace {
@@ -27,7 +27,7 @@ TEST(Figurines, EverySeedGivesAClosedManifoldOutwardMeshOfOnePieceOnTheGround) {
     EXPECT_TRUE(r.consistently_oriented);
     EXPECT_EQ(r.components, 1u);
     EXPECT_NEAR(r.bbox_mm.min.z(), 0.0, 1.0);
-    EXPECT_GT(r.bbox_mm.size().maxCoeff(), 80.0);   // in the castable range (seed: 5-18 cm)
+    EXPECT_GT(r.bbox_mm.size().maxCoeff(), 80.0);  // in the castable range (seed: 5-18 cm)
     EXPECT_LT(r.bbox_mm.size().maxCoeff(), 140.0);
     EXPECT_GT(r.volume_ml, 20.0);
   }

@@ -2,17 +2,17 @@
 // exception its register table implies: the table's own verdict for a bad address, quantity or
 // value, nothing for a good write to a setting, and a state-dependent refusal only from the
 // command register.
-#include "modbus/modbus_device.h"
+#include "sim/modbus/modbus_device.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 #include <vector>
 
-#include "modbus/dispenser_registers.h"
-#include "modbus/resin_dispenser.h"
-#include "modbus/tilt_registers.h"
-#include "modbus/tilt_table.h"
+#include "firmware_protocols/modbus/dispenser_registers.h"
+#include "firmware_protocols/modbus/tilt_registers.h"
+#include "sim/modbus/resin_dispenser.h"
+#include "sim/modbus/tilt_table.h"
 
 namespace flexcast::sim {
 namespace {

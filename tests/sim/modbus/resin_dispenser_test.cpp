@@ -1,7 +1,7 @@
 // The simulated dispenser through its register table: shots, idempotent shot ids, exceptions,
 // alarms, watchdog, non-volatile counters, and every dispenser fault key.
-#include "modbus/resin_dispenser.h"
-#include "helpers/scratch_dir.h"
+#include "sim/modbus/resin_dispenser.h"
+#include "tests/helpers/scratch_dir.h"
 
 #include <gtest/gtest.h>
 

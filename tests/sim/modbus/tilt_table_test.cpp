@@ -1,6 +1,6 @@
 // The simulated tilt table through its register table: homing, limited moves, rocking,
 // e-stop, exceptions, and every tilt fault key.
-#include "modbus/tilt_table.h"
+#include "sim/modbus/tilt_table.h"
 
 #include <gtest/gtest.h>
 
@@ -32,7 +32,8 @@ std::int64_t read(TiltTable& dev, std::uint16_t address, double time) {
 }
 
 /// Homes the table at t = 0 and, homed at t = 2 s, starts a rocking program; the command's reply.
-ExceptionCode home_then_rock(TiltTable& dev, std::int64_t amplitude_cdeg, std::int64_t period_ms, std::int64_t cycles) {
+ExceptionCode home_then_rock(TiltTable& dev, std::int64_t amplitude_cdeg, std::int64_t period_ms,
+                             std::int64_t cycles) {
   write(dev, t::kCommand, t::kCommandHome, 0);
   dev.advance(at(2));
   write(dev, t::kRockAmplitudeCdeg, amplitude_cdeg, 2);
@@ -122,7 +123,8 @@ TEST(SimTiltTable, CycleCountIsExactAtAnyDeviceTime) {
         ASSERT_EQ(write(dev, t::kRockCycles, cycles, start_s), ExceptionCode::kNone);
         ASSERT_EQ(write(dev, t::kCommand, t::kCommandRock, start_s), ExceptionCode::kNone);
         const double period_s = period_ms / 1000.0;
-        for (const std::int64_t k : std::set<std::int64_t>{1, std::max<std::int64_t>(1, cycles / 2), cycles}) {
+        for (const std::int64_t k :
+             std::set<std::int64_t>{1, std::max<std::int64_t>(1, cycles / 2), cycles}) {
           const double boundary = start_s + period_s * static_cast<double>(k);
           const double before = boundary - kSimTickS;
           dev.advance(at(before));

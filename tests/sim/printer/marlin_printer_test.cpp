@@ -1,6 +1,6 @@
 // The simulated Marlin firmware at fixed device times: framing errors, queue and planner,
 // waits, keep-alives, temperatures, and every printer fault key.
-#include "printer/marlin_printer.h"
+#include "sim/printer/marlin_printer.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <functional>
 #include <random>
 
-#include "marlin/line_framing.h"
+#include "firmware_protocols/marlin/line_framing.h"
 
 namespace flexcast::sim {
 namespace {
@@ -238,7 +238,8 @@ TEST(SimMarlinPrinter, FaultThermalRunawayHalts) {
 }
 
 // Runs `p` from `t` through its own events until `done(output so far)`, at most `steps` events.
-std::string run_until_output(MarlinPrinter& p, double& t, const std::function<bool(const std::string&)>& done,
+std::string run_until_output(MarlinPrinter& p, double& t,
+                             const std::function<bool(const std::string&)>& done,
                              int steps = 10000) {
   std::string out = p.take_output();
   for (int i = 0; i < steps && !done(out); ++i) {
@@ -296,13 +297,14 @@ std::string position_after(MarlinPrinter& p, const std::string& commands, double
 TEST(SimMarlinPrinter, G60SavesThePositionAndG61GoesBackToItAxisByAxis) {
   MarlinPrinter p = booted();
   double t = 0;
-  EXPECT_EQ(position_after(p, "G1 X10 Y20 Z0.3 F6000\nG60 S0\nG91\nG1 Z10 F600\nG90\nG1 X0 Y0\n", t),
-            "X:0.00 Y:0.00 Z:10.30");
+  EXPECT_EQ(
+      position_after(p, "G1 X10 Y20 Z0.3 F6000\nG60 S0\nG91\nG1 Z10 F600\nG90\nG1 X0 Y0\n", t),
+      "X:0.00 Y:0.00 Z:10.30");
   // G61 is absolute whatever the mode, and moves only the axes it names.
   EXPECT_EQ(position_after(p, "G91\nG61 S0 X Y F6000\n", t), "X:10.00 Y:20.00 Z:10.30");
   EXPECT_EQ(position_after(p, "G61 S0 Z F600\nG90\n", t), "X:10.00 Y:20.00 Z:0.30");
   EXPECT_EQ(position_after(p, "G1 X50 Z5\nG61\n", t), "X:10.00 Y:20.00 Z:0.30");  // all of XYZ
-  EXPECT_EQ(position_after(p, "G61 S0 X5\n", t), "X:15.00 Y:20.00 Z:0.30");  // saved + offset
+  EXPECT_EQ(position_after(p, "G61 S0 X5\n", t), "X:15.00 Y:20.00 Z:0.30");       // saved + offset
   p.take_output();
   p.receive("G60 S3\n", t);
   EXPECT_EQ(p.take_output(), "echo:Invalid slot. Total: 1\nok\n");

@@ -6,8 +6,8 @@
 #include <optional>
 #include <string>
 
-#include "marlin/line_framing.h"
-#include "printer/marlin_printer.h"
+#include "firmware_protocols/marlin/line_framing.h"
+#include "sim/printer/marlin_printer.h"
 
 namespace flexcast::sim {
 namespace {

@@ -2,9 +2,9 @@
 // firmware over a noisy line: no G-code line lost or run twice.
 #include <gtest/gtest.h>
 
-#include "marlin/response_parser.h"
-#include "marlin/send_window.h"
-#include "printer/marlin_printer.h"
+#include "firmware_protocols/marlin/response_parser.h"
+#include "firmware_protocols/marlin/send_window.h"
+#include "sim/printer/marlin_printer.h"
 
 namespace flexcast::sim {
 namespace {

@@ -1,0 +1,211 @@
+#include "planner/patchgen/patchgen_command.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "planner/cli/arguments.h"
+#include "planner/errors.h"
+#include "planner/extraction/mold_piece.h"
+#include "planner/io/cut_layout.h"
+#include "planner/io/mesh_reader.h"
+#include "planner/patchgen/patch_ply.h"
+#include "planner/patchgen/patchgen.h"
+#include "planner/render/ray_cast_renderer.h"
+#include "planner/units.h"
+
+namespace flexcast::cli {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: flexmold patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] "
+    "[--iterations K]\n"
+    "       [--merge-angle-deg A] [--stretch-limit S] [--no-removability] [--cuts "
+    "cut_layout.json]\n"
+    "       [--units auto|m|cm|mm] [--size-mm L] [--json] [--png layout.png] [--stretch-png "
+    "stretch.png]\n"
+    "       [--frames-dir DIR]";
+
+// The options PatchGen takes from the command line, and the two its report repeats as given.
+struct PatchGenCommand {
+  PatchGenOptions options;
+  std::string layout;          ///< "vsa" or "voronoi"
+  double merge_angle_deg = 0;  ///< as given
+};
+
+PatchGenCommand parse_patchgen_options(const Arguments& args) {
+  PatchGenCommand c;
+  PatchGenOptions& options = c.options;
+  c.layout = args.get("--layout", "vsa");
+  if (c.layout == "vsa")
+    options.method = PatchLayoutMethod::kVsa;
+  else if (c.layout == "voronoi")
+    options.method = PatchLayoutMethod::kVoronoi;
+  else
+    throw UsageError("--layout must be vsa or voronoi, got '" + c.layout + "'");
+  const double patches = args.number("--patches", 0);
+  if (patches < 0 || patches != std::floor(patches))
+    throw UsageError("--patches must be a whole number >= 1 (0: automatic)");
+  options.patches = static_cast<std::size_t>(patches);
+  const double iterations = args.number("--iterations", options.iterations);
+  if (iterations < 0 || iterations > 1000) throw UsageError("--iterations must be in 0..1000");
+  options.iterations = static_cast<int>(iterations);
+  c.merge_angle_deg = args.number("--merge-angle-deg", 180.0 / 16.0);
+  if (c.merge_angle_deg < 0 || c.merge_angle_deg > 180)
+    throw UsageError("--merge-angle-deg must be in 0..180");
+  options.merge_angle_rad = c.merge_angle_deg * std::numbers::pi / 180.0;
+  options.stretch_limit = args.number("--stretch-limit", options.stretch_limit);
+  if (!(options.stretch_limit > 1)) throw UsageError("--stretch-limit must exceed 1");
+  options.check_removable = !args.has("--no-removability");
+  return c;
+}
+
+// --png (patches in colour) and --stretch-png (each face's stretch against the limit).
+void write_patch_pictures(const Arguments& args, const IndexedMesh& mesh,
+                          const PatchGenResult& result, const PatchGenOptions& options) {
+  const std::string png = args.get("--png", ""), stretch_png = args.get("--stretch-png", "");
+  if (!png.empty()) {
+    std::vector<Rgb> colours(mesh.triangles.size());
+    for (std::size_t f = 0; f < colours.size(); ++f)
+      colours[f] = patch_colour(result.patch_of_face[f]);
+    write_png(render_face_colours(mesh, colours), png);
+  }
+  if (!stretch_png.empty()) {
+    if (!options.check_removable)
+      throw UsageError("--stretch-png needs the removability check (drop --no-removability)");
+    write_png(render_face_colours(
+                  mesh, stretch_face_colours(result.face_max_stretch, options.stretch_limit)),
+              stretch_png);
+  }
+}
+
+// --frames-dir: a few frames of the worst patch's extraction, the cast in grey, the piece coloured
+// by its per-triangle maximum stretch so far against the limit.
+void write_extraction_frames(const std::filesystem::path& frames_dir, const IndexedMesh& mesh,
+                             const PatchGenResult& result, const PatchGenOptions& options) {
+  std::filesystem::create_directories(frames_dir);
+  std::vector<std::uint32_t> faces;
+  for (std::uint32_t f = 0; f < result.patch_of_face.size(); ++f)
+    if (result.patch_of_face[f] == result.worst_patch) faces.push_back(f);
+  const MoldPiece piece = make_mold_piece(mesh, faces);
+  ExtractionOptions frames = options.extraction;
+  frames.record_frames_every = 1;
+  const ExtractionCast cast(mesh);
+  const ExtractionResult r = simulate_extraction(cast, piece.mesh, frames);
+  const std::size_t count = std::min<std::size_t>(6, r.frames.size());
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t index = count > 1 ? k * (r.frames.size() - 1) / (count - 1) : 0;
+    IndexedMesh scene = mesh;
+    std::vector<Rgb> colours(scene.triangles.size(), Rgb{170, 170, 170});
+    const auto offset = static_cast<std::uint32_t>(scene.positions.size());
+    scene.positions.insert(scene.positions.end(), r.frames[index].begin(), r.frames[index].end());
+    for (std::size_t t = 0; t < r.simulation_mesh.triangles.size(); ++t) {
+      const Triangle& tri = r.simulation_mesh.triangles[t];
+      scene.triangles.push_back({tri[0] + offset, tri[1] + offset, tri[2] + offset});
+      colours.push_back(stretch_colour(r.simulation_face_max_stretch[t], options.stretch_limit));
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "extraction_%02zu_step_%04d.png", k, r.frame_steps[index]);
+    write_png(render_face_colours(scene, colours), frames_dir / name);
+  }
+}
+
+// The result for people, or with --json for programs.
+void print_patchgen_report(bool json, const std::string& path, const PatchGenCommand& c,
+                           const PatchGenResult& result, const UnitConversion& units,
+                           double cut_length_mm, double seconds) {
+  const PatchGenOptions& options = c.options;
+  if (json) {
+    nlohmann::json j = {{"file", path},
+                        {"layout", c.layout},
+                        {"patches", result.patches},
+                        {"initial_regions", result.initial_regions},
+                        {"splits", result.splits},
+                        {"merges", result.merges},
+                        {"refinement_splits", result.refinement_splits},
+                        {"boundaries", result.boundaries.size()},
+                        {"total_cut_length_mm", cut_length_mm},
+                        {"removability_checked", options.check_removable},
+                        {"worst_stretch", result.worst_stretch},
+                        {"worst_patch", result.worst_patch},
+                        {"not_removable", result.not_removable},
+                        {"stretch_limit", options.stretch_limit},
+                        {"scale_to_mm", units.scale_to_mm},
+                        {"seconds", seconds}};
+    std::cout << j.dump(2) << '\n';
+    return;
+  }
+  if (!units.note.empty()) std::printf("%s\n", units.note.c_str());
+  std::printf(
+      "%s: %zu patches (%s: %zu regions, %zu splits into disks, %zu merges below %.2f deg, "
+      "%zu splits of patches that did not come off), %zu boundary polylines, %.1f mm of candidate "
+      "cuts, %.2f s\n",
+      path.c_str(), result.patches, c.layout.c_str(), result.initial_regions, result.splits,
+      result.merges, c.merge_angle_deg, result.refinement_splits, result.boundaries.size(),
+      cut_length_mm, seconds);
+  if (options.check_removable) {
+    std::printf(
+        "removability: worst patch %d, max principal stretch %.4f (limit %.3f); %zu of %zu patches "
+        "not removable on their own\n",
+        result.worst_patch, result.worst_stretch, options.stretch_limit, result.not_removable,
+        result.patches);
+  }
+}
+
+}  // namespace
+
+int run_patchgen_command(int argc, char** argv, int first) {
+  Arguments args;
+  args.option("-o")
+      .option("--layout")
+      .option("--patches")
+      .option("--iterations")
+      .option("--merge-angle-deg")
+      .option("--stretch-limit")
+      .option("--cuts")
+      .option("--units")
+      .option("--size-mm")
+      .option("--png")
+      .option("--stretch-png")
+      .option("--frames-dir")
+      .flag("--no-removability")
+      .flag("--json");
+  args.parse(argc, argv, first);
+  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
+  const std::string path = args.positionals().front();
+  const PatchGenCommand command = parse_patchgen_options(args);
+  const PatchGenOptions& options = command.options;
+  const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
+  const double size_mm = args.number("--size-mm", 0);
+  if (size_mm < 0) throw UsageError("--size-mm must be positive");
+
+  ReadMeshResult read = read_mesh(path);
+  const UnitConversion units =
+      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
+  const auto start = std::chrono::steady_clock::now();
+  const PatchGenResult result = run_patchgen(read.mesh, options);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_patch_ply(read.mesh, result.patch_of_face, result.boundaries, args.get("-o", ""));
+  double cut_length_mm = 0;
+  for (const PatchBoundary& b : result.boundaries) cut_length_mm += b.length_mm;
+  const std::string cuts_path = args.get("--cuts", "");
+  if (!cuts_path.empty()) {
+    CutLayout cuts = patch_cut_layout(read.mesh, result, options);
+    cuts.mesh_file = path;
+    cuts.scale_to_mm = units.scale_to_mm;
+    write_cut_layout(cuts, cuts_path);
+  }
+  write_patch_pictures(args, read.mesh, result, options);
+  const std::string frames_dir = args.get("--frames-dir", "");
+  if (!frames_dir.empty() && result.worst_patch >= 0)
+    write_extraction_frames(frames_dir, read.mesh, result, options);
+  print_patchgen_report(args.has("--json"), path, command, result, units, cut_length_mm, seconds);
+  return kExitOk;
+}
+
+}  // namespace flexcast::cli

@@ -1,0 +1,108 @@
+// The isotropic remesher that keeps face labels: edges near the target, every vertex on the
+// surface, every junction where it was, the same borders between the same labels.
+
+#include "planner/extraction/labelled_remesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include "planner/errors.h"
+#include "tests/planner/helpers/test_meshes.h"
+
+namespace flexcast {
+namespace {
+
+/// Patch of every face: the octant of its centre (8 labels on a sphere around the origin).
+std::vector<std::int32_t> octant_labels(const IndexedMesh& mesh) {
+  std::vector<std::int32_t> labels;
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3d c =
+        (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    labels.push_back((c.x() > 0 ? 1 : 0) + (c.y() > 0 ? 2 : 0) + (c.z() > 0 ? 4 : 0));
+  }
+  return labels;
+}
+
+/// Labels around every vertex.
+std::vector<std::set<std::int32_t>> labels_at_vertices(const IndexedMesh& mesh,
+                                                       const std::vector<std::int32_t>& labels) {
+  std::vector<std::set<std::int32_t>> at(mesh.positions.size());
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (std::uint32_t v : mesh.triangles[f]) at[v].insert(labels[f]);
+  return at;
+}
+
+/// Pairs of labels that share an edge.
+std::set<std::pair<std::int32_t, std::int32_t>> bordering_labels(
+    const IndexedMesh& mesh, const std::vector<std::int32_t>& labels) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::int32_t> first;
+  std::set<std::pair<std::int32_t, std::int32_t>> pairs;
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto e = std::minmax(mesh.triangles[f][k], mesh.triangles[f][(k + 1) % 3]);
+      const auto [it, fresh] = first.emplace(e, labels[f]);
+      if (!fresh && it->second != labels[f]) pairs.insert(std::minmax(it->second, labels[f]));
+    }
+  return pairs;
+}
+
+TEST(SimulationLabelledRemesh, EdgesNearTheTargetOnTheSurfaceWithEveryJunctionAndBorderKept) {
+  const double radius = 40;
+  const IndexedMesh sphere = testing::make_icosphere(radius, 5);  // 20,480 faces of about 1.3 mm
+  const std::vector<std::int32_t> labels = octant_labels(sphere);
+  const auto onto_sphere = [radius](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return radius * p.normalized();
+  };
+  LabelledRemeshOptions options;
+  options.target_edge_mm = 4;
+  const LabelledRemesh r = remesh_keeping_labels(sphere, labels, onto_sphere, options);
+
+  // About the sphere's area over that of an equilateral triangle of 4 mm, within 25 %.
+  const double expected_faces = 4 * std::numbers::pi * radius * radius / (std::sqrt(3.0) / 4 * 16);
+  EXPECT_NEAR(static_cast<double>(r.mesh.triangles.size()), expected_faces, 0.25 * expected_faces);
+  double sum = 0;
+  std::size_t edges = 0, far_off = 0;
+  for (const Triangle& t : r.mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const double l = (r.mesh.positions[t[k]] - r.mesh.positions[t[(k + 1) % 3]]).norm();
+      sum += l;
+      ++edges;
+      if (l < 0.4 * options.target_edge_mm || l > 1.6 * options.target_edge_mm) ++far_off;
+    }
+  EXPECT_NEAR(sum / static_cast<double>(edges), options.target_edge_mm,
+              0.2 * options.target_edge_mm);
+  EXPECT_LT(static_cast<double>(far_off), 0.05 * static_cast<double>(edges));
+  for (const Eigen::Vector3d& p : r.mesh.positions) ASSERT_NEAR(p.norm(), radius, 0.05);
+
+  // The same labels border each other, and every junction of the input is a vertex of the
+  // remesh at the same place with the same labels around it.
+  EXPECT_EQ(bordering_labels(r.mesh, r.labels), bordering_labels(sphere, labels));
+  ASSERT_EQ(r.source_vertex.size(), r.mesh.positions.size());
+  const auto before = labels_at_vertices(sphere, labels),
+             after = labels_at_vertices(r.mesh, r.labels);
+  std::set<std::int64_t> junctions_after;
+  for (std::size_t v = 0; v < after.size(); ++v)
+    if (after[v].size() >= 3) {
+      ASSERT_GE(r.source_vertex[v], 0) << "a junction appeared at vertex " << v;
+      EXPECT_EQ(after[v], before[static_cast<std::size_t>(r.source_vertex[v])]);
+      EXPECT_EQ(r.mesh.positions[v],
+                sphere.positions[static_cast<std::size_t>(r.source_vertex[v])]);
+      junctions_after.insert(r.source_vertex[v]);
+    }
+  std::size_t junctions_before = 0;
+  for (const auto& set : before) junctions_before += set.size() >= 3;
+  EXPECT_EQ(junctions_after.size(), junctions_before);
+}
+
+TEST(SimulationLabelledRemesh, RefusesLabelsThatDoNotMatchTheFaces) {
+  const IndexedMesh sphere = testing::make_icosphere(10, 1);
+  EXPECT_THROW(remesh_keeping_labels(sphere, {0, 1}, [](const Eigen::Vector3d& p) { return p; }),
+               InvalidMesh);
+}
+
+}  // namespace
+}  // namespace flexcast
