@@ -163,6 +163,49 @@ void relax_tangentially(LabelledMesh& lm, const SurfaceProjection& project) {
     m.set_point(v, open_mesh(moved[static_cast<std::size_t>(v.idx())]));
 }
 
+/// True when moving `v` to `to` turns no face around it past `min_cos` and degenerates none.
+bool keeps_faces(const Mesh& m, Mesh::VertexHandle v, const Eigen::Vector3d& to, double min_cos) {
+  const Eigen::Vector3d from = eigen(m.point(v));
+  for (auto h = m.cvoh_iter(v); h.is_valid(); ++h) {
+    if (!m.face_handle(*h).is_valid()) continue;
+    const Eigen::Vector3d a = eigen(m.point(m.to_vertex_handle(*h)));
+    const Eigen::Vector3d b = eigen(m.point(m.to_vertex_handle(m.next_halfedge_handle(*h))));
+    const Eigen::Vector3d before = triangle_normal(from, a, b), after = triangle_normal(to, a, b);
+    if (after.norm() < 1e-12 * std::max(1.0, before.norm()) ||
+        after.normalized().dot(before.normalized()) < min_cos)
+      return false;
+  }
+  return true;
+}
+
+// Moves every vertex on a border between exactly two labels onto that border's curve, one vertex
+// at a time (so each move is checked against its neighbours as they are): the whole way where no
+// face turns past `min_cos`, else half way, else not at all. Junctions stay where they are.
+void move_borders_onto_curves(LabelledMesh& lm, const BorderProjection& border, double min_cos) {
+  Mesh& m = lm.mesh;
+  for (const auto v : m.vertices()) {
+    std::int32_t a = -1, b = -1;
+    bool two = true;
+    for (auto f = m.cvf_iter(v); f.is_valid() && two; ++f) {
+      const std::int32_t l = m.property(lm.label, *f);
+      if (a < 0 || l == a)
+        a = l;
+      else if (b < 0 || l == b)
+        b = l;
+      else
+        two = false;
+    }
+    if (!two || b < 0) continue;
+    const Eigen::Vector3d p = eigen(m.point(v));
+    const Eigen::Vector3d target = border(std::min(a, b), std::max(a, b), p);
+    for (const Eigen::Vector3d& to : {target, Eigen::Vector3d(0.5 * (p + target))})
+      if (keeps_faces(m, v, to, min_cos)) {
+        m.set_point(v, open_mesh(to));
+        break;
+      }
+  }
+}
+
 /// Sorted labels of the faces around `v`, leaving out `skip_a` and `skip_b`.
 std::vector<std::int32_t> labels_around(const LabelledMesh& lm, Mesh::VertexHandle v,
                                         Mesh::FaceHandle skip_a = Mesh::FaceHandle(),
@@ -281,7 +324,8 @@ void collapse_short_edges(LabelledMesh& lm, double shortest, double longest, dou
 LabelledRemesh remesh_keeping_labels(const IndexedMesh& mesh,
                                      const std::vector<std::int32_t>& labels,
                                      const SurfaceProjection& project,
-                                     const LabelledRemeshOptions& options) {
+                                     const LabelledRemeshOptions& options,
+                                     const BorderProjection& border) {
   if (labels.size() != mesh.triangles.size())
     throw InvalidMesh("remeshing: " + std::to_string(labels.size()) + " labels for " +
                       std::to_string(mesh.triangles.size()) + " faces");
@@ -297,6 +341,7 @@ LabelledRemesh remesh_keeping_labels(const IndexedMesh& mesh,
     collapse_short_edges(lm, 4.0 / 5.0 * length, 4.0 / 3.0 * length, min_cos);
     flip_to_valence_six(lm, min_cos);
     relax_tangentially(lm, project);
+    if (border) move_borders_onto_curves(lm, border, min_cos);
     current = lm.to_remesh();
   }
   return current;

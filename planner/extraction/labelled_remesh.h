@@ -9,8 +9,9 @@
 //
 // with the label borders as features: a border edge is split or collapsed only along itself,
 // border vertices never move off the border (they are not relaxed), junctions of three or more
-// labels never move, and no operation changes the set of labels around a vertex, so every label
-// region keeps its topology and every border between two labels keeps its two junctions.
+// labels never move (other border vertices may be moved onto given curves, see below), and no
+// operation changes the set of labels around a vertex, so every label region keeps its topology and
+// every border between two labels keeps its two junctions.
 
 #include <cstdint>
 #include <functional>
@@ -38,12 +39,20 @@ struct LabelledRemesh {
 /// Moves a point onto the surface being remeshed (its closest point).
 using SurfaceProjection = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
 
+/// Moves a point on the border between labels `a` < `b` onto the curve that border should follow.
+using BorderProjection =
+    std::function<Eigen::Vector3d(std::int32_t a, std::int32_t b, const Eigen::Vector3d&)>;
+
 /// Remeshes the closed manifold `mesh` to edges of about `options.target_edge_mm`, keeping its
 /// face labels' regions and borders; relaxed and new vertices are put back on the surface with
-/// `project`. InvalidMesh if `labels` does not match the faces or the mesh is not manifold.
+/// `project`. With `border`, every vertex on a border between two labels is moved onto its curve
+/// after each relaxation (the whole way where no face turns past `max_normal_turn_deg`, else half
+/// way), so the borders follow smooth cut curves instead of the input's edges. InvalidMesh if
+/// `labels` does not match the faces or the mesh is not manifold.
 LabelledRemesh remesh_keeping_labels(const IndexedMesh& mesh,
                                      const std::vector<std::int32_t>& labels,
                                      const SurfaceProjection& project,
-                                     const LabelledRemeshOptions& options = {});
+                                     const LabelledRemeshOptions& options = {},
+                                     const BorderProjection& border = {});
 
 }  // namespace flexcast

@@ -98,6 +98,22 @@ void read_feasibility(const nlohmann::json& doc, CutLayout& layout) {
   layout.piece_verified_stretch = stretches_from_json(doc, "piece_verified_stretch");
   layout.restored_cuts = doc.value("restored_cuts", std::size_t{0});
   layout.tortuosity = doc.value("tortuosity", 0.0);
+  layout.staircase_tortuosity = doc.value("staircase_tortuosity", 0.0);
+}
+
+/// A vertex index for JSON: kNoCutVertex (a point inside a face) is written as -1.
+nlohmann::json cut_vertices_json(const std::vector<std::uint32_t>& vertices) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::uint32_t v : vertices)
+    out.push_back(v == kNoCutVertex ? nlohmann::json(-1) : nlohmann::json(v));
+  return out;
+}
+
+std::vector<std::uint32_t> cut_vertices_from_json(const nlohmann::json& j) {
+  std::vector<std::uint32_t> out;
+  for (const auto& v : j)
+    out.push_back(v.get<std::int64_t>() < 0 ? kNoCutVertex : v.get<std::uint32_t>());
+  return out;
 }
 
 }  // namespace
@@ -198,9 +214,10 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
     for (const Eigen::Vector3d& p : c.points_mm) points.push_back({p.x(), p.y(), p.z()});
     cuts.push_back({{"id", c.id},
                     {"patches", {c.patches[0], c.patches[1]}},
-                    {"vertices", c.vertices},
+                    {"vertices", cut_vertices_json(c.vertices)},
                     {"points_mm", points},
                     {"length_mm", c.length_mm}});
+    if (!c.staircase_vertices.empty()) cuts.back()["staircase_vertices"] = c.staircase_vertices;
   }
   const nlohmann::json doc = {
       {"format", "flexcast.cut_layout/1"},
@@ -235,6 +252,7 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
       {"piece_verified_stretch", stretches_json(layout.piece_verified_stretch)},
       {"restored_cuts", layout.restored_cuts},
       {"tortuosity", layout.tortuosity},
+      {"staircase_tortuosity", layout.staircase_tortuosity},
   };
   std::filesystem::path temporary = path;
   temporary += ".partial";
@@ -285,7 +303,8 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
       Cut cut;
       cut.id = c.at("id").get<std::uint32_t>();
       cut.patches = c.at("patches").get<std::array<std::int32_t, 2>>();
-      cut.vertices = c.at("vertices").get<std::vector<std::uint32_t>>();
+      cut.vertices = cut_vertices_from_json(c.at("vertices"));
+      cut.staircase_vertices = c.value("staircase_vertices", std::vector<std::uint32_t>{});
       for (const auto& p : c.at("points_mm")) {
         const auto xyz = p.get<std::array<double, 3>>();
         cut.points_mm.emplace_back(xyz[0], xyz[1], xyz[2]);
@@ -293,7 +312,7 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
       cut.length_mm = c.at("length_mm").get<double>();
       if (cut.vertices.size() != cut.points_mm.size() || cut.points_mm.size() < 2)
         throw InvalidMesh(src + ": cut " + std::to_string(cut.id) +
-                          " needs at least 2 points and one vertex index per point");
+                          " needs at least 2 points and one vertex index (or -1) per point");
       layout.cuts.push_back(std::move(cut));
     }
     layout.total_cut_length_mm = doc.at("total_cut_length_mm").get<double>();

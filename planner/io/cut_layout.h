@@ -43,13 +43,18 @@ bool same_mesh(const MeshFingerprint& a, const MeshFingerprint& b);
 /// One line for people: "35002 vertices, 70000 faces, 120 x 80.5 x 60.2 mm".
 std::string describe(const MeshFingerprint& fingerprint);
 
-/// One cut: a polyline along mesh edges between two patches (or inside one piece).
+/// Cut::vertices of a point that is no mesh vertex (a smooth curve's point inside a face).
+constexpr std::uint32_t kNoCutVertex = 0xffffffffu;
+
+/// One cut: a polyline on the surface between two patches (or inside one piece): along mesh
+/// edges as PatchGen drew it, or a smooth curve across faces (unfolder/cut_smoothing.h).
 struct Cut {
   std::uint32_t id = 0;                         ///< index in CutLayout::cuts
   std::array<std::int32_t, 2> patches{-1, -1};  ///< the patches it separates (initial ids)
-  std::vector<std::uint32_t> vertices;          ///< mesh vertex indices along the polyline
-  std::vector<Eigen::Vector3d> points_mm;       ///< positions of those vertices, mm
+  std::vector<std::uint32_t> vertices;          ///< mesh vertex of every point (kNoCutVertex: none)
+  std::vector<Eigen::Vector3d> points_mm;       ///< points of the polyline, mm
   double length_mm = 0;                         ///< polyline length
+  std::vector<std::uint32_t> staircase_vertices;  ///< mesh-edge chain a smooth curve came from
 };
 
 /// A mold piece that does not come off within the limit, as `cut_layout.json` lists it.
@@ -84,6 +89,7 @@ struct CutLayout {
   std::vector<double> piece_verified_stretch;  ///< per piece, from the verification (may be empty)
   std::size_t restored_cuts = 0;               ///< cuts the verification put back (undone merges)
   double tortuosity = 0;  ///< cut length / length resampled every 5 mm, cuts over 10 mm (0: none)
+  double staircase_tortuosity = 0;  ///< the same of the mesh-edge cuts before smoothing (0: none)
 };
 
 /// Why `layout` must not be built into a mold: each infeasible piece with its stretch and the

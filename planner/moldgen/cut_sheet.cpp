@@ -258,7 +258,7 @@ void CutSheets::add_sectors(const CutLayout& layout) {
     for (std::size_t i = 0; i < rs.size(); ++i) {
       if (rs[i].vertex < 0) continue;
       const auto v = static_cast<std::size_t>(rs[i].vertex);
-      const std::int64_t key = v < cut.vertices.size()
+      const std::int64_t key = v < cut.vertices.size() && cut.vertices[v] != kNoCutVertex
                                    ? cut.vertices[v]
                                    : -1 - static_cast<std::int64_t>(k * 1000000 + v);
       auto& entry = at_vertex.try_emplace(key, rs[i], std::vector<Leg>{}).first->second;

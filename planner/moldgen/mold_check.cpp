@@ -324,14 +324,24 @@ std::vector<double> expected_piece_volumes_ml(const IndexedMesh& mesh_mm, const 
     for (int k = 0; k < 3; ++k)
       faces_of_edge[edge_key(mesh_mm.triangles[f][k], mesh_mm.triangles[f][(k + 1) % 3])].push_back(
           f);
-  for (const Cut& cut : layout.cuts)
-    for (std::size_t i = 1; i < cut.vertices.size(); ++i) {
-      const auto it = faces_of_edge.find(edge_key(cut.vertices[i - 1], cut.vertices[i]));
+  for (const Cut& cut : layout.cuts) {
+    // A smooth cut's slot is shared out along the staircase it came from (where the faces change
+    // piece), scaled to the curve's length.
+    const std::vector<std::uint32_t>& chain =
+        cut.staircase_vertices.empty() ? cut.vertices : cut.staircase_vertices;
+    double chain_mm = 0;
+    for (std::size_t i = 1; i < chain.size(); ++i)
+      if (chain[i] < mesh_mm.positions.size() && chain[i - 1] < mesh_mm.positions.size())
+        chain_mm += (mesh_mm.positions[chain[i]] - mesh_mm.positions[chain[i - 1]]).norm();
+    const double scale =
+        cut.staircase_vertices.empty() || chain_mm <= 0 ? 1 : cut.length_mm / chain_mm;
+    for (std::size_t i = 1; i < chain.size(); ++i) {
+      const auto it = faces_of_edge.find(edge_key(chain[i - 1], chain[i]));
       if (it == faces_of_edge.end()) continue;
-      const double len =
-          (mesh_mm.positions[cut.vertices[i]] - mesh_mm.positions[cut.vertices[i - 1]]).norm();
-      for (std::uint32_t f : it->second) mm3[piece[f]] -= 0.5 * len * slot_section_mm2;
+      const double len = (mesh_mm.positions[chain[i]] - mesh_mm.positions[chain[i - 1]]).norm();
+      for (std::uint32_t f : it->second) mm3[piece[f]] -= 0.5 * scale * len * slot_section_mm2;
     }
+  }
   const FaceLocator locator(mesh_mm, 2 * wall_mm);
   for (const AttachedVolume& a : attached) {
     const std::int64_t f = locator.nearest(a.point_mm);

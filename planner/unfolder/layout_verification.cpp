@@ -30,7 +30,8 @@ struct EmbeddedLayout {
 std::optional<EmbeddedLayout> embed_layout(const IndexedMesh& mesh_mm,
                                            const std::vector<std::int32_t>& patch_of_face,
                                            const CutGraph& graph, const ExtractionCast& cast,
-                                           double edge_mm, std::string& why_not) {
+                                           double edge_mm, const BorderProjection& cut_curves,
+                                           std::string& why_not) {
   EmbeddedLayout e;
   LabelledRemeshOptions o;
   o.target_edge_mm = edge_mm;
@@ -39,7 +40,7 @@ std::optional<EmbeddedLayout> embed_layout(const IndexedMesh& mesh_mm,
       [&cast, edge_mm](const Eigen::Vector3d& p) {
         return cast.closest_point(p, 2 * edge_mm).point;
       },
-      o);
+      o, cut_curves);
   e.graph = build_cut_graph(e.remesh.mesh, e.remesh.labels);
   const auto full_end = [](std::uint32_t v) -> std::int64_t { return v; };
   const auto remesh_end = [&e](std::uint32_t v) -> std::int64_t {
@@ -310,7 +311,8 @@ VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm,
   std::string why_not;
   std::optional<EmbeddedLayout> embedded;
   try {
-    embedded = embed_layout(mesh_mm, patch_of_face, graph, cast, options.edge_mm, why_not);
+    embedded = embed_layout(mesh_mm, patch_of_face, graph, cast, options.edge_mm,
+                            options.cut_curves, why_not);
   } catch (const InvalidMesh& e) {
     why_not = e.what();
   }

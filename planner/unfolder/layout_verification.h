@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/extraction/labelled_remesh.h"
 #include "planner/unfolder/cut_graph.h"
 #include "planner/unfolder/unfolder.h"
 
@@ -35,6 +36,9 @@ struct VerificationOptions {
   bool restore_cuts = true;  ///< undo the last removals of a failing piece until it verifies
   bool gentle_pull = true;   ///< a piece the standard pull does not free gets the gentle one
   int cast_grid_cells = 64;  ///< the fresh cast's distance grid (the optimisation uses 48)
+
+  /// Smooth cut curves the remesh's patch borders follow (cut_smoothing.h; empty: the staircases).
+  BorderProjection cut_curves;
 };
 
 /// The verified (possibly restored) layout and its numbers.

@@ -16,6 +16,7 @@
 #include "planner/patchgen/patch_ply.h"
 #include "planner/render/ray_cast_renderer.h"
 #include "planner/text_format.h"
+#include "planner/unfolder/cut_smoothing.h"
 #include "planner/unfolder/feasibility_gate.h"
 #include "planner/unfolder/history_plot.h"
 #include "planner/unfolder/layout_verification.h"
@@ -158,7 +159,8 @@ CutLayout make_cut_layout(const std::string& mesh_file, double scale_to_mm, cons
 // the limit as optimised (a piece over it already fails the gate) and asked to; `r` becomes the
 // verified layout, with any cuts restored.
 VerificationResult verify_layout(const PatchPly& patches, const CutGraph& graph, UnfoldResult& r,
-                                 const UnfoldCommandOptions& o, bool gentle_pull, bool quiet) {
+                                 const UnfoldCommandOptions& o, bool gentle_pull, bool quiet,
+                                 const BorderProjection& cut_curves) {
   VerificationResult v;
   const bool within = std::all_of(r.piece_max_stretch.begin(), r.piece_max_stretch.end(),
                                   [&](double s) { return s <= o.unfold.max_stretch; });
@@ -171,6 +173,7 @@ VerificationResult verify_layout(const PatchPly& patches, const CutGraph& graph,
   vo.max_stretch = o.unfold.max_stretch;
   vo.threads = o.unfold.threads;
   vo.gentle_pull = gentle_pull;
+  vo.cut_curves = cut_curves;
   v = verify_on_remesh(patches.mesh, patches.patch_of_face, graph, r, o.extraction, vo);
   r = v.layout;
   return v;
@@ -354,9 +357,10 @@ int run_unfold_command(int argc, char** argv, int first) {
   UnfoldResult& r = run.result;
   const std::vector<std::string>& notes = run.notes;
   r.warnings.insert(r.warnings.begin(), notes.begin(), notes.end());
+  const CutSmoothing smoothing = smooth_cut_curves(patches.mesh, patches.patch_of_face, graph);
   const VerificationResult verification =
       verify_layout(patches, graph, r, options, !args.has("--no-gentle-pull"),
-                    args.has("--quiet") || args.has("--json"));
+                    args.has("--quiet") || args.has("--json"), border_projection(smoothing));
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -364,6 +368,7 @@ int run_unfold_command(int argc, char** argv, int first) {
 
   CutLayout layout = make_cut_layout(args.get("--mesh", input.string()), options.scale_to_mm,
                                      patches, graph, r, options.unfold.max_stretch);
+  use_smooth_cuts(smoothing, r.kept_polylines, layout);  // the cuts are the smooth curves
   record_verification(layout, verification, options.verify_edge_mm);
   mark_feasibility(layout, run.edge_mm, verification, options.verify_edge_mm);
   write_cut_layout(layout, output);
