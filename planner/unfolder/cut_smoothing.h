@@ -28,10 +28,10 @@ namespace flexcast {
 /// Options of smooth_cut_curves.
 struct CutSmoothingOptions {
   double step_mm = 0;      ///< arc step of the curves, mm (0: half the mesh's mean edge length)
-  int iterations = 80;     ///< Laplacian steps
+  int iterations = 150;    ///< Laplacian steps
   int resample_every = 5;  ///< steps between resamplings at `step_mm`
   double weight = 0.5;     ///< fraction of the Laplacian moved per step (0 < w <= 1)
-  int band_rings = 3;      ///< face rings around the staircase the curve may move in
+  int band_rings = 5;      ///< face rings around the staircase the curve may move in
 };
 
 /// One smooth curve: points on the surface from the staircase's first vertex to its last.

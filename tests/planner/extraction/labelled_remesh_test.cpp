@@ -98,6 +98,48 @@ TEST(SimulationLabelledRemesh, EdgesNearTheTargetOnTheSurfaceWithEveryJunctionAn
   EXPECT_EQ(junctions_after.size(), junctions_before);
 }
 
+// A cap of a sphere whose border is a staircase of the mesh's edges around the circle z = z0; with
+// that circle as the border's curve, every border vertex of the remesh lies on it and no face
+// folds over.
+constexpr double kRadius = 20, kZ0 = 6;  // the sphere and the height of its cap's border, mm
+
+TEST(SimulationLabelledRemesh, BordersMoveOntoTheirCurves) {
+  const IndexedMesh sphere = testing::make_icosphere(kRadius, 4);
+  std::vector<std::int32_t> labels;
+  for (const Triangle& t : sphere.triangles)
+    labels.push_back(
+        (sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]).z() / 3 > kZ0);
+  const auto onto_sphere = [](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return kRadius * p.normalized();
+  };
+  const auto onto_circle = [](std::int32_t, std::int32_t,
+                              const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    const Eigen::Vector2d xy = p.head<2>().normalized() * std::sqrt(kRadius * kRadius - kZ0 * kZ0);
+    return Eigen::Vector3d(xy.x(), xy.y(), kZ0);
+  };
+  LabelledRemeshOptions o;
+  o.target_edge_mm = 2;
+  const LabelledRemesh staircase = remesh_keeping_labels(sphere, labels, onto_sphere, o);
+  const LabelledRemesh r = remesh_keeping_labels(sphere, labels, onto_sphere, o, onto_circle);
+  const auto worst_off_circle = [](const LabelledRemesh& m) {
+    double worst = 0;
+    const auto at = labels_at_vertices(m.mesh, m.labels);
+    for (std::size_t v = 0; v < at.size(); ++v)
+      if (at[v].size() == 2) worst = std::max(worst, std::abs(m.mesh.positions[v].z() - kZ0));
+    return worst;
+  };
+  EXPECT_GT(worst_off_circle(staircase), 0.3);  // without the curve the border is a staircase
+  EXPECT_LT(worst_off_circle(r), 0.05);
+  for (std::size_t f = 0; f < r.mesh.triangles.size(); ++f) {
+    const Triangle& t = r.mesh.triangles[f];
+    const Eigen::Vector3d& a = r.mesh.positions[t[0]];
+    const Eigen::Vector3d n =
+        (r.mesh.positions[t[1]] - a).cross(r.mesh.positions[t[2]] - a).normalized();
+    ASSERT_GT(n.dot(a.normalized()), 0.5) << "face " << f << " folds over";
+  }
+  EXPECT_EQ(bordering_labels(r.mesh, r.labels), bordering_labels(sphere, labels));
+}
+
 TEST(SimulationLabelledRemesh, RefusesLabelsThatDoNotMatchTheFaces) {
   const IndexedMesh sphere = testing::make_icosphere(10, 1);
   EXPECT_THROW(remesh_keeping_labels(sphere, {0, 1}, [](const Eigen::Vector3d& p) { return p; }),
