@@ -18,6 +18,7 @@ add_library(flexcast_planner STATIC
     ${FLEXCAST_MESH_READER_SOURCES}
     io/mesh_writer.cpp
     io/cut_layout.cpp
+    io/atomic_file.cpp
     mesh/surface_mesh.cpp
     mesh/labelled_decimation.cpp
     mesh/disjoint_sets.cpp

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 
 namespace flexcast {
 
@@ -122,18 +123,7 @@ void write_recipe_json(const CastingRecipe& r, const std::filesystem::path& path
       {"vents_mm", vents},
       {"frame", "pour_hole_mm and vents_mm are in the mold file's frame (casting up = +z)"},
   };
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary);
-    out << doc.dump(2) << '\n';
-    if (!out) throw IoError("cannot write " + temporary.string() + ": " + std::strerror(errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec)
-    throw IoError("cannot rename " + temporary.string() + " to " + path.string() + ": " +
-                  ec.message());
+  write_file_atomically(path, doc.dump(2) + '\n');
 }
 
 }  // namespace flexcast

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/report/svg_plot.h"
 #include "planner/report/viewer_mesh.h"
 
@@ -14,17 +15,6 @@ namespace flexcast {
 extern const char* const kViewerJs;
 
 namespace {
-
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc | std::ios::binary);
-    out << text;
-    if (!out) throw IoError(path.string() + ": cannot write: " + std::strerror(errno));
-  }
-  std::filesystem::rename(temporary, path);
-}
 
 std::string num(double v) {
   char buf[32];
@@ -116,8 +106,8 @@ ViewerResult write_viewer(const std::filesystem::path& dir, const std::vector<Vi
           ",\"top_z_mm\":" + num(markers[m].top_z_mm) +
           ",\"diameter_mm\":" + num(markers[m].diameter_mm) + "}";
   js += "]};\n";
-  write_text(viewer / "scene.js", js);
-  write_text(viewer / "viewer.js", kViewerJs);
+  write_file_atomically(viewer / "scene.js", js);
+  write_file_atomically(viewer / "viewer.js", kViewerJs);
   return result;
 }
 

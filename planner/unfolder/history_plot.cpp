@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/render/ray_cast_renderer.h"
 
 namespace flexcast {
@@ -40,11 +41,7 @@ class Canvas {
 }  // namespace
 
 void write_history_csv(const std::vector<UnfoldStep>& history, const std::filesystem::path& path) {
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
+  write_file_atomically(path, [&](std::ostream& out) {
     out << "step,total_cut_length_mm,max_stretch,pieces,evaluations\n";
     char row[160];
     for (const UnfoldStep& s : history) {
@@ -52,9 +49,7 @@ void write_history_csv(const std::vector<UnfoldStep>& history, const std::filesy
                     s.max_stretch, s.pieces, s.evaluations);
       out << row;
     }
-    if (!out) throw IoError(path.string() + ": write failed");
-  }
-  std::filesystem::rename(temporary, path);
+  });
 }
 
 void write_history_plot(const std::vector<UnfoldStep>& history, double limit,
