@@ -182,15 +182,8 @@ Journal::Work save_batch(const Batch& batch) {
           "finished_s) VALUES(?,?,?,?,?,?,?,?,?) ON CONFLICT(id) DO UPDATE SET "
           "state=excluded.state, hold_reason=excluded.hold_reason, started_s=excluded.started_s, "
           "finished_s=excluded.finished_s")
-        .bind(1, b.id)
-        .bind(2, job_json(b.job).dump())
-        .bind(3, b.target)
-        .bind(4, b.mold_count)
-        .bind(5, to_string(b.state))
-        .bind(6, b.hold_reason)
-        .bind(7, b.created_s)
-        .bind(8, b.started_s)
-        .bind(9, b.finished_s)
+        .bind_all(b.id, job_json(b.job).dump(), b.target, b.mold_count, to_string(b.state),
+                  b.hold_reason, b.created_s, b.started_s, b.finished_s)
         .run();
   };
 }
@@ -198,17 +191,10 @@ Journal::Work save_batch(const Batch& batch) {
 Journal::Work save_tray(std::int64_t batch_id, const Tray& tray) {
   return [batch_id, t = tray](Db& db) {
     db.prepare("INSERT OR REPLACE INTO trays VALUES(?,?,?,?,?,?,?,?,?,?,?)")
-        .bind(1, batch_id)
-        .bind(2, t.index)
-        .bind(3, nlohmann::json(t.slots).dump())
-        .bind(4, to_string(t.phase))
-        .bind(5, t.cycle)
-        .bind(6, nlohmann::json(t.replicas).dump())
-        .bind(7, t.first_pour_s)
-        .bind(8, t.last_pour_s)
-        .bind(9, t.rock_started ? 1 : 0)
-        .bind(10, t.rock_counter_before)
-        .bind(11, nlohmann::json(t.cycle_slots).dump())
+        .bind_all(batch_id, t.index, nlohmann::json(t.slots).dump(), to_string(t.phase), t.cycle,
+                  nlohmann::json(t.replicas).dump(), t.first_pour_s, t.last_pour_s,
+                  t.rock_started ? 1 : 0, t.rock_counter_before,
+                  nlohmann::json(t.cycle_slots).dump())
         .run();
   };
 }
@@ -216,11 +202,7 @@ Journal::Work save_tray(std::int64_t batch_id, const Tray& tray) {
 Journal::Work save_mold(std::int64_t batch_id, const Mold& mold) {
   return [batch_id, m = mold](Db& db) {
     db.prepare("INSERT OR REPLACE INTO molds VALUES(?,?,?,?,?)")
-        .bind(1, batch_id)
-        .bind(2, m.slot)
-        .bind(3, m.support_id)
-        .bind(4, m.casts)
-        .bind(5, m.generation)
+        .bind_all(batch_id, m.slot, m.support_id, m.casts, m.generation)
         .run();
   };
 }
@@ -228,15 +210,8 @@ Journal::Work save_mold(std::int64_t batch_id, const Mold& mold) {
 Journal::Work save_replica(std::int64_t batch_id, const Replica& replica) {
   return [batch_id, r = replica](Db& db) {
     db.prepare("INSERT OR REPLACE INTO replicas VALUES(?,?,?,?,?,?,?,?,?)")
-        .bind(1, r.id)
-        .bind(2, batch_id)
-        .bind(3, r.slot)
-        .bind(4, r.tray)
-        .bind(5, r.cycle)
-        .bind(6, r.shot_id)
-        .bind(7, to_string(r.state))
-        .bind(8, r.poured_s)
-        .bind(9, r.note)
+        .bind_all(r.id, batch_id, r.slot, r.tray, r.cycle, r.shot_id, to_string(r.state),
+                  r.poured_s, r.note)
         .run();
   };
 }
@@ -244,14 +219,8 @@ Journal::Work save_replica(std::int64_t batch_id, const Replica& replica) {
 Journal::Work save_shot(std::int64_t batch_id, const Shot& shot) {
   return [batch_id, s = shot](Db& db) {
     db.prepare("INSERT OR REPLACE INTO shots VALUES(?,?,?,?,?,?,?,?)")
-        .bind(1, s.id)
-        .bind(2, batch_id)
-        .bind(3, s.replica_id)
-        .bind(4, s.volume_ml)
-        .bind(5, to_string(s.state))
-        .bind(6, s.dispensed_ml)
-        .bind(7, s.started_s)
-        .bind(8, s.finished_s)
+        .bind_all(s.id, batch_id, s.replica_id, s.volume_ml, to_string(s.state), s.dispensed_ml,
+                  s.started_s, s.finished_s)
         .run();
   };
 }
@@ -259,11 +228,7 @@ Journal::Work save_shot(std::int64_t batch_id, const Shot& shot) {
 Journal::Work save_support(std::int64_t batch_id, const Support& support) {
   return [batch_id, s = support](Db& db) {
     db.prepare("INSERT OR REPLACE INTO supports VALUES(?,?,?,?,?)")
-        .bind(1, s.id)
-        .bind(2, s.gcode_hash)
-        .bind(3, to_string(s.state))
-        .bind(4, s.slot)
-        .bind(5, batch_id)
+        .bind_all(s.id, s.gcode_hash, to_string(s.state), s.slot, batch_id)
         .run();
   };
 }
@@ -271,18 +236,9 @@ Journal::Work save_support(std::int64_t batch_id, const Support& support) {
 Journal::Work save_prompt(std::int64_t batch_id, const Prompt& prompt) {
   return [batch_id, p = prompt](Db& db) {
     db.prepare("INSERT OR REPLACE INTO prompts VALUES(?,?,?,?,?,?,?,?,?,?,?,?)")
-        .bind(1, p.id)
-        .bind(2, batch_id)
-        .bind(3, to_string(p.kind))
-        .bind(4, p.text)
-        .bind(5, nlohmann::json(p.molds).dump())
-        .bind(6, nlohmann::json(p.buttons).dump())
-        .bind(7, p.tray)
-        .bind(8, p.replica_id)
-        .bind(9, p.open ? 1 : 0)
-        .bind(10, p.answer)
-        .bind(11, p.created_s)
-        .bind(12, p.answered_s)
+        .bind_all(p.id, batch_id, to_string(p.kind), p.text, nlohmann::json(p.molds).dump(),
+                  nlohmann::json(p.buttons).dump(), p.tray, p.replica_id, p.open ? 1 : 0, p.answer,
+                  p.created_s, p.answered_s)
         .run();
   };
 }
@@ -291,10 +247,7 @@ Journal::Work log_step(std::int64_t batch_id, const std::string& kind, const std
                        double time_s) {
   return [=](Db& db) {
     db.prepare("INSERT INTO steps(batch_id, kind, detail, time_s) VALUES(?,?,?,?)")
-        .bind(1, batch_id)
-        .bind(2, kind)
-        .bind(3, detail)
-        .bind(4, time_s)
+        .bind_all(batch_id, kind, detail, time_s)
         .run();
   };
 }

@@ -39,6 +39,13 @@ class Statement {
   Statement& bind(int index, std::uint32_t value) {
     return bind(index, static_cast<std::int64_t>(value));
   }
+  /// Binds `values` to the parameters 1, 2, … in order.
+  template <typename... Values>
+  Statement& bind_all(const Values&... values) {
+    int index = 0;
+    (bind(++index, values), ...);
+    return *this;
+  }
   /// Runs to the next row; false when done.
   bool step();
   /// Runs a statement that returns no rows.

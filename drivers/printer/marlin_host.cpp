@@ -410,12 +410,7 @@ void MarlinHost::on_line(const std::string& line) {
     case marlin::ResponseKind::kBusy:
     case marlin::ResponseKind::kPausedForUser:
       ++counters_.busy_seen;
-      if (state_ == PrinterState::kConnecting) {
-        stale_suspected_ = busy_while_connecting_ = true;
-        last_busy_seen_ = std::chrono::steady_clock::now();
-        break;
-      }
-      arm_silence_timer();
+      note_busy();
       break;
     case marlin::ResponseKind::kError:
       on_error_line(r);
@@ -425,14 +420,7 @@ void MarlinHost::on_line(const std::string& line) {
       break;
     case marlin::ResponseKind::kTemperature:
       // M109/M190 report while heating ("W:"); auto-reports come regardless and prove nothing.
-      if (r.temperature && r.temperature->heating_wait) {
-        if (state_ == PrinterState::kConnecting) {
-          stale_suspected_ = busy_while_connecting_ = true;
-          last_busy_seen_ = std::chrono::steady_clock::now();
-          break;
-        }
-        arm_silence_timer();
-      }
+      if (r.temperature && r.temperature->heating_wait) note_busy();
       break;
     case marlin::ResponseKind::kWait:
       break;
@@ -647,6 +635,17 @@ void MarlinHost::send_numbered(const std::string& command, Sent sent) {
   unacked_[number] = std::move(sent);
   ++counters_.lines_sent;
   if (was_idle) arm_silence_timer();
+}
+
+// "busy" or a heating wait: while connecting it hints at a session left running (a stale
+// printer); once connected it proves the printer alive, so the silence timer starts again.
+void MarlinHost::note_busy() {
+  if (state_ == PrinterState::kConnecting) {
+    stale_suspected_ = busy_while_connecting_ = true;
+    last_busy_seen_ = std::chrono::steady_clock::now();
+    return;
+  }
+  arm_silence_timer();
 }
 
 void MarlinHost::arm_silence_timer() {

@@ -143,6 +143,7 @@ class MarlinHost final : public Printer {
   void queue_park();
   void drop_queued_park();
   void send_numbered(const std::string& command, Sent sent);
+  void note_busy();  // a busy or heating-wait report (see marlin_host.cpp)
   void arm_silence_timer();
   void on_silence();
   void finish_job(std::error_code ec);
