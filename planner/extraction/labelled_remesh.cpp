@@ -340,8 +340,10 @@ LabelledRemesh remesh_keeping_labels(const IndexedMesh& mesh,
     split_long_edges(lm, 4.0 / 3.0 * length, project);
     collapse_short_edges(lm, 4.0 / 5.0 * length, 4.0 / 3.0 * length, min_cos);
     flip_to_valence_six(lm, min_cos);
-    relax_tangentially(lm, project);
     if (border) move_borders_onto_curves(lm, border, min_cos);
+    relax_tangentially(lm, project);
+    if (border && round + 1 == options.iterations)  // what a blocked move left, once relaxed
+      move_borders_onto_curves(lm, border, min_cos);
     current = lm.to_remesh();
   }
   return current;

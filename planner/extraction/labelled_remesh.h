@@ -46,7 +46,7 @@ using BorderProjection =
 /// Remeshes the closed manifold `mesh` to edges of about `options.target_edge_mm`, keeping its
 /// face labels' regions and borders; relaxed and new vertices are put back on the surface with
 /// `project`. With `border`, every vertex on a border between two labels is moved onto its curve
-/// after each relaxation (the whole way where no face turns past `max_normal_turn_deg`, else half
+/// before each relaxation (the whole way where no face turns past `max_normal_turn_deg`, else half
 /// way), so the borders follow smooth cut curves instead of the input's edges. InvalidMesh if
 /// `labels` does not match the faces or the mesh is not manifold.
 LabelledRemesh remesh_keeping_labels(const IndexedMesh& mesh,

@@ -218,6 +218,7 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
                     {"points_mm", points},
                     {"length_mm", c.length_mm}});
     if (!c.staircase_vertices.empty()) cuts.back()["staircase_vertices"] = c.staircase_vertices;
+    if (!c.faces.empty()) cuts.back()["faces"] = c.faces;
   }
   const nlohmann::json doc = {
       {"format", "flexcast.cut_layout/1"},
@@ -305,6 +306,7 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
       cut.patches = c.at("patches").get<std::array<std::int32_t, 2>>();
       cut.vertices = cut_vertices_from_json(c.at("vertices"));
       cut.staircase_vertices = c.value("staircase_vertices", std::vector<std::uint32_t>{});
+      cut.faces = c.value("faces", std::vector<std::uint32_t>{});
       for (const auto& p : c.at("points_mm")) {
         const auto xyz = p.get<std::array<double, 3>>();
         cut.points_mm.emplace_back(xyz[0], xyz[1], xyz[2]);

@@ -55,6 +55,7 @@ struct Cut {
   std::vector<Eigen::Vector3d> points_mm;       ///< points of the polyline, mm
   double length_mm = 0;                         ///< polyline length
   std::vector<std::uint32_t> staircase_vertices;  ///< mesh-edge chain a smooth curve came from
+  std::vector<std::uint32_t> faces;  ///< face under every point of a smooth curve (else empty)
 };
 
 /// A mold piece that does not come off within the limit, as `cut_layout.json` lists it.

@@ -240,6 +240,10 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
   std::vector<std::vector<std::size_t>> votes(count, std::vector<std::size_t>(pieces, 0));
   std::vector<std::vector<Eigen::Vector3d>> sample(count, std::vector<Eigen::Vector3d>(pieces));
   std::vector<std::int32_t> vote(mold.positions.size(), -1);  // piece under each cavity vertex
+  std::vector<bool> crossed(mesh_mm.triangles.size(), false);  // a smooth cut runs across it
+  for (const Cut& cut : layout.cuts)
+    for (std::uint32_t f : cut.faces)
+      if (f < crossed.size()) crossed[f] = true;
   for (std::uint32_t i = 0; i < mold.positions.size(); ++i) {
     const std::uint32_t c = label[i];
     if (c >= count) continue;
@@ -247,7 +251,7 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
     ++vertices[c];
     if (std::abs(field.signed_distance_mm(mold.positions[i])) > 0.5 * v) continue;
     const std::int64_t f = locator.nearest(mold.positions[i]);
-    if (f < 0) continue;
+    if (f < 0 || crossed[f]) continue;  // a crossed face is in both pieces: no vote
     vote[i] = piece[f];
     ++votes[c][piece[f]];
     sample[c][piece[f]] = mold.positions[i];

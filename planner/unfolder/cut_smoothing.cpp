@@ -139,6 +139,11 @@ SmoothCurve smooth_one(const IndexedMesh& mesh, const CutPolyline& line, const B
   SmoothCurve curve;
   curve.patches = line.patches;
   curve.end_vertices = {line.vertices.front(), line.vertices.back()};
+  curve.side_faces = line.edge_faces.front();
+  const Triangle& t = mesh.triangles[curve.side_faces[0]];
+  for (int k = 0; k < 3; ++k)  // the face with the edge as first -> second vertex is on its left
+    if (t[k] == line.vertices[1] && t[(k + 1) % 3] == line.vertices[0])
+      std::swap(curve.side_faces[0], curve.side_faces[1]);
   const bool closed = line.vertices.front() == line.vertices.back();
   std::vector<Eigen::Vector3d> p;
   for (std::uint32_t v : line.vertices) p.push_back(mesh.positions[v]);
@@ -180,6 +185,29 @@ Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector
   return len2 > 0 ? Eigen::Vector3d(a + std::clamp((p - a).dot(e) / len2, 0.0, 1.0) * e) : a;
 }
 
+// Every face of the curve's band in one of its two pieces takes the piece of the side of the curve
+// its centre lies on: left (outward normal × direction of the curve) or right.
+void relabel_by_side(const IndexedMesh& mesh, const SmoothCurve& curve,
+                     const std::array<std::int32_t, 2>& pieces,
+                     std::vector<std::int32_t>& piece_of_face) {
+  const std::vector<Eigen::Vector3d>& p = curve.points_mm;
+  for (std::uint32_t f : curve.band) {
+    if (piece_of_face[f] != pieces[0] && piece_of_face[f] != pieces[1]) continue;
+    const Triangle& t = mesh.triangles[f];
+    const Eigen::Vector3d a = mesh.positions[t[0]], b = mesh.positions[t[1]],
+                          c = mesh.positions[t[2]];
+    const Eigen::Vector3d centre = (a + b + c) / 3, normal = (b - a).cross(c - a);
+    double best = std::numeric_limits<double>::infinity();
+    double side = 0;
+    for (std::size_t i = 1; i < p.size(); ++i) {
+      const Eigen::Vector3d q = closest_on_segment(centre, p[i - 1], p[i]);
+      if (const double d = (centre - q).squaredNorm(); d < best)
+        best = d, side = (centre - q).dot(normal.cross(p[i] - p[i - 1]));
+    }
+    if (side != 0) piece_of_face[f] = side > 0 ? pieces[0] : pieces[1];
+  }
+}
+
 }  // namespace
 
 CutSmoothing smooth_cut_curves(const IndexedMesh& mesh_mm,
@@ -202,11 +230,12 @@ CutSmoothing smooth_cut_curves(const IndexedMesh& mesh_mm,
   tbb::parallel_for(std::size_t{0}, graph.polylines.size(), [&](std::size_t k) {
     const Band band(mesh_mm, bands[k]);
     out.curves[k] = smooth_one(mesh_mm, graph.polylines[k], band, out.step_mm, options);
+    out.curves[k].band = bands[k];
   });
   return out;
 }
 
-void use_smooth_cuts(const CutSmoothing& smoothing,
+void use_smooth_cuts(const IndexedMesh& mesh_mm, const CutSmoothing& smoothing,
                      const std::vector<std::uint32_t>& kept_polylines, CutLayout& layout) {
   if (kept_polylines.size() != layout.cuts.size())
     throw InvalidMesh("cut smoothing: " + std::to_string(kept_polylines.size()) +
@@ -223,10 +252,20 @@ void use_smooth_cuts(const CutSmoothing& smoothing,
       cut.vertices.front() = curve.end_vertices[0];
       cut.vertices.back() = curve.end_vertices[1];
     }
+    cut.faces = curve.face;
     cut.length_mm = curve.length_mm;
     layout.total_cut_length_mm += cut.length_mm;
   }
   layout.tortuosity = cut_tortuosity(layout.cuts);
+  if (layout.piece_of_face.size() != mesh_mm.triangles.size()) return;
+  std::vector<std::array<std::int32_t, 2>> sides;  // pieces left and right, before any relabel
+  for (std::uint32_t k : kept_polylines) {
+    const auto& f = smoothing.curves.at(k).side_faces;
+    sides.push_back({layout.piece_of_face[f[0]], layout.piece_of_face[f[1]]});
+  }
+  for (std::size_t i = 0; i < kept_polylines.size(); ++i)
+    if (sides[i][0] != sides[i][1])
+      relabel_by_side(mesh_mm, smoothing.curves[kept_polylines[i]], sides[i], layout.piece_of_face);
 }
 
 BorderProjection border_projection(const CutSmoothing& smoothing) {

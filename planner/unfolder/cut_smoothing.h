@@ -40,7 +40,9 @@ struct SmoothCurve {
   std::vector<Eigen::Vector3d> points_mm;       ///< points on the surface, mm
   std::vector<std::uint32_t> face;              ///< the band face every point lies on
   std::array<std::uint32_t, 2> end_vertices{};  ///< mesh vertices of the two ends
-  double length_mm = 0;                         ///< polyline length
+  std::array<std::uint32_t, 2> side_faces{};  ///< faces left and right of the first staircase edge
+  std::vector<std::uint32_t> band;            ///< faces the curve may lie on
+  double length_mm = 0;                       ///< polyline length
 };
 
 /// The curves of every candidate cut.
@@ -55,10 +57,12 @@ CutSmoothing smooth_cut_curves(const IndexedMesh& mesh_mm,
                                const std::vector<std::int32_t>& patch_of_face,
                                const CutGraph& graph, const CutSmoothingOptions& options = {});
 
-/// Replaces the cuts of `layout`, made from `kept_polylines` in that order, with their smooth
-/// curves: points (kNoCutVertex between the ends), lengths, total length and tortuosity; the
-/// staircases stay in Cut::staircase_vertices and CutLayout::staircase_tortuosity.
-void use_smooth_cuts(const CutSmoothing& smoothing,
+/// Replaces the cuts of `layout` (on `mesh_mm`), made from `kept_polylines` in that order, with
+/// their smooth curves: points (kNoCutVertex between the ends) and the faces under them, lengths,
+/// total length and tortuosity; the staircases stay in Cut::staircase_vertices and
+/// CutLayout::staircase_tortuosity. The faces of a cut's band between two pieces take the piece
+/// of their side of the curve (by their centre), so the pieces follow the curves.
+void use_smooth_cuts(const IndexedMesh& mesh_mm, const CutSmoothing& smoothing,
                      const std::vector<std::uint32_t>& kept_polylines, CutLayout& layout);
 
 /// Where a remesh's border vertex between two labels goes: the closest point of the curves

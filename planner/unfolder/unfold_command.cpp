@@ -368,7 +368,7 @@ int run_unfold_command(int argc, char** argv, int first) {
 
   CutLayout layout = make_cut_layout(args.get("--mesh", input.string()), options.scale_to_mm,
                                      patches, graph, r, options.unfold.max_stretch);
-  use_smooth_cuts(smoothing, r.kept_polylines, layout);  // the cuts are the smooth curves
+  use_smooth_cuts(patches.mesh, smoothing, r.kept_polylines, layout);  // the smooth curves
   record_verification(layout, verification, options.verify_edge_mm);
   mark_feasibility(layout, run.edge_mm, verification, options.verify_edge_mm);
   write_cut_layout(layout, output);

@@ -173,7 +173,7 @@ TEST(CutSmoothing, ALayoutOfSmoothCutsReadsBackAsWritten) {
     layout.cuts.push_back(cut);
     kept.push_back(k);
   }
-  use_smooth_cuts(s, kept, layout);
+  use_smooth_cuts(sphere, s, kept, layout);
   EXPECT_GT(layout.staircase_tortuosity, 1.1);
   EXPECT_LT(layout.tortuosity, 1.02);
   const std::filesystem::path file =
