@@ -14,6 +14,10 @@
 namespace flexcast {
 namespace {
 
+/// A border vertex moved onto its curve makes no corner sharper than this (a sliver's stretch is
+/// noise in the simulation), unless the corner was sharper already.
+constexpr double kBorderMoveAngleDeg = 20.0;
+
 struct Traits : OpenMesh::DefaultTraits {
   typedef OpenMesh::Vec3d Point;
   typedef OpenMesh::Vec3d Normal;
@@ -163,8 +167,22 @@ void relax_tangentially(LabelledMesh& lm, const SurfaceProjection& project) {
     m.set_point(v, open_mesh(moved[static_cast<std::size_t>(v.idx())]));
 }
 
-/// True when moving `v` to `to` turns no face around it past `min_cos` and degenerates none.
+/// Cosine of the sharpest corner of a triangle (1 for a degenerate one).
+double largest_corner_cos(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c) {
+  const auto cos_at = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                         const Eigen::Vector3d& r) {
+    const Eigen::Vector3d u = q - p, w = r - p;
+    const double n = u.norm() * w.norm();
+    return n > 0 ? u.dot(w) / n : 1.0;
+  };
+  return std::max({cos_at(a, b, c), cos_at(b, c, a), cos_at(c, a, b)});
+}
+
+/// True when moving `v` to `to` turns no face around it past `min_cos`, degenerates none and
+/// makes none sharper than kBorderMoveAngleDeg (or than it was, if it was sharper already).
 bool keeps_faces(const Mesh& m, Mesh::VertexHandle v, const Eigen::Vector3d& to, double min_cos) {
+  const double sharpest_cos = std::cos(kBorderMoveAngleDeg * std::numbers::pi / 180);
   const Eigen::Vector3d from = eigen(m.point(v));
   for (auto h = m.cvoh_iter(v); h.is_valid(); ++h) {
     if (!m.face_handle(*h).is_valid()) continue;
@@ -173,6 +191,8 @@ bool keeps_faces(const Mesh& m, Mesh::VertexHandle v, const Eigen::Vector3d& to,
     const Eigen::Vector3d before = triangle_normal(from, a, b), after = triangle_normal(to, a, b);
     if (after.norm() < 1e-12 * std::max(1.0, before.norm()) ||
         after.normalized().dot(before.normalized()) < min_cos)
+      return false;
+    if (largest_corner_cos(to, a, b) > std::max(sharpest_cos, largest_corner_cos(from, a, b)))
       return false;
   }
   return true;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -121,15 +122,32 @@ TEST(SimulationLabelledRemesh, BordersMoveOntoTheirCurves) {
   o.target_edge_mm = 2;
   const LabelledRemesh staircase = remesh_keeping_labels(sphere, labels, onto_sphere, o);
   const LabelledRemesh r = remesh_keeping_labels(sphere, labels, onto_sphere, o, onto_circle);
-  const auto worst_off_circle = [](const LabelledRemesh& m) {
-    double worst = 0;
+  const auto off_circle = [](const LabelledRemesh& m) {
+    std::vector<double> off;
     const auto at = labels_at_vertices(m.mesh, m.labels);
     for (std::size_t v = 0; v < at.size(); ++v)
-      if (at[v].size() == 2) worst = std::max(worst, std::abs(m.mesh.positions[v].z() - kZ0));
-    return worst;
+      if (at[v].size() == 2) off.push_back(std::abs(m.mesh.positions[v].z() - kZ0));
+    std::sort(off.begin(), off.end());
+    return off;
   };
-  EXPECT_GT(worst_off_circle(staircase), 0.3);  // without the curve the border is a staircase
-  EXPECT_LT(worst_off_circle(r), 0.05);
+  const std::vector<double> before = off_circle(staircase), after = off_circle(r);
+  EXPECT_GT(before.back(), 0.3);  // without the curve the border is a staircase
+  // A move that would make a sliver is held back: most border vertices are on the circle, none
+  // is further than half an edge.
+  EXPECT_LT(after[after.size() * 9 / 10], 0.05);
+  EXPECT_LT(after.back(), 0.5 * o.target_edge_mm);
+  const auto sharpest_deg = [](const IndexedMesh& m) {
+    double sharpest = 180;
+    for (const Triangle& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d u = m.positions[t[(k + 1) % 3]] - m.positions[t[k]],
+                              w = m.positions[t[(k + 2) % 3]] - m.positions[t[k]];
+        sharpest =
+            std::min(sharpest, std::atan2(u.cross(w).norm(), u.dot(w)) * 180 / std::numbers::pi);
+      }
+    return sharpest;
+  };
+  EXPECT_GE(sharpest_deg(r.mesh), std::min(20.0, sharpest_deg(staircase.mesh)) - 1e-9);
   for (std::size_t f = 0; f < r.mesh.triangles.size(); ++f) {
     const Triangle& t = r.mesh.triangles[f];
     const Eigen::Vector3d& a = r.mesh.positions[t[0]];
