@@ -29,6 +29,7 @@ add_library(flexcast_planner STATIC
     check/self_intersection.cpp
     check/mesh_check.cpp
     cli/arguments.cpp
+    cli/option_flags.cpp
     cli/check_command.cpp)
 target_include_directories(flexcast_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(flexcast_planner

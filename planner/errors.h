@@ -5,16 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-namespace flexcast {
+#include "planner/cli/exit_codes.h"
 
-/// Process exit codes shared by every planner command (documented in README.md).
-enum ExitCode : int {
-  kExitOk = 0,           ///< success; the mesh is valid
-  kExitUsageOrIo = 1,    ///< bad command line, missing or unreadable file, unwritable output
-  kExitInvalidMesh = 2,  ///< the input is not a usable mesh (parse error or geometric defect)
-  kExitNotRemovable =
-      3,  ///< not removable: a layout over --max-stretch, or mold pieces that do not come off
-};
+namespace flexcast {
 
 /// Base of every planner error; carries the exit code a tool should return.
 class PlannerError : public std::runtime_error {
@@ -48,6 +41,22 @@ class UsageError : public PlannerError {
  public:
   /// Builds the error; the message names the option and what is accepted.
   explicit UsageError(const std::string& message) : PlannerError(message, kExitUsageOrIo) {}
+};
+
+/// An option's value is out of range. The library names the options struct's field (e.g.
+/// "shell_thickness_mm"); a command-line tool maps it to its flag (planner/cli/option_flags.h).
+class InvalidOption : public UsageError {
+ public:
+  /// Builds the error for `field`; `requirement` says what is accepted ("must be positive, got 0").
+  InvalidOption(const std::string& field, const std::string& requirement)
+      : UsageError(field + " " + requirement), field_(field), requirement_(requirement) {}
+  /// The options struct's field, e.g. "shell_thickness_mm".
+  const std::string& field() const { return field_; }
+  /// What is accepted and what was given.
+  const std::string& requirement() const { return requirement_; }
+
+ private:
+  std::string field_, requirement_;
 };
 
 /// A generated mold failed its own check (a cut not open, pieces joined or loose).

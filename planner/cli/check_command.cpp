@@ -8,11 +8,12 @@
 
 #include "planner/check/mesh_check.h"
 #include "planner/cli/arguments.h"
+#include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/units.h"
 
-namespace flexcast::cli {
+namespace flexcast {
 namespace {
 
 nlohmann::json findings_json(const std::vector<CheckFinding>& findings) {
@@ -84,48 +85,86 @@ const char* yes_no(bool v) {
 }
 
 /// The components of a mold, largest first, at most 20 lines.
-void print_components(const MeshCheckResult& r) {
+void print_components(std::FILE* out, const MeshCheckResult& r) {
   constexpr std::size_t kShown = 20;
-  std::printf("  %zu components (a mold may have several):\n", r.components);
+  say(out, "  %zu components (a mold may have several):\n", r.components);
   for (std::size_t i = 0; i < r.component_list.size() && i < kShown; ++i) {
     const MeshComponent& c = r.component_list[i];
     const Eigen::Vector3d s = c.bbox_mm.size();
-    std::printf("    component %zu: %zu faces, volume %.3f ml, %.2f x %.2f x %.2f mm\n", i + 1,
-                c.faces, c.volume_ml, s.x(), s.y(), s.z());
+    say(out, "    component %zu: %zu faces, volume %.3f ml, %.2f x %.2f x %.2f mm\n", i + 1,
+        c.faces, c.volume_ml, s.x(), s.y(), s.z());
   }
   if (r.component_list.size() > kShown)
-    std::printf("    ... and %zu smaller components (--json lists all)\n",
-                r.component_list.size() - kShown);
+    say(out, "    ... and %zu smaller components (--json lists all)\n",
+        r.component_list.size() - kShown);
 }
 
-void print_text(const MeshCheckResult& r, const ReadMeshResult& read, const UnitConversion& units,
-                const std::string& path, bool mold) {
+void print_text(std::FILE* out, std::FILE* defects, const MeshCheckResult& r,
+                const ReadMeshResult& read, const UnitConversion& units, const std::string& path,
+                bool mold) {
   const Eigen::Vector3d s = r.bbox_mm.size();
-  std::printf("%s: %s (%s), %zu vertices, %zu faces\n", path.c_str(),
-              std::string(format_name(read.format)).c_str(), read.encoding.c_str(), r.vertices,
-              r.faces);
-  if (read.welded_vertices)
-    std::printf("  welded %zu duplicate STL corners\n", read.welded_vertices);
-  if (!units.note.empty()) std::printf("  %s\n", units.note.c_str());
-  std::printf("  manifold %s, orientable %s, consistently oriented %s, watertight %s\n",
-              yes_no(r.manifold), yes_no(r.orientable), yes_no(r.consistently_oriented),
-              yes_no(r.watertight));
-  std::printf("  self-intersections %zu, components %zu, genus %s\n", r.self_intersections,
-              r.components, r.genus ? std::to_string(*r.genus).c_str() : "undefined");
-  std::printf("  volume %.3f ml, area %.3f cm2, bounding box %.2f x %.2f x %.2f mm\n", r.volume_ml,
-              r.area_cm2, s.x(), s.y(), s.z());
-  std::printf("  degenerate faces %zu, needle faces %zu\n", r.degenerate_faces, r.needle_faces);
-  if (mold) print_components(r);
-  for (const CheckFinding& w : r.warnings) std::printf("  warning: %s\n", w.message.c_str());
+  say(out, "%s: %s (%s), %zu vertices, %zu faces\n", path.c_str(),
+      std::string(format_name(read.format)).c_str(), read.encoding.c_str(), r.vertices, r.faces);
+  if (read.welded_vertices) say(out, "  welded %zu duplicate STL corners\n", read.welded_vertices);
+  if (!units.note.empty()) say(out, "  %s\n", units.note.c_str());
+  say(out, "  manifold %s, orientable %s, consistently oriented %s, watertight %s\n",
+      yes_no(r.manifold), yes_no(r.orientable), yes_no(r.consistently_oriented),
+      yes_no(r.watertight));
+  say(out, "  self-intersections %zu, components %zu, genus %s\n", r.self_intersections,
+      r.components, r.genus ? std::to_string(*r.genus).c_str() : "undefined");
+  say(out, "  volume %.3f ml, area %.3f cm2, bounding box %.2f x %.2f x %.2f mm\n", r.volume_ml,
+      r.area_cm2, s.x(), s.y(), s.z());
+  say(out, "  degenerate faces %zu, needle faces %zu\n", r.degenerate_faces, r.needle_faces);
+  if (mold) print_components(out, r);
+  for (const CheckFinding& w : r.warnings) say(out, "  warning: %s\n", w.message.c_str());
   for (const CheckFinding& e : r.errors)
-    std::fprintf(stderr, "%s: defect: %s\n", path.c_str(), e.message.c_str());
+    say(defects, "%s: defect: %s\n", path.c_str(), e.message.c_str());
   if (mold)
-    std::printf("%s\n", r.valid() ? "valid: the mold mesh can be printed"
-                                  : "INVALID: fix the defects above (exit 2)");
+    say(out, "%s\n",
+        r.valid() ? "valid: the mold mesh can be printed"
+                  : "INVALID: fix the defects above (exit 2)");
   else
-    std::printf("%s\n", r.valid() ? "valid: the mesh can be used for a FlexMold"
-                                  : "INVALID: fix the defects above (exit 2)");
+    say(out, "%s\n",
+        r.valid() ? "valid: the mesh can be used for a FlexMold"
+                  : "INVALID: fix the defects above (exit 2)");
 }
+
+void write_report(const std::string& report, const nlohmann::json& json) {
+  const std::string temporary = report + ".partial";
+  {
+    std::ofstream out(temporary, std::ios::trunc);
+    out << json.dump(2) << '\n';
+    if (!out) throw IoError(report + ": cannot write the report");
+  }
+  std::filesystem::rename(temporary, report);
+}
+
+}  // namespace
+
+CheckStageResult run_check_stage(const CheckStageOptions& o) {
+  ReadMeshResult read = read_mesh(o.mesh);
+  const UnitConversion units =
+      convert_to_mm_in_place(read.mesh, o.unit, o.size_mm, read.declared_units);
+  MeshCheckOptions options;
+  options.find_self_intersections = o.find_self_intersections;
+  options.allow_components = o.mold;
+  CheckStageResult out;
+  out.check = run_mesh_check(read.mesh, options);
+  const nlohmann::json json = result_json(out.check, read, units, o.mesh, o.mold);
+  out.json = json.dump(2);
+  if (!o.json.empty()) write_report(o.json.string(), json);
+  if (o.report)
+    print_text(o.report, o.defects, out.check, read, units, o.mesh, o.mold);
+  else
+    for (const CheckFinding& e : out.check.errors)
+      say(o.defects, "%s: defect: %s\n", o.mesh.c_str(), e.message.c_str());
+  return out;
+}
+
+}  // namespace flexcast
+
+namespace flexcast::cli {
+namespace {
 
 /// The mesh to check: the positional MESH, or the FILE of --mold (never both).
 std::string mesh_path(const Arguments& args, const char* usage) {
@@ -144,16 +183,6 @@ std::string mesh_path(const Arguments& args, const char* usage) {
   return given.front();
 }
 
-void write_report(const std::string& report, const nlohmann::json& json) {
-  const std::string temporary = report + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << json.dump(2) << '\n';
-    if (!out) throw IoError(report + ": cannot write the report");
-  }
-  std::filesystem::rename(temporary, report);
-}
-
 }  // namespace
 
 int run_check_command(int argc, char** argv, int first) {
@@ -168,32 +197,22 @@ int run_check_command(int argc, char** argv, int first) {
   constexpr const char* kUsage =
       "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]\n"
       "       flexmold check --mold FILE [--units mm] [--json] [-o report.json]";
-  const std::string path = mesh_path(args, kUsage);
-  const bool mold = !args.get("--mold", "").empty();
+  CheckStageOptions o;
+  o.mesh = mesh_path(args, kUsage);
+  o.mold = !args.get("--mold", "").empty();
   // Mold outputs are written in millimetres; an input mesh defaults to metres (DESIGN.md).
-  const LengthUnit unit = parse_length_unit(args.get("--units", mold ? "mm" : "m"));
-  const double size_mm = args.number("--size-mm", 0);
-  if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
+  o.unit = parse_length_unit(args.get("--units", o.mold ? "mm" : "m"));
+  o.size_mm = args.number("--size-mm", 0);
+  if (!args.get("--size-mm", "").empty() && !(o.size_mm > 0))
     throw UsageError("--size-mm must be a positive number of millimetres, got " +
                      args.get("--size-mm", ""));
-
-  ReadMeshResult read = read_mesh(path);
-  const UnitConversion units =
-      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
-  MeshCheckOptions options;
-  options.find_self_intersections = !args.has("--no-self-intersections");
-  options.allow_components = mold;
-  const MeshCheckResult result = run_mesh_check(read.mesh, options);
-  const nlohmann::json json = result_json(result, read, units, path, mold);
-  if (const std::string report = args.get("-o", ""); !report.empty()) write_report(report, json);
-  if (args.has("--json")) {
-    std::cout << json.dump(2) << '\n';
-    for (const CheckFinding& e : result.errors)
-      std::cerr << path << ": defect: " << e.message << '\n';
-  } else {
-    print_text(result, read, units, path, mold);
-  }
-  return result.valid() ? kExitOk : kExitInvalidMesh;
+  o.find_self_intersections = !args.has("--no-self-intersections");
+  o.json = args.get("-o", "");
+  o.report = args.has("--json") ? nullptr : stdout;
+  o.defects = stderr;
+  const CheckStageResult result = run_check_stage(o);
+  if (args.has("--json")) std::cout << result.json << '\n';
+  return result.check.valid() ? kExitOk : kExitInvalidMesh;
 }
 
 }  // namespace flexcast::cli

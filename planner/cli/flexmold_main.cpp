@@ -1,6 +1,6 @@
 // flexmold: the FlexMold planner's command-line tool. One subcommand per stage of the seed's
-// pipeline; each returns 0 on success, 1 for usage or I/O errors, 2 for an invalid mesh, 3 for a
-// mold that is not removable (a cut layout over the stretch limit or with a piece that stays on).
+// pipeline, each a thin shell over the stage's library call; the exit codes are the table in
+// planner/cli/exit_codes.h. A library error names an options field; it is shown with its flag.
 
 #include <cstdio>
 #include <cstring>
@@ -11,6 +11,8 @@
 #include "flexcast_version.h"
 #include "planner/cli/arguments.h"
 #include "planner/cli/check_command.h"
+#include "planner/cli/exit_codes.h"
+#include "planner/cli/option_flags.h"
 #include "planner/errors.h"
 #include "planner/moldgen/moldgen_command.h"
 #include "planner/patchgen/patchgen_command.h"
@@ -58,9 +60,10 @@ constexpr Subcommand kSubcommands[] = {
 int usage(FILE* out) {
   std::fprintf(out, "usage: flexmold COMMAND ...   (flexmold --version: version and commit)\n");
   for (const Subcommand& s : kSubcommands) std::fprintf(out, "  flexmold %s\n", s.summary);
-  std::fprintf(out,
-               "exit codes: 0 ok, 1 usage or I/O error, 2 invalid mesh (repair: cannot be "
-               "repaired), 3 not removable\n");
+  std::fprintf(out, "exit codes:");
+  for (const flexcast::ExitCodeRow& row : flexcast::kExitCodeTable)
+    std::fprintf(out, "%s %d %s", row.code == flexcast::kExitOk ? "" : ",", row.code, row.brief);
+  std::fprintf(out, "\n");
   return out == stdout ? 0 : flexcast::kExitUsageOrIo;
 }
 
@@ -81,8 +84,14 @@ int main(int argc, char** argv) {
       std::printf("usage: flexmold %s\noptions:\n%s", s.summary, help.what());
       std::printf("every option, with its unit and default: docs/planner.md\n");
       return flexcast::kExitOk;
+    } catch (const flexcast::InvalidOption& e) {
+      std::fprintf(stderr, "flexmold %s: %s %s\n", s.name,
+                   flexcast::cli::flag_for_field(s.name, e.field()).c_str(),
+                   flexcast::cli::with_flags(s.name, e.requirement()).c_str());
+      return e.exit_code();
     } catch (const flexcast::PlannerError& e) {
-      std::fprintf(stderr, "flexmold %s: %s\n", s.name, e.what());
+      std::fprintf(stderr, "flexmold %s: %s\n", s.name,
+                   flexcast::cli::with_flags(s.name, e.what()).c_str());
       return e.exit_code();
     } catch (const std::bad_alloc&) {
       std::fprintf(stderr, "flexmold %s: out of memory\n", s.name);

@@ -33,7 +33,7 @@ struct ExtractionOptions {
   int max_steps = 600;        ///< step limit: past it the piece is infeasible
   double abort_stretch =
       std::numeric_limits<double>::infinity();  ///< stop once the stretch passes this
-  int iterations_per_step = 10;         ///< local/global iterations of projective dynamics per step
+  int iterations_per_step = 10;         ///< projective-dynamics iterations per step (unfold: 20)
   double strain_stiffness = 20;         ///< in-plane strain weight / (lumped mass × diagonal²)
   double bending_stiffness = 0.02;      ///< bending weight relative to the strain weight
   double contact_stiffness = 1000;      ///< contact-plane weight / lumped mass

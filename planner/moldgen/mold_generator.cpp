@@ -124,22 +124,23 @@ std::size_t weld_single_precision(IndexedMesh& mesh) {
 void validate(const MoldOptions& o) {
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v))
-      throw UsageError(std::string(name) + " must be a positive number of millimetres, got " +
-                       std::to_string(v));
+      throw InvalidOption(name,
+                          "must be a positive number of millimetres, got " + std::to_string(v));
   };
-  positive(o.shell_thickness_mm, "--thickness-mm");
-  positive(o.cut_gap_mm, "--gap-mm");
+  positive(o.shell_thickness_mm, "shell_thickness_mm");
+  positive(o.cut_gap_mm, "cut_gap_mm");
   if (o.voxel_mm < 0)
-    throw UsageError("--voxel-mm must be positive (or 0 to choose), got " +
-                     std::to_string(o.voxel_mm));
+    throw InvalidOption("voxel_mm",
+                        "must be positive (or 0 to choose), got " + std::to_string(o.voxel_mm));
   if (!(o.mesh_error_mm >= 0 && o.mesh_error_mm <= 0.5))
-    throw UsageError("--mesh-error-mm must be in [0, 0.5] (0: full resolution), got " +
-                     std::to_string(o.mesh_error_mm));
+    throw InvalidOption("mesh_error_mm", "must be in [0, 0.5] (0: full resolution), got " +
+                                             std::to_string(o.mesh_error_mm));
   if (!(o.cut_angle_deg >= 0 && o.cut_angle_deg < 120))
-    throw UsageError("--cut-angle-deg must be in [0, 120), got " + std::to_string(o.cut_angle_deg));
-  positive(o.peg_spacing_mm, "--peg-spacing-mm");
-  positive(o.pour_hole_diameter_mm, "pour hole diameter");
-  positive(o.vent_hole_diameter_mm, "vent hole diameter");
+    throw InvalidOption("cut_angle_deg",
+                        "must be in [0, 120), got " + std::to_string(o.cut_angle_deg));
+  positive(o.peg_spacing_mm, "peg_spacing_mm");
+  positive(o.pour_hole_diameter_mm, "pour_hole_diameter_mm");
+  positive(o.vent_hole_diameter_mm, "vent_hole_diameter_mm");
   if (o.funnel_socket_diameter_mm < o.pour_hole_diameter_mm ||
       o.straw_socket_diameter_mm < o.vent_hole_diameter_mm)
     throw UsageError("a socket must be at least as wide as the hole under it");
@@ -170,7 +171,7 @@ void choose_voxel(const MoldOptions& options, MoldResult* result) {
     result->warnings.push_back(
         "cut gap widened from " + std::to_string(options.cut_gap_mm) + " to " +
         std::to_string(result->cut_gap_mm) + " mm: a slot narrower than 1.8 voxels of " +
-        std::to_string(result->voxel_mm) + " mm can close; use a finer --voxel-mm");
+        std::to_string(result->voxel_mm) + " mm can close; use a finer voxel_mm");
   } else {
     result->warnings.push_back(
         "voxel " + std::to_string(result->voxel_mm) + " mm is too coarse for the cut gap " +
@@ -568,7 +569,7 @@ void throw_if_failed(const MoldOptions& options, const MoldResult& result) {
                         " problem(s)): " + result.check_failures.front();
   for (std::size_t i = 1; i < std::min<std::size_t>(result.check_failures.size(), 4); ++i)
     message += "; " + result.check_failures[i];
-  message += "; a finer --voxel-mm or a wider --gap-mm may help, or re-run the Unfolder";
+  message += "; a finer voxel_mm or a wider cut_gap_mm may help, or re-run the Unfolder";
   throw InvalidMold(message);
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "planner/cli/arguments.h"
+#include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/io/cut_layout.h"
 #include "planner/io/mesh_reader.h"
@@ -13,46 +14,25 @@
 #include "planner/moldgen/mold_generator.h"
 #include "planner/moldgen/mold_summary.h"
 
-namespace flexcast::cli {
+namespace flexcast {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm "
-    "V] "
-    "[--gap-mm 0.3] [--cut-angle-deg 30] [--shaking-angle-deg 10] [--directions 1000] [--up X,Y,Z] "
-    "[--peg-spacing-mm 12] [--mesh-error-mm 0] [--no-pegs] [--no-3mf] [--accept-infeasible]";
-
-// Issue 18: the lean mold mesh's error bound by default, mm; 0 writes every voxel's triangles. It
-// stays off until the lean mesh meets the 0.05 mm two-sided target (lean_mesh_test.cpp measures
-// it).
-constexpr double kDefaultMeshErrorMm = 0;
 // The mold's material, named in its 3MF (seed: TPU 92A by SLS).
 constexpr const char* kMoldMaterial = "TPU 92A";
 
-Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
-  std::stringstream in(text);
-  Eigen::Vector3d v;
-  char c1 = 0, c2 = 0;
-  if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || v.norm() == 0)
-    throw UsageError(std::string(option) + " takes a non-zero vector X,Y,Z, got '" + text + "'");
-  return v;
-}
-
-// Issue 17: a layout that is not removable is refused (exit 3) unless --accept-infeasible; then
+// Issue 17: a layout that is not removable is refused (exit 3) unless accepted; then
 // the refusals are printed and returned, to be recorded in flexmold.json.
 std::vector<std::string> check_removable(const CutLayout& layout, const std::string& layout_path,
-                                         bool accept) {
+                                         bool accept, std::FILE* report) {
   const std::vector<std::string> why = layout_refusals(layout);
   if (why.empty()) return why;
   std::string text;
   for (const std::string& w : why) text += (text.empty() ? "" : "; ") + w;
   if (!accept)
-    throw NotRemovable(
-        layout_path + ": the layout is not removable: " + text +
-        "; run flexmold unfold again (more patches, a higher --max-stretch), or pass "
-        "--accept-infeasible to build this mold anyway");
-  std::printf(
-      "warning: building a mold from a layout that is not removable (--accept-infeasible): %s\n",
+    throw NotRemovable(layout_path + ": the layout is not removable: " + text +
+                       "; run flexmold unfold again (more patches, a higher max_stretch), or set "
+                       "accept_infeasible to build this mold anyway");
+  say(report, "warning: building a mold from a layout that is not removable (accepted): %s\n",
       text.c_str());
   return why;
 }
@@ -84,6 +64,110 @@ void amend_summary(const std::filesystem::path& summary, const MoldOptions& opti
   std::filesystem::rename(temporary, summary);
 }
 
+// The mold's numbers for people.
+void print_mold(std::FILE* out, const CutLayout& layout, const MoldOptions& options,
+                const MoldResult& r) {
+  say(out, "voxel %.3f mm: %s\n", r.voxel_mm, r.voxel_reason.c_str());
+  say(out,
+      "orientation up (mesh frame) %.4f %.4f %.4f: %zu air-trapping maxima (worst direction %zu)\n",
+      r.up_mesh_frame.x(), r.up_mesh_frame.y(), r.up_mesh_frame.z(), r.maxima, r.most_maxima);
+  for (const MoldOpening& o : r.openings)
+    say(out,
+        "  %s at %.2f %.2f %.2f mm (hole %.1f mm, socket %.1f mm), lets out the air of %zu cavity "
+        "vertices\n",
+        o.pour ? "pour hole" : "air vent ", o.cavity_point_mm.x(), o.cavity_point_mm.y(),
+        o.cavity_point_mm.z(), o.hole_diameter_mm, o.socket_diameter_mm, o.covered_vertices);
+  say(out, "%zu cuts, %zu pegs; mold %zu vertices, %zu faces; %.1f s\n", layout.cuts.size(), r.pegs,
+      r.mold_mm.positions.size(), r.mold_mm.triangles.size(), r.seconds);
+  if (options.mesh_error_mm > 0)
+    say(out, "lean mesh: %zu of %zu faces, error bound %.3f mm (%.1f s)\n",
+        r.mold_mm.triangles.size(), r.full_faces, options.mesh_error_mm, r.lean_seconds);
+  say(out, "%zu mold %s of TPU:", r.pieces.size(), r.pieces.size() == 1 ? "piece" : "pieces");
+  for (const MoldPiece& p : r.pieces)
+    say(out, " %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
+  double cut_mm = 0, open_mm = 0;
+  for (const CutOpening& c : r.cut_openings) cut_mm += c.length_mm, open_mm += c.open_length_mm;
+  say(out, "\ncuts open along %.1f of %.1f mm\n", open_mm, cut_mm);
+  for (const std::string& w : r.warnings) say(out, "warning: %s\n", w.c_str());
+}
+
+}  // namespace
+
+MoldgenStageResult run_moldgen_stage(const MoldgenStageOptions& o) {
+  const CutLayout layout = read_cut_layout(o.layout);
+  MoldgenStageResult out;
+  out.accepted_refusals = check_removable(layout, o.layout.string(), o.accept_infeasible, o.report);
+  ReadMeshResult read = read_mesh(o.mesh);
+  scale_in_place(read.mesh, layout.scale_to_mm);
+  out.mold = run_moldgen(read.mesh, layout, o.mold);
+  const MoldResult& r = out.mold;
+  print_mold(o.report, layout, o.mold, r);
+
+  write_mesh(r.mold_mm, o.output);
+  std::filesystem::path threemf = o.output;
+  threemf.replace_extension(".3mf");
+  if (o.write_3mf && threemf != o.output) {
+    write_mesh(r.mold_mm, threemf, MeshEncoding::kBinary,
+               {"FlexMold " + o.output.stem().string(), kMoldMaterial});
+    out.threemf = threemf;
+  }
+  out.summary = mold_summary_path(o.output);
+  write_mold_summary(summarize_mold(r, o.mold, o.output.filename().string()), out.summary);
+  amend_summary(out.summary, o.mold, r, out.accepted_refusals);
+  say(o.report,
+      "cast volume: %.2f ml (cavity %.2f ml, mesh %.2f ml, pour channel %.2f ml, vents %.2f ml)\n",
+      r.cast_volume_ml, r.cavity_volume_ml, r.mesh_volume_ml, r.pour_channel_volume_ml,
+      r.vent_volume_ml);
+  say(o.report, "wrote %s%s and %s\n", o.output.string().c_str(),
+      o.write_3mf ? (", " + threemf.string()).c_str() : "", out.summary.string().c_str());
+  return out;
+}
+
+}  // namespace flexcast
+
+namespace flexcast::cli {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: flexmold moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm "
+    "V] "
+    "[--gap-mm 0.3] [--cut-angle-deg 30] [--shaking-angle-deg 10] [--directions 1000] [--up X,Y,Z] "
+    "[--peg-spacing-mm 12] [--mesh-error-mm 0] [--no-pegs] [--no-3mf] [--accept-infeasible]";
+
+Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
+  std::stringstream in(text);
+  Eigen::Vector3d v;
+  char c1 = 0, c2 = 0;
+  if (!(in >> v.x() >> c1 >> v.y() >> c2 >> v.z()) || c1 != ',' || c2 != ',' || v.norm() == 0)
+    throw UsageError(std::string(option) + " takes a non-zero vector X,Y,Z, got '" + text + "'");
+  return v;
+}
+
+// The command line's options; every default is MoldOptions'.
+MoldgenStageOptions parse_moldgen_options(const Arguments& args) {
+  MoldgenStageOptions o;
+  o.layout = args.positionals()[0];
+  o.mesh = args.positionals()[1];
+  o.output = args.get("-o", "");
+  MoldOptions& options = o.mold;
+  options.shell_thickness_mm = args.number("--thickness-mm", options.shell_thickness_mm);
+  options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
+  options.cut_gap_mm = args.number("--gap-mm", options.cut_gap_mm);
+  options.cut_angle_deg = args.number("--cut-angle-deg", options.cut_angle_deg);
+  options.vents.shaking_angle_deg =
+      args.number("--shaking-angle-deg", options.vents.shaking_angle_deg);
+  options.vents.directions =
+      static_cast<int>(args.number("--directions", options.vents.directions));
+  options.peg_spacing_mm = args.number("--peg-spacing-mm", options.peg_spacing_mm);
+  options.pegs = !args.has("--no-pegs");
+  options.mesh_error_mm = args.number("--mesh-error-mm", options.mesh_error_mm);
+  if (!args.get("--up", "").empty())
+    options.vents.forced_up = parse_vector(args.get("--up", ""), "--up");
+  o.write_3mf = !args.has("--no-3mf");
+  o.accept_infeasible = args.has("--accept-infeasible");
+  return o;
+}
+
 }  // namespace
 
 int run_moldgen_command(int argc, char** argv, int first) {
@@ -101,72 +185,9 @@ int run_moldgen_command(int argc, char** argv, int first) {
   args.flag("--no-pegs").flag("--no-3mf").flag("--accept-infeasible");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 2 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  const std::string layout_path = args.positionals()[0], mesh_path = args.positionals()[1];
-  const std::filesystem::path out = args.get("-o", "");
-
-  MoldOptions options;
-  options.shell_thickness_mm = args.number("--thickness-mm", options.shell_thickness_mm);
-  options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
-  options.cut_gap_mm = args.number("--gap-mm", options.cut_gap_mm);
-  options.cut_angle_deg = args.number("--cut-angle-deg", options.cut_angle_deg);
-  options.vents.shaking_angle_deg =
-      args.number("--shaking-angle-deg", options.vents.shaking_angle_deg);
-  options.vents.directions =
-      static_cast<int>(args.number("--directions", options.vents.directions));
-  options.peg_spacing_mm = args.number("--peg-spacing-mm", options.peg_spacing_mm);
-  options.pegs = !args.has("--no-pegs");
-  options.mesh_error_mm = args.number("--mesh-error-mm", kDefaultMeshErrorMm);
-  if (!args.get("--up", "").empty())
-    options.vents.forced_up = parse_vector(args.get("--up", ""), "--up");
-  if (!(options.shell_thickness_mm > 0))
-    throw UsageError("--thickness-mm must be a positive number of millimetres (seed: 2-3), got " +
-                     args.get("--thickness-mm", ""));
-
-  const CutLayout layout = read_cut_layout(layout_path);
-  const std::vector<std::string> accepted =
-      check_removable(layout, layout_path, args.has("--accept-infeasible"));
-  ReadMeshResult read = read_mesh(mesh_path);
-  scale_in_place(read.mesh, layout.scale_to_mm);
-  const MoldResult r = run_moldgen(read.mesh, layout, options);
-
-  std::printf("voxel %.3f mm: %s\n", r.voxel_mm, r.voxel_reason.c_str());
-  std::printf(
-      "orientation up (mesh frame) %.4f %.4f %.4f: %zu air-trapping maxima (worst direction %zu)\n",
-      r.up_mesh_frame.x(), r.up_mesh_frame.y(), r.up_mesh_frame.z(), r.maxima, r.most_maxima);
-  for (const MoldOpening& o : r.openings)
-    std::printf(
-        "  %s at %.2f %.2f %.2f mm (hole %.1f mm, socket %.1f mm), lets out the air of %zu cavity "
-        "vertices\n",
-        o.pour ? "pour hole" : "air vent ", o.cavity_point_mm.x(), o.cavity_point_mm.y(),
-        o.cavity_point_mm.z(), o.hole_diameter_mm, o.socket_diameter_mm, o.covered_vertices);
-  std::printf("%zu cuts, %zu pegs; mold %zu vertices, %zu faces; %.1f s\n", layout.cuts.size(),
-              r.pegs, r.mold_mm.positions.size(), r.mold_mm.triangles.size(), r.seconds);
-  if (options.mesh_error_mm > 0)
-    std::printf("lean mesh: %zu of %zu faces, error bound %.3f mm (%.1f s)\n",
-                r.mold_mm.triangles.size(), r.full_faces, options.mesh_error_mm, r.lean_seconds);
-  std::printf("%zu mold %s of TPU:", r.pieces.size(), r.pieces.size() == 1 ? "piece" : "pieces");
-  for (const MoldPiece& p : r.pieces)
-    std::printf(" %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
-  double cut_mm = 0, open_mm = 0;
-  for (const CutOpening& c : r.cut_openings) cut_mm += c.length_mm, open_mm += c.open_length_mm;
-  std::printf("\ncuts open along %.1f of %.1f mm\n", open_mm, cut_mm);
-  for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
-
-  write_mesh(r.mold_mm, out);
-  std::filesystem::path threemf = out;
-  threemf.replace_extension(".3mf");
-  if (!args.has("--no-3mf") && threemf != out)
-    write_mesh(r.mold_mm, threemf, MeshEncoding::kBinary,
-               {"FlexMold " + out.stem().string(), kMoldMaterial});
-  write_mold_summary(summarize_mold(r, options, out.filename().string()), mold_summary_path(out));
-  amend_summary(mold_summary_path(out), options, r, accepted);
-  std::printf(
-      "cast volume: %.2f ml (cavity %.2f ml, mesh %.2f ml, pour channel %.2f ml, vents %.2f ml)\n",
-      r.cast_volume_ml, r.cavity_volume_ml, r.mesh_volume_ml, r.pour_channel_volume_ml,
-      r.vent_volume_ml);
-  std::printf("wrote %s%s and %s\n", out.string().c_str(),
-              args.has("--no-3mf") ? "" : (", " + threemf.string()).c_str(),
-              mold_summary_path(out).string().c_str());
+  MoldgenStageOptions options = parse_moldgen_options(args);
+  options.report = stdout;
+  run_moldgen_stage(options);
   return kExitOk;
 }
 

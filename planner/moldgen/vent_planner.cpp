@@ -100,12 +100,13 @@ void validate(const IndexedMesh& cavity_mm, const VentPlanOptions& options) {
   if (cavity_mm.positions.empty() || cavity_mm.triangles.empty())
     throw InvalidMesh("vent planning: the cavity surface is empty");
   if (!(options.shaking_angle_deg >= 0 && options.shaking_angle_deg < 90))
-    throw UsageError("--shaking-angle-deg must be in [0, 90), got " +
-                     std::to_string(options.shaking_angle_deg));
+    throw InvalidOption("shaking_angle_deg",
+                        "must be in [0, 90), got " + std::to_string(options.shaking_angle_deg));
   if (!options.forced_up && options.directions < 1)
-    throw UsageError("--directions must be at least 1, got " + std::to_string(options.directions));
+    throw InvalidOption("directions",
+                        "must be at least 1, got " + std::to_string(options.directions));
   if (options.forced_up && options.forced_up->norm() == 0)
-    throw UsageError("--up must be a non-zero vector");
+    throw InvalidOption("forced_up", "must be a non-zero vector");
 }
 
 // The casting "up": the forced one, or of `options.directions` the one with the fewest air-trapping

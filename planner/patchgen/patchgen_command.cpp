@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "planner/cli/arguments.h"
+#include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/extraction/mold_piece.h"
 #include "planner/io/cut_layout.h"
@@ -18,56 +19,24 @@
 #include "planner/render/ray_cast_renderer.h"
 #include "planner/units.h"
 
-namespace flexcast::cli {
+namespace flexcast {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] "
-    "[--iterations K]\n"
-    "       [--merge-angle-deg A] [--stretch-limit S] [--no-removability] [--cuts "
-    "cut_layout.json]\n"
-    "       [--units auto|m|cm|mm] [--size-mm L] [--json] [--png layout.png] [--stretch-png "
-    "stretch.png]\n"
-    "       [--frames-dir DIR]";
-
-// The options PatchGen takes from the command line, and the two its report repeats as given.
-struct PatchGenCommand {
-  PatchGenOptions options;
-  std::string layout;          ///< "vsa" or "voronoi"
-  double merge_angle_deg = 0;  ///< as given
-};
-
-PatchGenCommand parse_patchgen_options(const Arguments& args) {
-  PatchGenCommand c;
-  PatchGenOptions& options = c.options;
-  c.layout = args.get("--layout", "vsa");
-  if (c.layout == "vsa")
-    options.method = PatchLayoutMethod::kVsa;
-  else if (c.layout == "voronoi")
-    options.method = PatchLayoutMethod::kVoronoi;
-  else
-    throw UsageError("--layout must be vsa or voronoi, got '" + c.layout + "'");
-  const double patches = args.number("--patches", 0);
-  if (patches < 0 || patches != std::floor(patches))
-    throw UsageError("--patches must be a whole number >= 1 (0: automatic)");
-  options.patches = static_cast<std::size_t>(patches);
-  const double iterations = args.number("--iterations", options.iterations);
-  if (iterations < 0 || iterations > 1000) throw UsageError("--iterations must be in 0..1000");
-  options.iterations = static_cast<int>(iterations);
-  c.merge_angle_deg = args.number("--merge-angle-deg", 180.0 / 16.0);
-  if (c.merge_angle_deg < 0 || c.merge_angle_deg > 180)
-    throw UsageError("--merge-angle-deg must be in 0..180");
-  options.merge_angle_rad = c.merge_angle_deg * std::numbers::pi / 180.0;
-  options.stretch_limit = args.number("--stretch-limit", options.stretch_limit);
-  if (!(options.stretch_limit > 1)) throw UsageError("--stretch-limit must exceed 1");
-  options.check_removable = !args.has("--no-removability");
-  return c;
+void validate(const PatchgenStageOptions& o) {
+  if (o.size_mm < 0) throw InvalidOption("size_mm", "must be positive");
+  if (o.patchgen.iterations < 0 || o.patchgen.iterations > 1000)
+    throw InvalidOption("iterations", "must be in 0..1000");
+  if (o.merge_angle_deg < 0 || o.merge_angle_deg > 180)
+    throw InvalidOption("merge_angle_deg", "must be in 0..180");
+  if (!(o.patchgen.stretch_limit > 1)) throw InvalidOption("stretch_limit", "must exceed 1");
 }
 
 // --png (patches in colour) and --stretch-png (each face's stretch against the limit).
-void write_patch_pictures(const Arguments& args, const IndexedMesh& mesh,
-                          const PatchGenResult& result, const PatchGenOptions& options) {
-  const std::string png = args.get("--png", ""), stretch_png = args.get("--stretch-png", "");
+void write_patch_pictures(const PatchgenStageOptions& o, const IndexedMesh& mesh,
+                          const PatchGenResult& result) {
+  const PatchGenOptions& options = o.patchgen;
+  const std::filesystem::path& png = o.png;
+  const std::filesystem::path& stretch_png = o.stretch_png;
   if (!png.empty()) {
     std::vector<Rgb> colours(mesh.triangles.size());
     for (std::size_t f = 0; f < colours.size(); ++f)
@@ -76,7 +45,8 @@ void write_patch_pictures(const Arguments& args, const IndexedMesh& mesh,
   }
   if (!stretch_png.empty()) {
     if (!options.check_removable)
-      throw UsageError("--stretch-png needs the removability check (drop --no-removability)");
+      throw InvalidOption("stretch_png",
+                          "needs the removability check, which check_removable turned off");
     write_png(render_face_colours(
                   mesh, stretch_face_colours(result.face_max_stretch, options.stretch_limit)),
               stretch_png);
@@ -114,46 +84,124 @@ void write_extraction_frames(const std::filesystem::path& frames_dir, const Inde
   }
 }
 
-// The result for people, or with --json for programs.
-void print_patchgen_report(bool json, const std::string& path, const PatchGenCommand& c,
-                           const PatchGenResult& result, const UnitConversion& units,
-                           double cut_length_mm, double seconds) {
-  const PatchGenOptions& options = c.options;
-  if (json) {
-    nlohmann::json j = {{"file", path},
-                        {"layout", c.layout},
-                        {"patches", result.patches},
-                        {"initial_regions", result.initial_regions},
-                        {"splits", result.splits},
-                        {"merges", result.merges},
-                        {"refinement_splits", result.refinement_splits},
-                        {"boundaries", result.boundaries.size()},
-                        {"total_cut_length_mm", cut_length_mm},
-                        {"removability_checked", options.check_removable},
-                        {"worst_stretch", result.worst_stretch},
-                        {"worst_patch", result.worst_patch},
-                        {"not_removable", result.not_removable},
-                        {"stretch_limit", options.stretch_limit},
-                        {"scale_to_mm", units.scale_to_mm},
-                        {"seconds", seconds}};
-    std::cout << j.dump(2) << '\n';
-    return;
-  }
-  if (!units.note.empty()) std::printf("%s\n", units.note.c_str());
-  std::printf(
+// The result for people.
+void print_patchgen_report(std::FILE* out, const PatchgenStageOptions& o,
+                           const PatchgenStageResult& r) {
+  const PatchGenOptions& options = o.patchgen;
+  const PatchGenResult& result = r.patchgen;
+  const UnitConversion& units = r.units;
+  const std::string path = o.mesh.string();
+  const char* layout = options.method == PatchLayoutMethod::kVsa ? "vsa" : "voronoi";
+  if (!units.note.empty()) say(out, "%s\n", units.note.c_str());
+  say(out,
       "%s: %zu patches (%s: %zu regions, %zu splits into disks, %zu merges below %.2f deg, "
       "%zu splits of patches that did not come off), %zu boundary polylines, %.1f mm of candidate "
       "cuts, %.2f s\n",
-      path.c_str(), result.patches, c.layout.c_str(), result.initial_regions, result.splits,
-      result.merges, c.merge_angle_deg, result.refinement_splits, result.boundaries.size(),
-      cut_length_mm, seconds);
+      path.c_str(), result.patches, layout, result.initial_regions, result.splits, result.merges,
+      o.merge_angle_deg, result.refinement_splits, result.boundaries.size(), r.cut_length_mm,
+      r.seconds);
   if (options.check_removable) {
-    std::printf(
+    say(out,
         "removability: worst patch %d, max principal stretch %.4f (limit %.3f); %zu of %zu patches "
         "not removable on their own\n",
         result.worst_patch, result.worst_stretch, options.stretch_limit, result.not_removable,
         result.patches);
   }
+}
+
+}  // namespace
+
+PatchgenStageResult run_patchgen_stage(const PatchgenStageOptions& o) {
+  validate(o);
+  PatchGenOptions options = o.patchgen;
+  options.merge_angle_rad = o.merge_angle_deg * std::numbers::pi / 180.0;
+  ReadMeshResult read = read_mesh(o.mesh);
+  PatchgenStageResult out;
+  out.units = convert_to_mm_in_place(read.mesh, o.unit, o.size_mm, read.declared_units);
+  const auto start = std::chrono::steady_clock::now();
+  out.patchgen = run_patchgen(read.mesh, options);
+  const PatchGenResult& result = out.patchgen;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  write_patch_ply(read.mesh, result.patch_of_face, result.boundaries, o.output);
+  for (const PatchBoundary& b : result.boundaries) out.cut_length_mm += b.length_mm;
+  if (!o.cuts.empty()) {
+    CutLayout cuts = patch_cut_layout(read.mesh, result, options);
+    cuts.mesh_file = o.mesh.string();
+    cuts.scale_to_mm = out.units.scale_to_mm;
+    write_cut_layout(cuts, o.cuts);
+  }
+  write_patch_pictures(o, read.mesh, result);
+  if (!o.frames_dir.empty() && result.worst_patch >= 0)
+    write_extraction_frames(o.frames_dir, read.mesh, result, options);
+  print_patchgen_report(o.report, o, out);
+  return out;
+}
+
+}  // namespace flexcast
+
+namespace flexcast::cli {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: flexmold patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] "
+    "[--iterations K]\n"
+    "       [--merge-angle-deg A] [--stretch-limit S] [--no-removability] [--cuts "
+    "cut_layout.json]\n"
+    "       [--units auto|m|cm|mm] [--size-mm L] [--json] [--png layout.png] [--stretch-png "
+    "stretch.png]\n"
+    "       [--frames-dir DIR]";
+
+// The command line's options; every default is the stage's (PatchgenStageOptions).
+PatchgenStageOptions parse_patchgen_options(const Arguments& args) {
+  PatchgenStageOptions o;
+  PatchGenOptions& options = o.patchgen;
+  o.mesh = args.positionals().front();
+  o.output = args.get("-o", "");
+  const std::string layout = args.get("--layout", "vsa");
+  if (layout == "vsa")
+    options.method = PatchLayoutMethod::kVsa;
+  else if (layout == "voronoi")
+    options.method = PatchLayoutMethod::kVoronoi;
+  else
+    throw UsageError("--layout must be vsa or voronoi, got '" + layout + "'");
+  const double patches = args.number("--patches", 0);
+  if (patches < 0 || patches != std::floor(patches))
+    throw UsageError("--patches must be a whole number >= 1 (0: automatic)");
+  options.patches = static_cast<std::size_t>(patches);
+  options.iterations = static_cast<int>(args.number("--iterations", options.iterations));
+  o.merge_angle_deg = args.number("--merge-angle-deg", o.merge_angle_deg);
+  options.stretch_limit = args.number("--stretch-limit", options.stretch_limit);
+  options.check_removable = !args.has("--no-removability");
+  o.unit = parse_length_unit(args.get("--units", "m"));
+  o.size_mm = args.number("--size-mm", o.size_mm);
+  o.cuts = args.get("--cuts", "");
+  o.png = args.get("--png", "");
+  o.stretch_png = args.get("--stretch-png", "");
+  o.frames_dir = args.get("--frames-dir", "");
+  return o;
+}
+
+// The result for people, or with --json for programs.
+void print_patchgen_json(const PatchgenStageOptions& o, const PatchgenStageResult& r) {
+  const PatchGenOptions& options = o.patchgen;
+  const PatchGenResult& result = r.patchgen;
+  nlohmann::json j = {{"file", o.mesh.string()},
+                      {"layout", options.method == PatchLayoutMethod::kVsa ? "vsa" : "voronoi"},
+                      {"patches", result.patches},
+                      {"initial_regions", result.initial_regions},
+                      {"splits", result.splits},
+                      {"merges", result.merges},
+                      {"refinement_splits", result.refinement_splits},
+                      {"boundaries", result.boundaries.size()},
+                      {"total_cut_length_mm", r.cut_length_mm},
+                      {"removability_checked", options.check_removable},
+                      {"worst_stretch", result.worst_stretch},
+                      {"worst_patch", result.worst_patch},
+                      {"not_removable", result.not_removable},
+                      {"stretch_limit", options.stretch_limit},
+                      {"scale_to_mm", r.units.scale_to_mm},
+                      {"seconds", r.seconds}};
+  std::cout << j.dump(2) << '\n';
 }
 
 }  // namespace
@@ -176,35 +224,10 @@ int run_patchgen_command(int argc, char** argv, int first) {
       .flag("--json");
   args.parse(argc, argv, first);
   if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  const std::string path = args.positionals().front();
-  const PatchGenCommand command = parse_patchgen_options(args);
-  const PatchGenOptions& options = command.options;
-  const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
-  const double size_mm = args.number("--size-mm", 0);
-  if (size_mm < 0) throw UsageError("--size-mm must be positive");
-
-  ReadMeshResult read = read_mesh(path);
-  const UnitConversion units =
-      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
-  const auto start = std::chrono::steady_clock::now();
-  const PatchGenResult result = run_patchgen(read.mesh, options);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_patch_ply(read.mesh, result.patch_of_face, result.boundaries, args.get("-o", ""));
-  double cut_length_mm = 0;
-  for (const PatchBoundary& b : result.boundaries) cut_length_mm += b.length_mm;
-  const std::string cuts_path = args.get("--cuts", "");
-  if (!cuts_path.empty()) {
-    CutLayout cuts = patch_cut_layout(read.mesh, result, options);
-    cuts.mesh_file = path;
-    cuts.scale_to_mm = units.scale_to_mm;
-    write_cut_layout(cuts, cuts_path);
-  }
-  write_patch_pictures(args, read.mesh, result, options);
-  const std::string frames_dir = args.get("--frames-dir", "");
-  if (!frames_dir.empty() && result.worst_patch >= 0)
-    write_extraction_frames(frames_dir, read.mesh, result, options);
-  print_patchgen_report(args.has("--json"), path, command, result, units, cut_length_mm, seconds);
+  PatchgenStageOptions options = parse_patchgen_options(args);
+  if (!args.has("--json")) options.report = stdout;
+  const PatchgenStageResult result = run_patchgen_stage(options);
+  if (args.has("--json")) print_patchgen_json(options, result);
   return kExitOk;
 }
 

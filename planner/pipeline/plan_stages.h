@@ -6,19 +6,22 @@
 //   (each: inputs + options hashed ─► stamp matches and outputs exist? ─► skip : run, then stamp)
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace flexcast {
 
-/// One stage: the command line it runs and the files it reads and writes.
+/// One stage: its library call, the options that decide a rerun, and the files it reads and
+/// writes.
 struct PlanStage {
   std::string name;                              ///< e.g. "unfold"
-  std::vector<std::string> arguments;            ///< argv after "flexmold"
+  std::vector<std::string> arguments;            ///< its options, as `flexmold NAME` takes them
   std::vector<std::filesystem::path> inputs;     ///< files whose contents decide a rerun
   std::vector<std::filesystem::path> outputs;    ///< files the stage must leave behind
-  std::vector<std::string> untracked_arguments;  ///< appended to argv but not hashed: options that
-                                                 ///< do not change the result (--threads)
+  std::vector<std::string> untracked_arguments;  ///< options that do not change the result
+                                                 ///< (--threads), not hashed
+  std::function<int()> run;                      ///< runs the stage; returns its ExitCode
 };
 
 /// FNV-1a 64 of the stage's name, arguments and input contents, as hex; IoError if an input is

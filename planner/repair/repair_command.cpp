@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/cli/arguments.h"
+#include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/io/mesh_writer.h"
@@ -51,25 +52,25 @@ std::string counts_line(const MeshCheckResult& c) {
   return line;
 }
 
-void print_text(const RepairResult& r, const RepairOptions& o, const std::string& path,
-                const UnitConversion& units) {
-  std::printf("%s: %zu vertices, %zu faces, %.3f ml\n", path.c_str(), r.before.vertices,
-              r.before.faces, r.before.volume_ml);
-  if (!units.note.empty()) std::printf("  %s\n", units.note.c_str());
-  std::printf("  before: %s\n", counts_line(r.before).c_str());
-  if (!r.changed) std::printf("  the mesh is already valid: nothing changed\n");
-  for (const RepairChange& c : r.changes) std::printf("  changed: %s\n", c.message.c_str());
+void print_text(std::FILE* out, const RepairResult& r, const RepairOptions& o,
+                const std::string& path, const UnitConversion& units) {
+  say(out, "%s: %zu vertices, %zu faces, %.3f ml\n", path.c_str(), r.before.vertices,
+      r.before.faces, r.before.volume_ml);
+  if (!units.note.empty()) say(out, "  %s\n", units.note.c_str());
+  say(out, "  before: %s\n", counts_line(r.before).c_str());
+  if (!r.changed) say(out, "  the mesh is already valid: nothing changed\n");
+  for (const RepairChange& c : r.changes) say(out, "  changed: %s\n", c.message.c_str());
   for (std::size_t i = 0; i < r.holes.size(); ++i)
-    std::printf("  hole %zu: %zu edges, perimeter %.3f mm, span %.3f mm, patch %.3f mm2\n", i + 1,
-                r.holes[i].boundary_edges, r.holes[i].perimeter_mm, r.holes[i].span_mm,
-                r.holes[i].area_mm2);
-  std::printf("  after:  %s\n", counts_line(r.after).c_str());
+    say(out, "  hole %zu: %zu edges, perimeter %.3f mm, span %.3f mm, patch %.3f mm2\n", i + 1,
+        r.holes[i].boundary_edges, r.holes[i].perimeter_mm, r.holes[i].span_mm,
+        r.holes[i].area_mm2);
+  say(out, "  after:  %s\n", counts_line(r.after).c_str());
   const double change_pct =
       r.before.volume_ml != 0 ? 100 * (r.after.volume_ml - r.before.volume_ml) / r.before.volume_ml
                               : 0;
-  std::printf("  volume %.3f ml -> %.3f ml (%+.2f %%), faces %zu -> %zu\n", r.before.volume_ml,
-              r.after.volume_ml, change_pct, r.before.faces, r.after.faces);
-  std::printf(
+  say(out, "  volume %.3f ml -> %.3f ml (%+.2f %%), faces %zu -> %zu\n", r.before.volume_ml,
+      r.after.volume_ml, change_pct, r.before.faces, r.after.faces);
+  say(out,
       "  deviation from the valid input: max %.4f mm, p99 %.4f mm over %zu samples (bound %.4g "
       "mm%s)\n",
       r.deviation.max_mm, r.deviation.p99_mm, r.deviation.samples, o.max_deviation_mm,
@@ -135,6 +136,35 @@ nlohmann::json repair_report_json(const RepairResult& r, const RepairOptions& o)
             {"within_bound", r.deviation_within_bound}}}};
 }
 
+}  // namespace flexcast::cli
+
+namespace flexcast {
+
+RepairStageResult run_repair_stage(const RepairStageOptions& o) {
+  format_from_extension(o.output);  // an unknown output format fails before the work
+  ReadMeshResult read = read_mesh(o.mesh);
+  const UnitConversion units =
+      convert_to_mm_in_place(read.mesh, o.unit, o.size_mm, read.declared_units);
+  RepairStageResult out;
+  out.repair = repair_mesh(read.mesh, o.repair);
+  const RepairResult& result = out.repair;
+  nlohmann::json report = cli::repair_report_json(result, o.repair);
+  report["file"] = o.mesh;
+  report["output"] = result.repaired ? nlohmann::json(o.output) : nlohmann::json(nullptr);
+  report["units"] = {{"unit", std::string(unit_name(units.unit))},
+                     {"scale_to_mm", units.scale_to_mm},
+                     {"note", units.note}};
+  if (result.repaired) write_mesh(result.mesh, o.output);
+  if (!o.json.empty()) cli::write_json_file(report, o.json.string());
+  out.json = report.dump(2);
+  cli::print_text(o.report, result, o.repair, o.mesh, units);
+  return out;
+}
+
+}  // namespace flexcast
+
+namespace flexcast::cli {
+
 int run_repair_command(int argc, char** argv, int first) {
   Arguments args;
   args.option("-o")
@@ -151,38 +181,26 @@ int run_repair_command(int argc, char** argv, int first) {
   if (args.positionals().size() > 1)
     throw UsageError(std::string("repair takes one mesh\n") + kUsage);
   if (args.get("-o", "").empty()) throw UsageError(std::string("no -o FIXED given\n") + kUsage);
-  const std::string path = args.positionals().front(), output = args.get("-o", "");
-  format_from_extension(output);  // an unknown output format fails before the work
-  const LengthUnit unit = parse_length_unit(args.get("--units", "m"));
-  const double size_mm = args.number("--size-mm", 0);
-  if (!args.get("--size-mm", "").empty() && !(size_mm > 0))
+  RepairStageOptions o;
+  o.mesh = args.positionals().front();
+  o.output = args.get("-o", "");
+  format_from_extension(o.output);  // an unknown output format fails before the options
+  o.unit = parse_length_unit(args.get("--units", "m"));
+  o.size_mm = args.number("--size-mm", 0);
+  if (!args.get("--size-mm", "").empty() && !(o.size_mm > 0))
     throw UsageError("--size-mm must be a positive number of millimetres, got " +
                      args.get("--size-mm", ""));
-  const RepairOptions options = parse_options(args);
-
-  ReadMeshResult read = read_mesh(path);
-  const UnitConversion units =
-      convert_to_mm_in_place(read.mesh, unit, size_mm, read.declared_units);
-  const RepairResult result = repair_mesh(read.mesh, options);
-  nlohmann::json report = repair_report_json(result, options);
-  report["file"] = path;
-  report["output"] = result.repaired ? nlohmann::json(output) : nlohmann::json(nullptr);
-  report["units"] = {{"unit", std::string(unit_name(units.unit))},
-                     {"scale_to_mm", units.scale_to_mm},
-                     {"note", units.note}};
-  if (result.repaired) write_mesh(result.mesh, output);
-  if (const std::string file = args.get("--report", ""); !file.empty())
-    write_json_file(report, file);
-  if (args.has("--json"))
-    std::cout << report.dump(2) << '\n';
-  else
-    print_text(result, options, path, units);
-  if (!result.repaired) {
-    std::fprintf(stderr, "%s: cannot repair: %s\n", path.c_str(), result.failure.c_str());
+  o.repair = parse_options(args);
+  o.json = args.get("--report", "");
+  o.report = args.has("--json") ? nullptr : stdout;
+  const RepairStageResult r = run_repair_stage(o);
+  if (args.has("--json")) std::cout << r.json << '\n';
+  if (!r.repair.repaired) {
+    std::fprintf(stderr, "%s: cannot repair: %s\n", o.mesh.c_str(), r.repair.failure.c_str());
     return kExitInvalidMesh;
   }
   if (!args.has("--json"))
-    std::printf("repaired: wrote %s in millimetres (read it with --units mm)\n", output.c_str());
+    std::printf("repaired: wrote %s in millimetres (read it with --units mm)\n", o.output.c_str());
   return kExitOk;
 }
 

@@ -195,7 +195,7 @@ class Verifier {
     const bool recorded_gentle = records_.at(key.first).gentle && gentle_;
     const PieceEvaluation first =
         (recorded_gentle ? gentle_ : standard_)(faces, cuts, o_.max_stretch);
-    if (within(first) || recorded_gentle || !gentle_ || !o_.gentle_pull)
+    if (within(first) || recorded_gentle || !gentle_ || !o_.retry.gentle_pull)
       return verdict(first, recorded_gentle);
     const PieceEvaluation second = gentle_(faces, cuts, o_.max_stretch);
     return within(second) ? verdict(second, true) : verdict(first, false);
@@ -327,8 +327,9 @@ VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm,
   o.target_edge_mm = 0;  // the remesh is the simulation mesh
   const PieceEvaluator standard = simulation_evaluator(cast, embedded->remesh.mesh, o);
   const PieceEvaluator gentle =
-      options.gentle_pull ? simulation_evaluator(cast, embedded->remesh.mesh, gentle_pull(o))
-                          : PieceEvaluator{};
+      options.retry.gentle_pull
+          ? simulation_evaluator(cast, embedded->remesh.mesh, gentle_pull(o, options.retry))
+          : PieceEvaluator{};
   VerificationResult out =
       Verifier(patch_of_face, graph, optimised, *embedded, standard, gentle, options).run();
   out.remesh_faces = embedded->remesh.mesh.triangles.size();

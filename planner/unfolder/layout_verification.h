@@ -34,7 +34,7 @@ struct VerificationOptions {
   double max_stretch = 1.5;  ///< the limit every piece must come off within
   int threads = 0;           ///< simulation threads; 0 = all cores
   bool restore_cuts = true;  ///< undo the last removals of a failing piece until it verifies
-  bool gentle_pull = true;   ///< a piece the standard pull does not free gets the gentle one
+  RetryPolicy retry;         ///< its gentle_pull: a piece the standard pull does not free gets it
   int cast_grid_cells = 64;  ///< the fresh cast's distance grid (the optimisation uses 48)
 
   /// Smooth cut curves the remesh's patch borders follow (cut_smoothing.h; empty: the staircases).
@@ -55,7 +55,8 @@ struct VerificationResult {
 };
 
 /// Verifies `optimised`, an Unfolder result for (`mesh_mm`, `patch_of_face`, `graph`), on an
-/// isotropic remesh at `options.edge_mm`, simulating with `extraction` (and its gentle_pull).
+/// isotropic remesh at `options.edge_mm`, simulating with `extraction` (and
+/// gentle_pull(`extraction`, `options.retry`)).
 VerificationResult verify_on_remesh(const IndexedMesh& mesh_mm,
                                     const std::vector<std::int32_t>& patch_of_face,
                                     const CutGraph& graph, const UnfoldResult& optimised,

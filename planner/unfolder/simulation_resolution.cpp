@@ -11,7 +11,7 @@ ResolutionRun unfold_copy(const IndexedMesh& mesh_mm,
                           const std::vector<std::int32_t>& patch_of_face, const CutGraph& graph,
                           const ExtractionCast& cast, const ExtractionOptions& extraction,
                           const UnfoldOptions& options, const SimulationProxy* proxy,
-                          double edge_mm, bool second_pull) {
+                          double edge_mm, const RetryPolicy& retry) {
   ResolutionRun run;
   run.edge_mm = edge_mm;
   const IndexedMesh& simulated = proxy ? proxy->mesh : mesh_mm;
@@ -19,8 +19,8 @@ ResolutionRun unfold_copy(const IndexedMesh& mesh_mm,
   run.merged_junctions = proxy ? proxy->merged_junctions : 0;
   const PieceEvaluator evaluate = simulation_evaluator(cast, simulated, extraction);
   UnfoldOptions o = options;
-  if (second_pull)
-    o.gentle_evaluate = simulation_evaluator(cast, simulated, gentle_pull(extraction));
+  if (retry.gentle_pull)
+    o.gentle_evaluate = simulation_evaluator(cast, simulated, gentle_pull(extraction, retry));
   run.result = proxy ? lift_to_full_layout(*proxy, graph,
                                            run_unfolder(proxy->mesh, proxy->patch_of_face,
                                                         proxy->graph, evaluate, o))
@@ -50,10 +50,11 @@ ResolutionRun fewer_pieces_of_both(ResolutionRun first, const SimulationProxy& f
                                    const std::vector<std::int32_t>& patch_of_face,
                                    const CutGraph& graph, const ExtractionCast& cast,
                                    const ExtractionOptions& extraction,
-                                   const UnfoldOptions& options, double edge, bool second_pull,
-                                   std::vector<std::string>& notes, std::size_t& evaluations) {
-  ResolutionRun second = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options,
-                                     &other, edge, second_pull);
+                                   const UnfoldOptions& options, double edge,
+                                   const RetryPolicy& retry, std::vector<std::string>& notes,
+                                   std::size_t& evaluations) {
+  ResolutionRun second =
+      unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, &other, edge, retry);
   evaluations += second.result.evaluations;
   const bool better = second.result.max_stretch <= options.max_stretch &&
                       second.result.pieces < first.result.pieces;
@@ -70,8 +71,9 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm,
                                             const std::vector<std::int32_t>& patch_of_face,
                                             const CutGraph& graph, const ExtractionCast& cast,
                                             const ExtractionOptions& extraction,
-                                            const UnfoldOptions& options, double edge_mm,
-                                            bool second_pull) {
+                                            const UnfoldOptions& options,
+                                            const RetryPolicy& retry) {
+  const double edge_mm = retry.sim_edge_mm;
   std::vector<std::string> notes;
   std::size_t evaluations = 0;
   std::optional<ResolutionRun> best;
@@ -99,13 +101,13 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm,
       const bool merged_first = merged && merged->closest_merged_junctions_mm < edge / 8;
       const SimulationProxy& first = merged_first ? *merged : *plain;
       ResolutionRun run = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options,
-                                      &first, edge, second_pull);
+                                      &first, edge, retry);
       evaluations += run.result.evaluations;
       if (feasible(run)) {
         if (run.result.pieces > 1 && merged)
           run = fewer_pieces_of_both(std::move(run), first, merged_first ? *plain : *merged,
                                      mesh_mm, patch_of_face, graph, cast, extraction, options, edge,
-                                     second_pull, notes, evaluations);
+                                     retry, notes, evaluations);
         run.notes = std::move(notes);
         run.evaluations_all_copies = evaluations;
         return run;
@@ -116,8 +118,8 @@ ResolutionRun unfold_at_coarsest_resolution(const IndexedMesh& mesh_mm,
       consider(std::move(run));
     }
   }
-  ResolutionRun full = unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options,
-                                   nullptr, 0, second_pull);
+  ResolutionRun full =
+      unfold_copy(mesh_mm, patch_of_face, graph, cast, extraction, options, nullptr, 0, retry);
   evaluations += full.result.evaluations;
   if (!best || feasible(full)) {
     full.notes = std::move(notes);

@@ -29,14 +29,6 @@ PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMes
   };
 }
 
-ExtractionOptions gentle_pull(const ExtractionOptions& standard) {
-  ExtractionOptions gentle = standard;
-  gentle.detach_acceleration = standard.detach_acceleration / 2;
-  gentle.move_acceleration = standard.move_acceleration / 2;
-  gentle.max_steps = standard.max_steps * 2;
-  return gentle;
-}
-
 namespace {
 
 constexpr double kInfeasible = std::numeric_limits<double>::infinity();
@@ -94,9 +86,9 @@ class Unfolder {
 
   UnfoldResult run() {
     if (o_.max_stretch <= 1.0)
-      throw UsageError("--max-stretch must exceed 1 (no stretch), got " +
-                       std::to_string(o_.max_stretch));
-    if (o_.batch_size == 0) throw UsageError("batch size must be positive");
+      throw InvalidOption("max_stretch",
+                          "must exceed 1 (no stretch), got " + std::to_string(o_.max_stretch));
+    if (o_.batch_size == 0) throw InvalidOption("batch_size", "must be positive");
     tbb::task_arena arena(o_.threads > 0 ? o_.threads : tbb::task_arena::automatic);
     arena.execute([&] {
       evaluate_initial_patches();
@@ -177,7 +169,7 @@ class Unfolder {
             "initial patch " + std::to_string(p) + " (" + std::to_string(patches[p].faces.size()) +
             " faces) does not extract within the stretch limit (" +
             extraction_status_name(e.status) + ", stretch " + format_number(e.max_stretch) +
-            "); use more patches or a higher --max-stretch");
+            "); use more patches or a higher max_stretch");
       }
       if (std::isfinite(e.max_stretch)) scores.push_back(e.max_stretch);
     }
@@ -259,7 +251,7 @@ class Unfolder {
       evaluate_entries(batch);
     }
     if (result_.history.size() == 1)
-      result_.warnings.push_back("no cut could be removed within --max-stretch " +
+      result_.warnings.push_back("no cut could be removed within max_stretch " +
                                  format_number(o_.max_stretch) +
                                  "; the result is the initial layout");
   }

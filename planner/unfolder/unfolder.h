@@ -19,7 +19,8 @@
 // extraction sequence"); the seed's force field is one heuristic for finding it. When a merge of
 // two pieces (or an initial patch) fails for good under it — over the limit or stuck at the step
 // limit, not merely aborted early — the Unfolder tries a second, gentler pull (half the forces,
-// twice the steps: what a technician does when the mold resists) before giving the merge up.
+// twice the steps: what a technician does when the mold resists; retry_policy.h) before giving
+// the merge up.
 // Closing a cut inside one piece gets no second try: it only shortens the cut.
 
 #include <array>
@@ -29,6 +30,7 @@
 
 #include "planner/extraction/extraction_simulation.h"
 #include "planner/unfolder/cut_graph.h"
+#include "planner/unfolder/retry_policy.h"
 
 namespace flexcast {
 
@@ -49,10 +51,6 @@ using PieceEvaluator =
 /// Both must outlive the evaluator.
 PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMesh& surface_mm,
                                     const ExtractionOptions& options = {});
-
-/// The second, gentler extraction movement: half the detaching and moving accelerations of
-/// `standard` and twice its step limit.
-ExtractionOptions gentle_pull(const ExtractionOptions& standard);
 
 /// Where the greedy loop is, for a progress bar.
 struct UnfoldProgress {

@@ -34,7 +34,7 @@ struct Sphere {
 TEST(SimulationResolution, KeepsTheCoarseCopyWhenItsResultIsFeasible) {
   const Sphere s;
   const ResolutionRun run =
-      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, {}, 6.0);
+      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, {}, RetryPolicy{6.0});
   EXPECT_EQ(run.edge_mm, 6.0);
   EXPECT_LT(run.simulated_faces, s.mesh.triangles.size() / 4);
   EXPECT_TRUE(run.notes.empty());
@@ -47,7 +47,7 @@ TEST(SimulationResolution, NoEdgeLengthMeansTheFullLayout) {
   UnfoldOptions o;
   o.max_stretch = 1.0001;  // nothing comes off: the run is short
   const ResolutionRun run =
-      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, o, 0.0);
+      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, o, RetryPolicy{0.0});
   EXPECT_EQ(run.edge_mm, 0.0);
   EXPECT_EQ(run.simulated_faces, s.mesh.triangles.size());
   EXPECT_TRUE(run.notes.empty());
@@ -58,7 +58,7 @@ TEST(SimulationResolution, AResultOverTheLimitEverywhereKeepsTheLowestAndSaysWhy
   UnfoldOptions o;
   o.max_stretch = 1.0001;  // no patch of a sphere comes off with 0.01 % stretch
   const ResolutionRun run =
-      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, o, 6.0);
+      unfold_at_coarsest_resolution(s.mesh, s.patches, s.graph, s.cast, {}, o, RetryPolicy{6.0});
   ASSERT_EQ(run.notes.size(), 3u);
   EXPECT_NE(run.notes[0].find("at 6 mm edges the layout ends over the limit (8 pieces"),
             std::string::npos)
@@ -87,7 +87,7 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
   ASSERT_GT(close_mm, 0);
   ASSERT_LT(close_mm, 24.0 / 8);
   const ResolutionRun merged =
-      unfold_at_coarsest_resolution(mesh, close, close_graph, cast, {}, {}, 24.0);
+      unfold_at_coarsest_resolution(mesh, close, close_graph, cast, {}, {}, RetryPolicy{24.0});
   EXPECT_EQ(merged.merged_junctions, 1u);
   EXPECT_EQ(merged.result.pieces, 1u);
   EXPECT_TRUE(merged.notes.empty());
@@ -102,7 +102,7 @@ TEST(SimulationResolution, JunctionsCloserThanAnEighthOfTheEdgeAreMergedInTheFir
   ASSERT_TRUE(other) << why_not;
   ASSERT_GE(other->merged_junctions, 1u);
   const ResolutionRun kept =
-      unfold_at_coarsest_resolution(mesh, apart, apart_graph, cast, {}, {}, 24.0);
+      unfold_at_coarsest_resolution(mesh, apart, apart_graph, cast, {}, {}, RetryPolicy{24.0});
   EXPECT_EQ(kept.merged_junctions, 0u);
   EXPECT_EQ(kept.result.pieces, 1u);
   EXPECT_TRUE(kept.notes.empty());

@@ -1,0 +1,13 @@
+#include "planner/unfolder/retry_policy.h"
+
+namespace flexcast {
+
+ExtractionOptions gentle_pull(const ExtractionOptions& standard, const RetryPolicy& policy) {
+  ExtractionOptions gentle = standard;
+  gentle.detach_acceleration = standard.detach_acceleration * policy.gentle_acceleration_fraction;
+  gentle.move_acceleration = standard.move_acceleration * policy.gentle_acceleration_fraction;
+  gentle.max_steps = standard.max_steps * policy.gentle_step_factor;
+  return gentle;
+}
+
+}  // namespace flexcast

@@ -1,0 +1,141 @@
+// `plan` as a library call (pipeline/plan.h), without a shell: a sphere built in code is planned
+// into a job folder, the result's numbers agree with the files, the progress names every stage
+// in order, a second call runs nothing, and a library caller of a stage gets the command line's
+// defaults (the same cut layout as `flexmold unfold` with no options).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "planner/cli/exit_codes.h"
+#include "planner/io/cut_layout.h"
+#include "planner/io/mesh_writer.h"
+#include "planner/patchgen/patchgen_command.h"
+#include "planner/pipeline/plan.h"
+#include "planner/unfolder/unfold_command.h"
+#include "tests/helpers/scratch_dir.h"
+#include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/helpers/tool_runner.h"
+
+namespace flexcast {
+namespace {
+
+using ::testing::ElementsAre;
+
+// Records what plan() says, and prints nothing.
+class RecordedProgress : public PlanProgress {
+ public:
+  void stage(std::size_t done, std::size_t total, const std::string& name,
+             const std::string& state) override {
+    if (state == "running" || state.rfind("up to date", 0) == 0) names.push_back(name);
+    if (state.rfind("up to date", 0) == 0) ++skipped;
+    last_done = done;
+    last_total = total;
+  }
+  void unfold_progress(const UnfoldProgress&) override { ++unfold_steps; }
+  std::vector<std::string> names;
+  std::size_t skipped = 0, unfold_steps = 0, last_done = 0, last_total = 0;
+};
+
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+TEST(PlanLibrary, PlansASphereIntoAJobFolderAndResumes) {
+  const testing::ScratchDir dir;
+  const std::filesystem::path mesh = dir.path() / "ball.obj", job = dir.path() / "job";
+  write_mesh(testing::make_icosphere(30, 2), mesh);
+  PlanOptions options;
+  options.mesh = mesh;
+  options.dir = job;
+  options.unit = LengthUnit::kMillimetre;
+  options.voxel_mm = 1.0;
+  RecordedProgress progress;
+  const PlanResult r = plan(options, progress);
+
+  ASSERT_EQ(r.exit_code, 0) << r.failed_stage;
+  EXPECT_TRUE(r.failed_stage.empty());
+  EXPECT_THAT(progress.names,
+              ElementsAre("check", "patchgen", "unfold", "moldgen", "supportgen", "recipe"));
+  EXPECT_EQ(progress.last_done, progress.last_total) << "the report is the last step";
+  EXPECT_GT(progress.unfold_steps, 0u);
+  EXPECT_EQ(r.stages_run, 6u);
+  for (const char* file : {"check.json", "patches.ply", "cut_layout.json", "flexmold.stl",
+                           "flexmold.json", "support.stl", "recipe.json", "report.html"})
+    EXPECT_TRUE(std::filesystem::exists(job / file)) << file;
+
+  // The result's numbers are the files'.
+  const CutLayout layout = read_cut_layout(job / "cut_layout.json");
+  EXPECT_EQ(r.pieces, layout.pieces);
+  EXPECT_GE(r.pieces, 1u);
+  EXPECT_TRUE(r.feasible);
+  EXPECT_LE(r.max_stretch, options.max_stretch);
+  EXPECT_EQ(layout.max_stretch_limit, UnfoldOptions{}.max_stretch) << "the library's default";
+  const nlohmann::json recipe = read_json(job / "recipe.json");
+  EXPECT_EQ(r.pour_volume_ml, recipe.at("pour_volume_ml").get<double>());
+  // The cast holds the 30 mm sphere (an icosphere of 2 subdivisions holds a little less) and the
+  // pour channel and vents above it.
+  const double sphere_ml = 4.0 / 3.0 * std::numbers::pi * 30 * 30 * 30 / 1000.0;
+  EXPECT_GT(r.cast_volume_ml, 0.9 * sphere_ml);
+  EXPECT_LT(r.cast_volume_ml, 1.1 * sphere_ml);
+  EXPECT_NEAR(r.pour_volume_ml, r.cast_volume_ml * (1 + RecipeOptions{}.waste_fraction), 1e-9);
+
+  // A second call finds every stage up to date, and gives the same numbers.
+  RecordedProgress again;
+  const PlanResult second = plan(options, again);
+  ASSERT_EQ(second.exit_code, 0);
+  EXPECT_EQ(second.stages_run, 0u);
+  EXPECT_EQ(second.stages_skipped, 6u);
+  EXPECT_EQ(second.pieces, r.pieces);
+  EXPECT_EQ(second.pour_volume_ml, r.pour_volume_ml);
+}
+
+TEST(PlanLibrary, ALayoutOverTheLimitEndsThePlanWithExitThree) {
+  const testing::ScratchDir dir;
+  const std::filesystem::path mesh = dir.path() / "ball.obj";
+  write_mesh(testing::make_icosphere(30, 1), mesh);
+  PlanOptions options;
+  options.mesh = mesh;
+  options.dir = dir.path() / "job";
+  options.unit = LengthUnit::kMillimetre;
+  options.max_stretch = 1.0001;
+  PlanProgress quiet;
+  const PlanResult r = plan(options, quiet);
+  EXPECT_EQ(r.exit_code, kExitNotRemovable);
+  EXPECT_EQ(r.failed_stage, "unfold");
+  EXPECT_FALSE(std::filesystem::exists(options.dir / "flexmold.stl"));
+}
+
+TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
+  const testing::ScratchDir dir;
+  const std::filesystem::path mesh = dir.path() / "ball.obj";
+  write_mesh(testing::make_icosphere(30, 2), mesh);
+  PatchgenStageOptions patchgen;
+  patchgen.mesh = mesh;
+  patchgen.output = dir.path() / "patches.ply";
+  patchgen.unit = LengthUnit::kMillimetre;
+  run_patchgen_stage(patchgen);
+
+  UnfoldStageOptions unfold;
+  unfold.patches = patchgen.output;
+  unfold.output = dir.path() / "library.json";
+  const UnfoldStageResult library = run_unfold_stage(unfold);
+  EXPECT_EQ(unfold.extraction.iterations_per_step, 20) << "the unfold stage's tuned default";
+  EXPECT_GE(library.layout.pieces, 1u);
+
+  const testing::ToolRun cli =
+      testing::run_flexmold("unfold " + patchgen.output.string() + " -o " +
+                                (dir.path() / "cli.json").string() + " --quiet",
+                            dir.path());
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  EXPECT_EQ(testing::slurp(dir.path() / "cli.json"), testing::slurp(unfold.output))
+      << "the library's defaults are the command line's";
+}
+
+}  // namespace
+}  // namespace flexcast
