@@ -220,15 +220,21 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
   UnfoldResult& r = out.run.result;
   r.warnings.insert(r.warnings.begin(), out.run.notes.begin(), out.run.notes.end());
   const CutSmoothing smoothing = smooth_cut_curves(patches.mesh, patches.patch_of_face, graph);
-  const VerificationResult verification =
+  const UnfoldResult optimised = r;
+  VerificationResult verification =
       verify_layout(patches, graph, r, o, border_projection(smoothing));
+  const bool smooth = !verification.verified || verification.max_stretch <= o.unfold.max_stretch;
+  if (!smooth) {  // smoothing must not make a piece fail: the mesh-edge cuts, verified as they are
+    r = optimised;
+    verification = verify_layout(patches, graph, r, o, {});
+    verification.notes.push_back("the smooth cuts did not verify; the cuts follow the mesh's edges");
+  }
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const std::string mesh_file = o.mesh_file.empty() ? o.patches.string() : o.mesh_file;
   out.layout = make_cut_layout(mesh_file, o.scale_to_mm, patches, graph, r, o.unfold.max_stretch);
-  use_smooth_cuts(patches.mesh, smoothing, r.kept_polylines,
-                  out.layout);  // the cuts are the smooth curves
+  if (smooth) use_smooth_cuts(patches.mesh, smoothing, r.kept_polylines, out.layout);
   record_verification(out.layout, verification, o.verify_edge_mm);
   mark_feasibility(out.layout, out.run.edge_mm, verification, o.verify_edge_mm);
   if (o.on_finished) o.on_finished();
