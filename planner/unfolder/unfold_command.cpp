@@ -227,7 +227,7 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
   if (!smooth) {  // smoothing must not make a piece fail: the mesh-edge cuts, verified as they are
     r = optimised;
     verification = verify_layout(patches, graph, r, o, {});
-    verification.notes.push_back("the smooth cuts did not verify; the cuts follow the mesh's edges");
+    verification.notes.push_back("the smooth cuts did not verify: the cuts are the mesh's edges");
   }
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
