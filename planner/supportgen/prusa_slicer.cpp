@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -37,6 +38,20 @@ std::string estimate_in_line(const std::string& line) {
       !std::regex_match(line, m, estimate))
     return "";
   return m[1];
+}
+
+// Reads PrusaSlicer's "; filament used [mm] = 123.4" style footer lines into `result`.
+void read_filament_line(const std::string& line, SliceResult& result) {
+  const struct {
+    const char* prefix;
+    double SliceResult::*field;
+  } keys[] = {{"; filament used [mm] = ", &SliceResult::filament_mm},
+              {"; filament used [cm3] = ", &SliceResult::filament_cm3},
+              {"; total filament used [g] = ", &SliceResult::filament_g}};
+  for (const auto& key : keys)
+    if (line.rfind(key.prefix, 0) == 0)
+      result.*key.field =
+          std::strtod(line.c_str() + std::char_traits<char>::length(key.prefix), nullptr);
 }
 }  // namespace
 
@@ -112,7 +127,9 @@ SliceResult slice_with_prusaslicer(const std::filesystem::path& stl,
   for (std::string line; std::getline(in, line);) {
     ++result.gcode_lines;
     if (result.estimated_text.empty()) result.estimated_text = estimate_in_line(line);
+    if (line.rfind("; ", 0) == 0) read_filament_line(line, result);
   }
+  result.gcode_bytes = std::filesystem::file_size(temporary);
   result.estimated_print_s = parse_prusaslicer_duration_s(result.estimated_text);
   if (result.estimated_print_s < 0) {
     std::filesystem::remove(temporary);

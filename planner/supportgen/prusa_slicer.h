@@ -4,6 +4,7 @@
 // needed for --export-gcode), with the profile shipped in data/profiles; the estimated print
 // time is read back from the comment PrusaSlicer writes into the G-code.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -17,10 +18,14 @@ struct SliceOptions {
 
 /// What slicing produced.
 struct SliceResult {
-  double estimated_print_s = 0;  ///< PrusaSlicer's estimate (normal mode)
-  std::string estimated_text;    ///< as written, e.g. "1h 12m 5s"
-  std::size_t gcode_lines = 0;   ///< lines in the G-code
-  std::string log;               ///< the slicer's console output
+  double estimated_print_s = 0;    ///< PrusaSlicer's estimate (normal mode)
+  std::string estimated_text;      ///< as written, e.g. "1h 12m 5s"
+  std::size_t gcode_lines = 0;     ///< lines in the G-code
+  std::uintmax_t gcode_bytes = 0;  ///< size of the G-code file
+  double filament_mm = 0;          ///< filament length PrusaSlicer reports
+  double filament_cm3 = 0;         ///< filament volume PrusaSlicer reports
+  double filament_g = 0;           ///< filament weight (the profile's filament_density)
+  std::string log;                 ///< the slicer's console output
 };
 
 /// The profile shipped in the repository.

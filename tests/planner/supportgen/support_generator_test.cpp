@@ -399,6 +399,19 @@ TEST(SupportSlicer, ReadsPrusaSlicerDurations) {
   EXPECT_EQ(parse_prusaslicer_duration_s(""), -1);
 }
 
+TEST(SupportSlicer, ReadsFilamentAndGcodeSizeBackFromTheSlicedFile) {
+  const testing::ScratchDir dir;
+  write_mesh(testing::make_cube(20), dir / "cube.stl");
+  const SliceResult s = slice_with_prusaslicer(dir / "cube.stl", dir / "cube.gcode");
+  EXPECT_EQ(s.gcode_bytes, fs::file_size(dir / "cube.gcode"));
+  // A 20 mm cube at the profile's 20 % infill: more than its shell (~4.6 cm3), less than solid.
+  EXPECT_GT(s.filament_cm3, 3.0);
+  EXPECT_LT(s.filament_cm3, 8.0);
+  // 1.75 mm filament: length = volume / cross-section; weight at PLA's 1.24 g/cm3.
+  EXPECT_NEAR(s.filament_mm, s.filament_cm3 * 1000 / (M_PI * 0.875 * 0.875), 0.01 * s.filament_mm);
+  EXPECT_NEAR(s.filament_g, 1.24 * s.filament_cm3, 0.02 * s.filament_g);
+}
+
 TEST(SupportSlicer, AMissingSlicerIsAClearIoError) {
   SliceOptions missing;
   missing.executable = "/nonexistent/prusa-slicer";
