@@ -20,6 +20,18 @@ using DerivedField = std::function<float(const Eigen::Vector3d& p_mm, float base
 /// Value of a field at `p_mm`, negative inside the solid. Called from several threads at once.
 using PointField = std::function<float(const Eigen::Vector3d& p_mm)>;
 
+/// True at a voxel centre `p_mm` (base signed distance `base_mm`) whose surface keeps every
+/// voxel's polygons. Called from several threads at once.
+using DetailMask = std::function<bool(const Eigen::Vector3d& p_mm, float base_mm)>;
+
+/// How contour_derived turns the zero level into triangles (OpenVDB's adaptive volumeToMesh).
+struct ContourOptions {
+  /// OpenVDB's adaptivity threshold in [0, 1] (0: a quad per voxel edge crossing; above 0, blocks
+  /// of up to 8x8x8 voxels get one point where 1 - cos of any two of their normals is at most it)
+  double adaptivity = 0;
+  DetailMask detail;  ///< voxels near the zero level kept at adaptivity 0 (empty: none)
+};
+
 /// Signed distance to a closed mesh (negative inside), exact within a sparse narrow band.
 class DistanceField {
  public:
@@ -48,10 +60,13 @@ class DistanceField {
   /// Contours `field` at 0 over the band plus the voxels inside `extra_boxes_mm`; the field
   /// must be positive at the edge of that region. Returns an outward-oriented mesh. When
   /// `probe_values` is given, it receives the sampled field, trilinearly interpolated as the
-  /// contour sees it, at every point of `probes_mm` (positive: outside the solid).
+  /// contour sees it, at every point of `probes_mm` (positive: outside the solid). Where adaptive
+  /// meshing leaves a vertex that is not manifold, the blocks around it are meshed again at full
+  /// detail, so a closed manifold field gives a closed manifold mesh.
   IndexedMesh contour_derived(const std::vector<Box3>& extra_boxes_mm, const DerivedField& field,
                               const std::vector<Eigen::Vector3d>& probes_mm = {},
-                              std::vector<double>* probe_values = nullptr) const;
+                              std::vector<double>* probe_values = nullptr,
+                              const ContourOptions& contour = {}) const;
 
  private:
   struct Impl;

@@ -535,21 +535,35 @@ void record_pieces(const std::vector<MoldComponent>& components,
   }
 }
 
-// The contoured mold made lean (lean_mesh.h): vertices off the plain inner and outer surfaces
-// (slot walls, pegs, sockets) and on a slot's rim keep the finer bound. A mesh the decimater
-// cannot take is kept whole, with a warning.
+// Where the mold keeps its full detail (issue 18): off the plain inner and outer surfaces (slot
+// walls, pegs, sockets) and on or beside a slot's rim; `phi` is the object's signed distance.
+bool keeps_detail(const Eigen::Vector3d& p, double phi, double t, double v,
+                  const CutSheets& sheets) {
+  return (std::abs(phi) > 2 * v && std::abs(phi - t) > 2 * v) || sheets.slot_value(p, phi) > -3 * v;
+}
+
+// The mold's contour: adaptive (large triangles where the normals agree) on the plain wall, every
+// voxel's triangles where keeps_detail.
+ContourOptions lean_contour(const CutSheets& sheets, const MoldOptions& o, double v) {
+  ContourOptions contour;
+  contour.adaptivity = o.mesh_adaptivity;
+  contour.detail = [&sheets, t = o.shell_thickness_mm, v](const Eigen::Vector3d& p, float phi) {
+    return keeps_detail(p, phi, t, v, sheets);
+  };
+  return contour;
+}
+
+// The contoured mold decimated (lean_mesh.h): vertices where keeps_detail keep the finer bound. A
+// mesh the decimater cannot take is kept whole, with a warning.
 IndexedMesh make_lean(IndexedMesh mold, const DistanceField& field, const CutSheets& sheets,
                       const MoldOptions& o, MoldResult* result) {
   result->full_faces = mold.triangles.size();
   if (o.mesh_error_mm <= 0) return mold;
   const double t = o.shell_thickness_mm, v = field.voxel_mm();
   std::vector<char> fine(mold.positions.size(), 0);
-  for (std::size_t i = 0; i < fine.size(); ++i) {
-    const Eigen::Vector3d& p = mold.positions[i];
-    const double phi = field.signed_distance_mm(p);
+  for (std::size_t i = 0; i < fine.size(); ++i)
     fine[i] =
-        (std::abs(phi) > 2 * v && std::abs(phi - t) > 2 * v) || sheets.slot_value(p, phi) > -3 * v;
-  }
+        keeps_detail(mold.positions[i], field.signed_distance_mm(mold.positions[i]), t, v, sheets);
   LeanMeshOptions lean;
   lean.max_error_mm = o.mesh_error_mm;
   try {
@@ -619,7 +633,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout,
   const MoldField mold_field(field, sheets, sockets, pegs, t);
   IndexedMesh mold = field.contour_derived(
       mold_field.boxes, [&](const Eigen::Vector3d& p, float phi) { return mold_field(p, phi); },
-      probe_points, &probe_values);
+      probe_points, &probe_values, lean_contour(sheets, options, v));
   result.welded_faces_removed = weld_single_precision(mold);
   mold = make_lean(std::move(mold), field, sheets, options, &result);
 
