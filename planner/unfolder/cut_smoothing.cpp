@@ -199,12 +199,17 @@ void relabel_by_side(const IndexedMesh& mesh, const SmoothCurve& curve,
     const Eigen::Vector3d centre = (a + b + c) / 3, normal = (b - a).cross(c - a);
     double best = std::numeric_limits<double>::infinity();
     double side = 0;
+    Eigen::Vector3d nearest = centre;
     for (std::size_t i = 1; i < p.size(); ++i) {
       const Eigen::Vector3d q = closest_on_segment(centre, p[i - 1], p[i]);
       if (const double d = (centre - q).squaredNorm(); d < best)
-        best = d, side = (centre - q).dot(normal.cross(p[i] - p[i - 1]));
+        best = d, side = (centre - q).dot(normal.cross(p[i] - p[i - 1])), nearest = q;
     }
-    if (side != 0) piece_of_face[f] = side > 0 ? pieces[0] : pieces[1];
+    // Only a face the curve passes within one of its edges of, and beside the curve, not beyond
+    // one of its ends (there the side of the last segment says nothing).
+    const double reach = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    if (side == 0 || best > reach * reach || nearest == p.front() || nearest == p.back()) continue;
+    piece_of_face[f] = side > 0 ? pieces[0] : pieces[1];
   }
 }
 
