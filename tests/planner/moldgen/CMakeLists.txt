@@ -6,6 +6,7 @@ flexcast_gtest(planner_mold_tests
     mold_generator_test.cpp
     mold_cuts_test.cpp
     lean_mesh_test.cpp
+    adaptive_mold_mesh_test.cpp
     moldgen_command_test.cpp
   LIBS flexcast_moldgen flexcast_planner)
 add_dependencies(planner_mold_tests flexmold)
