@@ -44,7 +44,7 @@ const AdaptiveCase& adaptive_case() {
   return c;
 }
 
-TEST(AdaptiveMoldMesh, HasAFractionOfTheTrianglesWithinTheTargetOfTheFullSurfaceBothWays) {
+TEST(AdaptiveMoldMesh, HasFewerTrianglesNearTheFullSurfaceBothWays) {
   const AdaptiveCase& c = adaptive_case();
   EXPECT_LT(c.lean.mold_mm.triangles.size(), c.full.mold_mm.triangles.size() / 2)
       << c.lean.mold_mm.triangles.size() << " of " << c.full.mold_mm.triangles.size();
