@@ -291,7 +291,7 @@ void CutSheets::add_sectors(const CutLayout& layout) {
                r.d.cross(l0.dir),
                r.d.cross(l1.dir),
                0.5 / std::sin(0.5 * theta),
-               std::min(l0.length, l1.length),
+               0.5 * std::min(l0.length, l1.length),
                r.length,
                r.depth};
       if (s.n1.dot(l1.dir) < 0) s.n1 = -s.n1;

@@ -22,7 +22,11 @@
 // Where two sheets meet at an angle (a sharp turn of one cut, or a junction of several), the
 // solid between them ends in a wedge that is thinner than a voxel near its tip; sampled, the tip
 // falls apart into loose specks. The wedge is therefore cut back to where it is two voxels
-// thick (a sector fill at every vertex whose sheets meet at less than 135 degrees).
+// thick (a sector fill at every vertex whose sheets meet at less than 135 degrees), but never
+// past half the shorter of its two legs: a cut along mesh edges is a staircase that turns again
+// a face or two further on, and fills reaching that far met the fill of the next turn across the
+// strip of TPU between them and cut a bit of the piece loose (issue 23, the fish's speck at a
+// 22-degree hairpin followed by an 83-degree turn).
 //
 // Where the object faces itself across a gap narrower than two walls (a groove, the space between
 // an ear and the head), the TPU of the two sides is one solid; when the two sides belong to

@@ -4,13 +4,15 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numbers>
 #include <numeric>
 #include <queue>
 #include <unordered_map>
+#include <unordered_set>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include "planner/mesh/disjoint_sets.h"
-#include "planner/mesh/edge_key.h"
 #include "planner/moldgen/mold_geometry.h"
 
 namespace flexcast {
@@ -32,8 +34,10 @@ class FaceLocator {
       grid_.insert(inflate({a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)}, reach_mm), f);
     }
   }
-  std::int64_t nearest(const Eigen::Vector3d& p) const {
-    const std::vector<std::uint32_t>* near = grid_.near(p);
+  // Of the faces registered around `around` (p itself by default), the one nearest to p.
+  std::int64_t nearest(const Eigen::Vector3d& p) const { return nearest(p, p); }
+  std::int64_t nearest(const Eigen::Vector3d& p, const Eigen::Vector3d& around) const {
+    const std::vector<std::uint32_t>* near = grid_.near(around);
     if (!near) return -1;
     double best = std::numeric_limits<double>::max(), best_facing = 0;
     std::int64_t face = -1;
@@ -76,51 +80,33 @@ std::vector<std::uint32_t> vertex_components(const IndexedMesh& mesh, std::size_
   return label;
 }
 
-double corner_angle(const IndexedMesh& m, const Triangle& t, int k) {
-  const Eigen::Vector3d e1 = m.positions[t[(k + 1) % 3]] - m.positions[t[k]];
-  const Eigen::Vector3d e2 = m.positions[t[(k + 2) % 3]] - m.positions[t[k]];
-  return std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+// Cells of `points` x `points` x `points` lattice points `step_mm` apart, the cells a face's box
+// grown by `reach_mm` touches: every point within reach of the surface lies in one of them.
+int cell_points(double reach_mm, double step_mm) {
+  return std::max(1, static_cast<int>(std::ceil(reach_mm / step_mm)));
 }
 
-// Steiner terms per piece: area, integrated mean curvature (edges), Gaussian curvature (vertices).
-void curvature_terms(const IndexedMesh& m, const std::vector<std::int32_t>& piece,
-                     std::size_t pieces, std::vector<double>* area, std::vector<double>* mean,
-                     std::vector<double>* gauss) {
-  area->assign(pieces, 0), mean->assign(pieces, 0), gauss->assign(pieces, 0);
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
-  std::vector<Eigen::Vector3d> normal(m.triangles.size());
-  std::vector<double> angle_sum(m.positions.size(), 0);
-  for (std::uint32_t f = 0; f < m.triangles.size(); ++f) {
-    const Triangle& t = m.triangles[f];
-    const Eigen::Vector3d n =
-        (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]);
-    (*area)[piece[f]] += 0.5 * n.norm();
-    normal[f] = n.normalized();
-    for (int k = 0; k < 3; ++k) {
-      faces_of_edge[edge_key(t[k], t[(k + 1) % 3])].push_back(f);
-      angle_sum[t[k]] += corner_angle(m, t, k);
-    }
+std::vector<Eigen::Vector3i> wall_cells(const IndexedMesh& mesh, double reach_mm, double step_mm) {
+  const double cell = cell_points(reach_mm, step_mm) * step_mm;
+  std::unordered_set<std::int64_t> seen;
+  std::vector<Eigen::Vector3i> out;
+  for (const Triangle& t : mesh.triangles) {
+    const Eigen::Vector3d &a = mesh.positions[t[0]], &b = mesh.positions[t[1]],
+                          &c = mesh.positions[t[2]];
+    const Eigen::Vector3d lo = (a.cwiseMin(b).cwiseMin(c).array() - reach_mm) / cell;
+    const Eigen::Vector3d hi = (a.cwiseMax(b).cwiseMax(c).array() + reach_mm) / cell;
+    for (int x = static_cast<int>(std::floor(lo.x())); x <= static_cast<int>(std::floor(hi.x()));
+         ++x)
+      for (int y = static_cast<int>(std::floor(lo.y())); y <= static_cast<int>(std::floor(hi.y()));
+           ++y)
+        for (int z = static_cast<int>(std::floor(lo.z()));
+             z <= static_cast<int>(std::floor(hi.z())); ++z) {
+          constexpr std::int64_t o = 1 << 20;
+          if (seen.insert(((x + o) << 42) | ((y + o) << 21) | (z + o)).second)
+            out.emplace_back(x, y, z);
+        }
   }
-  for (const auto& [key, faces] : faces_of_edge) {
-    if (faces.size() != 2) continue;
-    const Eigen::Vector3d a = m.positions[key >> 32], b = m.positions[key & 0xffffffffu];
-    const Eigen::Vector3d &n0 = normal[faces[0]], &n1 = normal[faces[1]];
-    const double angle = std::atan2(n0.cross(n1).norm(), n0.dot(n1));
-    // Convex when the other face's far corner lies below this face's plane.
-    const Triangle& t1 = m.triangles[faces[1]];
-    Eigen::Vector3d far = m.positions[t1[0]];
-    for (int k = 0; k < 3; ++k)
-      if (t1[k] != (key >> 32) && t1[k] != (key & 0xffffffffu)) far = m.positions[t1[k]];
-    const double sign = (far - a).dot(n0) <= 0 ? 1.0 : -1.0;
-    for (std::uint32_t f : faces) (*mean)[piece[f]] += 0.25 * (b - a).norm() * sign * angle;
-  }
-  for (std::uint32_t f = 0; f < m.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t v = m.triangles[f][k];
-      if (angle_sum[v] > 0)
-        (*gauss)[piece[f]] += (2 * std::numbers::pi - angle_sum[v]) *
-                              corner_angle(m, m.triangles[f], k) / angle_sum[v];
-    }
+  return out;
 }
 
 // Shortest path over the mold's edges from the cavity vertices of the component's piece to each
@@ -239,7 +225,7 @@ std::vector<MoldComponent> attribute_components(const IndexedMesh& mold, const I
   const FaceLocator locator(mesh_mm, 2 * v);
   std::vector<std::vector<std::size_t>> votes(count, std::vector<std::size_t>(pieces, 0));
   std::vector<std::vector<Eigen::Vector3d>> sample(count, std::vector<Eigen::Vector3d>(pieces));
-  std::vector<std::int32_t> vote(mold.positions.size(), -1);  // piece under each cavity vertex
+  std::vector<std::int32_t> vote(mold.positions.size(), -1);   // piece under each cavity vertex
   std::vector<bool> crossed(mesh_mm.triangles.size(), false);  // a smooth cut runs across it
   for (const Cut& cut : layout.cuts)
     for (std::uint32_t f : cut.faces)
@@ -311,49 +297,45 @@ CutPlace nearest_cut_place(const CutLayout& layout, const Eigen::Vector3d& p) {
 }
 
 std::vector<double> expected_piece_volumes_ml(const IndexedMesh& mesh_mm, const CutLayout& layout,
-                                              double wall_mm, double slot_section_mm2,
+                                              const DistanceField& field, double wall_mm,
+                                              const CarvedField& carved,
                                               const std::vector<AttachedVolume>& attached) {
   const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
   const std::size_t pieces =
       piece.empty() ? 1
                     : static_cast<std::size_t>(*std::max_element(piece.begin(), piece.end()) + 1);
-  std::vector<double> area, mean, gauss;
-  curvature_terms(mesh_mm, piece, pieces, &area, &mean, &gauss);
-  std::vector<double> mm3(pieces, 0);
-  const double t = wall_mm;
-  for (std::size_t k = 0; k < pieces; ++k)
-    mm3[k] = area[k] * t + mean[k] * t * t + gauss[k] * t * t * t / 3;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> faces_of_edge;
-  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f)
-    for (int k = 0; k < 3; ++k)
-      faces_of_edge[edge_key(mesh_mm.triangles[f][k], mesh_mm.triangles[f][(k + 1) % 3])].push_back(
-          f);
-  for (const Cut& cut : layout.cuts) {
-    // A smooth cut's slot is shared out along the staircase it came from (where the faces change
-    // piece), scaled to the curve's length.
-    const std::vector<std::uint32_t>& chain =
-        cut.staircase_vertices.empty() ? cut.vertices : cut.staircase_vertices;
-    double chain_mm = 0;
-    for (std::size_t i = 1; i < chain.size(); ++i)
-      if (chain[i] < mesh_mm.positions.size() && chain[i - 1] < mesh_mm.positions.size())
-        chain_mm += (mesh_mm.positions[chain[i]] - mesh_mm.positions[chain[i - 1]]).norm();
-    const double scale =
-        cut.staircase_vertices.empty() || chain_mm <= 0 ? 1 : cut.length_mm / chain_mm;
-    for (std::size_t i = 1; i < chain.size(); ++i) {
-      const auto it = faces_of_edge.find(edge_key(chain[i - 1], chain[i]));
-      if (it == faces_of_edge.end()) continue;
-      const double len = (mesh_mm.positions[chain[i]] - mesh_mm.positions[chain[i - 1]]).norm();
-      for (std::uint32_t f : it->second) mm3[piece[f]] -= 0.5 * scale * len * slot_section_mm2;
+  const double v = field.voxel_mm(), step = 2 * v;
+  const FaceLocator near_foot(mesh_mm, 4 * v), near_point(mesh_mm, wall_mm + 2 * step);
+  tbb::enumerable_thread_specific<std::vector<double>> mm3(std::vector<double>(pieces, 0.0));
+  const std::vector<Eigen::Vector3i> cells = wall_cells(mesh_mm, wall_mm + step, step);
+  const int k = cell_points(wall_mm + step, step);
+  tbb::parallel_for(std::size_t{0}, cells.size(), [&](std::size_t c) {
+    std::vector<double>& local = mm3.local();
+    for (int i = 0; i < k * k * k; ++i) {
+      const Eigen::Vector3d p =
+          step * (k * cells[c] + Eigen::Vector3i(i % k, (i / k) % k, i / (k * k))).cast<double>();
+      const double phi = field.signed_distance_mm(p);
+      if (phi < -step || phi > wall_mm + step) continue;
+      const double solid = std::max({phi - wall_mm, -phi, carved(p, phi)});
+      const double fraction = std::clamp(0.5 - solid / step, 0.0, 1.0);
+      if (fraction <= 0) continue;
+      // The faces around p's foot on the sampled surface, the nearest to p itself: at a knife
+      // edge the sampled surface lies inside the fin, its foot as near to either side.
+      std::int64_t f = near_foot.nearest(p, field.project_to_surface(p));
+      if (f < 0) f = near_point.nearest(p);
+      if (f >= 0) local[piece[f]] += fraction * step * step * step;
     }
-  }
+  });
+  std::vector<double> total(pieces, 0.0);
+  for (const std::vector<double>& local : mm3)
+    for (std::size_t j = 0; j < pieces; ++j) total[j] += local[j];
   const FaceLocator locator(mesh_mm, 2 * wall_mm);
   for (const AttachedVolume& a : attached) {
     const std::int64_t f = locator.nearest(a.point_mm);
-    if (f >= 0) mm3[piece[f]] += a.volume_mm3;
+    if (f >= 0) total[piece[f]] += a.volume_mm3;
   }
-  std::vector<double> ml;
-  for (double v : mm3) ml.push_back(v / 1000.0);
-  return ml;
+  for (double& x : total) x /= 1000.0;
+  return total;
 }
 
 }  // namespace flexcast

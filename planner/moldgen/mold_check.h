@@ -10,6 +10,7 @@
 //                 volume (see expected_piece_volumes_ml).
 
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -76,11 +77,19 @@ struct AttachedVolume {
   double volume_mm3 = 0;     ///< how much TPU it adds
 };
 
-/// Expected TPU volume of every layout piece, ml: the offset shell of its cavity surface (area
-/// × wall plus the curvature terms of the Steiner formula), less half a slot of cross-section
-/// `slot_section_mm2` along each cut edge it borders, plus what is attached on its faces.
+/// What the slots carve out of the wall at `p_mm` whose object distance is `phi_mm`: positive
+/// inside a slot (mm, distance-like), negative elsewhere.
+using CarvedField = std::function<double(const Eigen::Vector3d& p_mm, double phi_mm)>;
+
+/// Expected TPU volume of every layout piece, ml: the piece's own share of the wall (the points
+/// between the cavity surface and `wall_mm` out whose nearest object face is on the piece,
+/// sampled every two voxels of `field`), less what `carved` removes from it (the slots, their
+/// sector fills and the medial split), plus what is attached on its faces. Unlike area × wall
+/// (or the Steiner formula), it counts the wall once where the walls of a concave region or of
+/// two sides of a groove overlap, and takes off the slots as carved.
 std::vector<double> expected_piece_volumes_ml(const IndexedMesh& mesh_mm, const CutLayout& layout,
-                                              double wall_mm, double slot_section_mm2,
+                                              const DistanceField& field, double wall_mm,
+                                              const CarvedField& carved,
                                               const std::vector<AttachedVolume>& attached);
 
 /// Piece of every face (layout.piece_of_face, or all 0 when the layout has none).

@@ -476,7 +476,8 @@ void check_pieces(const std::vector<MoldComponent>& components,
 
 // Material the shell does not account for, placed where it stands: pegs, and the sockets as
 // columns from the shell's outer surface (phi = wall) up to the rim, less the seat, the hole and
-// the columns a slot runs through.
+// the columns a slot runs through. The hole through the shell itself is carved out of the wall
+// where expected_piece_volumes_ml samples it (a hole on a cut takes from both pieces).
 std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs,
                                              const std::vector<Socket>& sockets,
                                              const DistanceField& field, const CutSheets& sheets,
@@ -506,7 +507,6 @@ std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs,
           continue;  // a cut's slot runs through this column
         out.push_back({top - (s.solid.z1 - z) * up, height * r * dr * (2 * kPi / kAngles)});
       }
-    out.push_back({s.solid.base, -kPi * r0 * r0 * t});  // the hole through the shell
   }
   return out;
 }
@@ -643,7 +643,12 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout,
       if (c.cut == cuts.cuts[peg.polyline].id) ++c.pegs;
   check_cuts(result.cut_openings, result.rotation, &result);
   const std::vector<double> expected_ml = expected_piece_volumes_ml(
-      mesh_mm, cuts, t, result.cut_gap_mm * t + t * t * std::tan(options.cut_angle_deg * kPi / 360),
+      mesh_mm, cuts, field, t,
+      [&](const Eigen::Vector3d& p, double phi) {  // the slots and the holes under the sockets
+        double carved = sheets.slot_value(p, phi);
+        for (const Socket& s : sockets) carved = std::max(carved, -s.hole.sdf(p));
+        return carved;
+      },
       attached_volumes(pegs, sockets, field, sheets, options, result.up_mesh_frame));
   const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
   record_pieces(components, expected_ml, mesh_mm, cuts, options, &result);

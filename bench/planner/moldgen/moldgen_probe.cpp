@@ -8,6 +8,7 @@
 // volume, MoldGen's self-check passed and the independent probe found every cut open; 2 otherwise
 // (bench/planner/moldgen/moldgen_cases.sh runs it on the shared meshes).
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "planner/io/cut_layout.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/moldgen/mold_generator.h"
+#include "planner/moldgen/mold_geometry.h"
 #include "planner/moldgen/mold_summary.h"
 #include "tests/planner/moldgen/mold_test_support.h"
 
@@ -52,6 +54,44 @@ bool print_probe(const IndexedMesh& mold, const Eigen::Matrix3d& rotation, const
   std::printf("\n");
   print_closed(p);
   return p.closed_stations == 0;
+}
+
+// Every mold component far smaller than the largest: where it is (mold and mesh frame), how big,
+// how far from the object's surface and from the nearest cut.
+void print_small_components(const MoldResult& r, const IndexedMesh& mesh, const CutLayout& layout) {
+  std::size_t count = 0;
+  const std::vector<std::uint32_t> comp = testing::face_components(r.mold_mm, &count);
+  std::vector<double> mm3(count, 0);
+  std::vector<Eigen::Vector3d> lo(count, Eigen::Vector3d::Constant(1e9)),
+      hi(count, Eigen::Vector3d::Constant(-1e9));
+  for (std::size_t f = 0; f < r.mold_mm.triangles.size(); ++f) {
+    const Triangle& t = r.mold_mm.triangles[f];
+    const auto& P = r.mold_mm.positions;
+    mm3[comp[f]] += P[t[0]].dot(P[t[1]].cross(P[t[2]])) / 6;
+    for (int k = 0; k < 3; ++k)
+      lo[comp[f]] = lo[comp[f]].cwiseMin(P[t[k]]), hi[comp[f]] = hi[comp[f]].cwiseMax(P[t[k]]);
+  }
+  const double largest = *std::max_element(mm3.begin(), mm3.end());
+  for (std::size_t c = 0; c < count; ++c) {
+    if (mm3[c] > 0.01 * largest) continue;
+    const Eigen::Vector3d centre = 0.5 * (lo[c] + hi[c]), in_mesh = r.rotation.transpose() * centre;
+    double surface = 1e9;
+    for (const Triangle& t : mesh.triangles) {
+      Eigen::Vector3d w;
+      surface = std::min(surface, (in_mesh - mold_detail::closest_on_triangle(
+                                                 in_mesh, mesh.positions[t[0]],
+                                                 mesh.positions[t[1]], mesh.positions[t[2]], &w))
+                                      .norm());
+    }
+    const CutPlace place = nearest_cut_place(layout, in_mesh);
+    std::printf(
+        "  small component %.4f mm3, %.2f x %.2f x %.2f mm, at (%.2f, %.2f, %.2f) mold frame, "
+        "(%.2f, %.2f, %.2f) mesh frame, %.2f mm from the object, cut %lld at %.1f mm, %.2f mm "
+        "away\n",
+        mm3[c], hi[c].x() - lo[c].x(), hi[c].y() - lo[c].y(), hi[c].z() - lo[c].z(), centre.x(),
+        centre.y(), centre.z(), in_mesh.x(), in_mesh.y(), in_mesh.z(), surface,
+        static_cast<long long>(place.cut), place.along_mm, place.distance_mm);
+  }
 }
 
 }  // namespace
@@ -113,6 +153,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < r.check_failures.size() && i < 40; ++i)
     std::printf("  %s\n", r.check_failures[i].c_str());
   if (r.check_failures.size() > 40) std::printf("  ... %zu more\n", r.check_failures.size() - 40);
+  print_small_components(r, mesh, layout);
   const bool all_open =
       print_probe(r.mold_mm, r.rotation, mesh, layout, options.shell_thickness_mm);
   return pieces_ok && all_open && r.check_failures.empty() ? 0 : 2;

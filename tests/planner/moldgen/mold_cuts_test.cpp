@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "planner/errors.h"
+#include "planner/moldgen/distance_field.h"
 #include "planner/moldgen/mold_generator.h"
 #include "tests/planner/helpers/test_meshes.h"
 #include "tests/planner/moldgen/mold_test_support.h"
@@ -125,6 +126,59 @@ TEST(MoldCuts, JunctionOfThreeCutsIsOpenAtItsCentre) {
         << "junction at " << mesh.positions[pole].transpose() << " is closed";
   EXPECT_NEAR(sum_ml(r), r.pieces[0].volume_ml + r.pieces[1].volume_ml + r.pieces[2].volume_ml,
               1e-12);
+}
+
+// A U extruded along z: two arms 3 mm apart (closer than two walls) on a base, cut across the
+// middle of the base (bottom, groove floor, top, front). Above the groove floor the cut's sheet
+// splits the groove's TPU, but in front of and behind the groove the walls of the two arms are one
+// solid that no sheet along the cut reaches: only the medial split between the facing arms keeps
+// the halves apart. Each half's expected TPU counts the groove, where the arms' walls overlap,
+// once.
+IndexedMesh make_u_block(double width_mm, double arm_mm, double base_mm, double height_mm,
+                         double depth_mm) {
+  const double w = width_mm, a = arm_mm, b = base_mm, h = height_mm, m = 0.5 * width_mm;
+  const std::vector<Eigen::Vector2d> outline{{0, 0},     {m, 0}, {w, 0}, {w, b}, {w, h}, {w - a, h},
+                                             {w - a, b}, {m, b}, {a, b}, {a, h}, {0, h}, {0, b}};
+  IndexedMesh mesh;
+  const auto n = static_cast<std::uint32_t>(outline.size());
+  for (double z : {0.0, depth_mm})
+    for (const Eigen::Vector2d& q : outline) mesh.positions.emplace_back(q.x(), q.y(), z);
+  for (std::uint32_t i = 0; i < n; ++i) {  // side walls, outward for a counter-clockwise outline
+    const std::uint32_t j = (i + 1) % n;
+    mesh.triangles.push_back({i, j, n + j});
+    mesh.triangles.push_back({i, n + j, n + i});
+  }
+  // Caps: base halves (fans from the outer corners), then the two arms.
+  const std::vector<Triangle> cap{{0, 1, 7}, {0, 7, 8},  {0, 8, 11},  {2, 3, 6}, {2, 6, 7},
+                                  {2, 7, 1}, {11, 8, 9}, {11, 9, 10}, {3, 4, 5}, {3, 5, 6}};
+  for (const Triangle& t : cap) {
+    mesh.triangles.push_back({t[0], t[2], t[1]});              // bottom, facing -z
+    mesh.triangles.push_back({n + t[0], n + t[1], n + t[2]});  // top, facing +z
+  }
+  return mesh;
+}
+
+TEST(MoldCuts, UShapeArmsFacingAcrossAGrooveComeApartAlongTheMedialSplit) {
+  const double width = 16, arm = 6.5, depth = 10;
+  const IndexedMesh mesh = make_u_block(width, arm, 6, 16, depth);
+  ASSERT_NEAR(signed_volume_ml(mesh), (16 * 6 + 2 * 6.5 * 10) * depth / 1000, 1e-9);
+  const std::uint32_t n = 12;
+  const CutLayout layout = testing::make_layout_with_pieces(mesh, {{1, 7, n + 7, n + 1, 1}});
+  ASSERT_EQ(layout.pieces, 2u);
+  MoldOptions options;
+  options.vents.directions = 200;
+  options.vents.forced_up = Eigen::Vector3d(0, -1, 0);  // pour hole under the base, on the cut
+  options.pegs = false;
+  options.check = false;  // the test looks at the pieces itself
+  const MoldResult r = run_moldgen(mesh, layout, options);
+  std::string failures;
+  for (const std::string& f : r.check_failures) failures += "\n  " + f;
+  ASSERT_EQ(r.pieces.size(), 2u) << "the arms' walls are one component:" << failures;
+  EXPECT_NE(r.pieces[0].piece, r.pieces[1].piece);
+  for (const MoldPiece& p : r.pieces)
+    EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
+  EXPECT_TRUE(r.check_failures.empty()) << failures;
+  expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
 }
 
 // A cut gap narrower than a voxel cannot be carved: MoldGen must refuse to write that mold and
