@@ -40,6 +40,7 @@ std::string shortest(double v) {
 
 // The plan's decisions every stage shares: the paths, the mesh the stages read and its unit.
 struct PlanContext {
+  PlanContext(const PlanOptions& o, PlanProgress& p) : options(o), progress(p) {}
   const PlanOptions& options;
   PlanProgress& progress;
   std::filesystem::path dir, mesh;       // absolute and normal
