@@ -264,7 +264,8 @@ TEST(MoldGenerator, RejectsNegativeThicknessAndALayoutForAnotherMesh) {
     run_moldgen(mesh, layout, bad);
     ADD_FAILURE() << "negative thickness accepted";
   } catch (const UsageError& e) {
-    EXPECT_NE(std::string(e.what()).find("--thickness-mm"), std::string::npos) << e.what();
+    // The library names the option's field; flexmold maps it to --thickness-mm (option_flags.h).
+    EXPECT_NE(std::string(e.what()).find("shell_thickness_mm"), std::string::npos) << e.what();
   }
   const CutLayout other = testing::make_layout(make_icosphere(11, 2), {});
   try {
