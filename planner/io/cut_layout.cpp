@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/text_format.h"
 
 namespace flexcast {
@@ -255,17 +256,7 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
       {"tortuosity", layout.tortuosity},
       {"staircase_tortuosity", layout.staircase_tortuosity},
   };
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
-    out << doc.dump(1) << '\n';
-    if (!out) throw IoError(path.string() + ": write failed: " + std::strerror(errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) throw IoError(path.string() + ": cannot rename into place: " + ec.message());
+  write_file_atomically(path, doc.dump(1) + '\n');
 }
 
 CutLayout read_cut_layout(const std::filesystem::path& path) {

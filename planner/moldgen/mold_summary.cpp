@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 
 namespace flexcast {
 namespace {
@@ -89,18 +90,7 @@ void write_mold_summary(const MoldSummary& s, const std::filesystem::path& path)
                               {"pegs", s.pegs},
                               {"pieces", pieces},
                               {"cuts", cuts}};
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary);
-    out << doc.dump(2) << '\n';
-    if (!out) throw IoError("cannot write " + temporary.string() + ": " + std::strerror(errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec)
-    throw IoError("cannot rename " + temporary.string() + " to " + path.string() + ": " +
-                  ec.message());
+  write_file_atomically(path, doc.dump(2) + '\n');
 }
 
 MoldSummary read_mold_summary(const std::filesystem::path& path) {

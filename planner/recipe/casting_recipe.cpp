@@ -1,10 +1,7 @@
 #include "planner/recipe/casting_recipe.h"
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "planner/errors.h"

@@ -1,9 +1,6 @@
 #include "planner/report/viewer_scene.h"
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 
 #include "planner/errors.h"
 #include "planner/io/atomic_file.h"

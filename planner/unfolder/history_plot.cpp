@@ -1,10 +1,8 @@
 #include "planner/unfolder/history_plot.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "planner/errors.h"
 #include "planner/io/atomic_file.h"
