@@ -10,6 +10,7 @@
 
 #include "drivers/dispenser/modbus_dispenser.h"
 #include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/dispenser_hil.h"
 #include "tests/drivers/helpers/hil.h"
 
 namespace flexcast::drivers {
@@ -18,89 +19,36 @@ namespace {
 using namespace std::chrono_literals;
 using testing::CellsimProcess;
 using testing::run_until;
+using testing::ShotOutcome;
 
-class DriversModbusDispenserHil : public ::testing::Test {
+class DriversModbusDispenserHil : public testing::DispenserHilTest {
  protected:
-  void start_sim(std::vector<std::string> args) {
-    ASSERT_TRUE(sim_.start(args)) << sim_.stderr_text();
-  }
+  /// A bus to cellsim's dispenser: replies within 0.1 s, two retries.
   ModbusBusOptions bus_options() const {
-    ModbusBusOptions options;
-    options.endpoint.kind = ModbusEndpoint::Kind::kTcp;
-    options.endpoint.port = sim_.dispenser_port;
-    options.response_timeout_s = 0.1;
-    options.reconnect_interval_s = 0.05;
-    return options;
+    return testing::tcp_bus_options(sim_.dispenser_port, 0.1, 2);
   }
-  ModbusDispenserOptions dispenser_options() const {
-    ModbusDispenserOptions options;
-    options.slave_id = sim_.dispenser_unit;
-    options.poll_interval_s = 0.05;
-    return options;
-  }
-  // A bus and an activated dispenser on it.
+  /// A bus and an activated dispenser on it (replacing the ones before: a new host).
   void connect(ModbusDispenserOptions options) {
     dispenser_.reset();  // before the bus it uses
     bus_ = std::make_unique<ModbusBus>(io_, bus_options());
     bus_->start();
     dispenser_ = std::make_unique<ModbusDispenser>(io_, *bus_, options);
-    dispenser_->set_event_handler([this](const DeviceEvent& e) { events_.push_back(e); });
-    ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser_->activate(h); }));
+    ASSERT_FALSE(activate(*dispenser_));
   }
+  /// connect() with the default dispenser options.
   void connect() { connect(dispenser_options()); }
-  std::error_code wait(const std::function<void(CompletionHandler)>& start,
-                       std::chrono::milliseconds limit = 10s) {
-    const std::error_code result = testing::complete(io_, start, limit);
-    EXPECT_NE(result, std::make_error_code(std::errc::timed_out)) << "no completion";
-    return result;
+  /// Starts shot `id` of `volume_ml` at `flow` mL/s.
+  std::shared_ptr<ShotOutcome> start_shot(std::uint32_t id, double volume_ml, double flow = 10) {
+    return DispenserHilTest::start_shot(
+        *dispenser_, {.shot_id = id, .volume_ml = volume_ml, .flow_ml_per_s = flow});
   }
-  struct ShotOutcome {
-    bool done = false;
-    std::error_code ec;
-    ShotResult result;
-  };
-  std::shared_ptr<ShotOutcome> start_shot(std::uint32_t id, double volume_ml, double flow = 10,
-                                          double ratio_a = 1, double ratio_b = 1) {
-    auto outcome = std::make_shared<ShotOutcome>();
-    ShotRequest shot;
-    shot.shot_id = id;
-    shot.volume_ml = volume_ml;
-    shot.flow_ml_per_s = flow;
-    shot.ratio_a = ratio_a;
-    shot.ratio_b = ratio_b;
-    dispenser_->shot(shot, [outcome](std::error_code ec, const ShotResult& r) {
-      outcome->ec = ec;
-      outcome->result = r;
-      outcome->done = true;
-    });
-    return outcome;
-  }
+  /// Pours shot `id` of `volume_ml` at `flow` mL/s and waits for its completion.
   ShotOutcome shot(std::uint32_t id, double volume_ml, double flow = 10) {
-    auto outcome = start_shot(id, volume_ml, flow);
-    EXPECT_TRUE(run_until(
-        io_, [&] { return outcome->done; }, 20s))
-        << "shot " << id << " never completed";
-    return *outcome;
-  }
-  bool saw(EventKind kind, const std::string& text = "") const {
-    return std::any_of(events_.begin(), events_.end(), [&](const DeviceEvent& e) {
-      return e.kind == kind && e.message.find(text) != std::string::npos;
-    });
-  }
-  // The result column of the logged shots.
-  std::vector<std::string> shot_results() const {
-    std::vector<std::string> results;
-    const auto lines = sim_.log_lines("dispenser_shots.csv");
-    for (std::size_t i = 1; i < lines.size(); ++i)
-      results.push_back(lines[i].substr(lines[i].rfind(',') + 1));
-    return results;
+    return pour(*dispenser_, {.shot_id = id, .volume_ml = volume_ml, .flow_ml_per_s = flow});
   }
 
-  boost::asio::io_context io_;
-  CellsimProcess sim_;
   std::unique_ptr<ModbusBus> bus_;
   std::unique_ptr<ModbusDispenser> dispenser_;
-  std::vector<DeviceEvent> events_;
 };
 
 TEST_F(DriversModbusDispenserHil, AShotEndedByStopIsAShortShotCarryingTheVolume) {

@@ -12,6 +12,7 @@
 #include "drivers/dispenser/modbus_dispenser.h"
 #include "firmware_protocols/modbus/dispenser_registers.h"
 #include "tests/drivers/helpers/cellsim_process.h"
+#include "tests/drivers/helpers/dispenser_hil.h"
 #include "tests/drivers/helpers/hil.h"
 #include "tests/drivers/helpers/modbus_hil.h"
 
@@ -23,8 +24,9 @@ using testing::CellsimProcess;
 using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
+using testing::ShotOutcome;
 
-class DriversModbusDispenserLinkHil : public testing::ModbusDeviceHilTest {
+class DriversModbusDispenserLinkHil : public testing::DispenserHilTest {
  protected:
   /// The simulator's shot log holds shots 1..`shots`, each once and done, pouring `commanded_ml`.
   void expect_each_shot_poured_once(std::size_t shots, double commanded_ml) {
@@ -39,55 +41,25 @@ class DriversModbusDispenserLinkHil : public testing::ModbusDeviceHilTest {
     for (const auto& [id, n] : count) EXPECT_EQ(n, 1) << "shot id " << id;
     EXPECT_NEAR(dispensed_ul / 1000.0, commanded_ml, commanded_ml * 0.001);
   }
-  /// The dispenser's status read now.
-  void refresh(ModbusDispenser& dispenser, DispenserStatus& status) {
-    bool refreshed = false;
-    dispenser.refresh([&](std::error_code ec, const DispenserStatus& s) {
-      EXPECT_FALSE(ec);
-      status = s;
-      refreshed = true;
-    });
-    ASSERT_TRUE(run_until(
-        io_, [&] { return refreshed; }, 2s));
-  }
 };
 
 TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExactlyOnce) {
   start_sim({"--time-scale", "100", "--faults", "dispenser.drop_response=0.05", "--seed", "11"});
-  ModbusBus bus(io_, bus_options(sim_.dispenser_port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
-  options.poll_interval_s = 0.05;
-  ModbusDispenser dispenser(io_, bus, options);
-  dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
+  ModbusDispenser dispenser(io_, start_bus(sim_.dispenser_port), dispenser_options());
+  ASSERT_FALSE(activate(dispenser));
 
   double commanded_ml = 0;
   int readbacks = 0, restarts = 0;
   for (std::uint32_t id = 1; id <= 200; ++id) {
-    ShotRequest shot;
-    shot.shot_id = id;
-    shot.volume_ml = 1.0 + (id % 7) * 0.5;
-    shot.ratio_a = 1;
-    shot.ratio_b = 1;
-    shot.flow_ml_per_s = 30;  // 8 bar at the mix head (above 10 bar trips overpressure)
+    // 30 mL/s: 8 bar at the mix head (above 10 bar trips overpressure).
+    const ShotRequest shot{.shot_id = id, .volume_ml = 1.0 + (id % 7) * 0.5, .flow_ml_per_s = 30};
     commanded_ml += shot.volume_ml;
-    std::error_code ec = make_error_code(DriverError::kBusy);
-    ShotResult result;
-    bool done = false;
-    dispenser.shot(shot, [&](std::error_code e, const ShotResult& r) {
-      ec = e;
-      result = r;
-      done = true;
-    });
-    ASSERT_TRUE(run_until(
-        io_, [&] { return done; }, 10s))
-        << "shot " << id;
-    ASSERT_FALSE(ec) << "shot " << id << ": " << ec.message();
-    EXPECT_NEAR(result.dispensed_ml, shot.volume_ml, 0.002) << "shot " << id;
-    readbacks += result.readbacks;
-    restarts += result.start_attempts - 1;
+    const ShotOutcome poured = pour(dispenser, shot, 10s);
+    ASSERT_TRUE(poured.done) << "shot " << id;
+    ASSERT_FALSE(poured.ec) << "shot " << id << ": " << poured.ec.message();
+    EXPECT_NEAR(poured.result.dispensed_ml, shot.volume_ml, 0.002) << "shot " << id;
+    readbacks += poured.result.readbacks;
+    restarts += poured.result.start_attempts - 1;
   }
   // Lost replies to START really happened and were resolved by reading back.
   EXPECT_GT(readbacks, 0);
@@ -104,66 +76,38 @@ TEST_F(DriversModbusDispenserLinkHil, TwoHundredShotsWithLostRepliesArePouredExa
   EXPECT_NEAR(status.total_a_ml + status.total_b_ml, commanded_ml, commanded_ml * 0.001);
 
   // Repeating an executed id pours nothing.
-  ShotRequest again;
-  again.shot_id = 200;
-  again.volume_ml = 2;
-  ShotResult repeat;
-  bool done = false;
-  dispenser.shot(again, [&](std::error_code ec, const ShotResult& r) {
-    EXPECT_FALSE(ec);
-    repeat = r;
-    done = true;
-  });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return done; }, 2s));
-  EXPECT_TRUE(repeat.already_executed);
-  EXPECT_EQ(repeat.start_attempts, 0);
+  const ShotOutcome repeat = pour(dispenser, {.shot_id = 200, .volume_ml = 2}, 2s);
+  ASSERT_TRUE(repeat.done);
+  EXPECT_FALSE(repeat.ec);
+  EXPECT_TRUE(repeat.result.already_executed);
+  EXPECT_EQ(repeat.result.start_attempts, 0);
   EXPECT_EQ(read_csv(sim_, "dispenser_shots.csv").size(), 200u);
 }
 
 TEST_F(DriversModbusDispenserLinkHil, StalledShotRaisesAnAlarmAndIsNotRepeated) {
   start_sim({"--time-scale", "20", "--faults", "dispenser.stall_at_shot=2"});
-  ModbusBus bus(io_, bus_options(sim_.dispenser_port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
-  options.poll_interval_s = 0.05;
-  ModbusDispenser dispenser(io_, bus, options);
-  dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
-  auto pour = [&](std::uint32_t id, ShotResult* out = nullptr) {
-    ShotRequest shot;
-    shot.shot_id = id;
-    shot.volume_ml = 20;
-    shot.flow_ml_per_s = 20;
-    std::error_code ec = make_error_code(DriverError::kBusy);
-    bool done = false;
-    dispenser.shot(shot, [&](std::error_code e, const ShotResult& r) {
-      ec = e;
-      if (out) *out = r;
-      done = true;
-    });
-    EXPECT_TRUE(run_until(
-        io_, [&] { return done; }, 10s));
-    return ec;
+  ModbusDispenser dispenser(io_, start_bus(sim_.dispenser_port), dispenser_options());
+  ASSERT_FALSE(activate(dispenser));
+  auto twenty_ml = [](std::uint32_t id) {
+    return ShotRequest{.shot_id = id, .volume_ml = 20, .flow_ml_per_s = 20};
   };
-  EXPECT_FALSE(pour(1));
+  EXPECT_FALSE(pour(dispenser, twenty_ml(1), 10s).ec);
   const auto before = std::chrono::steady_clock::now();
-  ShotResult stalled;
-  EXPECT_EQ(pour(2, &stalled), make_error_code(DriverError::kDeviceAlarm));
+  const ShotOutcome stalled = pour(dispenser, twenty_ml(2), 10s);
+  EXPECT_EQ(stalled.ec, make_error_code(DriverError::kDeviceAlarm));
   // 0.5 s priming + half of a 1 s shot at time scale 20, then one poll: well under a second.
   EXPECT_LT(std::chrono::steady_clock::now() - before, 1s);
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kAlarm, "motor stall"); }, 1s));  // events are posted
-  EXPECT_NEAR(stalled.dispensed_ml, 10, 0.5);
+  EXPECT_NEAR(stalled.result.dispensed_ml, 10, 0.5);
   EXPECT_EQ(dispenser.read().state, DispenserState::kAlarm);
   // No new shot while the alarm is latched.
-  EXPECT_EQ(pour(3), make_error_code(DriverError::kDeviceAlarm));
+  EXPECT_EQ(pour(dispenser, twenty_ml(3), 10s).ec, make_error_code(DriverError::kDeviceAlarm));
   EXPECT_FALSE(wait([&](CompletionHandler h) { dispenser.clear_alarms(h); }));
   EXPECT_EQ(dispenser.read().state, DispenserState::kIdle);
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kAlarmCleared); }, 1s));  // events are posted
-  EXPECT_FALSE(pour(4));
+  EXPECT_FALSE(pour(dispenser, twenty_ml(4), 10s).ec);
   const auto rows = read_csv(sim_, "dispenser_shots.csv");
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1].cells[0], "2");
@@ -173,24 +117,13 @@ TEST_F(DriversModbusDispenserLinkHil, StalledShotRaisesAnAlarmAndIsNotRepeated) 
 
 TEST_F(DriversModbusDispenserLinkHil, PurgeAndPrimeRunToTheEnd) {
   start_sim({"--time-scale", "50"});
-  ModbusBus bus(io_, bus_options(sim_.dispenser_port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
-  options.poll_interval_s = 0.05;
-  ModbusDispenser dispenser(io_, bus, options);
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
+  ModbusDispenser dispenser(io_, start_bus(sim_.dispenser_port), dispenser_options());
+  ASSERT_FALSE(activate(dispenser));
   const double before = dispenser.read().total_a_ml + dispenser.read().total_b_ml;
   EXPECT_FALSE(wait([&](CompletionHandler h) { dispenser.prime(5, h); }));
   EXPECT_FALSE(wait([&](CompletionHandler h) { dispenser.purge(10, h); }));
-  bool refreshed = false;
   DispenserStatus status;
-  dispenser.refresh([&](std::error_code, const DispenserStatus& s) {
-    status = s;
-    refreshed = true;
-  });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return refreshed; }, 2s));
+  ASSERT_NO_FATAL_FAILURE(refresh(dispenser, status));
   EXPECT_NEAR(status.total_a_ml + status.total_b_ml - before, 15, 0.05);
   EXPECT_EQ(wait([&](CompletionHandler h) { dispenser.purge(-1, h); }),
             make_error_code(DriverError::kBadArgument));
@@ -198,18 +131,13 @@ TEST_F(DriversModbusDispenserLinkHil, PurgeAndPrimeRunToTheEnd) {
 
 TEST_F(DriversModbusDispenserLinkHil, WrongSlaveTypeAndDeadEndpointAreRefused) {
   start_sim({});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
   ModbusDispenserOptions options;
   options.slave_id = sim_.tilt_unit;
-  ModbusDispenser not_a_dispenser(io_, bus, options);
-  EXPECT_EQ(wait([&](CompletionHandler h) { not_a_dispenser.activate(h); }),
-            make_error_code(DriverError::kWrongDevice));
+  ModbusDispenser not_a_dispenser(io_, start_bus(sim_.tilt_port), options);
+  EXPECT_EQ(activate(not_a_dispenser), make_error_code(DriverError::kWrongDevice));
   sim_.kill_now();
-  ModbusBus dead(io_, bus_options(sim_.dispenser_port));
-  dead.start();
-  ModbusDispenser nobody(io_, dead, {});
-  const std::error_code ec = wait([&](CompletionHandler h) { nobody.activate(h); });
+  ModbusDispenser nobody(io_, start_bus(sim_.dispenser_port), {});
+  const std::error_code ec = activate(nobody);
   EXPECT_TRUE(ec == make_error_code(DriverError::kNotConnected) ||
               ec == make_error_code(DriverError::kLinkLost))
       << ec.message();
@@ -217,14 +145,8 @@ TEST_F(DriversModbusDispenserLinkHil, WrongSlaveTypeAndDeadEndpointAreRefused) {
 
 TEST_F(DriversModbusDispenserLinkHil, LinkCutIsReportedByTheKeepAlivePoll) {
   start_sim({});
-  ModbusBus bus(io_, bus_options(sim_.dispenser_port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
-  options.poll_interval_s = 0.1;
-  ModbusDispenser dispenser(io_, bus, options);
-  dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
+  ModbusDispenser dispenser(io_, start_bus(sim_.dispenser_port), dispenser_options(0.1));
+  ASSERT_FALSE(activate(dispenser));
   testing::run_for(io_, 300ms);
   EXPECT_FALSE(saw(EventKind::kLinkLost));
   sim_.kill_now();
@@ -238,14 +160,10 @@ TEST_F(DriversModbusDispenserLinkHil, LinkCutIsReportedByTheKeepAlivePoll) {
 TEST_F(DriversModbusDispenserLinkHil, DispenserComesBackAfterTheSimulatorRestarts) {
   start_sim({});
   const int port = sim_.dispenser_port;
-  ModbusBus bus(io_, bus_options(port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
-  options.poll_interval_s = 0.05;
+  ModbusBus& bus = start_bus(port);
+  const ModbusDispenserOptions options = dispenser_options();
   ModbusDispenser dispenser(io_, bus, options);
-  dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
+  ASSERT_FALSE(activate(dispenser));
   sim_.kill_now();
   ASSERT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kLinkLost); }, 3s));
@@ -263,29 +181,20 @@ TEST_F(DriversModbusDispenserLinkHil, DispenserComesBackAfterTheSimulatorRestart
   ASSERT_TRUE(run_until(
       io_, [&] { return !watchdog.empty(); }, 2s));
   EXPECT_EQ(watchdog[0], options.watchdog_ms);
-  ShotRequest shot;
-  shot.shot_id = 1;
-  shot.volume_ml = 1;
-  std::error_code ec = make_error_code(DriverError::kBusy);
-  dispenser.shot(shot, [&](std::error_code e, const ShotResult&) { ec = e; });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return ec != make_error_code(DriverError::kBusy); }, 5s));
-  EXPECT_FALSE(ec) << ec.message();
+  const ShotOutcome poured = pour(dispenser, {.shot_id = 1, .volume_ml = 1}, 5s);
+  ASSERT_TRUE(poured.done);
+  EXPECT_FALSE(poured.ec) << poured.ec.message();
 }
 
 TEST_F(DriversModbusDispenserLinkHil, KeepAlivePollingFeedsTheWatchdog) {
   start_sim({"--time-scale", "10"});
-  ModbusBus bus(io_, bus_options(sim_.dispenser_port));
-  bus.start();
-  ModbusDispenserOptions options;
-  options.slave_id = sim_.dispenser_unit;
+  ModbusBus& bus = start_bus(sim_.dispenser_port);
+  ModbusDispenserOptions options = dispenser_options(0.1);
   // The watchdog (wall time in cellsim) is ten poll periods long: a poll delayed by a loaded
   // machine for less than 0.9 s must not trip it (a 300 ms watchdog against a 100 ms poll did).
   options.watchdog_ms = 1000;
-  options.poll_interval_s = 0.1;
   ModbusDispenser dispenser(io_, bus, options);
-  dispenser.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { dispenser.activate(h); }));
+  ASSERT_FALSE(activate(dispenser));
   testing::run_for(io_, 2500ms);  // 2.5 watchdog periods of polling
   EXPECT_FALSE(saw(EventKind::kAlarm)) << "watchdog tripped while polling";
   EXPECT_EQ(dispenser.read().state, DispenserState::kIdle);
@@ -301,8 +210,7 @@ TEST_F(DriversModbusDispenserLinkHil, KeepAlivePollingFeedsTheWatchdog) {
       << "the watchdog was not armed";
   testing::run_for(io_, 2000ms);
   ModbusDispenser probe(io_, bus, options);
-  probe.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { probe.activate(h); }));
+  ASSERT_FALSE(activate(probe));
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kAlarm, "watchdog"); }, 1s));  // events are posted
 }

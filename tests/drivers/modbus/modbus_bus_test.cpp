@@ -12,8 +12,10 @@
 #include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <functional>
+#include <memory>
 
 #include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/modbus_hil.h"
 #include "tests/drivers/helpers/modbus_test_peer.h"
 
 namespace flexcast::drivers {
@@ -23,15 +25,60 @@ using namespace std::chrono_literals;
 using testing::ModbusTestPeer;
 using testing::run_until;
 
-ModbusBusOptions tcp_options(int port) {
-  ModbusBusOptions options;
-  options.endpoint.kind = ModbusEndpoint::Kind::kTcp;
-  options.endpoint.port = port;
-  options.response_timeout_s = 0.1;
-  options.retries = 2;
-  options.reconnect_interval_s = 0.05;
-  return options;
-}
+/// A bus over TCP to a libmodbus slave on this machine (ModbusTestPeer), and requests through
+/// it that wait for their answer.
+class DriversModbusBus : public ::testing::Test {
+ protected:
+  /// Starts the peer on a free TCP port and a bus to it (0.1 s replies, two retries) that waits
+  /// `reconnect_interval_s` between connection attempts.
+  ModbusBus& start_bus(double reconnect_interval_s = 0.05) {
+    port_ = peer_->start_tcp();
+    EXPECT_GT(port_, 0);
+    ModbusBusOptions options = testing::tcp_bus_options(port_, 0.1, 2);
+    options.reconnect_interval_s = reconnect_interval_s;
+    bus_ = std::make_unique<ModbusBus>(io_, options);
+    bus_->start();
+    return *bus_;
+  }
+  /// Reads `count` registers of `slave` from `address` and waits for the answer; its error (the
+  /// words in `words` when given).
+  std::error_code read_now(int slave, int address, int count,
+                           std::vector<std::uint16_t>* words = nullptr) {
+    std::error_code result;
+    bool answered = false;
+    bus_->read(slave, address, count, [&](std::error_code ec, std::vector<std::uint16_t> w) {
+      result = ec;
+      if (words) *words = std::move(w);
+      answered = true;
+    });
+    EXPECT_TRUE(run_until(io_, [&] { return answered; })) << "no answer";
+    return result;
+  }
+  /// Writes `words` to `slave` at `address` with `request` and waits up to `limit` for the
+  /// answer; its error.
+  std::error_code write_now(int slave, int address, const std::vector<std::uint16_t>& words,
+                            ModbusRequestOptions request = {},
+                            std::chrono::milliseconds limit = std::chrono::seconds(5)) {
+    std::error_code result;
+    bool answered = false;
+    bus_->write(
+        slave, address, words,
+        [&](std::error_code ec) {
+          result = ec;
+          answered = true;
+        },
+        request);
+    EXPECT_TRUE(run_until(
+        io_, [&] { return answered; }, limit))
+        << "no answer";
+    return result;
+  }
+
+  std::unique_ptr<ModbusTestPeer> peer_ = std::make_unique<ModbusTestPeer>();
+  int port_ = 0;  ///< the peer's TCP port, once start_bus() started it
+  boost::asio::io_context io_;
+  std::unique_ptr<ModbusBus> bus_;
+};
 
 TEST(DriversModbusEndpoint, ParsesRtuAndTcpWithDefaults) {
   auto rtu = parse_modbus_endpoint("rtu:/dev/ttyUSB0");
@@ -59,37 +106,20 @@ TEST(DriversModbusEndpoint, ParsesRtuAndTcpWithDefaults) {
   EXPECT_FALSE(parse_modbus_endpoint("udp:1.2.3.4:502").error.empty());
 }
 
-TEST(DriversModbusBus, WritesAndReadsBackOverTcp) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  ASSERT_GT(port, 0);
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
-  bool written = false;
-  bus.write(1, 10, {0x1234, 0xBEEF, 7}, [&](std::error_code ec) { written = !ec; });
+TEST_F(DriversModbusBus, WritesAndReadsBackOverTcp) {
+  ModbusBus& bus = start_bus();
+  const std::error_code write_ec = write_now(1, 10, {0x1234, 0xBEEF, 7});
+  EXPECT_FALSE(write_ec) << write_ec.message();
   std::vector<std::uint16_t> got;
-  std::error_code read_ec = make_error_code(DriverError::kTimeout);
-  bus.read(1, 10, 3, [&](std::error_code ec, std::vector<std::uint16_t> words) {
-    read_ec = ec;
-    got = std::move(words);
-  });
-  run_until(io, [&] {
-    return !got.empty() || (read_ec && read_ec != make_error_code(DriverError::kTimeout));
-  });
-  EXPECT_TRUE(written);
+  const std::error_code read_ec = read_now(1, 10, 3, &got);
   ASSERT_FALSE(read_ec) << read_ec.message();
   EXPECT_EQ(got, (std::vector<std::uint16_t>{0x1234, 0xBEEF, 7}));
-  EXPECT_EQ(peer.reg(1, 11), 0xBEEF);
+  EXPECT_EQ(peer_->reg(1, 11), 0xBEEF);
   EXPECT_TRUE(bus.link_up());
 }
 
-TEST(DriversModbusBus, SeveralSlaveIdsAreServedInTurnWithoutMixingUp) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
+TEST_F(DriversModbusBus, SeveralSlaveIdsAreServedInTurnWithoutMixingUp) {
+  ModbusBus& bus = start_bus();
   int done = 0;
   for (int i = 0; i < 50; ++i) {
     const int slave = 1 + i % 3;
@@ -98,112 +128,72 @@ TEST(DriversModbusBus, SeveralSlaveIdsAreServedInTurnWithoutMixingUp) {
       ++done;
     });
   }
-  run_until(io, [&] { return done == 50; });
+  run_until(io_, [&] { return done == 50; });
   EXPECT_EQ(done, 50);
   // The last write of each slave id is what it holds.
-  EXPECT_EQ(peer.reg(1, 0), 100 + 48);
-  EXPECT_EQ(peer.reg(2, 0), 200 + 49);
-  EXPECT_EQ(peer.reg(3, 0), 300 + 47);
-  EXPECT_EQ(peer.requests(1) + peer.requests(2) + peer.requests(3), 50);
+  EXPECT_EQ(peer_->reg(1, 0), 100 + 48);
+  EXPECT_EQ(peer_->reg(2, 0), 200 + 49);
+  EXPECT_EQ(peer_->reg(3, 0), 300 + 47);
+  EXPECT_EQ(peer_->requests(1) + peer_->requests(2) + peer_->requests(3), 50);
 }
 
-TEST(DriversModbusBus, TimeoutIsRetriedABoundedNumberOfTimes) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
-  peer.set_reg(1, 5, 42);
-  peer.drop_next_replies(2);
+TEST_F(DriversModbusBus, TimeoutIsRetriedABoundedNumberOfTimes) {
+  ModbusBus& bus = start_bus();
+  peer_->set_reg(1, 5, 42);
+  peer_->drop_next_replies(2);
   std::vector<std::uint16_t> got;
-  std::error_code result = make_error_code(DriverError::kBusy);
-  bus.read(1, 5, 1, [&](std::error_code ec, std::vector<std::uint16_t> w) {
-    result = ec;
-    got = w;
-  });
-  run_until(io, [&] { return result != make_error_code(DriverError::kBusy); });
+  const std::error_code result = read_now(1, 5, 1, &got);
   ASSERT_FALSE(result) << result.message();
   EXPECT_EQ(got, std::vector<std::uint16_t>{42});
   EXPECT_EQ(bus.stats().retries, 2u);
-  EXPECT_EQ(peer.requests(1), 3);
+  EXPECT_EQ(peer_->requests(1), 3);
 
   // Three lost replies exhaust 1 + 2 attempts.
-  peer.drop_next_replies(3);
-  result = make_error_code(DriverError::kBusy);
-  bus.read(1, 5, 1, [&](std::error_code ec, std::vector<std::uint16_t>) { result = ec; });
-  run_until(io, [&] { return result != make_error_code(DriverError::kBusy); });
-  EXPECT_EQ(result, make_error_code(DriverError::kTimeout));
-  EXPECT_EQ(peer.requests(1), 6);
+  peer_->drop_next_replies(3);
+  EXPECT_EQ(read_now(1, 5, 1), make_error_code(DriverError::kTimeout));
+  EXPECT_EQ(peer_->requests(1), 6);
 }
 
-TEST(DriversModbusBus, NonRetryableWriteIsSentExactlyOnce) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
-  peer.drop_next_replies(1);
-  std::error_code result = make_error_code(DriverError::kBusy);
-  bus.write(1, 3, {9}, [&](std::error_code ec) { result = ec; }, {.retry = false});
-  run_until(io, [&] { return result != make_error_code(DriverError::kBusy); });
-  EXPECT_EQ(result, make_error_code(DriverError::kTimeout));
-  EXPECT_EQ(peer.requests(1), 1);
-  EXPECT_EQ(peer.reg(1, 3), 9);  // executed although the reply was lost
+TEST_F(DriversModbusBus, NonRetryableWriteIsSentExactlyOnce) {
+  start_bus();
+  peer_->drop_next_replies(1);
+  EXPECT_EQ(write_now(1, 3, {9}, {.retry = false}), make_error_code(DriverError::kTimeout));
+  EXPECT_EQ(peer_->requests(1), 1);
+  EXPECT_EQ(peer_->reg(1, 3), 9);  // executed although the reply was lost
 }
 
-TEST(DriversModbusBus, ExceptionRepliesAreReportedNotRetried) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  bus.read(1, 61, 1, [&](std::error_code ec, std::vector<std::uint16_t>) { result = ec; });
-  run_until(io, [&] { return result != make_error_code(DriverError::kBusy); });
+TEST_F(DriversModbusBus, ExceptionRepliesAreReportedNotRetried) {
+  start_bus();
+  const std::error_code result = read_now(1, 61, 1);
   EXPECT_EQ(result, make_error_code(modbus::ExceptionCode::kIllegalDataAddress));
   EXPECT_EQ(result.category(), modbus_exception_category());
-  EXPECT_EQ(peer.requests(1), 1);
+  EXPECT_EQ(peer_->requests(1), 1);
 }
 
-TEST(DriversModbusBus, LinkLossIsReportedAndTheBusReconnects) {
-  auto peer = std::make_unique<ModbusTestPeer>();
-  const int port = peer->start_tcp();
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
+TEST_F(DriversModbusBus, LinkLossIsReportedAndTheBusReconnects) {
+  ModbusBus& bus = start_bus();
   std::vector<bool> link_changes;
   bus.set_link_handler([&](bool up, const std::string&) { link_changes.push_back(up); });
-  bus.start();
-  bool ok = false;
-  bus.write(1, 0, {1}, [&](std::error_code ec) { ok = !ec; });
-  run_until(io, [&] { return ok; });
-  ASSERT_TRUE(ok);
+  ASSERT_FALSE(write_now(1, 0, {1}));
 
-  peer->stop();  // the device goes away
-  std::error_code lost;
-  bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t>) {
-    lost = ec ? ec : make_error_code(DriverError::kBusy);
-  });
-  run_until(io, [&] { return bool(lost); });
+  peer_->stop();  // the device goes away
+  const std::error_code lost = read_now(1, 0, 1);
   EXPECT_TRUE(lost == make_error_code(DriverError::kLinkLost) ||
               lost == make_error_code(DriverError::kNotConnected))
       << lost.message();
   run_until(
-      io, [&] { return link_changes.size() >= 2; }, 1000ms);
+      io_, [&] { return link_changes.size() >= 2; }, 1000ms);
   EXPECT_FALSE(bus.link_up());
 
-  peer = std::make_unique<ModbusTestPeer>();
-  ASSERT_EQ(peer->start_tcp(port), port);
-  peer->set_reg(1, 0, 77);
+  peer_ = std::make_unique<ModbusTestPeer>();
+  ASSERT_EQ(peer_->start_tcp(port_), port_);
+  peer_->set_reg(1, 0, 77);
   std::vector<std::uint16_t> got;
   const auto deadline = std::chrono::steady_clock::now() + 3s;
   while (got.empty() && std::chrono::steady_clock::now() < deadline) {
-    bool answered = false;
-    bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t> w) {
-      answered = true;
-      if (!ec) got = w;
-    });
-    run_until(io, [&] { return answered; });
-    io.run_for(20ms);
+    std::vector<std::uint16_t> words;
+    if (!read_now(1, 0, 1, &words)) got = words;
+    io_.run_for(20ms);
   }
   EXPECT_EQ(got, std::vector<std::uint16_t>{77});
   EXPECT_TRUE(bus.link_up());
@@ -213,33 +203,25 @@ TEST(DriversModbusBus, LinkLossIsReportedAndTheBusReconnects) {
   EXPECT_EQ(link_changes.back(), true);
 }
 
-TEST(DriversModbusBus, UrgentRequestOvertakesQueuedOnes) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  peer.set_reply_delay_us(5000);
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
+TEST_F(DriversModbusBus, UrgentRequestOvertakesQueuedOnes) {
+  ModbusBus& bus = start_bus();
+  peer_->set_reply_delay_us(5000);
   std::vector<int> order;
   for (int i = 0; i < 10; ++i) {
     bus.read(1, 0, 1, [&, i](std::error_code, std::vector<std::uint16_t>) { order.push_back(i); });
   }
   bus.write(1, 1, {1}, [&](std::error_code) { order.push_back(100); },
             {.retry = true, .urgent = true});
-  run_until(io, [&] { return order.size() == 11; });
+  run_until(io_, [&] { return order.size() == 11; });
   ASSERT_EQ(order.size(), 11u);
   // At most the request already on the wire goes before the urgent one.
   const auto at = std::find(order.begin(), order.end(), 100) - order.begin();
   EXPECT_LE(at, 1);
 }
 
-TEST(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
-  ModbusTestPeer peer;
-  const int port = peer.start_tcp();
-  peer.set_reply_delay_us(5000);
-  boost::asio::io_context io;
-  ModbusBus bus(io, tcp_options(port));
-  bus.start();
+TEST_F(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
+  ModbusBus& bus = start_bus();
+  peer_->set_reply_delay_us(5000);
   std::vector<int> order;
   for (int i = 0; i < 10; ++i) {
     bus.read(1, 0, 1, [&, i](std::error_code, std::vector<std::uint16_t>) { order.push_back(i); },
@@ -247,7 +229,7 @@ TEST(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
   }
   bus.write(1, 1, {1}, [&](std::error_code) { order.push_back(100); });
   bus.write(1, 2, {1}, [&](std::error_code) { order.push_back(101); });
-  run_until(io, [&] { return order.size() == 12; });
+  run_until(io_, [&] { return order.size() == 12; });
   ASSERT_EQ(order.size(), 12u);
   // At most the poll already on the wire goes first; the commands keep their own order.
   const auto first = std::find(order.begin(), order.end(), 100) - order.begin();
@@ -255,40 +237,21 @@ TEST(DriversModbusBus, CommandsGoAheadOfQueuedPolls) {
   EXPECT_EQ(order[first + 1], 101);
 }
 
-TEST(DriversModbusBus, AStopDoesNotWaitForTheReconnectInterval) {
-  auto peer = std::make_unique<ModbusTestPeer>();
-  const int port = peer->start_tcp();
-  boost::asio::io_context io;
-  ModbusBusOptions options = tcp_options(port);
-  options.reconnect_interval_s = 30;  // a slow retry policy for ordinary requests
-  ModbusBus bus(io, options);
-  bus.start();
-  bool ok = false;
-  bus.write(1, 0, {1}, [&](std::error_code ec) { ok = !ec; });
-  run_until(io, [&] { return ok; });
-  ASSERT_TRUE(ok);
-  peer->stop();  // the device goes away and comes back
-  std::error_code lost;
-  bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t>) {
-    lost = ec ? ec : make_error_code(DriverError::kBusy);
-  });
-  run_until(io, [&] { return bool(lost); });
-  peer = std::make_unique<ModbusTestPeer>();
-  ASSERT_EQ(peer->start_tcp(port), port);
-  std::error_code poll = make_error_code(DriverError::kBusy);
-  bus.read(1, 0, 1, [&](std::error_code ec, std::vector<std::uint16_t>) { poll = ec; });
-  run_until(io, [&] { return poll != make_error_code(DriverError::kBusy); });
-  EXPECT_EQ(poll, make_error_code(DriverError::kNotConnected));  // waits for the interval
-  std::error_code stop = make_error_code(DriverError::kBusy);
-  bus.write(1, 1, {0x0F0F}, [&](std::error_code ec) { stop = ec; },
-            {.retry = true, .urgent = true});
-  run_until(
-      io, [&] { return stop != make_error_code(DriverError::kBusy); }, 2000ms);
+TEST_F(DriversModbusBus, AStopDoesNotWaitForTheReconnectInterval) {
+  start_bus(30);  // a slow retry policy for ordinary requests
+  ASSERT_FALSE(write_now(1, 0, {1}));
+  peer_->stop();  // the device goes away and comes back
+  EXPECT_TRUE(read_now(1, 0, 1));
+  peer_ = std::make_unique<ModbusTestPeer>();
+  ASSERT_EQ(peer_->start_tcp(port_), port_);
+  // An ordinary request waits for the interval.
+  EXPECT_EQ(read_now(1, 0, 1), make_error_code(DriverError::kNotConnected));
+  const std::error_code stop = write_now(1, 1, {0x0F0F}, {.retry = true, .urgent = true}, 2000ms);
   EXPECT_FALSE(stop) << stop.message();
-  EXPECT_EQ(peer->reg(1, 1), 0x0F0F);
+  EXPECT_EQ(peer_->reg(1, 1), 0x0F0F);
 }
 
-TEST(DriversModbusBus, RtuOverAPseudoTerminal) {
+TEST_F(DriversModbusBus, RtuOverAPseudoTerminal) {
   int master = -1, slave = -1;
   char name[256] = {};
   ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);

@@ -19,17 +19,21 @@ using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
 
-class DriversModbusTiltTableHil : public testing::ModbusDeviceHilTest {};
+class DriversModbusTiltTableHil : public testing::ModbusDeviceHilTest {
+ protected:
+  /// A tilt table at cellsim's tilt unit, polled every `poll_interval_s` (s).
+  ModbusTiltTableOptions tilt_options(double poll_interval_s) const {
+    ModbusTiltTableOptions options;
+    options.slave_id = sim_.tilt_unit;
+    options.poll_interval_s = poll_interval_s;
+    return options;
+  }
+};
 
 TEST_F(DriversModbusTiltTableHil, TiltHomesMovesRocksAndStops) {
   start_sim({"--time-scale", "10", "--faults", "tilt.drop_response=0.05", "--seed", "5"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 0.05;
-  ModbusTiltTable tilt(io_, bus, options);
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
+  ModbusTiltTable tilt(io_, start_bus(sim_.tilt_port), tilt_options(0.05));
+  ASSERT_FALSE(activate(tilt));
   EXPECT_EQ(wait([&](CompletionHandler h) { tilt.move_to(10, h); }),
             make_error_code(DriverError::kRejected));
   EXPECT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
@@ -59,13 +63,9 @@ TEST_F(DriversModbusTiltTableHil, TiltHomesMovesRocksAndStops) {
 
 TEST_F(DriversModbusTiltTableHil, AnAcknowledgedTiltEstopIsInTheStateItsCompletionSees) {
   start_sim({"--time-scale", "10"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 1.0;  // slow polls: the state must not wait for one
-  ModbusTiltTable tilt(io_, bus, options);
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
+  // Slow polls: the state must not wait for one.
+  ModbusTiltTable tilt(io_, start_bus(sim_.tilt_port), tilt_options(1.0));
+  ASSERT_FALSE(activate(tilt));
   ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
   TiltStatus seen;
   ASSERT_FALSE(wait([&](CompletionHandler h) {
@@ -80,14 +80,8 @@ TEST_F(DriversModbusTiltTableHil, AnAcknowledgedTiltEstopIsInTheStateItsCompleti
 
 TEST_F(DriversModbusTiltTableHil, TiltDriveFaultIsAnEventAndClearNeedsAHome) {
   start_sim({"--time-scale", "10", "--faults", "tilt.fault_at_move=2"});
-  ModbusBus bus(io_, bus_options(sim_.tilt_port));
-  bus.start();
-  ModbusTiltTableOptions options;
-  options.slave_id = sim_.tilt_unit;
-  options.poll_interval_s = 0.05;
-  ModbusTiltTable tilt(io_, bus, options);
-  tilt.set_event_handler([&](const DeviceEvent& e) { events_.push_back(e); });
-  ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.activate(h); }));
+  ModbusTiltTable tilt(io_, start_bus(sim_.tilt_port), tilt_options(0.05));
+  ASSERT_FALSE(activate(tilt));
   ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.home(h); }));
   ASSERT_FALSE(wait([&](CompletionHandler h) { tilt.move_to(10, h); }));
   // The fault ends the move as an alarm (a fault noticed only by a timeout would be kTimeout).
