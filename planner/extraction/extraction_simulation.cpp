@@ -54,6 +54,7 @@ void validate(const ExtractionOptions& o) {
   if (!(o.isoline_spacing > 0)) fail("isoline_spacing must be positive");
   if (!(o.abort_stretch > 1)) fail("abort_stretch must exceed 1");
   if (o.target_edge_mm < 0) fail("target_edge_mm must not be negative");
+  if (o.extremity_starts < 0) fail("extremity_starts must not be negative");
 }
 
 // Best rigid motion x ↦ R (x − p̄) + q̄ taking the points `from` onto `to` (Kabsch 1976).
@@ -123,18 +124,67 @@ class ExtractionSimulation {
     PieceRemeshOptions remesh;
     remesh.target_edge_mm = options.target_edge_mm;
     PieceRemeshResult refined = remesh_piece(piece, remesh);
-    result_.simulation_mesh = std::move(refined.mesh);
-    result_.simulation_source_face = std::move(refined.source_face);
-    mesh_ = &result_.simulation_mesh;
+    mesh_storage_ = std::move(refined.mesh);
+    source_face_ = std::move(refined.source_face);
+    mesh_ = &mesh_storage_;
     n_ = mesh_->positions.size();
-    x_.resize(n_, 3);
-    for (std::size_t i = 0; i < n_; ++i) x_.row(i) = mesh_->positions[i].transpose();
-    velocity_ = Positions::Zero(n_, 3);
     build_system();
-    build_moving_forces();
+    const GeodesicHeatResult geo = geodesic_distance_from_border(*mesh_);
+    if (geo.has_border) {
+      border_distance_ = geo.distance_mm;
+      build_moving_forces(geo.distance_mm, geo.face_gradient);
+    }
   }
 
-  ExtractionResult run() {
+  /// The remeshed piece and its source faces, moved into `r` (call once, last).
+  void hand_over_mesh(ExtractionResult& r) {
+    r.simulation_mesh = std::move(mesh_storage_);
+    r.simulation_source_face = std::move(source_face_);
+  }
+
+  /// Up to `count` geodesic extremities of the piece, most protruding first: farthest-point
+  /// samples of the distance from its innermost vertex (the one farthest from the border), each
+  /// with its distance field, all from one factorised heat flow. None for a closed piece.
+  std::vector<std::pair<std::uint32_t, GeodesicHeatResult>> extremities(int count) const {
+    std::vector<std::pair<std::uint32_t, GeodesicHeatResult>> tips;
+    if (border_distance_.empty() || count <= 0) return tips;
+    const GeodesicHeatSolver geodesics(*mesh_);
+    const auto heart = static_cast<std::uint32_t>(
+        std::max_element(border_distance_.begin(), border_distance_.end()) -
+        border_distance_.begin());
+    std::vector<double> nearest = geodesics.distance_from_vertices({heart}).distance_mm;
+    for (int k = 0; k < count; ++k) {
+      const auto tip = static_cast<std::uint32_t>(std::max_element(nearest.begin(), nearest.end()) -
+                                                  nearest.begin());
+      if (!(nearest[tip] > 0)) break;
+      GeodesicHeatResult from_tip = geodesics.distance_from_vertices({tip});
+      for (std::size_t i = 0; i < n_; ++i)
+        nearest[i] = std::min(nearest[i], from_tip.distance_mm[i]);
+      tips.emplace_back(tip, std::move(from_tip));
+    }
+    return tips;
+  }
+
+  /// Moving forces that peel the piece from its extremity: the field grows towards the tip (the
+  /// distance from the vertex farthest from it, as the distance to the tip falls), so the
+  /// isolines move towards the tip and the vertices nearest it are pulled.
+  void use_peel(const GeodesicHeatResult& from_tip) {
+    const double far = *std::max_element(from_tip.distance_mm.begin(), from_tip.distance_mm.end());
+    std::vector<double> phi(n_);
+    for (std::size_t i = 0; i < n_; ++i) phi[i] = std::max(0.0, far - from_tip.distance_mm[i]);
+    std::vector<Eigen::Vector3d> gradient(from_tip.face_gradient.size());
+    for (std::size_t f = 0; f < gradient.size(); ++f) gradient[f] = -from_tip.face_gradient[f];
+    build_moving_forces(phi, gradient);
+  }
+
+  /// Rest position of simulation vertex `v`, mm.
+  Eigen::Vector3d rest_position(std::uint32_t v) const { return mesh_->positions[v]; }
+
+  /// One extraction from the rest shape with the current moving forces, stopping once the stretch
+  /// passes `abort_stretch`.
+  ExtractionResult run(double abort_stretch) {
+    result_ = ExtractionResult{};
+    reset_to_rest();
     const std::size_t nt = mesh_->triangles.size();
     result_.simulation_face_max_stretch.assign(nt, 1.0);
     result_.max_principal_stretch = 1.0;
@@ -146,7 +196,7 @@ class ExtractionSimulation {
       const double stretch = measure_stretch();
       if (options_.record_frames_every > 0 && step % options_.record_frames_every == 0)
         record_frame(step);
-      if (stretch > options_.abort_stretch) {
+      if (stretch > abort_stretch) {
         result_.status = ExtractionStatus::kAborted;
         break;
       }
@@ -160,7 +210,7 @@ class ExtractionSimulation {
       record_frame(result_.steps);
     result_.face_max_stretch.assign(input_faces_, 1.0);
     for (std::size_t t = 0; t < nt; ++t) {
-      double& f = result_.face_max_stretch[result_.simulation_source_face[t]];
+      double& f = result_.face_max_stretch[source_face_[t]];
       f = std::max(f, result_.simulation_face_max_stretch[t]);
     }
     return std::move(result_);
@@ -235,10 +285,20 @@ class ExtractionSimulation {
           "projective dynamics: the system matrix of the mold piece could not be factorised");
   }
 
-  void build_moving_forces() {
-    const GeodesicHeatResult geo = geodesic_distance_from_border(*mesh_);
-    if (!geo.has_border) return;
-    const std::vector<double>& phi = geo.distance_mm;
+  void reset_to_rest() {
+    x_.resize(n_, 3);
+    for (std::size_t i = 0; i < n_; ++i) x_.row(i) = mesh_->positions[i].transpose();
+    velocity_ = Positions::Zero(n_, 3);
+  }
+
+  // The seed's moving forces for the field `phi` (0 on the level they start from, growing towards
+  // the pulled set) and its unit face gradient: the isoline pairs and the inner set V_k, placed on
+  // the rest shape.
+  void build_moving_forces(const std::vector<double>& phi,
+                           const std::vector<Eigen::Vector3d>& face_gradient) {
+    inner_.clear();
+    pairs_.clear();
+    reset_to_rest();
     const double phi_max = *std::max_element(phi.begin(), phi.end());
     if (!(phi_max > 0)) return;
     // Inner set V_k: the `inner_fraction` of vertices farthest from the border.
@@ -256,8 +316,7 @@ class ExtractionSimulation {
     // Unit gradient at vertices (area-weighted mean of the faces around them).
     std::vector<Eigen::Vector3d> grad(n_, Eigen::Vector3d::Zero());
     for (std::size_t f = 0; f < mesh_->triangles.size(); ++f)
-      for (std::uint32_t v : mesh_->triangles[f])
-        grad[v] += rest_[f].area_mm2 * geo.face_gradient[f];
+      for (std::uint32_t v : mesh_->triangles[f]) grad[v] += rest_[f].area_mm2 * face_gradient[f];
     for (Eigen::Vector3d& g : grad)
       if (g.norm() > 0) g.normalize();
 
@@ -490,6 +549,9 @@ class ExtractionSimulation {
   const double diagonal_;
   double isoline_spacing_mm_ = 1;
   ExtractionResult result_;
+  IndexedMesh mesh_storage_;                // the remeshed piece at rest
+  std::vector<std::uint32_t> source_face_;  // input face of every simulation triangle
+  std::vector<double> border_distance_;     // geodesic distance from the border (empty: closed)
   const IndexedMesh* mesh_ = nullptr;
   std::size_t n_ = 0;
   std::size_t input_faces_ = 0;
@@ -510,7 +572,43 @@ class ExtractionSimulation {
   std::vector<ContactPlane> planes_;
 };
 
+// A peel's result is kept over the best so far when it came off with less stretch, or when the
+// best is still stuck on the cast and the peel at least moved it (it then ends aborted: over the
+// stretch asked for, which a caller with a higher limit may try again).
+bool better_than(const ExtractionResult& peel, const ExtractionResult& best) {
+  if (peel.extracted())
+    return !best.extracted() || peel.max_principal_stretch < best.max_principal_stretch;
+  return best.status == ExtractionStatus::kInfeasible && peel.status == ExtractionStatus::kAborted;
+}
+
+// The extraction search: the seed's pull stalled, so the piece is peeled from each of its
+// extremities in turn, on the same remesh and factorised system; a start after one that freed the
+// piece aborts once it stretches more.
+void search_extremities(ExtractionSimulation& simulation, const ExtractionOptions& options,
+                        ExtractionResult& best) {
+  const auto tips = simulation.extremities(options.extremity_starts);
+  int tried = 1;
+  for (std::size_t k = 0; k < tips.size(); ++k) {
+    simulation.use_peel(tips[k].second);
+    const double abort = best.extracted()
+                             ? std::min(options.abort_stretch, best.max_principal_stretch)
+                             : options.abort_stretch;
+    ExtractionResult peel = simulation.run(abort);
+    ++tried;
+    if (better_than(peel, best)) {
+      peel.start = static_cast<int>(k) + 1;
+      peel.start_point_mm = simulation.rest_position(tips[k].first);
+      best = std::move(peel);
+    }
+  }
+  best.starts_tried = tried;
+}
+
 }  // namespace
+
+std::string extraction_start_name(int start) {
+  return start <= 0 ? "border" : "extremity " + std::to_string(start);
+}
 
 const char* extraction_status_name(ExtractionStatus status) {
   switch (status) {
@@ -536,7 +634,11 @@ ExtractionResult simulate_extraction(const ExtractionCast& cast, const IndexedMe
                           std::to_string(piece.positions.size()) + " vertices");
   ExtractionSimulation simulation(cast, piece, options);
   simulation.set_input_faces(piece.triangles.size());
-  return simulation.run();
+  ExtractionResult best = simulation.run(options.abort_stretch);
+  if (best.status == ExtractionStatus::kInfeasible && options.extremity_starts > 0)
+    search_extremities(simulation, options, best);
+  simulation.hand_over_mesh(best);
+  return best;
 }
 
 }  // namespace flexcast

@@ -15,9 +15,20 @@
 //        next step
 //
 // The score is the maximum principal stretch over all triangles and steps. Deterministic.
+//
+// Extraction search (issue 25): a piece is removable when *some* movement frees it, and a
+// technician starts peeling where the mold gives most easily, at a free end. When the seed's pull
+// stalls (the step limit reached with the piece still on the cast) and `extremity_starts` is set,
+// the same piece (remesh, factorised system, heat flow) is pulled again from each of its k most
+// protruding extremities in turn: farthest-point samples of the geodesic distance from its
+// innermost vertex (a limb's tip, a horn, an ear), the moving forces reversed so the rings of the
+// distance from the tip move towards it and the vertices nearest the tip are pulled. A start
+// after one that freed the piece aborts once it stretches more than that one. A piece the seed's
+// pull frees, or stretches past the abort, is never searched: its result is the seed's.
 
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "planner/extraction/extraction_cast.h"
@@ -44,6 +55,10 @@ struct ExtractionOptions {
   double inner_fraction = 0.3;          ///< share of vertices, farthest from the border, pulled
   double isoline_spacing = 1.0 / 20.0;  ///< geodesic isoline step, fraction of the bbox diagonal
   int record_frames_every = 0;          ///< keep the positions every N steps (0: none)
+  /// When the seed's pull stalls, pull again from up to this many geodesic extremities, most
+  /// protruding first, and keep the best (0: the seed's pull only; the unfold stage's order of
+  /// starts is in planner/unfolder/retry_policy.h).
+  int extremity_starts = 0;
 };
 
 /// How an evaluation ended.
@@ -68,9 +83,17 @@ struct ExtractionResult {
   std::vector<std::vector<Eigen::Vector3d>>
       frames;                    ///< recorded positions (see record_frames_every)
   std::vector<int> frame_steps;  ///< step of every recorded frame
+  int start = 0;  ///< the pull kept: 0 the seed's from the border, k >= 1 the peel from extremity k
+  Eigen::Vector3d start_point_mm{0, 0,
+                                 0};  ///< rest position of that extremity, mm (0 for the seed's)
+  int starts_tried = 1;               ///< pulls simulated: the seed's and every peel
   /// True when the piece came off.
   bool extracted() const { return status == ExtractionStatus::kExtracted; }
 };
+
+/// Name of a start as recorded in cut_layout.json: "border" for 0 (the seed's pull),
+/// "extremity K" for the peel from extremity K.
+std::string extraction_start_name(int start);
 
 /// Simulates pulling `piece` (faces on the cast surface, mm; boundary edges are its border and
 /// cuts) off `cast`. Thread-safe: `cast` is only read. UsageError for bad options, InvalidMesh for

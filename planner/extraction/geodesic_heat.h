@@ -1,9 +1,12 @@
 #pragma once
 // Geodesic distance from a piece's border by the heat method (Crane, Weischedel, Wardetzky 2013):
 // diffuse heat from the border for a short time, normalise its gradient, and recover the distance
-// whose gradient best matches it (one Poisson solve with the border held at zero).
+// whose gradient best matches it (one Poisson solve with the border held at zero). The same from
+// any vertices of a piece (its extremities, issue 25), with the heat flow factorised once.
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "planner/mesh/indexed_mesh.h"
@@ -26,5 +29,24 @@ struct GeodesicHeatResult {
 /// factorisation fails (a degenerate mesh).
 GeodesicHeatResult geodesic_distance_from_border(const IndexedMesh& piece,
                                                  const GeodesicHeatOptions& options = {});
+
+/// Geodesic distances of one mesh from any set of its vertices: the operators and the heat flow
+/// are factorised once and shared by every query (the extraction search asks for several).
+class GeodesicHeatSolver {
+ public:
+  /// Factorises the heat flow of `mesh` (kept by reference: it must outlive the solver);
+  /// InvalidMesh for a mesh without faces, SolverFailed for a degenerate one.
+  explicit GeodesicHeatSolver(const IndexedMesh& mesh, const GeodesicHeatOptions& options = {});
+  ~GeodesicHeatSolver();
+  /// Distance of every vertex from `sources` (held at zero; the border is free) and its unit
+  /// gradient per face; `has_border` stays false. UsageError naming a source out of range; no
+  /// sources give all distances 0.
+  GeodesicHeatResult distance_from_vertices(const std::vector<std::uint32_t>& sources) const;
+
+ private:
+  struct Impl;
+  const IndexedMesh& mesh_;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace flexcast

@@ -11,8 +11,17 @@
 //      (none within the limit: the lowest stretch of the three is kept)              │
 //   3. several pieces: the other copy at that edge length (close junctions merged or │
 //      kept); the one with fewer pieces within the limit is kept ◄───────────────────┘
+//   0. every pull of the stage, in the Unfolder and the verification, in this order of starts:
+//        a. the seed's pull, moving forces from the piece's cut border ── comes off, or stretches
+//           past the abort? ─► its result, as the seed's (never searched)
+//        b. it stalls (stuck on the cast at the step limit): peels from the piece's free ends,
+//           extremities 1..extremity_starts (farthest-point samples of the geodesic distance from
+//           its innermost vertex, most protruding first), on the same remesh and factorisation;
+//           a peel after one that freed it aborts once it stretches more. The best is kept and
+//           its start recorded (cut_layout.json `extraction_start`).
 //   4. inside every run of 1–3 and in the verification: a merge or an initial patch that fails
-//      for good under the standard pull is pulled once more, gently (gentle_pull)
+//      for good under the standard pull and its peels is pulled once more, gently (gentle_pull,
+//      from the border only)
 
 #include "planner/extraction/extraction_simulation.h"
 
@@ -31,12 +40,15 @@ struct RetryPolicy {
   double gentle_acceleration_fraction = 0.5;
   /// 4: the gentle pull's step limit as a multiple of the standard one.
   int gentle_step_factor = 2;
+  /// 0b: free ends a stalled pull is peeled from (the stage's ExtractionOptions take it from
+  /// here, unfold_extraction_options()); 0: the seed's pull only.
+  int extremity_starts = 3;
 };
 
 /// The gentler extraction movement of retry 4: `standard` with its detaching and moving
 /// accelerations scaled by `policy.gentle_acceleration_fraction` and its step limit by
 /// `policy.gentle_step_factor` (half the forces, twice the steps by default: what a technician
-/// does when the mold resists).
+/// does when the mold resists), from the border only (the peels ran in the standard pull).
 ExtractionOptions gentle_pull(const ExtractionOptions& standard, const RetryPolicy& policy = {});
 
 }  // namespace flexcast

@@ -209,10 +209,12 @@ UnfoldResult lift_to_full_layout(const SimulationProxy& proxy, const CutGraph& f
   full.initial_cut_length_mm = full_graph.total_length_mm;
   full.piece_of_face.resize(proxy.proxy_face_of_face.size());
   full.face_max_stretch.resize(proxy.proxy_face_of_face.size());
+  full.face_start.assign(proxy.proxy_face_of_face.size(), 0);
   for (std::size_t f = 0; f < proxy.proxy_face_of_face.size(); ++f) {
     const std::uint32_t g = proxy.proxy_face_of_face[f];
     full.piece_of_face[f] = proxy_result.piece_of_face[g];
     full.face_max_stretch[f] = proxy_result.face_max_stretch[g];
+    if (g < proxy_result.face_start.size()) full.face_start[f] = proxy_result.face_start[g];
   }
   return full;
 }

@@ -25,7 +25,8 @@ PieceEvaluator simulation_evaluator(const ExtractionCast& cast, const IndexedMes
     ExtractionOptions o = options;
     o.abort_stretch = abort_stretch;
     const ExtractionResult r = simulate_extraction(cast, piece.mesh, o);
-    return PieceEvaluation{r.status, r.max_principal_stretch, r.face_max_stretch};
+    return PieceEvaluation{r.status, r.max_principal_stretch, r.face_max_stretch, r.start,
+                           r.start_point_mm};
   };
 }
 
@@ -40,6 +41,8 @@ struct Entry {
   EntryState state = EntryState::kUnevaluated;
   std::vector<double> face_max_stretch;  // of a fresh evaluation, in candidate face order
   bool gentle = false;                   // a fresh evaluation came off under the gentle pull
+  int start = 0;                         // ... from this start (0: the seed's pull)
+  Eigen::Vector3d start_point_mm{0, 0, 0};
 };
 
 /// A candidate piece: the faces of one or two pieces merged, and the cuts left inside them.
@@ -79,6 +82,8 @@ class Unfolder {
     for (std::uint32_t p = 0; p < compact.size(); ++p) members_[p] = {p};
     piece_stretch_.assign(compact.size(), 1.0);
     piece_gentle_.assign(compact.size(), false);
+    piece_start_.assign(compact.size(), 0);
+    piece_start_point_.assign(compact.size(), Eigen::Vector3d::Zero());
     face_stretch_.assign(mesh.triangles.size(), 1.0);
     active_.assign(graph.polylines.size(), true);
     entries_.resize(graph.polylines.size());
@@ -142,6 +147,8 @@ class Unfolder {
         ++result_.gentle_evaluations;
       }
       if (out[i].gentle) ++result_.gentle_rescues;
+      if (!out[i].gentle && out[i].evaluation.start > 0 && within_limit(out[i].evaluation))
+        ++result_.peel_rescues;
     }
     return out;
   }
@@ -158,6 +165,8 @@ class Unfolder {
     for (std::uint32_t p = 0; p < evals.size(); ++p) {
       const PieceEvaluation& e = evals[p].evaluation;
       piece_gentle_[p] = evals[p].gentle;
+      piece_start_[p] = e.start;
+      piece_start_point_[p] = e.start_point_mm;
       const bool ok = within_limit(e);
       piece_stretch_[p] = e.status == ExtractionStatus::kInfeasible ? kInfeasible : e.max_stretch;
       for (std::size_t i = 0; i < patches[p].faces.size() && i < e.face_max_stretch.size(); ++i)
@@ -212,6 +221,8 @@ class Unfolder {
       if (entry.state != EntryState::kUnevaluated) heap_.erase({entry.score, ids[i]});
       const PieceEvaluation& e = evals[i].evaluation;
       entry.gentle = evals[i].gentle;
+      entry.start = e.start;
+      entry.start_point_mm = e.start_point_mm;
       entry.score = e.status == ExtractionStatus::kInfeasible ? kInfeasible : e.max_stretch;
       // Aborted at the limit itself is final: the removal is infeasible.
       const bool aborted_early =
@@ -274,6 +285,8 @@ class Unfolder {
     heap_.erase({entries_[c].score, c});
     piece_stretch_[root] = entry.score;
     piece_gentle_[root] = entry.gentle;
+    piece_start_[root] = entry.start;
+    piece_start_point_[root] = entry.start_point_mm;
     for (std::size_t i = 0; i < cand.faces.size() && i < entry.face_max_stretch.size(); ++i)
       face_stretch_[cand.faces[i]] = entry.face_max_stretch[i];
     // Mailboxing: removals on the border of the merged piece are now out of date.
@@ -333,13 +346,21 @@ class Unfolder {
       if (piece_of_root[r] < 0) piece_of_root[r] = pieces++;
       result_.piece_of_face[f] = piece_of_root[r];
     }
+    result_.face_start.resize(patch_of_face_.size());
+    for (std::uint32_t f = 0; f < patch_of_face_.size(); ++f)
+      result_.face_start[f] = piece_start_[find(patch_of_face_[f])];
     result_.pieces = static_cast<std::size_t>(pieces);
     result_.piece_gentle.assign(result_.pieces, false);
     result_.piece_max_stretch.assign(result_.pieces, 1.0);
+    result_.piece_start.assign(result_.pieces, 0);
+    result_.piece_start_point_mm.assign(result_.pieces, Eigen::Vector3d::Zero());
     for (std::uint32_t p = 0; p < members_.size(); ++p)
       if (find(p) == p) {
-        result_.piece_gentle[static_cast<std::size_t>(piece_of_root[p])] = piece_gentle_[p];
-        result_.piece_max_stretch[static_cast<std::size_t>(piece_of_root[p])] = piece_stretch_[p];
+        const auto id = static_cast<std::size_t>(piece_of_root[p]);
+        result_.piece_start[id] = piece_start_[p];
+        result_.piece_start_point_mm[id] = piece_start_point_[p];
+        result_.piece_gentle[id] = piece_gentle_[p];
+        result_.piece_max_stretch[id] = piece_stretch_[p];
       }
     for (std::uint32_t d = 0; d < active_.size(); ++d)
       if (active_[d]) result_.kept_polylines.push_back(d);
@@ -361,6 +382,8 @@ class Unfolder {
   std::vector<std::vector<std::uint32_t>> members_;
   std::vector<double> piece_stretch_, face_stretch_;
   std::vector<bool> active_, piece_gentle_;
+  std::vector<int> piece_start_;                    // start that freed every piece (0: the seed's)
+  std::vector<Eigen::Vector3d> piece_start_point_;  // where its peel started, mm
   std::vector<Entry> entries_;
   std::set<std::pair<double, std::uint32_t>> heap_;
   double threshold_ = 1.0;

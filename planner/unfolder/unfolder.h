@@ -21,7 +21,10 @@
 // limit, not merely aborted early — the Unfolder tries a second, gentler pull (half the forces,
 // twice the steps: what a technician does when the mold resists; retry_policy.h) before giving
 // the merge up.
-// Closing a cut inside one piece gets no second try: it only shortens the cut.
+// Closing a cut inside one piece gets no second try: it only shortens the cut. Before that, a
+// pull that stalls (the piece stuck on the cast at the step limit) is searched from the piece's
+// free ends (ExtractionOptions::extremity_starts, retry_policy.h); the start that freed every
+// final piece is recorded.
 
 #include <array>
 #include <functional>
@@ -39,6 +42,8 @@ struct PieceEvaluation {
   ExtractionStatus status = ExtractionStatus::kInfeasible;  ///< extracted, infeasible or aborted
   double max_stretch = 1;                                   ///< worst principal stretch seen
   std::vector<double> face_max_stretch;  ///< per face of the piece, in `faces` order
+  int start = 0;  ///< the pull that gave it: 0 the seed's, k >= 1 the peel from extremity k
+  Eigen::Vector3d start_point_mm{0, 0, 0};  ///< where that peel started (rest position), mm
 };
 
 /// Scores the piece made of `faces`, slit open along `cuts`, aborting past `abort_stretch`.
@@ -112,8 +117,12 @@ struct UnfoldResult {
   std::size_t gentle_evaluations = 0;  ///< second, gentle tries (counted in `evaluations` too)
   std::size_t gentle_rescues = 0;      ///< gentle tries that came off within the limit
   std::vector<bool> piece_gentle;      ///< per final piece: freed by the gentle pull
-  std::vector<UnfoldStep> history;     ///< one record per step, starting with the initial layout
-  std::vector<std::string> warnings;   ///< e.g. nothing could be removed
+  std::vector<int> piece_start;        ///< per final piece: 0 the seed's pull, k the peel from k
+  std::vector<Eigen::Vector3d> piece_start_point_mm;  ///< per final piece: where its peel began
+  std::vector<int> face_start;   ///< per face: the start of its piece (survives the verification)
+  std::size_t peel_rescues = 0;  ///< evaluations a peel freed within the limit (seed's pull stuck)
+  std::vector<UnfoldStep> history;    ///< one record per step, starting with the initial layout
+  std::vector<std::string> warnings;  ///< e.g. nothing could be removed
   std::vector<double>
       piece_max_stretch;  ///< per final piece: its stretch (+inf: it stays on the cast)
   std::vector<UnfoldRemoval> removals;  ///< the removals in the order they were made

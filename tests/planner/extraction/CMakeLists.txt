@@ -6,6 +6,7 @@ flexcast_gtest(simulation_tests
     extraction_cast_test.cpp
     mold_piece_test.cpp
     extraction_simulation_test.cpp
+    geodesic_heat_test.cpp
     ldlt3_solver_test.cpp
     labelled_remesh_test.cpp
   LIBS flexcast_extraction TBB::tbb)

@@ -159,5 +159,55 @@ TEST(SimulationExtraction, RejectsBadOptionsAndEmptyPieces) {
   EXPECT_THROW(simulate_extraction(sphere_cast(), IndexedMesh{}), InvalidMesh);
 }
 
+// --- the extraction search (issue 25) ----------------------------------------------------------
+
+// The search only runs when the seed's pull stalls: a piece it frees, or stretches past the abort,
+// gives exactly the seed's result, recorded as freed from the border.
+TEST(SimulationExtractionSearch, APieceTheSeedsPullFreesGivesTheSameResultFromTheBorder) {
+  const MoldPiece cap = make_mold_piece(sphere_mesh(), deep_cup_faces(), rim_slit());
+  ExtractionOptions seed;
+  seed.max_steps = 300;
+  ExtractionOptions search = seed;
+  search.extremity_starts = 3;
+  const ExtractionResult a = simulate_extraction(sphere_cast(), cap.mesh, seed);
+  const ExtractionResult b = simulate_extraction(sphere_cast(), cap.mesh, search);
+  ASSERT_TRUE(a.extracted());
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.steps, a.steps);
+  EXPECT_EQ(b.max_principal_stretch, a.max_principal_stretch);
+  EXPECT_EQ(b.face_max_stretch, a.face_max_stretch);
+  EXPECT_EQ(b.start, 0);
+  EXPECT_EQ(b.starts_tried, 1);
+  EXPECT_EQ(extraction_start_name(b.start), "border");
+  // Aborted past the stretch asked for: not stalled, so not searched either.
+  seed.abort_stretch = search.abort_stretch = 1.01;
+  const ExtractionResult c = simulate_extraction(sphere_cast(), cap.mesh, seed);
+  const ExtractionResult d = simulate_extraction(sphere_cast(), cap.mesh, search);
+  ASSERT_EQ(c.status, ExtractionStatus::kAborted);
+  EXPECT_EQ(d.status, c.status);
+  EXPECT_EQ(d.steps, c.steps);
+  EXPECT_EQ(d.starts_tried, 1);
+}
+
+TEST(SimulationExtractionSearch, AClosedPieceHasNoExtremityToStartFrom) {
+  const MoldPiece closed = make_mold_piece(sphere_mesh(), all_faces(sphere_mesh()));
+  ExtractionOptions search;
+  search.max_steps = 50;
+  search.extremity_starts = 3;
+  const ExtractionResult r = simulate_extraction(sphere_cast(), closed.mesh, search);
+  EXPECT_EQ(r.status, ExtractionStatus::kInfeasible);
+  EXPECT_EQ(r.starts_tried, 1);
+  EXPECT_EQ(r.start, 0);
+}
+
+TEST(SimulationExtractionSearch, RejectsANegativeNumberOfStarts) {
+  const MoldPiece cap =
+      make_mold_piece(sphere_mesh(), faces_where(sphere_mesh(), [](auto c) { return c.z() > 0; }));
+  ExtractionOptions o;
+  o.extremity_starts = -1;
+  EXPECT_THROW(simulate_extraction(sphere_cast(), cap.mesh, o), UsageError);
+  EXPECT_EQ(extraction_start_name(2), "extremity 2");
+}
+
 }  // namespace
 }  // namespace flexcast

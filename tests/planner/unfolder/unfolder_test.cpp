@@ -201,11 +201,62 @@ TEST(UnfoldGreedy, AMergeThatFailsInFullGetsTheGentlePullAndItsPieceSaysSo) {
 TEST(UnfoldGreedy, TheGentlePullHalvesTheForcesAndDoublesTheSteps) {
   ExtractionOptions standard;
   standard.max_steps = 300;
+  standard.extremity_starts = 3;
   const ExtractionOptions gentle = gentle_pull(standard);
   EXPECT_DOUBLE_EQ(gentle.detach_acceleration, standard.detach_acceleration / 2);
   EXPECT_DOUBLE_EQ(gentle.move_acceleration, standard.move_acceleration / 2);
   EXPECT_EQ(gentle.max_steps, 600);
   EXPECT_EQ(gentle.iterations_per_step, standard.iterations_per_step);
+  EXPECT_EQ(gentle.extremity_starts, 0);  // from the border only: the peels ran before it
+}
+
+/// A pull whose seed's start frees single patches only; a piece of more patches comes off as
+/// `evaluate` scores it, from free end `start` at `start_point_mm` (what a peel reports).
+PieceEvaluator peeled_beyond(const PieceEvaluator& evaluate, std::size_t max_faces, int start,
+                             const Eigen::Vector3d& start_point_mm) {
+  return [=](const std::vector<std::uint32_t>& faces, const std::vector<MeshEdge>& cuts,
+             double abort) {
+    PieceEvaluation e = evaluate(faces, cuts, abort);
+    if (faces.size() > max_faces) {
+      e.start = start;
+      e.start_point_mm = start_point_mm;
+    }
+    return e;
+  };
+}
+
+TEST(UnfoldGreedy, EveryPieceRecordsTheStartThatFreedItAndPeelRescuesAreCounted) {
+  SphereCase s;
+  std::map<std::int32_t, std::size_t> patch_faces;
+  for (std::int32_t p : s.patches) ++patch_faces[p];
+  std::size_t largest = 0;
+  for (const auto& [p, n] : patch_faces) largest = std::max(largest, n);
+  UnfoldOptions options;
+  options.max_stretch = 1.25;
+  const Eigen::Vector3d tip(1, 2, 3);
+  const UnfoldResult r =
+      run_unfolder(s.mesh, s.patches, s.graph,
+                   peeled_beyond(geometric_evaluator(s.mesh), largest, 2, tip), options);
+  ASSERT_LT(r.pieces, 16u);  // merges went through
+  ASSERT_EQ(r.piece_start.size(), r.pieces);
+  ASSERT_EQ(r.piece_start_point_mm.size(), r.pieces);
+  ASSERT_EQ(r.face_start.size(), s.mesh.triangles.size());
+  EXPECT_GT(r.peel_rescues, 0u);
+  for (std::size_t p = 0; p < r.pieces; ++p) {
+    const auto faces =
+        std::count(r.piece_of_face.begin(), r.piece_of_face.end(), static_cast<std::int32_t>(p));
+    const bool merged = faces > static_cast<std::ptrdiff_t>(largest);
+    EXPECT_EQ(r.piece_start[p], merged ? 2 : 0) << "piece " << p;
+    EXPECT_EQ(r.piece_start_point_mm[p], merged ? tip : Eigen::Vector3d::Zero()) << "piece " << p;
+  }
+  for (std::size_t f = 0; f < r.face_start.size(); ++f)
+    EXPECT_EQ(r.face_start[f], r.piece_start[static_cast<std::size_t>(r.piece_of_face[f])]);
+  // The seed's pull everywhere: every piece from the border, no peel rescue.
+  const UnfoldResult seed =
+      run_unfolder(s.mesh, s.patches, s.graph, geometric_evaluator(s.mesh), options);
+  EXPECT_THAT(seed.piece_start, ::testing::Each(0));
+  EXPECT_EQ(seed.peel_rescues, 0u);
+  EXPECT_EQ(seed.kept_polylines, r.kept_polylines);  // the start changes the record, not the score
 }
 
 // --- with the real extraction simulation -------------------------------------------------------
