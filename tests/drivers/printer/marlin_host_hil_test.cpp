@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -24,6 +25,13 @@ namespace {
 using namespace std::chrono_literals;
 using testing::CellsimProcess;
 using testing::run_until;
+
+/// A stream's completion as a test sees it.
+struct StreamOutcome {
+  std::error_code result = make_error_code(DriverError::kBusy);  ///< kBusy until it completes
+  JobSummary summary;                                            ///< the completion's summary
+  int completions = 0;                                           ///< how often it completed
+};
 
 class DriversMarlinHostHil : public ::testing::Test {
  protected:
@@ -47,6 +55,23 @@ class DriversMarlinHostHil : public ::testing::Test {
         io_, [&] { return result != make_error_code(DriverError::kBusy); }, 5s));
     ASSERT_FALSE(result) << result.message() << ": " << host.read().last_error;
     ASSERT_EQ(host.read().state, PrinterState::kIdle);
+  }
+  /// Streams `job` through `host`, which must accept it; the outcome fills in on completion.
+  std::shared_ptr<StreamOutcome> start_stream(MarlinHost& host, const GcodeJob& job) {
+    auto outcome = std::make_shared<StreamOutcome>();
+    EXPECT_EQ(host.stream(job,
+                          [outcome](std::error_code ec, const JobSummary& s) {
+                            outcome->result = ec;
+                            outcome->summary = s;
+                            ++outcome->completions;
+                          }),
+              ReturnType::kOk);
+    return outcome;
+  }
+  /// Runs until `stream` has completed or `limit` passes; true when it completed.
+  bool ended(const std::shared_ptr<StreamOutcome>& stream, std::chrono::seconds limit) {
+    return run_until(
+        io_, [&] { return stream->completions > 0; }, limit);
   }
   GcodeJob sliced_part() {
     auto loaded = load_gcode_file(testing::driver_test_data("box_20x20x3.gcode"));
@@ -112,17 +137,10 @@ TEST_P(DriversMarlinHostHilBaud, SlicedFileUnderCorruptionAndLostOksIsExecutedEx
   ASSERT_EQ(std::count(job.commands.begin(), job.commands.end(), "M105"), 0);
   std::vector<JobProgress> progress;
   host.set_progress_handler([&](const JobProgress& p) { progress.push_back(p); });
-  std::error_code result = make_error_code(DriverError::kBusy);
-  JobSummary summary;
-  ASSERT_EQ(host.stream(job,
-                        [&](std::error_code ec, const JobSummary& s) {
-                          result = ec;
-                          summary = s;
-                        }),
-            ReturnType::kOk);
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 90s));
-  ASSERT_FALSE(result) << result.message() << ": " << host.read().last_error;
+  const auto stream = start_stream(host, job);
+  ASSERT_TRUE(ended(stream, 90s));
+  ASSERT_FALSE(stream->result) << stream->result.message() << ": " << host.read().last_error;
+  const JobSummary& summary = stream->summary;
   EXPECT_EQ(summary.progress.lines_done, job.commands.size());
   // The faults really happened and were recovered from.
   EXPECT_GT(summary.link.resend_requests, 0u);
@@ -159,17 +177,10 @@ TEST_F(DriversMarlinHostHil, GarbledRepliesStillRunEveryLineOfASlicedFileOnceInO
   MarlinHost host(io_, host_options());
   activate(host);
   const GcodeJob job = sliced_part();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  JobSummary summary;
-  ASSERT_EQ(host.stream(job,
-                        [&](std::error_code ec, const JobSummary& s) {
-                          result = ec;
-                          summary = s;
-                        }),
-            ReturnType::kOk);
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 120s));
-  ASSERT_FALSE(result) << result.message() << ": " << host.read().last_error;
+  const auto stream = start_stream(host, job);
+  ASSERT_TRUE(ended(stream, 120s));
+  ASSERT_FALSE(stream->result) << stream->result.message() << ": " << host.read().last_error;
+  const JobSummary& summary = stream->summary;
   EXPECT_EQ(summary.progress.lines_done, job.commands.size());
   EXPECT_GT(summary.link.lost_oks + summary.link.timeouts, 0u) << "the fault never hit an ok";
   run_until(
@@ -183,16 +194,10 @@ TEST_F(DriversMarlinHostHil, AdvancedOkWindowUnderCorruptionAndLostOksKeepsEvery
   MarlinHost host(io_, host_options(4));
   activate(host);
   const GcodeJob job = sliced_part();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  JobSummary summary;
-  host.stream(job, [&](std::error_code ec, const JobSummary& s) {
-    result = ec;
-    summary = s;
-  });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 90s));
-  ASSERT_FALSE(result) << result.message() << ": " << host.read().last_error;
-  EXPECT_GT(summary.link.resend_requests, 0u);
+  const auto stream = start_stream(host, job);
+  ASSERT_TRUE(ended(stream, 90s));
+  ASSERT_FALSE(stream->result) << stream->result.message() << ": " << host.read().last_error;
+  EXPECT_GT(stream->summary.link.resend_requests, 0u);
   run_until(
       io_, [&] { return executed_job_lines().size() >= job.commands.size(); }, 2s);
   EXPECT_EQ(executed_job_lines(), with_drain(job.commands));
@@ -257,8 +262,7 @@ TEST_F(DriversMarlinHostHil, PauseParksOnceTheQueueHasDrainedHoldsTheHeatersAndR
   MarlinHost host(io_, host_options());
   activate(host);
   const GcodeJob job = sliced_part();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(job, [&](std::error_code ec, const JobSummary&) { result = ec; });
+  const auto stream = start_stream(host, job);
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done >= 300; }, 30s));
   ASSERT_EQ(host.pause(), ReturnType::kOk);
@@ -294,9 +298,8 @@ TEST_F(DriversMarlinHostHil, PauseParksOnceTheQueueHasDrainedHoldsTheHeatersAndR
 
   ASSERT_EQ(host.resume(), ReturnType::kOk);
   EXPECT_FALSE(host.read().parked);
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 60s));
-  EXPECT_FALSE(result) << result.message();
+  ASSERT_TRUE(ended(stream, 60s));
+  EXPECT_FALSE(stream->result) << stream->result.message();
   // Back over the print, down to it, the job's modes again (absolute, absolute E, its last
   // feedrate), then the rest of the job exactly once.
   std::string feedrate;
@@ -318,15 +321,13 @@ TEST_F(DriversMarlinHostHil, PrinterResetMidStreamEndsTheJobAndNothingIsRepeated
   MarlinHost host(io_, host_options());
   activate(host);
   const GcodeJob job = sliced_part();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(job, [&](std::error_code ec, const JobSummary&) { result = ec; });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 60s));
+  const auto stream = start_stream(host, job);
+  ASSERT_TRUE(ended(stream, 60s));
   const auto reset_seen = std::find_if(events_.begin(), events_.end(), [](const DeviceEvent& e) {
     return e.kind == EventKind::kPrinterReset;
   });
   ASSERT_NE(reset_seen, events_.end());
-  EXPECT_EQ(result, make_error_code(DriverError::kPrinterReset));
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kPrinterReset));
   // The host re-synchronises on its own and stays idle; the job is not continued or replayed.
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().state == PrinterState::kIdle; }, 3s));
@@ -342,11 +343,9 @@ TEST_F(DriversMarlinHostHil, ThermalRunawayAbortsTheJobAndRaisesAnAlarm) {
   start_sim({"--time-scale", "100", "--faults", "printer.thermal_runaway_at_s=120"});
   MarlinHost host(io_, host_options());
   activate(host);
-  std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) { result = ec; });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 30s));
-  EXPECT_EQ(result, make_error_code(DriverError::kPrinterHalted));
+  const auto stream = start_stream(host, sliced_part());
+  ASSERT_TRUE(ended(stream, 30s));
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kPrinterHalted));
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kThermalRunaway); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
@@ -362,16 +361,14 @@ TEST_F(DriversMarlinHostHil, SimulatorKilledIsReportedAsLinkLost) {
   start_sim({"--time-scale", "100"});
   MarlinHost host(io_, host_options());
   activate(host);
-  std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) { result = ec; });
+  const auto stream = start_stream(host, sliced_part());
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done > 50; }, 10s));
   sim_.kill_now();
   const auto killed = std::chrono::steady_clock::now();
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 5s));
+  ASSERT_TRUE(ended(stream, 5s));
   EXPECT_LT(std::chrono::steady_clock::now() - killed, 1s);
-  EXPECT_EQ(result, make_error_code(DriverError::kLinkLost));
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kLinkLost));
   EXPECT_TRUE(run_until(
       io_, [&] { return saw(EventKind::kLinkLost); }, 1s));  // events are posted
   EXPECT_EQ(host.read().state, PrinterState::kLinkLost);
@@ -381,12 +378,7 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   start_sim({"--time-scale", "1"});
   MarlinHost host(io_, host_options());
   activate(host);
-  std::error_code result = make_error_code(DriverError::kBusy);
-  JobSummary summary;
-  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary& s) {
-    result = ec;
-    summary = s;
-  });
+  const auto stream = start_stream(host, sliced_part());
   // At time scale 1 the printer heats (M109) and then fills its planner: a full queue.
   ASSERT_TRUE(run_until(
       io_, [&] { return host.read().job && host.read().job->lines_done > 5; }, 10s));
@@ -406,10 +398,10 @@ TEST_F(DriversMarlinHostHil, EmergencyStopOvertakesTheQueueAndHaltsThePrinter) {
   // The latency target (50 ms) is the bench's (bench/drivers); a test on shared cores only
   // records it. What the test holds is the order: M112 ran ahead of the job's queued lines.
   RecordProperty("estop_latency_ms", std::to_string(latency_ms));
-  EXPECT_EQ(result, make_error_code(DriverError::kAborted));
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kAborted));
   ASSERT_TRUE(run_until(
-      io_, [&] { return summary.progress.lines_total > 0; }, 2s));
-  EXPECT_LT(summary.progress.lines_done, summary.progress.lines_total)
+      io_, [&] { return stream->summary.progress.lines_total > 0; }, 2s));
+  EXPECT_LT(stream->summary.progress.lines_done, stream->summary.progress.lines_total)
       << "the job ran to its end before M112";
   EXPECT_EQ(host.read().state, PrinterState::kHalted);
   // Nothing more is executed.
@@ -431,17 +423,12 @@ TEST_F(DriversMarlinHostHil, AnEventHandlerThatAbortsDoesNotHideTheResetAndSeesT
     job_running_at_event = host.read().job.has_value();
     host.abort();  // what a cautious daemon does on any fault
   });
-  std::error_code result = make_error_code(DriverError::kBusy);
-  int calls = 0;
-  host.stream(sliced_part(), [&](std::error_code ec, const JobSummary&) {
-    result = ec;
-    ++calls;
-  });
+  const auto stream = start_stream(host, sliced_part());
   ASSERT_TRUE(run_until(
-      io_, [&] { return !state_at_event.empty() && calls > 0; }, 20s));
+      io_, [&] { return !state_at_event.empty() && stream->completions > 0; }, 20s));
   testing::run_for(io_, 200ms);
-  EXPECT_EQ(calls, 1);
-  EXPECT_EQ(result, make_error_code(DriverError::kPrinterReset));  // not kAborted
+  EXPECT_EQ(stream->completions, 1);
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kPrinterReset));  // not kAborted
   EXPECT_FALSE(job_running_at_event);  // the job had ended when the event was delivered
   EXPECT_NE(state_at_event.front(), PrinterState::kPrinting);
 }
@@ -469,13 +456,10 @@ TEST_F(DriversMarlinHostHil, AStreamCompletesOnlyWhenThePrinterHasFinishedMoving
   MarlinHost host(io_, host_options());
   activate(host);
   const auto start = std::chrono::steady_clock::now();
-  std::error_code result = make_error_code(DriverError::kBusy);
   // Homing (0.5 s), then a 150 mm move at 100 mm/s: `ok` comes when it is planned, not done.
-  host.stream(make_gcode_job({"G28", "G1 X150 F6000"}),
-              [&](std::error_code ec, const JobSummary&) { result = ec; });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 10s));
-  ASSERT_FALSE(result) << result.message();
+  const auto stream = start_stream(host, make_gcode_job({"G28", "G1 X150 F6000"}));
+  ASSERT_TRUE(ended(stream, 10s));
+  ASSERT_FALSE(stream->result) << stream->result.message();
   EXPECT_GE(std::chrono::steady_clock::now() - start, 1500ms);
   EXPECT_EQ(executed_job_lines(), with_drain({"G28", "G1 X150 F6000"}));
 }
@@ -484,9 +468,8 @@ TEST_F(DriversMarlinHostHil, AbortTurnsTheHeatersOffAndParksTheHead) {
   start_sim({"--time-scale", "5"});
   MarlinHost host(io_, host_options());
   activate(host);
-  std::error_code result = make_error_code(DriverError::kBusy);
-  host.stream(make_gcode_job({"M140 S60", "M104 S200", "M109 S200", "G28", "G1 X50 F3000"}),
-              [&](std::error_code ec, const JobSummary&) { result = ec; });
+  const auto stream = start_stream(
+      host, make_gcode_job({"M140 S60", "M104 S200", "M109 S200", "G28", "G1 X50 F3000"}));
   ASSERT_TRUE(run_until(
       io_,
       [&] {
@@ -506,7 +489,7 @@ TEST_F(DriversMarlinHostHil, AbortTurnsTheHeatersOffAndParksTheHead) {
       },
       5s))
       << "heaters not off or head not parked";
-  EXPECT_EQ(result, make_error_code(DriverError::kAborted));
+  EXPECT_EQ(stream->result, make_error_code(DriverError::kAborted));
   const auto log = executed_job_lines();
   const auto heaters_off = std::find(log.begin(), log.end(), "M104 S0");
   ASSERT_NE(heaters_off, log.end());
@@ -520,15 +503,10 @@ TEST_F(DriversMarlinHostHil, AfterABoardResetTheJobNamesItsLastLineAndReconnectW
   MarlinHost host(io_, host_options());
   activate(host);
   const GcodeJob job = sliced_part();
-  std::error_code result = make_error_code(DriverError::kBusy);
-  JobSummary summary;
-  host.stream(job, [&](std::error_code ec, const JobSummary& s) {
-    result = ec;
-    summary = s;
-  });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 30s));
-  ASSERT_EQ(result, make_error_code(DriverError::kPrinterReset));
+  const auto stream = start_stream(host, job);
+  ASSERT_TRUE(ended(stream, 30s));
+  ASSERT_EQ(stream->result, make_error_code(DriverError::kPrinterReset));
+  const JobSummary& summary = stream->summary;
   ASSERT_TRUE(summary.last_acknowledged_index.has_value());
   const std::vector<std::string> executed = executed_job_lines();
   // Every line up to the one named was executed, in order; the job can resume after it.
@@ -591,11 +569,9 @@ TEST_F(DriversMarlinHostHil, AHostRestartedDuringAnM109SynchronisesPastTheStaleO
   MarlinHost second(io_, host_options());
   activate(second);  // waits out the M109 and skips its stale ok
   const GcodeJob job = make_gcode_job({"G28", "G1 X10 F3000", "G1 X20", "G1 Y10"});
-  std::error_code result = make_error_code(DriverError::kBusy);
-  second.stream(job, [&](std::error_code ec, const JobSummary&) { result = ec; });
-  ASSERT_TRUE(run_until(
-      io_, [&] { return result != make_error_code(DriverError::kBusy); }, 10s));
-  ASSERT_FALSE(result) << result.message() << ": " << second.read().last_error;
+  const auto stream = start_stream(second, job);
+  ASSERT_TRUE(ended(stream, 10s));
+  ASSERT_FALSE(stream->result) << stream->result.message() << ": " << second.read().last_error;
   std::vector<std::string> expected = {"M104 S200", "M109 S200"};
   for (const std::string& c : with_drain(job.commands)) expected.push_back(c);
   EXPECT_EQ(executed_job_lines(), expected);
