@@ -456,18 +456,21 @@ void ModbusDispenser::shot_checked(std::shared_ptr<ShotJob> job, const Dispenser
     if (ec) return job->done(ec, job->result);
     set_deadline(*job, options_.prime_time_s + job->request.volume_ml / job->request.flow_ml_per_s,
                  options_.shot_time_margin_s);
-    shot_start(job);
+    job_start(job);
   });
 }
 
-void ModbusDispenser::shot_start(std::shared_ptr<ShotJob> job) {
+// START or PURGE, written once: a lost reply is settled by reading back (job_readback), never
+// by writing the command again blindly.
+void ModbusDispenser::job_start(std::shared_ptr<ShotJob> job) {
   ++job->result.start_attempts;
   std::weak_ptr<bool> alive = alive_;
-  bus_.write(options_.slave_id, d::kCommand, {d::kCommandStartShot},
+  bus_.write(options_.slave_id, d::kCommand,
+             {job->is_purge ? d::kCommandPurge : d::kCommandStartShot},
              [=, this](std::error_code ec) {
                if (alive.expired()) return;
                if (!ec) return job_wait(job);
-               if (ec == make_error_code(DriverError::kTimeout)) return shot_readback(job);
+               if (ec == make_error_code(DriverError::kTimeout)) return job_readback(job);
                const std::error_code refusal = command_refusal(ec, DriverError::kDeviceAlarm);
                if (refusal == DriverError::kDeviceAlarm) {
                  job->result.message = "the dispenser refused to start: it is in alarm";
@@ -477,22 +480,30 @@ void ModbusDispenser::shot_start(std::shared_ptr<ShotJob> job) {
              {.retry = false});
 }
 
-void ModbusDispenser::shot_readback(std::shared_ptr<ShotJob> job) {
+// A lost START or PURGE reply: when the status shows the job started, wait for its end;
+// otherwise write the command again, at most start_attempts times in all.
+void ModbusDispenser::job_readback(std::shared_ptr<ShotJob> job) {
   ++job->result.readbacks;
   std::weak_ptr<bool> alive = alive_;
   read_status(bus_, options_.slave_id, clock(),
               [=, this](std::error_code ec, const DispenserStatus& s) {
                 if (alive.expired()) return;
                 if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
-                  return shot_readback(job);
+                  return job_readback(job);
                 if (ec) return job->done(ec, job->result);
-                if (s.last_shot_id >= job->request.shot_id)
-                  return job_wait(job);  // it started: never again
-                if (job->result.start_attempts >= options_.start_attempts) {
+                if (has_started(*job, s)) return job_wait(job);  // it started: never again
+                if (job->result.start_attempts >= options_.start_attempts)
                   return job->done(DriverError::kTimeout, job->result);
-                }
-                shot_start(job);
+                job_start(job);
               });
+}
+
+// A shot started when the device's last shot id reached it; a purge when the device purges,
+// its totals grew, or it is in alarm (the wait reports the alarm).
+bool ModbusDispenser::has_started(const ShotJob& job, const DispenserStatus& s) {
+  if (!job.is_purge) return s.last_shot_id >= job.request.shot_id;
+  return s.state == DispenserState::kPurging || s.state == DispenserState::kAlarm ||
+         s.total_a_ml + s.total_b_ml > job.totals_before_ml;
 }
 
 void ModbusDispenser::wait_again(std::shared_ptr<ShotJob> job) {
@@ -625,41 +636,9 @@ void ModbusDispenser::purge(double volume_ml, CompletionHandler done) {
           if (ec2) return job->done(ec2, job->result);
           set_deadline(*job, options_.prime_time_s + volume_ml / options_.purge_flow_ml_per_s,
                        options_.shot_time_margin_s);
-          purge_start(job);
+          job_start(job);
         });
       });
-}
-
-void ModbusDispenser::purge_start(std::shared_ptr<ShotJob> job) {
-  ++job->result.start_attempts;
-  std::weak_ptr<bool> alive = alive_;
-  bus_.write(options_.slave_id, d::kCommand, {d::kCommandPurge},
-             [=, this](std::error_code ec) {
-               if (alive.expired()) return;
-               if (!ec) return job_wait(job);
-               if (ec == make_error_code(DriverError::kTimeout)) return purge_readback(job);
-               job->done(command_refusal(ec, DriverError::kDeviceAlarm), job->result);
-             },
-             {.retry = false});
-}
-
-// A lost PURGE reply: purging now, or totals grown, means it ran; otherwise PURGE again.
-void ModbusDispenser::purge_readback(std::shared_ptr<ShotJob> job) {
-  ++job->result.readbacks;
-  std::weak_ptr<bool> alive = alive_;
-  read_status(bus_, options_.slave_id, clock(),
-              [=, this](std::error_code ec, const DispenserStatus& s) {
-                if (alive.expired()) return;
-                if (ec == make_error_code(DriverError::kTimeout) && !past_deadline(*job))
-                  return purge_readback(job);
-                if (ec) return job->done(ec, job->result);
-                const bool ran = s.state == DispenserState::kPurging ||
-                                 s.total_a_ml + s.total_b_ml > job->totals_before_ml;
-                if (ran || s.state == DispenserState::kAlarm) return job_wait(job);
-                if (job->result.start_attempts >= options_.start_attempts)
-                  return job->done(DriverError::kTimeout, job->result);
-                purge_start(job);
-              });
 }
 
 // True when the status ends the purge: idle or an alarm.

@@ -89,15 +89,14 @@ class ModbusDispenser final : public Dispenser {
   void clear_latched_watchdog(const DispenserStatus& s, CompletionHandler next);
   void arm_and_start(CompletionHandler done);
   void shot_checked(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
-  void shot_start(std::shared_ptr<ShotJob> job);
-  void shot_readback(std::shared_ptr<ShotJob> job);
+  void job_start(std::shared_ptr<ShotJob> job);
+  void job_readback(std::shared_ptr<ShotJob> job);
+  static bool has_started(const ShotJob& job, const DispenserStatus& s);
   void job_wait(std::shared_ptr<ShotJob> job);
   void wait_again(std::shared_ptr<ShotJob> job);
   bool shot_progress(const std::shared_ptr<ShotJob>& job, const DispenserStatus& s);
   void shot_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void stop_after_timeout(std::shared_ptr<ShotJob> job);
-  void purge_start(std::shared_ptr<ShotJob> job);
-  void purge_readback(std::shared_ptr<ShotJob> job);
   bool purge_progress(const std::shared_ptr<ShotJob>& job, const DispenserStatus& s);
   void purge_ended(std::shared_ptr<ShotJob> job, const DispenserStatus& s);
   void emit(EventKind kind, std::string message);
