@@ -185,6 +185,8 @@ class ExtractionSimulation {
   ExtractionResult run(double abort_stretch) {
     result_ = ExtractionResult{};
     reset_to_rest();
+    checkpoint_ = x_;
+    window_speed_mm_per_step_ = std::numeric_limits<double>::infinity();
     const std::size_t nt = mesh_->triangles.size();
     result_.simulation_face_max_stretch.assign(nt, 1.0);
     result_.max_principal_stretch = 1.0;
@@ -204,6 +206,7 @@ class ExtractionSimulation {
         result_.status = ExtractionStatus::kExtracted;
         break;
       }
+      if (options_.stop_at_rest && step % kRestWindow == 0 && cannot_leave_in_time(step)) break;
     }
     if (options_.record_frames_every > 0 &&
         (result_.frame_steps.empty() || result_.frame_steps.back() != result_.steps))
@@ -502,6 +505,28 @@ class ExtractionSimulation {
     return result_.max_principal_stretch;
   }
 
+  // Every kRestWindow steps: the piece cannot leave the cast's box before the step limit when it
+  // is not speeding up and, at the largest speed any vertex had over the window, the remaining
+  // steps do not carry the vertex deepest inside the box out of it (a piece come to rest on the
+  // cast: the step limit would only repeat its state).
+  bool cannot_leave_in_time(int step) {
+    double moved = 0;
+    for (std::size_t i = 0; i < n_; ++i)
+      moved = std::max(moved, (x_.row(i) - checkpoint_.row(i)).norm());
+    checkpoint_ = x_;
+    const double speed = moved / kRestWindow;
+    const bool slowing = speed <= window_speed_mm_per_step_;
+    window_speed_mm_per_step_ = speed;
+    if (!slowing) return false;
+    const OrientedBox& box = cast_.oriented_box();
+    double deepest = 0;
+    for (std::size_t i = 0; i < n_; ++i) {
+      const Eigen::Vector3d local = box.axes.transpose() * (x_.row(i).transpose() - box.centre);
+      deepest = std::max(deepest, (box.half_extent_mm - local.cwiseAbs()).minCoeff());
+    }
+    return speed * (options_.max_steps - step) < deepest;
+  }
+
   // The piece is off when it no longer meets the cast's oriented box and does not enclose it
   // (some ray from the box centre escapes without crossing the piece).
   bool free_of_cast() const {
@@ -565,8 +590,11 @@ class ExtractionSimulation {
   std::vector<Eigen::Vector3d> bending_targets_;        // local step: projected curvature vectors
   std::vector<BendingRow> bending_;
   Ldlt3Solver solver_;
-  Positions q_, rhs_;               // advance(): positions being solved for, right-hand side
-  std::vector<double> solve_work_;  // advance(): the solver's scratch
+  static constexpr int kRestWindow = 20;  // steps between two checks of cannot_leave_in_time()
+  Positions checkpoint_;                  // positions at the last check
+  double window_speed_mm_per_step_ = 0;   // largest vertex speed over the last window, mm/step
+  Positions q_, rhs_;                     // advance(): positions being solved for, right-hand side
+  std::vector<double> solve_work_;        // advance(): the solver's scratch
   std::vector<std::pair<EdgePoint, EdgePoint>> pairs_;
   std::vector<std::pair<std::uint32_t, double>> inner_;
   std::vector<ContactPlane> planes_;

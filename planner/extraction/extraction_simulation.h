@@ -9,10 +9,10 @@
 //        │
 //        ▼  every step
 //   contact planes from the cast ─► forces ─► local/global iterations ─► stretch of every triangle
-//        │                                                                    │
-//        ├─ piece outside the cast's oriented box ─► kExtracted                ├─ > abort ─►
-//        kAborted └─ step limit reached ─► kInfeasible                                  └─ else
-//        next step
+//        ├─ piece outside the cast's oriented box ─► kExtracted
+//        ├─ stretch > abort ─► kAborted
+//        ├─ step limit, or at rest and too slow to leave in time ─► kInfeasible
+//        └─ else next step
 //
 // The score is the maximum principal stretch over all triangles and steps. Deterministic.
 //
@@ -59,6 +59,10 @@ struct ExtractionOptions {
   /// protruding first, and keep the best (0: the seed's pull only; the unfold stage's order of
   /// starts is in planner/unfolder/retry_policy.h).
   int extremity_starts = 0;
+  /// End a pull as infeasible once the piece cannot leave the cast's box before the step limit:
+  /// not speeding up, and too slow for the remaining steps to carry its deepest vertex out (a
+  /// piece at rest on the cast). Off: every stuck pull runs to the step limit (PatchGen's).
+  bool stop_at_rest = false;
 };
 
 /// How an evaluation ended.

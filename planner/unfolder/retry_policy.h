@@ -19,6 +19,9 @@
 //           its innermost vertex, most protruding first), on the same remesh and factorisation;
 //           a peel after one that freed it aborts once it stretches more. The best is kept and
 //           its start recorded (cut_layout.json `extraction_start`).
+//        Every pull of the stage (seed's and peels) ends as stuck once the piece has come to rest
+//        on the cast too slow to leave before the step limit (ExtractionOptions::stop_at_rest):
+//        the steps a stuck pull no longer runs pay for the peels.
 //   4. inside every run of 1–3 and in the verification: a merge or an initial patch that fails
 //      for good under the standard pull and its peels is pulled once more, gently (gentle_pull,
 //      from the border only)

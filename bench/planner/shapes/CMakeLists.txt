@@ -6,3 +6,7 @@ target_link_libraries(flexcast_figurines PUBLIC flexcast_planner PRIVATE OpenVDB
 
 add_executable(make_figurines make_figurines.cpp)
 target_link_libraries(make_figurines PRIVATE flexcast_figurines flexcast_render flexcast_planner)
+
+# The extraction search on every patch and two-patch merge of one layout (issue 25).
+add_executable(start_probe start_probe.cpp)
+target_link_libraries(start_probe PRIVATE flexcast_unfolder flexcast_planner)

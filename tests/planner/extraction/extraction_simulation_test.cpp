@@ -209,5 +209,28 @@ TEST(SimulationExtractionSearch, RejectsANegativeNumberOfStarts) {
   EXPECT_EQ(extraction_start_name(2), "extremity 2");
 }
 
+// A pull that has come to rest on the cast ends there, as infeasible, long before the step limit;
+// one that comes off is not touched.
+TEST(SimulationExtractionSearch, APullAtRestOnTheCastEndsEarlyAndAFreePullIsUntouched) {
+  const MoldPiece closed = make_mold_piece(sphere_mesh(), all_faces(sphere_mesh()));
+  ExtractionOptions o;
+  o.max_steps = 400;
+  const ExtractionResult full = simulate_extraction(sphere_cast(), closed.mesh, o);
+  o.stop_at_rest = true;
+  const ExtractionResult rest = simulate_extraction(sphere_cast(), closed.mesh, o);
+  EXPECT_EQ(full.steps, 400);
+  EXPECT_EQ(rest.status, ExtractionStatus::kInfeasible);
+  EXPECT_LT(rest.steps, 200);
+  const MoldPiece cap = make_mold_piece(sphere_mesh(), deep_cup_faces(), rim_slit());
+  o.stop_at_rest = false;
+  const ExtractionResult a = simulate_extraction(sphere_cast(), cap.mesh, o);
+  o.stop_at_rest = true;
+  const ExtractionResult b = simulate_extraction(sphere_cast(), cap.mesh, o);
+  ASSERT_TRUE(a.extracted());
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.steps, a.steps);
+  EXPECT_EQ(b.face_max_stretch, a.face_max_stretch);
+}
+
 }  // namespace
 }  // namespace flexcast
