@@ -4,6 +4,7 @@
 add_library(flexcast_sim STATIC
     fault_spec.cpp
     raw_pty.cpp
+    pty_wire_reader.cpp
     printer/marlin_printer.cpp
     printer/printer_port.cpp
     modbus/modbus_device.cpp

@@ -5,7 +5,6 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <cstdlib>
 
 #include "firmware_protocols/modbus/rtu_frame.h"
@@ -20,7 +19,16 @@ constexpr int kMappedRegisters = 256;
 }  // namespace
 
 ModbusRtuServer::ModbusRtuServer(boost::asio::io_context& io, const SimClock& clock, int baud)
-    : clock_(clock), baud_(baud), master_(io), rx_timer_(io), silence_timer_(io) {}
+    : clock_(clock),
+      baud_(baud),
+      master_(io),
+      reader_(io, master_, kChunkBytes, 11.0 / baud,
+              [this](const std::string& bytes, std::chrono::steady_clock::time_point arrived) {
+                rx_wire_free_ = arrived;
+                buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
+                take_frames();
+              }),
+      silence_timer_(io) {}
 
 ModbusRtuServer::~ModbusRtuServer() {
   if (master_.is_open()) {
@@ -52,43 +60,7 @@ std::error_code ModbusRtuServer::open(const std::string& link_path) {
 }
 
 void ModbusRtuServer::start() {
-  wait_readable();
-}
-
-void ModbusRtuServer::wait_readable() {
-  master_.async_wait(boost::asio::posix::stream_descriptor::wait_read,
-                     [this](const boost::system::error_code& ec) {
-                       if (!ec) on_readable(false);
-                     });
-}
-
-void ModbusRtuServer::on_readable(bool continuous) {
-  std::vector<std::uint8_t> bytes(kChunkBytes);
-  const ssize_t n = ::read(master_fd_, bytes.data(), bytes.size());
-  if (n <= 0) {
-    if (n < 0 && errno == EAGAIN) {
-      wait_readable();
-    } else {
-      rx_timer_.expires_after(std::chrono::milliseconds(20));
-      rx_timer_.async_wait([this](const boost::system::error_code& ec) {
-        if (!ec) wait_readable();
-      });
-    }
-    return;
-  }
-  bytes.resize(static_cast<std::size_t>(n));
-  const auto byte_time = std::chrono::duration<double>(11.0 / baud_);
-  const auto now = std::chrono::steady_clock::now();
-  const auto start = continuous ? rx_wire_free_ : std::max(rx_wire_free_, now);
-  rx_wire_free_ =
-      start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(byte_time * n);
-  rx_timer_.expires_at(rx_wire_free_);
-  rx_timer_.async_wait([this, bytes = std::move(bytes)](const boost::system::error_code& ec) {
-    if (ec) return;
-    buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
-    take_frames();
-    on_readable(true);
-  });
+  reader_.start();
 }
 
 void ModbusRtuServer::take_frames() {

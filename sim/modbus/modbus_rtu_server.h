@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "sim/modbus/modbus_device.h"
+#include "sim/pty_wire_reader.h"
 #include "sim/sim_clock.h"
 
 namespace flexcast::sim {
@@ -44,8 +45,6 @@ class ModbusRtuServer {
   std::uint64_t crc_errors() const { return crc_errors_; }
 
  private:
-  void wait_readable();
-  void on_readable(bool continuous);
   void take_frames();
   void dispatch(const std::vector<std::uint8_t>& frame);
 
@@ -56,9 +55,9 @@ class ModbusRtuServer {
   int slave_fd_ = -1;
   std::string pty_path_;
   boost::asio::posix::stream_descriptor master_;
-  boost::asio::steady_timer rx_timer_;
+  PtyWireReader reader_;  // of master_: request bytes at the line rate
   boost::asio::steady_timer silence_timer_;
-  std::chrono::steady_clock::time_point rx_wire_free_{};
+  std::chrono::steady_clock::time_point rx_wire_free_{};  // when the last byte read arrived
   std::vector<std::uint8_t> buffer_;
   modbus_t* ctx_ = nullptr;
   modbus_mapping_t* mapping_ = nullptr;

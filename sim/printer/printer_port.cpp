@@ -27,7 +27,11 @@ PrinterPort::PrinterPort(boost::asio::io_context& io, const SimClock& clock,
       options_(options),
       printer_(options.printer),
       master_(io),
-      rx_timer_(io),
+      reader_(io, master_, kChunkBytes, 10.0 / options.baud,
+              [this](const std::string& bytes, std::chrono::steady_clock::time_point arrived) {
+                printer_.receive(bytes, clock_.at(arrived).device_s());
+                pump();
+              }),
       tx_timer_(io),
       event_timer_(io) {}
 
@@ -58,45 +62,7 @@ std::error_code PrinterPort::open() {
 void PrinterPort::start() {
   printer_.advance(clock_.now().device_s());
   pump();
-  wait_readable();
-}
-
-void PrinterPort::wait_readable() {
-  master_.async_wait(boost::asio::posix::stream_descriptor::wait_read,
-                     [this](const boost::system::error_code& ec) {
-                       if (!ec) on_readable(false);
-                     });
-}
-
-// `continuous`: called right after a chunk was delivered. Bytes already waiting then were on
-// the wire back to back, so the next chunk starts when the last one ended, not at wake-up time.
-void PrinterPort::on_readable(bool continuous) {
-  std::string bytes(kChunkBytes, '\0');
-  const ssize_t n = ::read(master_fd_, bytes.data(), bytes.size());
-  if (n <= 0) {
-    if (n < 0 && errno == EAGAIN) {
-      wait_readable();
-    } else {  // no slave open (EIO): look again shortly
-      rx_timer_.expires_after(std::chrono::milliseconds(20));
-      rx_timer_.async_wait([this](const boost::system::error_code& ec) {
-        if (!ec) wait_readable();
-      });
-    }
-    return;
-  }
-  bytes.resize(static_cast<std::size_t>(n));
-  const auto now = std::chrono::steady_clock::now();
-  const auto byte_time = std::chrono::duration<double>(10.0 / options_.baud);
-  const auto start = continuous ? rx_wire_free_ : std::max(rx_wire_free_, now);
-  rx_wire_free_ =
-      start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(byte_time * n);
-  rx_timer_.expires_at(rx_wire_free_);
-  rx_timer_.async_wait([this, bytes = std::move(bytes)](const boost::system::error_code& ec) {
-    if (ec) return;
-    printer_.receive(bytes, clock_.at(rx_wire_free_).device_s());
-    pump();
-    on_readable(true);
-  });
+  reader_.start();
 }
 
 void PrinterPort::pump() {

@@ -16,6 +16,7 @@
 #include <system_error>
 
 #include "sim/printer/marlin_printer.h"
+#include "sim/pty_wire_reader.h"
 #include "sim/sim_clock.h"
 
 namespace flexcast::sim {
@@ -48,8 +49,6 @@ class PrinterPort {
   const MarlinPrinter& printer() const { return printer_; }
 
  private:
-  void wait_readable();
-  void on_readable(bool continuous);
   void pump();
   void schedule_event();
   void send_next_chunk();
@@ -62,10 +61,9 @@ class PrinterPort {
   std::string pty_path_;
   std::FILE* log_ = nullptr;
   boost::asio::posix::stream_descriptor master_;
-  boost::asio::steady_timer rx_timer_;
+  PtyWireReader reader_;  // of master_: the host's bytes at the line rate
   boost::asio::steady_timer tx_timer_;
   boost::asio::steady_timer event_timer_;
-  std::chrono::steady_clock::time_point rx_wire_free_{};
   std::chrono::steady_clock::time_point tx_wire_free_{};
   std::chrono::steady_clock::time_point next_event_{};
   std::string tx_pending_;
