@@ -16,6 +16,7 @@
 #include "drivers/tilt/modbus_tilt_table.h"
 #include "tests/drivers/helpers/cellsim_process.h"
 #include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/sim_cell.h"
 
 namespace {
 
@@ -26,35 +27,16 @@ bool round_trip(double& delivered_ms, double& effect_ms) {
   testing::CellsimProcess sim;
   if (!sim.start({"--time-scale", "1", "--advanced-ok"})) return false;
   boost::asio::io_context io;
-  MarlinHostOptions printer_options;
-  printer_options.serial.port = sim.printer_link;
-  printer_options.start_wait_s = 0.05;
-  printer_options.window_lines = 4;
-  MarlinHost printer(io, printer_options);
-  ModbusBusOptions bus_options;
-  bus_options.endpoint.port = sim.dispenser_port;
-  bus_options.response_timeout_s = 0.1;
-  ModbusBus dispenser_bus(io, bus_options);
-  bus_options.endpoint.port = sim.tilt_port;
-  ModbusBus tilt_bus(io, bus_options);
-  dispenser_bus.start();
-  tilt_bus.start();
-  ModbusDispenserOptions dispenser_options;
-  dispenser_options.slave_id = sim.dispenser_unit;
-  dispenser_options.poll_interval_s = 0.05;
-  ModbusDispenser dispenser(io, dispenser_bus, dispenser_options);
-  ModbusTiltTableOptions tilt_options;
-  tilt_options.slave_id = sim.tilt_unit;
-  ModbusTiltTable tilt(io, tilt_bus, tilt_options);
-  int ready = 0;
-  auto count = [&](std::error_code ec) { ready += ec ? 100 : 1; };
-  printer.activate(count);
-  dispenser.activate(count);
-  tilt.activate(count);
-  if (!testing::run_until(
-          io, [&] { return ready >= 3; }, 5s) ||
-      ready != 3)
-    return false;
+  testing::SimCellOptions options;
+  options.printer.start_wait_s = 0.05;
+  options.printer.window_lines = 4;
+  options.bus.response_timeout_s = 0.1;
+  options.dispenser.poll_interval_s = 0.05;
+  testing::SimCell cell(io, sim, options);
+  if (cell.activate(io, 5s)) return false;
+  MarlinHost& printer = cell.printer;
+  ModbusDispenser& dispenser = cell.dispenser;
+  ModbusTiltTable& tilt = cell.tilt;
   printer.stream(
       make_gcode_job({"M104 S200", "M109 S200", "G28", "G1 X10 F3000", "G1 X20", "G1 X30"}),
       [](std::error_code, const JobSummary&) {});

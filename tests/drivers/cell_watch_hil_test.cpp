@@ -12,6 +12,7 @@
 #include "drivers/tilt/modbus_tilt_table.h"
 #include "tests/drivers/helpers/cellsim_process.h"
 #include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/sim_cell.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -24,36 +25,17 @@ TEST(DriversCellWatchHil, SamplesEveryDeviceWithItsTimeUntilStopped) {
   ASSERT_TRUE(sim.start({"--time-scale", "10"})) << sim.stderr_text();
   const DeviceClock clock(sim.time_scale);
   boost::asio::io_context io;
-  MarlinHostOptions printer_options;
-  printer_options.serial.port = sim.printer_link;
-  printer_options.start_wait_s = 0.1;
-  printer_options.clock = &clock;
-  MarlinHost printer(io, printer_options);
-  ModbusBusOptions bus_options;
-  bus_options.endpoint.port = sim.dispenser_port;
-  ModbusBus dispenser_bus(io, bus_options);
-  bus_options.endpoint.port = sim.tilt_port;
-  ModbusBus tilt_bus(io, bus_options);
-  dispenser_bus.start();
-  tilt_bus.start();
-  ModbusDispenserOptions dispenser_options;
-  dispenser_options.slave_id = sim.dispenser_unit;
-  dispenser_options.clock = &clock;
-  ModbusDispenser dispenser(io, dispenser_bus, dispenser_options);
-  ModbusTiltTableOptions tilt_options;
-  tilt_options.slave_id = sim.tilt_unit;
-  tilt_options.clock = &clock;
-  ModbusTiltTable tilt(io, tilt_bus, tilt_options);
-  int activated = 0;
-  auto count = [&](std::error_code ec) {
-    EXPECT_FALSE(ec) << ec.message();
-    ++activated;
-  };
-  printer.activate(count);
-  dispenser.activate(count);
-  tilt.activate(count);
-  ASSERT_TRUE(run_until(
-      io, [&] { return activated == 3; }, 5s));
+  testing::SimCellOptions options;
+  options.printer.start_wait_s = 0.1;
+  options.printer.clock = &clock;
+  options.dispenser.clock = &clock;
+  options.tilt.clock = &clock;
+  testing::SimCell cell(io, sim, options);
+  const std::error_code activated = cell.activate(io, 5s);
+  ASSERT_FALSE(activated) << activated.message();
+  MarlinHost& printer = cell.printer;
+  ModbusDispenser& dispenser = cell.dispenser;
+  ModbusTiltTable& tilt = cell.tilt;
 
   std::vector<CellSnapshot> samples;
   CellWatch watch(io, {&printer, &dispenser, &tilt}, 100ms,

@@ -14,6 +14,7 @@
 #include "drivers/tilt/modbus_tilt_table.h"
 #include "tests/drivers/helpers/cellsim_process.h"
 #include "tests/drivers/helpers/hil.h"
+#include "tests/drivers/helpers/sim_cell.h"
 
 namespace flexcast::drivers {
 namespace {
@@ -29,41 +30,22 @@ class DriversEmergencyStopHil : public ::testing::Test {
  protected:
   void SetUp() override {
     ASSERT_TRUE(sim.start({"--time-scale", "1", "--advanced-ok"})) << sim.stderr_text();
-    MarlinHostOptions printer_options;
-    printer_options.serial.port = sim.printer_link;
-    printer_options.start_wait_s = 0.1;
-    printer_options.window_lines = 4;
-    printer.emplace(io, printer_options);
-    ModbusBusOptions bus_options;
-    bus_options.endpoint.port = sim.dispenser_port;
-    bus_options.response_timeout_s = 0.1;
-    dispenser_bus.emplace(io, bus_options);
-    bus_options.endpoint.port = sim.tilt_port;
-    tilt_bus.emplace(io, bus_options);
-    dispenser_bus->start();
-    tilt_bus->start();
-    ModbusDispenserOptions dispenser_options;
-    dispenser_options.slave_id = sim.dispenser_unit;
-    dispenser_options.poll_interval_s = 0.05;
-    dispenser.emplace(io, *dispenser_bus, dispenser_options);
-    ModbusTiltTableOptions tilt_options;
-    tilt_options.slave_id = sim.tilt_unit;
-    tilt_options.poll_interval_s = 0.05;
-    tilt.emplace(io, *tilt_bus, tilt_options);
+    testing::SimCellOptions options;
+    options.printer.start_wait_s = 0.1;
+    options.printer.window_lines = 4;
+    options.bus.response_timeout_s = 0.1;
+    options.dispenser.poll_interval_s = 0.05;
+    options.tilt.poll_interval_s = 0.05;
+    cell.emplace(io, sim, options);
+    printer = &cell->printer;
+    dispenser = &cell->dispenser;
+    tilt = &cell->tilt;
     ASSERT_NO_FATAL_FAILURE(activate_and_home());
   }
 
   void activate_and_home() {
-    int activated = 0;
-    auto count = [&](std::error_code ec) {
-      EXPECT_FALSE(ec) << ec.message();
-      ++activated;
-    };
-    printer->activate(count);
-    dispenser->activate(count);
-    tilt->activate(count);
-    ASSERT_TRUE(run_until(
-        io, [&] { return activated == 3; }, 5s));
+    const std::error_code activated = cell->activate(io, 5s);
+    ASSERT_FALSE(activated) << activated.message();
     bool homed = false;
     tilt->home([&](std::error_code ec) { homed = !ec; });
     ASSERT_TRUE(run_until(
@@ -97,11 +79,10 @@ class DriversEmergencyStopHil : public ::testing::Test {
 
   testing::CellsimProcess sim;
   boost::asio::io_context io;
-  std::optional<MarlinHost> printer;
-  std::optional<ModbusBus> dispenser_bus;
-  std::optional<ModbusBus> tilt_bus;
-  std::optional<ModbusDispenser> dispenser;
-  std::optional<ModbusTiltTable> tilt;
+  std::optional<testing::SimCell> cell;
+  MarlinHost* printer = nullptr;         // the cell's
+  ModbusDispenser* dispenser = nullptr;  // the cell's
+  ModbusTiltTable* tilt = nullptr;       // the cell's
   std::error_code job_result = kPending;
   std::error_code shot_result = kPending;
   std::error_code rock_result = kPending;
@@ -112,7 +93,7 @@ TEST_F(DriversEmergencyStopHil, StopsPrinterShotAndTableInParallel) {
   EmergencyStopReport report;
   bool stopped = false;
   const auto start = std::chrono::steady_clock::now();
-  emergency_stop_all({&*printer, &*dispenser, &*tilt}, [&](const EmergencyStopReport& r) {
+  emergency_stop_all({printer, dispenser, tilt}, [&](const EmergencyStopReport& r) {
     report = r;
     stopped = true;
   });
