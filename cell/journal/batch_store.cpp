@@ -92,81 +92,110 @@ std::int64_t max_id(Db& db, const char* table) {
   return id;
 }
 
+// Runs `sql`, whose one parameter is the batch id, and passes each row to `take`.
+template <class Take>
+void for_each_row(Db& db, const char* sql, std::int64_t batch_id, Take take) {
+  Statement rows = db.prepare(sql);
+  rows.bind(1, batch_id);
+  while (rows.step()) take(static_cast<const Statement&>(rows));
+}
+
+// A row of "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, rock_started,
+// rock_counter_before, cycle_slots FROM trays".
+Tray tray_from(const Statement& row) {
+  Tray t;
+  t.index = static_cast<int>(row.integer(0));
+  t.slots = nlohmann::json::parse(row.text(1)).get<std::vector<int>>();
+  t.phase = parse_tray_phase(row.text(2)).value_or(TrayPhase::kSupports);
+  t.cycle = static_cast<int>(row.integer(3));
+  t.replicas = nlohmann::json::parse(row.text(4)).get<std::vector<std::int64_t>>();
+  t.first_pour_s = row.real(5);
+  t.last_pour_s = row.real(6);
+  t.rock_started = row.integer(7) != 0;
+  t.rock_counter_before = static_cast<std::uint32_t>(row.integer(8));
+  t.cycle_slots = nlohmann::json::parse(row.text(9)).get<std::vector<int>>();
+  return t;
+}
+
+// A row of "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas".
+Replica replica_from(const Statement& row) {
+  Replica r;
+  r.id = row.integer(0);
+  r.slot = static_cast<int>(row.integer(1));
+  r.tray = static_cast<int>(row.integer(2));
+  r.cycle = static_cast<int>(row.integer(3));
+  r.shot_id = static_cast<std::uint32_t>(row.integer(4));
+  r.state = parse_replica_state(row.text(5)).value_or(ReplicaState::kScrapped);
+  r.poured_s = row.real(6);
+  r.note = row.text(7);
+  return r;
+}
+
+// A row of "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s FROM
+// shots".
+Shot shot_from(const Statement& row) {
+  Shot s;
+  s.id = static_cast<std::uint32_t>(row.integer(0));
+  s.replica_id = row.integer(1);
+  s.volume_ml = row.real(2);
+  s.state = parse_shot_state(row.text(3)).value_or(ShotState::kJournalled);
+  s.dispensed_ml = row.real(4);
+  s.started_s = row.real(5);
+  s.finished_s = row.real(6);
+  return s;
+}
+
+// A row of "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, created_s,
+// answered_s FROM prompts".
+Prompt prompt_from(const Statement& row) {
+  Prompt p;
+  p.id = row.integer(0);
+  p.kind = parse_prompt_kind(row.text(1)).value_or(PromptKind::kFault);
+  p.text = row.text(2);
+  p.molds = nlohmann::json::parse(row.text(3)).get<std::vector<int>>();
+  p.buttons = nlohmann::json::parse(row.text(4)).get<std::vector<std::string>>();
+  p.tray = static_cast<int>(row.integer(5));
+  p.replica_id = row.integer(6);
+  p.open = row.integer(7) != 0;
+  p.answer = row.text(8);
+  p.created_s = row.real(9);
+  p.answered_s = row.real(10);
+  return p;
+}
+
 void load_children(Db& db, Batch& b) {
-  Statement molds = db.prepare(
-      "SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot");
-  molds.bind(1, b.id);
-  while (molds.step())
-    b.molds.push_back({static_cast<int>(molds.integer(0)), molds.integer(1),
-                       static_cast<int>(molds.integer(2)), static_cast<int>(molds.integer(3))});
-  Statement trays = db.prepare(
-      "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, rock_started, "
-      "rock_counter_before, cycle_slots FROM trays WHERE batch_id=? ORDER BY idx");
-  trays.bind(1, b.id);
-  while (trays.step()) {
-    Tray t;
-    t.index = static_cast<int>(trays.integer(0));
-    t.slots = nlohmann::json::parse(trays.text(1)).get<std::vector<int>>();
-    t.phase = parse_tray_phase(trays.text(2)).value_or(TrayPhase::kSupports);
-    t.cycle = static_cast<int>(trays.integer(3));
-    t.replicas = nlohmann::json::parse(trays.text(4)).get<std::vector<std::int64_t>>();
-    t.first_pour_s = trays.real(5);
-    t.last_pour_s = trays.real(6);
-    t.rock_started = trays.integer(7) != 0;
-    t.rock_counter_before = static_cast<std::uint32_t>(trays.integer(8));
-    t.cycle_slots = nlohmann::json::parse(trays.text(9)).get<std::vector<int>>();
-    b.trays.push_back(t);
-  }
-  Statement replicas = db.prepare(
-      "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE "
-      "batch_id=?");
-  replicas.bind(1, b.id);
-  while (replicas.step()) {
-    Replica r;
-    r.id = replicas.integer(0);
-    r.slot = static_cast<int>(replicas.integer(1));
-    r.tray = static_cast<int>(replicas.integer(2));
-    r.cycle = static_cast<int>(replicas.integer(3));
-    r.shot_id = static_cast<std::uint32_t>(replicas.integer(4));
-    r.state = parse_replica_state(replicas.text(5)).value_or(ReplicaState::kScrapped);
-    r.poured_s = replicas.real(6);
-    r.note = replicas.text(7);
-    b.replicas[r.id] = r;
-  }
-  Statement shots = db.prepare(
-      "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s FROM shots "
-      "WHERE batch_id=?");
-  shots.bind(1, b.id);
-  while (shots.step()) {
-    Shot s;
-    s.id = static_cast<std::uint32_t>(shots.integer(0));
-    s.replica_id = shots.integer(1);
-    s.volume_ml = shots.real(2);
-    s.state = parse_shot_state(shots.text(3)).value_or(ShotState::kJournalled);
-    s.dispensed_ml = shots.real(4);
-    s.started_s = shots.real(5);
-    s.finished_s = shots.real(6);
-    b.shots[s.id] = s;
-  }
-  Statement prompts = db.prepare(
-      "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, created_s, "
-      "answered_s FROM prompts WHERE batch_id=?");
-  prompts.bind(1, b.id);
-  while (prompts.step()) {
-    Prompt p;
-    p.id = prompts.integer(0);
-    p.kind = parse_prompt_kind(prompts.text(1)).value_or(PromptKind::kFault);
-    p.text = prompts.text(2);
-    p.molds = nlohmann::json::parse(prompts.text(3)).get<std::vector<int>>();
-    p.buttons = nlohmann::json::parse(prompts.text(4)).get<std::vector<std::string>>();
-    p.tray = static_cast<int>(prompts.integer(5));
-    p.replica_id = prompts.integer(6);
-    p.open = prompts.integer(7) != 0;
-    p.answer = prompts.text(8);
-    p.created_s = prompts.real(9);
-    p.answered_s = prompts.real(10);
-    b.prompts[p.id] = p;
-  }
+  for_each_row(
+      db, "SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot",
+      b.id, [&](const Statement& row) {
+        b.molds.push_back({static_cast<int>(row.integer(0)), row.integer(1),
+                           static_cast<int>(row.integer(2)), static_cast<int>(row.integer(3))});
+      });
+  for_each_row(db,
+               "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, "
+               "rock_started, rock_counter_before, cycle_slots FROM trays WHERE batch_id=? "
+               "ORDER BY idx",
+               b.id, [&](const Statement& row) { b.trays.push_back(tray_from(row)); });
+  for_each_row(db,
+               "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE "
+               "batch_id=?",
+               b.id, [&](const Statement& row) {
+                 const Replica r = replica_from(row);
+                 b.replicas[r.id] = r;
+               });
+  for_each_row(db,
+               "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s "
+               "FROM shots WHERE batch_id=?",
+               b.id, [&](const Statement& row) {
+                 const Shot s = shot_from(row);
+                 b.shots[s.id] = s;
+               });
+  for_each_row(db,
+               "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, "
+               "created_s, answered_s FROM prompts WHERE batch_id=?",
+               b.id, [&](const Statement& row) {
+                 const Prompt p = prompt_from(row);
+                 b.prompts[p.id] = p;
+               });
 }
 
 }  // namespace
