@@ -7,21 +7,33 @@
 # tests/cell uses the same name.
 set(FLEXCAST_TIMING_LOCK cell_hil)
 
-# flexcast_gtest(NAME SOURCES a.cpp ... LIBS lib ... [TIMING_LOCK]): a GoogleTest executable whose
-# tests ctest discovers one by one; TIMING_LOCK makes each of them hold FLEXCAST_TIMING_LOCK.
-# Tests find the repository and the build through two definitions.
+# flexcast_gtest(NAME SOURCES a.cpp ... LIBS lib ... [TIMING_LOCK] [PREFIX P] [TIMEOUT S]
+#                [DEPENDS target ...]): a GoogleTest executable whose tests ctest discovers one by
+# one, each named P<Suite.Test> and allowed S seconds (900 when not given); TIMING_LOCK makes each
+# of them hold FLEXCAST_TIMING_LOCK; DEPENDS builds the binaries they run (cellsim, celld...)
+# first. Tests find the repository and the build through two definitions.
 function(flexcast_gtest name)
-  cmake_parse_arguments(T "TIMING_LOCK" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "TIMING_LOCK" "PREFIX;TIMEOUT" "SOURCES;LIBS;DEPENDS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
+  if(T_DEPENDS)
+    add_dependencies(${name} ${T_DEPENDS})
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 900)
+  endif()
+  set(discovery DISCOVERY_TIMEOUT 60)
+  if(T_PREFIX)
+    list(APPEND discovery TEST_PREFIX ${T_PREFIX})
+  endif()
   set(lock)
   if(T_TIMING_LOCK)
     set(lock RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ${lock})
+  gtest_discover_tests(${name} ${discovery} PROPERTIES TIMEOUT ${T_TIMEOUT} ${lock})
 endfunction()
 
 add_subdirectory(planner)

@@ -3,20 +3,13 @@
 # share the cell_hil resource lock). tests/cell/api and tests/cell/cellctl belong to the API.
 function(cell_test name)
   flexcast_gtest(${name} SOURCES ${name}.cpp LIBS flexcast_cell)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
 endfunction()
 
 # A HIL test runs the real cellsim; they hold the cell_hil lock so they never overlap. The
 # 200-replica batch and its 20 SIGKILLs take 1.5-2 min each on two loaded cores: 600 s allowed.
 function(cell_hil_test name)
-  add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE flexcast_cell GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
-  add_dependencies(${name} cellsim)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 600 RESOURCE_LOCK cell_hil)
+  flexcast_gtest(${name} SOURCES ${name}.cpp LIBS flexcast_cell TIMING_LOCK TIMEOUT 600
+                 DEPENDS cellsim)
 endfunction()
 
 cell_test(cell_config_test)

@@ -3,25 +3,15 @@
 # hardware-in-the-loop tests against cellsim. Suites are named Drivers* (ctest -R Drivers).
 # All of them wait on wall-clock timeouts, so all hold the timing lock (tests/CMakeLists.txt).
 
-# flexcast_driver_gtest(NAME SOURCES ... LIBS ...): a driver unit test (helpers/ on the path).
+# flexcast_driver_gtest(NAME SOURCES ... LIBS ...): a driver unit test, holding the timing lock.
 function(flexcast_driver_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
-  flexcast_gtest(${name} SOURCES ${T_SOURCES} LIBS ${T_LIBS} TIMING_LOCK)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  flexcast_gtest(${name} ${ARGN} TIMING_LOCK)
 endfunction()
 
-# Hardware-in-the-loop: the real cellsim binary of this build tree. Like flexcast_gtest, and
-# every test holds the timing lock so two simulated cells never share the machine.
+# Hardware-in-the-loop: the real cellsim binary of this build tree. Like flexcast_driver_gtest,
+# and cellsim is built first.
 function(flexcast_hil_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
-  add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(${name} PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             FLEXCAST_BUILD_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900 RESOURCE_LOCK ${FLEXCAST_TIMING_LOCK})
-  add_dependencies(${name} cellsim)
+  flexcast_gtest(${name} ${ARGN} TIMING_LOCK DEPENDS cellsim)
 endfunction()
 
 # serial/

@@ -1,17 +1,16 @@
 # sim tests: the device models at fixed time steps (every fault key included), and the running
 # cellsim against independent peers: Printrun's printcore and a pymodbus client.
-add_executable(sim_tests
-    fault_spec_test.cpp
-    printer/marlin_printer_test.cpp
-    printer/printer_script_test.cpp
-    printer/send_window_against_printer_test.cpp
-    modbus/resin_dispenser_test.cpp
-    modbus/tilt_table_test.cpp
-    modbus/modbus_device_test.cpp)
-target_link_libraries(sim_tests PRIVATE flexcast_sim GTest::gtest_main GTest::gmock)
-target_include_directories(sim_tests PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(sim_tests PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(sim_tests TEST_PREFIX "sim_" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+flexcast_gtest(sim_tests
+               SOURCES fault_spec_test.cpp
+                       printer/marlin_printer_test.cpp
+                       printer/printer_script_test.cpp
+                       printer/send_window_against_printer_test.cpp
+                       modbus/resin_dispenser_test.cpp
+                       modbus/tilt_table_test.cpp
+                       modbus/modbus_device_test.cpp
+               LIBS flexcast_sim
+               PREFIX sim_
+               TIMEOUT 120)
 
 find_program(FLEXCAST_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME sim_printcore_peer

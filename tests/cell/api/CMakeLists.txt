@@ -6,7 +6,5 @@ target_link_libraries(flexcast_test_mini_cell PUBLIC flexcast_cell_api)
 
 flexcast_gtest(cell_api_routes_test SOURCES api_routes_test.cpp LIBS flexcast_test_mini_cell)
 flexcast_gtest(cell_api_token_test SOURCES api_token_test.cpp LIBS flexcast_cell_api)
-add_executable(cell_api_http_server_test http_server_test.cpp)
-target_link_libraries(cell_api_http_server_test PRIVATE flexcast_test_mini_cell GTest::gtest_main)
-gtest_discover_tests(cell_api_http_server_test DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 120 RESOURCE_LOCK cell_hil)
+flexcast_gtest(cell_api_http_server_test SOURCES http_server_test.cpp LIBS flexcast_test_mini_cell
+               TIMING_LOCK TIMEOUT 120)
