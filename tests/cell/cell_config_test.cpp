@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <ostream>
 
 #include "cell/config/cell_config.h"
 #include "cell/controller/celld_options.h"
@@ -30,54 +31,69 @@ TEST(CellConfig, TheEjectorIsTrueOrFalse) {
   const ConfigResult fitted = parse_cell_config("[printer]\nejector = true\n", "c.toml", false);
   ASSERT_EQ(fitted.error, "");
   EXPECT_TRUE(fitted.config.printer.ejector);
-  const ConfigResult wrong = parse_cell_config("[printer]\n\nejector = 1\n", "c.toml", false);
-  EXPECT_EQ(wrong.error, "c.toml:3: printer.ejector: must be true or false");
 }
 
-TEST(CellConfig, AnUnknownKeyNamesTheKeyAndItsLine) {
-  const ConfigResult r = parse_cell_config(
-      "[printer]\nport = \"/dev/ttyACM0\"\nbuad = 115200\n[modbus]\nline = \"tcp:h:502\"\n",
-      "cell.toml");
-  EXPECT_EQ(r.error, "cell.toml:3: printer.buad: unknown key (see cell/examples/cell.toml)");
+TEST(CellConfig, CellsimProvidesTheDevicesOfAnEmptyConfiguration) {
+  EXPECT_EQ(parse_cell_config("", "c.toml", false).error, "");
 }
 
-TEST(CellConfig, AnUnknownTableIsAnError) {
-  const ConfigResult r = parse_cell_config("[printr]\nport = \"x\"\n", "cell.toml");
-  EXPECT_EQ(r.error, "cell.toml:1: printr: unknown key (see cell/examples/cell.toml)");
+// A configuration with one mistake, and the whole message it must give.
+struct BadConfig {
+  const char* name;      // the mistake (the test's name)
+  const char* text;      // the TOML text
+  bool require_devices;  // false: as celld --sim reads it (devices may be missing)
+  const char* error;     // the message: file, line, key and what is accepted
+};
+
+// How gtest, and so ctest's test list, shows a case: by its name.
+void PrintTo(const BadConfig& c, std::ostream* out) {
+  *out << c.name;
 }
 
-TEST(CellConfig, ABadValueNamesTheKeyTheLineAndTheRange) {
-  const ConfigResult wrong_type =
-      parse_cell_config("[tilt]\n\ntray_capacity = \"four\"\n", "c.toml", false);
-  EXPECT_EQ(wrong_type.error, "c.toml:3: tilt.tray_capacity: must be a whole number");
-  const ConfigResult out_of_range = parse_cell_config("[molds]\nslots = 0\n", "c.toml", false);
-  EXPECT_EQ(out_of_range.error, "c.toml:2: molds.slots: must be between 1 and 256, got 0");
-  const ConfigResult not_a_number = parse_cell_config("time_scale = true\n", "c.toml", false);
-  EXPECT_EQ(not_a_number.error, "c.toml:1: time_scale: must be a number");
+class CellConfigMistake : public ::testing::TestWithParam<BadConfig> {};
+
+TEST_P(CellConfigMistake, IsAnErrorNamingTheKeyAndItsLine) {
+  const BadConfig& c = GetParam();
+  EXPECT_EQ(parse_cell_config(c.text, "c.toml", c.require_devices).error, c.error);
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    CellConfig, CellConfigMistake,
+    ::testing::Values(
+        BadConfig{"EjectorNotABoolean", "[printer]\n\nejector = 1\n", false,
+                  "c.toml:3: printer.ejector: must be true or false"},
+        BadConfig{"UnknownKey",
+                  "[printer]\nport = \"/dev/ttyACM0\"\nbuad = 115200\n[modbus]\nline = "
+                  "\"tcp:h:502\"\n",
+                  true, "c.toml:3: printer.buad: unknown key (see cell/examples/cell.toml)"},
+        BadConfig{"UnknownTable", "[printr]\nport = \"x\"\n", true,
+                  "c.toml:1: printr: unknown key (see cell/examples/cell.toml)"},
+        BadConfig{"WholeNumberOfTheWrongType", "[tilt]\n\ntray_capacity = \"four\"\n", false,
+                  "c.toml:3: tilt.tray_capacity: must be a whole number"},
+        BadConfig{"OutOfRange", "[molds]\nslots = 0\n", false,
+                  "c.toml:2: molds.slots: must be between 1 and 256, got 0"},
+        BadConfig{"NotANumber", "time_scale = true\n", false,
+                  "c.toml:1: time_scale: must be a number"},
+        BadConfig{"NoPrinterPort", "", true,
+                  "c.toml: printer.port: required (a device path or usb:VID:PID)"},
+        BadConfig{"NoModbusLine", "[printer]\nport = \"/dev/x\"\n", true,
+                  "c.toml: modbus.line: required (or dispenser.line)"},
+        BadConfig{
+            "TheSameSlaveTwiceOnOneLine",
+            "[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"tcp:h:502\"\n[tilt]\nslave = 1\n",
+            true, "c.toml: tilt.slave: must differ from dispenser.slave on a shared line"}),
+    [](const ::testing::TestParamInfo<BadConfig>& info) { return std::string(info.param.name); });
 
 TEST(CellConfig, ATomlSyntaxErrorNamesTheLine) {
   const ConfigResult r = parse_cell_config("[printer]\nport = \n", "c.toml");
   EXPECT_EQ(r.error.rfind("c.toml:2: ", 0), 0u) << r.error;
 }
 
-TEST(CellConfig, DevicesAreRequiredUnlessCellsimProvidesThem) {
-  EXPECT_EQ(parse_cell_config("", "c.toml").error,
-            "c.toml: printer.port: required (a device path or usb:VID:PID)");
-  EXPECT_EQ(parse_cell_config("[printer]\nport = \"/dev/x\"\n", "c.toml").error,
-            "c.toml: modbus.line: required (or dispenser.line)");
-  EXPECT_EQ(parse_cell_config("", "c.toml", false).error, "");
+TEST(CellConfig, ALineThatIsNotModbusIsAnError) {
   EXPECT_NE(
       parse_cell_config("[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"serial:x\"\n", "c.toml")
           .error.find("dispenser Modbus line"),
       std::string::npos);
-}
-
-TEST(CellConfig, TheSameSlaveTwiceOnOneLineIsAnError) {
-  const ConfigResult r = parse_cell_config(
-      "[printer]\nport = \"/dev/x\"\n[modbus]\nline = \"tcp:h:502\"\n[tilt]\nslave = 1\n",
-      "c.toml");
-  EXPECT_EQ(r.error, "c.toml: tilt.slave: must differ from dispenser.slave on a shared line");
 }
 
 TEST(CelldOptions, StateDirAndListenOverrideTheConfiguration) {
