@@ -55,6 +55,12 @@ ExceptionCode start_shot(ResinDispenser& dev, std::int64_t id, double t) {
   return write16(dev, d::kCommand, d::kCommandStartShot, t);
 }
 
+// start_shot(), then the device runs for 5 s: long enough for the whole shot.
+void pour(ResinDispenser& dev, std::int64_t id, double t) {
+  start_shot(dev, id, t);
+  dev.advance(at(t + 5));
+}
+
 TEST(SimResinDispenser, ShotIsFlowLimitedAndDrainsTheReservoirs) {
   Fixture f;
   ResinDispenser dev = f.make();
@@ -148,8 +154,7 @@ TEST(SimResinDispenser, CountersAreNonVolatile) {
     DispenserOptions options;
     options.nv_path = path.string();
     ResinDispenser dev(options);
-    start_shot(dev, 41, 0);
-    dev.advance(at(5));
+    pour(dev, 41, 0);
   }
   DispenserOptions options;
   options.nv_path = path.string();
@@ -161,13 +166,9 @@ TEST(SimResinDispenser, CountersAreNonVolatile) {
 
 TEST(SimResinDispenser, FaultStallAtShot) {
   Fixture f;
-  DispenserFaults faults;
-  faults.stall_at_shot = 2;
-  ResinDispenser dev = f.make(faults);
-  start_shot(dev, 1, 0);
-  dev.advance(at(5));
-  start_shot(dev, 2, 5);
-  dev.advance(at(10));
+  ResinDispenser dev = f.make({.stall_at_shot = 2});
+  pour(dev, 1, 0);
+  pour(dev, 2, 5);
   ASSERT_EQ(f.shots.size(), 2u);
   EXPECT_EQ(f.shots[0].result, "done");
   EXPECT_EQ(f.shots[1].result, "stall");
@@ -178,11 +179,8 @@ TEST(SimResinDispenser, FaultStallAtShot) {
 
 TEST(SimResinDispenser, FaultRatioErrorAtShot) {
   Fixture f;
-  DispenserFaults faults;
-  faults.ratio_error_at_shot = 1;
-  ResinDispenser dev = f.make(faults);
-  start_shot(dev, 1, 0);
-  dev.advance(at(5));
+  ResinDispenser dev = f.make({.ratio_error_at_shot = 1});
+  pour(dev, 1, 0);
   ASSERT_EQ(f.shots.size(), 1u);
   EXPECT_NEAR(f.shots[0].b_ul, 0.9 * f.shots[0].a_ul, 1);
   EXPECT_TRUE(read(dev, d::kAlarms, 5) & d::kAlarmRatioDeviation);
@@ -190,12 +188,9 @@ TEST(SimResinDispenser, FaultRatioErrorAtShot) {
 
 TEST(SimResinDispenser, FaultReservoirSizeRunsDry) {
   Fixture f;
-  DispenserFaults faults;
-  faults.reservoir_a_ml = 5;  // less than the 10 mL of A a shot needs
-  ResinDispenser dev = f.make(faults);
+  ResinDispenser dev = f.make({.reservoir_a_ml = 5});  // less than the 10 mL of A a shot needs
   EXPECT_TRUE(read(dev, d::kAlarms, 0) & d::kAlarmReservoirALow);
-  start_shot(dev, 1, 0);
-  dev.advance(at(5));
+  pour(dev, 1, 0);
   ASSERT_EQ(f.shots.size(), 1u);
   EXPECT_EQ(f.shots[0].result, "empty");
   EXPECT_NEAR(f.shots[0].a_ul, 5000, 1);
@@ -206,12 +201,9 @@ TEST(SimResinDispenser, FaultReservoirSizeRunsDry) {
 
 TEST(SimResinDispenser, RefillAddsUpToTheCapacityAndLetsAnEmptyAlarmClear) {
   Fixture f;
-  DispenserFaults faults;
-  faults.reservoir_a_ml = 5;
-  ResinDispenser dev = f.make(faults);
+  ResinDispenser dev = f.make({.reservoir_a_ml = 5});
   EXPECT_EQ(read(dev, d::kReservoirCapacityUl, 0), 5000000);
-  start_shot(dev, 1, 0);
-  dev.advance(at(5));
+  pour(dev, 1, 0);
   ASSERT_EQ(read(dev, d::kState, 5), static_cast<int>(d::State::kAlarm));  // ran dry
   // Refilling A by more than fits is refused; what fits is added, in alarm too.
   ASSERT_EQ(write32(dev, d::kRefillVolumeUl, 5000001, 5), ExceptionCode::kNone);
@@ -230,13 +222,10 @@ TEST(SimResinDispenser, RefillAddsUpToTheCapacityAndLetsAnEmptyAlarmClear) {
 
 TEST(SimResinDispenser, FaultReservoirBSizeRunsDry) {
   Fixture f;
-  DispenserFaults faults;
-  faults.reservoir_b_ml = 2;
-  ResinDispenser dev = f.make(faults);
+  ResinDispenser dev = f.make({.reservoir_b_ml = 2});
   EXPECT_FALSE(read(dev, d::kAlarms, 0) & d::kAlarmReservoirALow);
   EXPECT_TRUE(read(dev, d::kAlarms, 0) & d::kAlarmReservoirBLow);
-  start_shot(dev, 1, 0);
-  dev.advance(at(5));
+  pour(dev, 1, 0);
   ASSERT_EQ(f.shots.size(), 1u);
   EXPECT_EQ(f.shots[0].result, "empty");
   EXPECT_NEAR(f.shots[0].b_ul, 2000, 1);

@@ -29,6 +29,12 @@ MarlinPrinter booted(PrinterOptions options = {}) {
   return printer;
 }
 
+// What the printer writes while it runs on to device time `t_s`.
+std::string output_until(MarlinPrinter& p, double t_s) {
+  p.advance(t_s);
+  return p.take_output();
+}
+
 std::size_t count(const std::string& text, const std::string& part) {
   std::size_t n = 0;
   for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
@@ -74,11 +80,9 @@ TEST(SimMarlinPrinter, OkMeansPlannedAndM400WaitsForTheMotion) {
   // 100 mm at 100 mm/s with 1500 mm/s²: 1 s + 0.0667 s.
   p.receive("G1 X100 F6000\nM400\n", 0.0);
   EXPECT_EQ(p.take_output(), "ok\n");
-  p.advance(1.0);
-  EXPECT_EQ(p.take_output(), "");
+  EXPECT_EQ(output_until(p, 1.0), "");
   EXPECT_NEAR(p.next_event_s(), 1.0 + 1.0 / 15.0, 1e-6);
-  p.advance(p.next_event_s());
-  EXPECT_EQ(p.take_output(), "ok\n");
+  EXPECT_EQ(output_until(p, p.next_event_s()), "ok\n");
 }
 
 TEST(SimMarlinPrinter, PlannerHoldsSixteenMovesAndQueueFour) {
@@ -120,25 +124,20 @@ TEST(SimMarlinPrinter, LongCommandsSendBusyKeepAlives) {
   MarlinPrinter p = booted();
   p.receive("G4 S5\n", 0.0);
   p.take_output();
-  p.advance(2.01);
-  EXPECT_EQ(p.take_output(), "echo:busy: processing\n");
-  p.advance(4.02);
-  EXPECT_EQ(p.take_output(), "echo:busy: processing\n");
-  p.advance(5.0);
-  EXPECT_EQ(p.take_output(), "ok\n");
+  EXPECT_EQ(output_until(p, 2.01), "echo:busy: processing\n");
+  EXPECT_EQ(output_until(p, 4.02), "echo:busy: processing\n");
+  EXPECT_EQ(output_until(p, 5.0), "ok\n");
 }
 
 TEST(SimMarlinPrinter, HeatsFirstOrderAndM109WaitsForTemperature) {
   MarlinPrinter p = booted();
   p.receive("M109 S200\n", 0.0);
   // 15 s time constant: within 1 °C after 15·ln(175) ≈ 77.5 s, then 10 s residency.
-  p.advance(60);
-  const std::string during = p.take_output();
+  const std::string during = output_until(p, 60);
   EXPECT_NE(during.find(" W:?"), std::string::npos);
   EXPECT_EQ(during.find("ok"), std::string::npos);
   EXPECT_NEAR(p.hotend_c(60), 200 - 175 * std::exp(-60.0 / 15), 1e-6);
-  p.advance(88);
-  EXPECT_NE(p.take_output().find("ok\n"), std::string::npos);
+  EXPECT_NE(output_until(p, 88).find("ok\n"), std::string::npos);
   p.receive("M105\n", 88);
   EXPECT_EQ(p.take_output().rfind("ok T:199.", 0), 0u);
 }
@@ -147,8 +146,7 @@ TEST(SimMarlinPrinter, AutoReportsTemperatures) {
   MarlinPrinter p = booted();
   p.receive("M155 S1\n", 0.0);
   p.take_output();
-  p.advance(1.0);
-  EXPECT_EQ(p.take_output(), " T:25.00 /0.00 B:25.00 /0.00 @:0 B@:0\n");
+  EXPECT_EQ(output_until(p, 1.0), " T:25.00 /0.00 B:25.00 /0.00 @:0 B@:0\n");
 }
 
 TEST(SimMarlinPrinter, EmergencyStopActsAtOnce) {
@@ -215,8 +213,7 @@ TEST(SimMarlinPrinter, FaultResetAtLineReboots) {
   p.take_output();
   p.receive(numbered(3, "G1 X6"), 0.2);
   EXPECT_EQ(p.take_output(), "");  // booting
-  p.advance(0.2 + options.boot_time_wall_s);
-  EXPECT_EQ(p.take_output().rfind("start\n", 0), 0u);
+  EXPECT_EQ(output_until(p, 0.2 + options.boot_time_wall_s).rfind("start\n", 0), 0u);
   EXPECT_EQ(p.stats().resets, 1u);
   // Line numbers start again at 1 after the reset.
   p.receive(numbered(1, "G90"), 1.0);
@@ -230,8 +227,7 @@ TEST(SimMarlinPrinter, FaultThermalRunawayHalts) {
   p.receive("M104 S200\n", 0.0);
   p.take_output();
   EXPECT_DOUBLE_EQ(p.next_event_s(), 5);
-  p.advance(5);
-  EXPECT_EQ(p.take_output(),
+  EXPECT_EQ(output_until(p, 5),
             "Error:Thermal Runaway, system stopped! Heater_ID: 0\nError:Printer halted. kill() "
             "called!\n");
   EXPECT_TRUE(p.halted());
@@ -314,8 +310,7 @@ TEST(SimMarlinPrinter, M0WaitsForTheUserUntilM108) {
   MarlinPrinter p = booted();
   p.receive("M0\n", 0.0);
   p.take_output();
-  p.advance(2.01);
-  EXPECT_EQ(p.take_output(), "echo:busy: paused for user\n");
+  EXPECT_EQ(output_until(p, 2.01), "echo:busy: paused for user\n");
   p.receive("M108\n", 3.0);  // emergency parser: continues at once
   const std::string out = p.take_output();
   EXPECT_EQ(out, "ok\nok\n");  // M0 done, then M108's own ok
