@@ -17,7 +17,6 @@ namespace flexcast::drivers {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::CellsimProcess;
 using testing::run_until;
 using testing::ShotOutcome;
 

@@ -5,9 +5,7 @@
 
 #include <algorithm>
 #include <boost/asio/io_context.hpp>
-#include <charconv>
 #include <map>
-#include <set>
 
 #include "drivers/dispenser/modbus_dispenser.h"
 #include "firmware_protocols/modbus/dispenser_registers.h"

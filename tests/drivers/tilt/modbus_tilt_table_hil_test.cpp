@@ -14,7 +14,6 @@ namespace flexcast::drivers {
 namespace {
 
 using namespace std::chrono_literals;
-using testing::CellsimProcess;
 using testing::CsvRow;
 using testing::read_csv;
 using testing::run_until;
