@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -92,6 +93,22 @@ std::int64_t max_id(Db& db, const char* table) {
   return id;
 }
 
+// The rows of a batch's children, in the column order of the row readers below.
+constexpr const char* kMoldsOfBatch =
+    "SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot";
+constexpr const char* kTraysOfBatch =
+    "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, rock_started, "
+    "rock_counter_before, cycle_slots FROM trays WHERE batch_id=? ORDER BY idx";
+constexpr const char* kReplicasOfBatch =
+    "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE "
+    "batch_id=?";
+constexpr const char* kShotsOfBatch =
+    "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s FROM shots "
+    "WHERE batch_id=?";
+constexpr const char* kPromptsOfBatch =
+    "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, created_s, "
+    "answered_s FROM prompts WHERE batch_id=?";
+
 // Runs `sql`, whose one parameter is the batch id, and passes each row to `take`.
 template <class Take>
 void for_each_row(Db& db, const char* sql, std::int64_t batch_id, Take take) {
@@ -100,9 +117,21 @@ void for_each_row(Db& db, const char* sql, std::int64_t batch_id, Take take) {
   while (rows.step()) take(static_cast<const Statement&>(rows));
 }
 
-// A row of "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, rock_started,
-// rock_counter_before, cycle_slots FROM trays".
-Tray tray_from(const Statement& row) {
+// Stores each row read by `from` in `by_id` under its id.
+template <class Id, class Row>
+auto keyed_by_id(std::map<Id, Row>& by_id, Row (*from)(const Statement&)) {
+  return [&by_id, from](const Statement& row) {
+    Row r = from(row);
+    by_id[r.id] = r;
+  };
+}
+
+Mold mold_from(const Statement& row) {  // kMoldsOfBatch
+  return {static_cast<int>(row.integer(0)), row.integer(1), static_cast<int>(row.integer(2)),
+          static_cast<int>(row.integer(3))};
+}
+
+Tray tray_from(const Statement& row) {  // kTraysOfBatch
   Tray t;
   t.index = static_cast<int>(row.integer(0));
   t.slots = nlohmann::json::parse(row.text(1)).get<std::vector<int>>();
@@ -117,8 +146,7 @@ Tray tray_from(const Statement& row) {
   return t;
 }
 
-// A row of "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas".
-Replica replica_from(const Statement& row) {
+Replica replica_from(const Statement& row) {  // kReplicasOfBatch
   Replica r;
   r.id = row.integer(0);
   r.slot = static_cast<int>(row.integer(1));
@@ -131,9 +159,7 @@ Replica replica_from(const Statement& row) {
   return r;
 }
 
-// A row of "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s FROM
-// shots".
-Shot shot_from(const Statement& row) {
+Shot shot_from(const Statement& row) {  // kShotsOfBatch
   Shot s;
   s.id = static_cast<std::uint32_t>(row.integer(0));
   s.replica_id = row.integer(1);
@@ -145,9 +171,7 @@ Shot shot_from(const Statement& row) {
   return s;
 }
 
-// A row of "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, created_s,
-// answered_s FROM prompts".
-Prompt prompt_from(const Statement& row) {
+Prompt prompt_from(const Statement& row) {  // kPromptsOfBatch
   Prompt p;
   p.id = row.integer(0);
   p.kind = parse_prompt_kind(row.text(1)).value_or(PromptKind::kFault);
@@ -164,38 +188,13 @@ Prompt prompt_from(const Statement& row) {
 }
 
 void load_children(Db& db, Batch& b) {
-  for_each_row(
-      db, "SELECT slot, support_id, casts, generation FROM molds WHERE batch_id=? ORDER BY slot",
-      b.id, [&](const Statement& row) {
-        b.molds.push_back({static_cast<int>(row.integer(0)), row.integer(1),
-                           static_cast<int>(row.integer(2)), static_cast<int>(row.integer(3))});
-      });
-  for_each_row(db,
-               "SELECT idx, slots, phase, cycle, replicas, first_pour_s, last_pour_s, "
-               "rock_started, rock_counter_before, cycle_slots FROM trays WHERE batch_id=? "
-               "ORDER BY idx",
-               b.id, [&](const Statement& row) { b.trays.push_back(tray_from(row)); });
-  for_each_row(db,
-               "SELECT id, slot, tray, cycle, shot_id, state, poured_s, note FROM replicas WHERE "
-               "batch_id=?",
-               b.id, [&](const Statement& row) {
-                 const Replica r = replica_from(row);
-                 b.replicas[r.id] = r;
-               });
-  for_each_row(db,
-               "SELECT id, replica_id, volume_ml, state, dispensed_ml, started_s, finished_s "
-               "FROM shots WHERE batch_id=?",
-               b.id, [&](const Statement& row) {
-                 const Shot s = shot_from(row);
-                 b.shots[s.id] = s;
-               });
-  for_each_row(db,
-               "SELECT id, kind, text, molds, buttons, tray, replica_id, open, answer, "
-               "created_s, answered_s FROM prompts WHERE batch_id=?",
-               b.id, [&](const Statement& row) {
-                 const Prompt p = prompt_from(row);
-                 b.prompts[p.id] = p;
-               });
+  for_each_row(db, kMoldsOfBatch, b.id,
+               [&](const Statement& row) { b.molds.push_back(mold_from(row)); });
+  for_each_row(db, kTraysOfBatch, b.id,
+               [&](const Statement& row) { b.trays.push_back(tray_from(row)); });
+  for_each_row(db, kReplicasOfBatch, b.id, keyed_by_id(b.replicas, replica_from));
+  for_each_row(db, kShotsOfBatch, b.id, keyed_by_id(b.shots, shot_from));
+  for_each_row(db, kPromptsOfBatch, b.id, keyed_by_id(b.prompts, prompt_from));
 }
 
 }  // namespace
