@@ -245,6 +245,7 @@ void write_cut_layout(const CutLayout& layout, const std::filesystem::path& path
        {layout.orientation_up.x(), layout.orientation_up.y(), layout.orientation_up.z()}},
       {"face_max_stretch", stretches_json(layout.face_max_stretch)},
       {"piece_pull", layout.piece_pull},
+      {"extraction_start", layout.extraction_start},
       {"feasible", layout.feasible},
       {"infeasible_pieces", infeasible_json(layout.infeasible_pieces)},
       {"piece_max_stretch", stretches_json(layout.piece_max_stretch)},
@@ -325,6 +326,7 @@ CutLayout read_cut_layout(const std::filesystem::path& path) {
       if (pull != "standard" && pull != "gentle")
         throw InvalidMesh(src + ": piece_pull holds '" + pull +
                           "'; expected \"standard\" or \"gentle\"");
+    layout.extraction_start = doc.value("extraction_start", std::vector<std::string>{});
     read_feasibility(doc, layout);
     if (!layout.piece_of_face.empty() && layout.piece_of_face.size() != layout.mesh.faces)
       throw InvalidMesh(src + ": piece_of_face has " + std::to_string(layout.piece_of_face.size()) +

@@ -80,6 +80,8 @@ struct CutLayout {
   Eigen::Vector3d orientation_up{0, 0, 1};  ///< casting "up" direction (unit)
   std::vector<double> face_max_stretch;     ///< per-face maximum stretch (may be empty)
   std::vector<std::string> piece_pull;      ///< per piece: "standard" or "gentle" pull (or empty)
+  /// Per piece: the start of the pull that freed it, "border" or "extremity K" (or empty).
+  std::vector<std::string> extraction_start;
   bool feasible = true;  ///< every piece comes off within the limit (the gate's verdict)
   std::vector<InfeasiblePiece> infeasible_pieces;  ///< the pieces that do not (empty when feasible)
   std::vector<double>

@@ -73,6 +73,10 @@ CutLayout make_cut_layout(const std::string& mesh_file, double scale_to_mm, cons
   layout.max_stretch_limit = max_stretch;
   layout.face_max_stretch = r.face_max_stretch;
   for (bool gentle : r.piece_gentle) layout.piece_pull.push_back(gentle ? "gentle" : "standard");
+  layout.extraction_start.assign(r.pieces, extraction_start_name(0));
+  for (std::size_t f = 0; f < r.face_start.size() && f < r.piece_of_face.size(); ++f)
+    layout.extraction_start[static_cast<std::size_t>(r.piece_of_face[f])] =
+        extraction_start_name(r.face_start[f]);
   layout.piece_max_stretch = r.piece_max_stretch;
   layout.tortuosity = cut_tortuosity(layout.cuts);
   return layout;
@@ -199,6 +203,8 @@ void print_result(std::FILE* out, const std::filesystem::path& input,
 ExtractionOptions unfold_extraction_options() {
   ExtractionOptions o;
   o.iterations_per_step = 20;
+  o.extremity_starts = RetryPolicy{}.extremity_starts;
+  o.stop_at_rest = o.extremity_starts > 0;
   return o;
 }
 
@@ -305,6 +311,8 @@ nlohmann::json result_json(const UnfoldStageResult& stage) {
           {"gentle_evaluations", r.gentle_evaluations},
           {"gentle_rescues", r.gentle_rescues},
           {"piece_pull", layout.piece_pull},
+          {"peel_rescues", r.peel_rescues},
+          {"extraction_start", layout.extraction_start},
           {"simulated_faces", run.simulated_faces},
           {"simulated_edge_mm", run.edge_mm},
           {"simulated_junction_merges", run.merged_junctions},
