@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "planner/errors.h"
+#include "planner/mesh/disjoint_sets.h"
 #include "planner/mesh/edge_key.h"
 #include "planner/repair/closest_triangle.h"
 
@@ -185,32 +186,136 @@ Eigen::Vector3d closest_on_segment(const Eigen::Vector3d& p, const Eigen::Vector
   return len2 > 0 ? Eigen::Vector3d(a + std::clamp((p - a).dot(e) / len2, 0.0, 1.0) * e) : a;
 }
 
-// Every face of the curve's band in one of its two pieces takes the piece of the side of the curve
-// its centre lies on: left (outward normal × direction of the curve) or right.
-void relabel_by_side(const IndexedMesh& mesh, const SmoothCurve& curve,
-                     const std::array<std::int32_t, 2>& pieces,
-                     std::vector<std::int32_t>& piece_of_face) {
+// The piece of the side of `curve` (between `pieces`) face f's centre lies on: left (outward
+// normal x direction of the curve) or right; -1 when the side says nothing: f is not in one of the
+// two pieces, farther from the curve than its longest edge, or beyond one of its ends.
+std::int32_t side_piece(const IndexedMesh& mesh, const SmoothCurve& curve,
+                        const std::array<std::int32_t, 2>& pieces, std::int32_t piece,
+                        std::uint32_t f) {
+  if (piece != pieces[0] && piece != pieces[1]) return -1;
   const std::vector<Eigen::Vector3d>& p = curve.points_mm;
-  for (std::uint32_t f : curve.band) {
-    if (piece_of_face[f] != pieces[0] && piece_of_face[f] != pieces[1]) continue;
-    const Triangle& t = mesh.triangles[f];
-    const Eigen::Vector3d a = mesh.positions[t[0]], b = mesh.positions[t[1]],
-                          c = mesh.positions[t[2]];
-    const Eigen::Vector3d centre = (a + b + c) / 3, normal = (b - a).cross(c - a);
-    double best = std::numeric_limits<double>::infinity();
-    double side = 0;
-    Eigen::Vector3d nearest = centre;
-    for (std::size_t i = 1; i < p.size(); ++i) {
-      const Eigen::Vector3d q = closest_on_segment(centre, p[i - 1], p[i]);
-      if (const double d = (centre - q).squaredNorm(); d < best)
-        best = d, side = (centre - q).dot(normal.cross(p[i] - p[i - 1])), nearest = q;
-    }
-    // Only a face the curve passes within one of its edges of, and beside the curve, not beyond
-    // one of its ends (there the side of the last segment says nothing).
-    const double reach = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    if (side == 0 || best > reach * reach || nearest == p.front() || nearest == p.back()) continue;
-    piece_of_face[f] = side > 0 ? pieces[0] : pieces[1];
+  const Triangle& t = mesh.triangles[f];
+  const Eigen::Vector3d a = mesh.positions[t[0]], b = mesh.positions[t[1]],
+                        c = mesh.positions[t[2]];
+  const Eigen::Vector3d centre = (a + b + c) / 3, normal = (b - a).cross(c - a);
+  double best = std::numeric_limits<double>::infinity(), side = 0;
+  Eigen::Vector3d nearest = centre;
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    const Eigen::Vector3d q = closest_on_segment(centre, p[i - 1], p[i]);
+    if (const double d = (centre - q).squaredNorm(); d < best)
+      best = d, side = (centre - q).dot(normal.cross(p[i] - p[i - 1])), nearest = q;
   }
+  const double reach = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+  if (side == 0 || best > reach * reach || nearest == p.front() || nearest == p.back()) return -1;
+  return side > 0 ? pieces[0] : pieces[1];
+}
+
+// The faces a curve runs over: those under its points; where two consecutive points lie on faces
+// that share no edge, every face round the vertices the two share (or round every vertex of both,
+// when they share none), which the chord between them may cross; and every face round an end at a
+// mesh vertex (a junction), where the curve leaves the vertex into one of them.
+void mark_crossed(const IndexedMesh& mesh,
+                  const std::vector<std::vector<std::uint32_t>>& faces_of_vertex,
+                  const SmoothCurve& curve, std::vector<char>& crossed) {
+  const auto ring = [&](std::uint32_t v) {
+    for (std::uint32_t g : faces_of_vertex[v]) crossed[g] = 1;
+  };
+  const std::vector<std::uint32_t>& face = curve.face;
+  for (std::size_t i = 0; i < face.size(); ++i) {
+    if (face[i] == kNone) continue;
+    crossed[face[i]] = 1;
+    if (i == 0 || face[i - 1] == kNone || face[i - 1] == face[i]) continue;
+    const Triangle &ta = mesh.triangles[face[i - 1]], &tb = mesh.triangles[face[i]];
+    std::vector<std::uint32_t> shared;
+    for (std::uint32_t u : ta)
+      if (std::find(tb.begin(), tb.end(), u) != tb.end()) shared.push_back(u);
+    if (shared.size() == 2) continue;
+    for (std::uint32_t u : shared) ring(u);
+    if (shared.empty())
+      for (const Triangle* t : {&ta, &tb})
+        for (std::uint32_t u : *t) ring(u);
+  }
+  if (curve.end_vertices[0] != curve.end_vertices[1])  // a closed loop's seam is no junction
+    for (std::uint32_t v : curve.end_vertices) ring(v);
+}
+
+// Faces without a piece (-1) take the most common piece of their neighbours, in rings from the
+// faces that have one; faces that no piece reaches stay -1.
+void fill_from_neighbours(const std::vector<std::array<std::uint32_t, 3>>& neighbours,
+                          std::vector<std::int32_t>& piece) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<std::int32_t> next = piece;
+    for (std::size_t f = 0; f < piece.size(); ++f) {
+      if (piece[f] >= 0) continue;
+      std::array<std::int32_t, 3> around{-1, -1, -1};
+      for (int k = 0; k < 3; ++k)
+        if (neighbours[f][k] != kNone) around[k] = piece[neighbours[f][k]];
+      const std::int32_t pick = around[1] >= 0 && around[1] == around[2] ? around[1]
+                                : around[0] >= 0                         ? around[0]
+                                : around[1] >= 0                         ? around[1]
+                                                                         : around[2];
+      if (pick >= 0) next[f] = pick, changed = true;
+    }
+    piece = std::move(next);
+  }
+}
+
+// The pieces follow the curves (issue 17): the faces no kept curve runs over fall into regions
+// the curves separate (connected across the edges between two such faces); each region takes the
+// piece most of its faces vote for: a face outside every kept curve's band its own piece (no
+// curve moved past it), a face beside a curve within one of its edges the piece of its side. A
+// face a curve runs over takes the piece of its side, or else of its neighbours.
+void follow_curves(const IndexedMesh& mesh, const CutSmoothing& smoothing,
+                   const std::vector<std::uint32_t>& kept, std::vector<std::int32_t>& piece) {
+  const std::size_t n = mesh.triangles.size();
+  std::vector<std::vector<std::uint32_t>> faces_of_vertex(mesh.positions.size());
+  for (std::uint32_t f = 0; f < n; ++f)
+    for (std::uint32_t v : mesh.triangles[f]) faces_of_vertex[v].push_back(f);
+  std::vector<char> crossed(n, 0), in_band(n, 0);
+  std::vector<std::array<std::int32_t, 2>> sides;  // pieces left and right, before any relabel
+  std::vector<std::vector<std::size_t>> curves_of_face(n);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const SmoothCurve& curve = smoothing.curves.at(kept[i]);
+    sides.push_back({piece[curve.side_faces[0]], piece[curve.side_faces[1]]});
+    if (sides[i][0] == sides[i][1]) continue;  // a cut inside one piece separates nothing
+    mark_crossed(mesh, faces_of_vertex, curve, crossed);
+    for (std::uint32_t f : curve.band) in_band[f] = 1, curves_of_face[f].push_back(i);
+  }
+  const std::vector<std::array<std::uint32_t, 3>> neighbours = face_neighbours(mesh);
+  DisjointSets regions(static_cast<std::uint32_t>(n));
+  for (std::uint32_t f = 0; f < n; ++f)
+    for (std::uint32_t g : neighbours[f])
+      if (g != kNone && !crossed[f] && !crossed[g]) regions.unite(f, g);
+  const auto side_of = [&](std::uint32_t f) {  // the side of the first curve that says one
+    for (std::size_t i : curves_of_face[f])
+      if (const std::int32_t s = side_piece(mesh, smoothing.curves[kept[i]], sides[i], piece[f], f);
+          s >= 0)
+        return s;
+    return -1;
+  };
+  std::map<std::uint32_t, std::map<std::int32_t, std::size_t>> votes;
+  for (std::uint32_t f = 0; f < n; ++f) {
+    if (crossed[f]) continue;
+    const std::int32_t vote = in_band[f] ? side_of(f) : piece[f];
+    if (vote >= 0) ++votes[regions.find(f)][vote];
+  }
+  std::vector<std::int32_t> next(n, -1);
+  for (std::uint32_t f = 0; f < n; ++f) {
+    if (crossed[f]) {
+      next[f] = side_of(f);
+      continue;
+    }
+    const auto it = votes.find(regions.find(f));
+    if (it == votes.end()) continue;
+    next[f] =
+        std::max_element(it->second.begin(), it->second.end(), [](const auto& a, const auto& b) {
+          return a.second < b.second;
+        })->first;
+  }
+  fill_from_neighbours(neighbours, next);
+  for (std::uint32_t f = 0; f < n; ++f)
+    if (next[f] >= 0) piece[f] = next[f];
 }
 
 }  // namespace
@@ -263,14 +368,7 @@ void use_smooth_cuts(const IndexedMesh& mesh_mm, const CutSmoothing& smoothing,
   }
   layout.tortuosity = cut_tortuosity(layout.cuts);
   if (layout.piece_of_face.size() != mesh_mm.triangles.size()) return;
-  std::vector<std::array<std::int32_t, 2>> sides;  // pieces left and right, before any relabel
-  for (std::uint32_t k : kept_polylines) {
-    const auto& f = smoothing.curves.at(k).side_faces;
-    sides.push_back({layout.piece_of_face[f[0]], layout.piece_of_face[f[1]]});
-  }
-  for (std::size_t i = 0; i < kept_polylines.size(); ++i)
-    if (sides[i][0] != sides[i][1])
-      relabel_by_side(mesh_mm, smoothing.curves[kept_polylines[i]], sides[i], layout.piece_of_face);
+  follow_curves(mesh_mm, smoothing, kept_polylines, layout.piece_of_face);
 }
 
 BorderProjection border_projection(const CutSmoothing& smoothing) {

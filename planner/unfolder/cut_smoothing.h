@@ -60,8 +60,11 @@ CutSmoothing smooth_cut_curves(const IndexedMesh& mesh_mm,
 /// Replaces the cuts of `layout` (on `mesh_mm`), made from `kept_polylines` in that order, with
 /// their smooth curves: points (kNoCutVertex between the ends) and the faces under them, lengths,
 /// total length and tortuosity; the staircases stay in Cut::staircase_vertices and
-/// CutLayout::staircase_tortuosity. The faces of a cut's band between two pieces take the piece
-/// of their side of the curve (by their centre), so the pieces follow the curves.
+/// CutLayout::staircase_tortuosity. The pieces follow the curves: the faces no curve runs over
+/// fall into the regions the curves separate, each region takes the piece its faces vote for (a
+/// face no curve moved past its own, a face beside a curve the piece of its side), and a face a
+/// curve runs over the piece of its side (or of its neighbours), so that across every edge between
+/// two pieces a curve runs, as across a staircase, junctions included.
 void use_smooth_cuts(const IndexedMesh& mesh_mm, const CutSmoothing& smoothing,
                      const std::vector<std::uint32_t>& kept_polylines, CutLayout& layout);
 

@@ -7,10 +7,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <map>
 #include <set>
 
+#include "planner/mesh/disjoint_sets.h"
+#include "planner/mesh/edge_key.h"
 #include "planner/repair/closest_triangle.h"
 #include "tests/planner/helpers/test_meshes.h"
 
@@ -160,6 +165,80 @@ TEST(CutSmoothing, TheVerificationRemeshPutsItsBordersOnTheCurves) {
   EXPECT_GE(on, 9 * all / 10);
   EXPECT_LT(worst_mm, 0.5 * o.target_edge_mm);
   EXPECT_LT(cut_tortuosity(as_cuts(borders)), 1.02);
+}
+
+// Distance from p to the nearest curve of `cuts`.
+double distance_to_cuts(const std::vector<Cut>& cuts, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::max();
+  for (const Cut& c : cuts)
+    for (std::size_t i = 1; i < c.points_mm.size(); ++i) {
+      const Eigen::Vector3d a = c.points_mm[i - 1], e = c.points_mm[i] - a;
+      const double s = std::clamp((p - a).dot(e) / std::max(1e-12, e.squaredNorm()), 0.0, 1.0);
+      best = std::min(best, (p - a - s * e).norm());
+    }
+  return best;
+}
+
+// The cap's border is a small circle: shortened between its two junctions it leaves its
+// staircase. The pieces must follow the curves there and at the junctions: across
+// every edge between faces of two pieces a curve runs (within the longer edge of the two faces),
+// as across a staircase, and every piece stays one region.
+TEST(CutSmoothing, ThePiecesFollowTheCurvesUpToTheirJunctions) {
+  const IndexedMesh sphere = testing::make_icosphere(kRadiusMm, 4);
+  const std::vector<std::int32_t> labels = cap_and_halves(sphere);
+  const CutGraph graph = build_cut_graph(sphere, labels);
+  const CutSmoothing s = smooth_cut_curves(sphere, labels, graph);
+  CutLayout layout;
+  layout.mesh = mesh_fingerprint(sphere);
+  layout.piece_of_face = labels;
+  layout.pieces = 3;
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t k = 0; k < graph.polylines.size(); ++k) {
+    Cut cut;
+    cut.id = k;
+    cut.patches = graph.polylines[k].patches;
+    cut.vertices = graph.polylines[k].vertices;
+    for (std::uint32_t v : cut.vertices) cut.points_mm.push_back(sphere.positions[v]);
+    layout.cuts.push_back(cut);
+    kept.push_back(k);
+  }
+  const std::vector<Cut> staircases = layout.cuts;
+  use_smooth_cuts(sphere, s, kept, layout);
+  double moved_mm = 0;  // how far the curves left their staircases
+  for (const Cut& curve : layout.cuts)
+    for (const Eigen::Vector3d& p : curve.points_mm)
+      moved_mm = std::max(moved_mm, distance_to_cuts(staircases, p));
+  std::map<std::uint64_t, std::uint32_t> first;
+  std::size_t borders = 0;
+  DisjointSets regions(sphere.triangles.size());  // faces of one piece across their edges
+  for (std::uint32_t f = 0; f < sphere.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Triangle& t = sphere.triangles[f];
+      const auto [it, added] = first.try_emplace(edge_key(t[k], t[(k + 1) % 3]), f);
+      const std::uint32_t g = it->second;
+      if (!added && layout.piece_of_face[f] == layout.piece_of_face[g]) regions.unite(f, g);
+      if (added || layout.piece_of_face[f] == layout.piece_of_face[g]) continue;
+      ++borders;
+      double longest = 0;
+      for (std::uint32_t h : {f, g})
+        for (int j = 0; j < 3; ++j)
+          longest = std::max(longest, (sphere.positions[sphere.triangles[h][j]] -
+                                       sphere.positions[sphere.triangles[h][(j + 1) % 3]])
+                                          .norm());
+      const Eigen::Vector3d mid = 0.5 * (sphere.positions[t[k]] + sphere.positions[t[(k + 1) % 3]]);
+      EXPECT_LE(distance_to_cuts(layout.cuts, mid), longest)
+          << "faces " << f << " and " << g << " are in pieces " << layout.piece_of_face[f]
+          << " and " << layout.piece_of_face[g] << " with no curve between them, at "
+          << mid.transpose();
+    }
+  EXPECT_GT(borders, 0u);
+  std::printf("curves up to %.2f mm off their staircases, %zu edges between pieces\n", moved_mm,
+              borders);
+  EXPECT_GT(moved_mm, 0.5 * repair::mean_edge_length_mm(sphere))
+      << "the curves stayed on their staircases: nothing to follow";
+  std::set<std::uint32_t> roots;  // each piece one region
+  for (std::uint32_t f = 0; f < sphere.triangles.size(); ++f) roots.insert(regions.find(f));
+  EXPECT_EQ(roots.size(), 3u);
 }
 
 TEST(CutSmoothing, ALayoutOfSmoothCutsReadsBackAsWritten) {
