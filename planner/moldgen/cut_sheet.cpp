@@ -70,6 +70,7 @@ CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout,
       face_grid_(1.0) {
   tan_half_ = std::tan(0.5 * options.angle_deg * std::numbers::pi / 180.0);
   max_half_width_ = half_width(options.wall_mm + options.voxel_mm);
+  add_piece_faces(mesh_mm, layout);  // first: a ruling ends where the medial split takes over
   const std::vector<Eigen::Vector3d> normals = angle_weighted_normals(mesh_mm);
   const std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normal = edge_normals(mesh_mm);
   for (const Cut& cut : layout.cuts) {
@@ -116,7 +117,6 @@ CutSheets::CutSheets(const IndexedMesh& mesh_mm, const CutLayout& layout,
     grid_.insert(inflate(box, max_half_width_ + options.voxel_mm), i);
   }
   add_sectors(layout);
-  add_piece_faces(mesh_mm, layout);
 }
 
 void CutSheets::add_piece_faces(const IndexedMesh& mesh_mm, const CutLayout& layout) {
@@ -143,7 +143,7 @@ double CutSheets::split_value(const Eigen::Vector3d& p, double phi) const {
   struct Nearest {
     double d2 = std::numeric_limits<double>::max();
     std::int32_t piece = -1;
-    Eigen::Vector3d foot;
+    Eigen::Vector3d foot{0, 0, 0};
   };
   Nearest own;
   std::vector<std::pair<std::int32_t, std::pair<double, Eigen::Vector3d>>>
@@ -174,16 +174,64 @@ double CutSheets::split_value(const Eigen::Vector3d& p, double phi) const {
   return best;
 }
 
-// Along the vertex normal until out of the wall (or back inside the object across a crevice).
+// The two pieces nearest to `p` (of the faces registered around it), with their distances; -1
+// for a piece when fewer are near.
+std::array<std::pair<std::int32_t, double>, 2> CutSheets::nearest_pieces(
+    const Eigen::Vector3d& p) const {
+  std::array<std::pair<std::int32_t, double>, 2> out{
+      {{-1, std::numeric_limits<double>::max()}, {-1, std::numeric_limits<double>::max()}}};
+  const std::vector<std::uint32_t>* near = face_grid_.near(p);
+  if (!near) return out;
+  for (std::uint32_t f : *near) {
+    Eigen::Vector3d w;
+    const double d =
+        (p - closest_on_triangle(p, faces_[f][0], faces_[f][1], faces_[f][2], &w)).norm();
+    const std::int32_t piece = face_piece_[f];
+    if (piece == out[0].first) {
+      out[0].second = std::min(out[0].second, d);
+    } else if (piece == out[1].first) {
+      out[1].second = std::min(out[1].second, d);
+    } else if (d < out[1].second) {
+      out[1] = {piece, d};
+    }
+    if (out[1].second < out[0].second) std::swap(out[0], out[1]);
+  }
+  return out;
+}
+
+// Nearest distance from `p` to the faces of `piece` registered around it.
+double CutSheets::piece_distance(const Eigen::Vector3d& p, std::int32_t piece) const {
+  double best = std::numeric_limits<double>::max();
+  if (const std::vector<std::uint32_t>* near = face_grid_.near(p))
+    for (std::uint32_t f : *near) {
+      if (face_piece_[f] != piece) continue;
+      Eigen::Vector3d w;
+      best = std::min(
+          best, (p - closest_on_triangle(p, faces_[f][0], faces_[f][1], faces_[f][2], &w)).norm());
+    }
+  return best;
+}
+
+// Along the vertex normal until out of the wall (or back inside the object across a crevice), or
+// until the wall of one of the two pieces the cut separates no longer reaches: the sheet keeps
+// apart the TPU of the two, and where only one piece's wall is left (a ruling leaning over a
+// trough of one piece), a sheet through it would cut a wedge of that piece loose between the
+// sheet, the medial split and the outer surface.
 CutSheets::Ruling CutSheets::make_ruling(const Eigen::Vector3d& q, const Eigen::Vector3d& normal,
                                          const DistanceField& field) const {
   const double t = options_.wall_mm, v = options_.voxel_mm;
   Ruling r{q, normal.normalized(), 0, 0, 0, 0, -1};
   const double step = 0.5 * v, cap = options_.max_ruling_walls * t;
   r.depth = inward_depth(q, r.d, field);
+  const auto pieces = nearest_pieces(q);
+  const bool two = pieces[1].first >= 0 && pieces[1].second <= t + v;  // both walls reach q
   for (double h = step; h < cap; h += step) {
-    const double phi = field.signed_distance_mm(q + h * r.d);
-    if (phi > t + v || (h > 4 * step && phi < -step)) {
+    const Eigen::Vector3d x = q + h * r.d;
+    const double phi = field.signed_distance_mm(x);
+    const bool one_wall_left =
+        two && h > 4 * step &&
+        std::max(piece_distance(x, pieces[0].first), piece_distance(x, pieces[1].first)) > t + v;
+    if (phi > t + v || (h > 4 * step && phi < -step) || one_wall_left) {
       r.length = h + v;
       return r;
     }

@@ -32,8 +32,12 @@
 // an ear and the head), the TPU of the two sides is one solid; when the two sides belong to
 // different pieces, no sheet along a cut splits it. The slot therefore also runs along the
 // medial surface between the pieces there: a wall point whose nearest face of its own piece and
-// nearest face of another piece lie on opposite sides of it (more than 120 degrees apart, seen
-// from the point) is in the slot when it is closer to the middle than the V's half-width.
+// nearest face of another piece lie on opposite sides of it (more than 90 degrees apart, seen
+// from the point) is in the slot when it is closer to the middle than the V's half-width. A ruling
+// ends where the wall of one of the two pieces its cut separates no longer reaches: beyond, the
+// TPU is one piece's (or belongs to a far side the split keeps apart), and a sheet through it cut
+// a wedge of it loose between the sheet, the split and the outer surface (smooth cuts on spot
+// whose rulings leaned over a trough of one piece: fragments of 6.6 and 0.4 mm3).
 //
 // Why not measure the slot on the object's surface (the foot point of p against the polyline)?
 // Above a concave crease (where patch boundaries like to run) the foot of a wall point lies on
@@ -132,6 +136,8 @@ class CutSheets {
   double sector_value(const Sector& s, const Eigen::Vector3d& p) const;
   void add_piece_faces(const IndexedMesh& mesh_mm, const CutLayout& layout);
   double split_value(const Eigen::Vector3d& p, double phi) const;
+  std::array<std::pair<std::int32_t, double>, 2> nearest_pieces(const Eigen::Vector3d& p) const;
+  double piece_distance(const Eigen::Vector3d& p, std::int32_t piece) const;
   double half_width(double height_mm) const;
 
   CutSheetOptions options_;

@@ -281,11 +281,26 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
   };
   std::vector<Station> stations;
   std::vector<Eigen::Vector3d> near;
+  const auto face_normal = [&](std::uint32_t f) {
+    const Triangle& t = mesh_mm.triangles.at(f);
+    return Eigen::Vector3d((mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]])
+                               .cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]])
+                               .normalized());
+  };
   for (const Cut& cut : layout.cuts)
-    for (std::size_t i = 1; i < cut.vertices.size(); ++i) {
-      const Eigen::Vector3d a = mesh_mm.positions[cut.vertices[i - 1]],
-                            b = mesh_mm.positions[cut.vertices[i]];
-      const Eigen::Vector3d n = edge_normal.at(undirected(cut.vertices[i - 1], cut.vertices[i]));
+    for (std::size_t i = 1; i < std::max(cut.vertices.size(), cut.points_mm.size()); ++i) {
+      // Along mesh edges: the edge's normal; a smooth curve's segment (a point inside a face,
+      // kNoCutVertex): the mean normal of the faces under its two ends.
+      const bool on_edge = i < cut.vertices.size() && cut.vertices[i - 1] != kNoCutVertex &&
+                           cut.vertices[i] != kNoCutVertex;
+      const Eigen::Vector3d a = on_edge ? mesh_mm.positions[cut.vertices[i - 1]]
+                                        : cut.points_mm[i - 1],
+                            b = on_edge ? mesh_mm.positions[cut.vertices[i]] : cut.points_mm[i];
+      const Eigen::Vector3d n =
+          on_edge
+              ? edge_normal.at(undirected(cut.vertices[i - 1], cut.vertices[i]))
+              : Eigen::Vector3d(
+                    (face_normal(cut.faces.at(i - 1)) + face_normal(cut.faces.at(i))).normalized());
       const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.5)));
       for (int j = 0; j < steps; ++j) {
         const Eigen::Vector3d q = a + ((j + 0.5) / steps) * (b - a);
