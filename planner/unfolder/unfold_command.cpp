@@ -18,6 +18,7 @@
 #include "planner/patchgen/patch_ply.h"
 #include "planner/render/ray_cast_renderer.h"
 #include "planner/text_format.h"
+#include "planner/unfolder/cut_smoothing.h"
 #include "planner/unfolder/feasibility_gate.h"
 #include "planner/unfolder/history_plot.h"
 
@@ -224,14 +225,26 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
                                           o.extraction, o.unfold, o.retry);
   UnfoldResult& r = out.run.result;
   r.warnings.insert(r.warnings.begin(), out.run.notes.begin(), out.run.notes.end());
-  // The smooth cuts (cut_smoothing.h) are not written yet: with them MoldGen's self-check still
-  // finds spot's pieces joined across some cuts (issue 17, section 3).
-  const VerificationResult verification = verify_layout(patches, graph, r, o, {});
+  const CutSmoothing smoothing = smooth_cut_curves(patches.mesh, patches.patch_of_face, graph);
+  const UnfoldResult optimised = r;
+  VerificationResult verification =
+      verify_layout(patches, graph, r, o, border_projection(smoothing));
+  // The smooth cuts only when the layout with them verified within the limit; unverified (not
+  // asked, or over the limit as optimised) the layout keeps the mesh-edge cuts it was optimised on.
+  const bool smooth = verification.verified && verification.max_stretch <= o.unfold.max_stretch;
+  if (!smooth) {  // smoothing must not make a piece fail: the mesh-edge cuts, verified as they are
+    const bool tried = verification.evaluations > 0;
+    r = optimised;
+    verification = verify_layout(patches, graph, r, o, {});
+    if (tried)
+      verification.notes.push_back("the smooth cuts did not verify: the cuts are the mesh's edges");
+  }
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   const std::string mesh_file = o.mesh_file.empty() ? o.patches.string() : o.mesh_file;
   out.layout = make_cut_layout(mesh_file, o.scale_to_mm, patches, graph, r, o.unfold.max_stretch);
+  if (smooth) use_smooth_cuts(patches.mesh, smoothing, r.kept_polylines, out.layout);
   record_verification(out.layout, verification, o.verify_edge_mm);
   mark_feasibility(out.layout, out.run.edge_mm, verification, o.verify_edge_mm);
   if (o.on_finished) o.on_finished();
