@@ -5,11 +5,14 @@
 // line per piece: how the seed's pull ended (extracted / aborted / stuck), its stretch and steps,
 // and, for a stuck one, the start the search kept, its stretch, the starts tried and the CPU
 // time of both. The closing lines count the pieces the search freed and the time it cost.
-//   start_probe patches.ply [--starts K] [--merges N]
+// With --stage, the whole unfold stage (optimisation and verification) instead, once with the
+// seed's pull only and once as the stage runs now: pieces, stretch, peel rescues and CPU time.
+//   start_probe patches.ply [--starts K] [--merges N] [--stage]
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <filesystem>
 #include <set>
 
 #include "planner/extraction/extraction_cast.h"
@@ -76,6 +79,22 @@ void probe(const ExtractionCast& cast, const IndexedMesh& mesh, const std::strin
               b.max_principal_stretch, b.starts_tried, search_s, seed_s);
 }
 
+// The unfold stage on `path` with `extraction`: one line of its result and CPU time.
+void stage_line(const std::string& path, const char* name, const ExtractionOptions& extraction) {
+  UnfoldStageOptions o;
+  o.patches = path;
+  o.output = std::filesystem::temp_directory_path() / "start_probe_cut_layout.json";
+  o.extraction = extraction;
+  const double t0 = cpu_seconds();
+  const UnfoldStageResult r = run_unfold_stage(o);
+  const double cpu_s = cpu_seconds() - t0;
+  std::printf(
+      "%-12s %2zu pieces, stretch %.3f (verified %.3f, %zu cuts restored), %zu evaluations,"
+      " %zu peel rescues, %.1f s CPU\n",
+      name, r.layout.pieces, r.layout.max_stretch, r.layout.verified_max_stretch,
+      r.layout.restored_cuts, r.run.result.evaluations, r.run.result.peel_rescues, cpu_s);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -86,7 +105,17 @@ int main(int argc, char** argv) {
   app.add_option("patches", path, "patches.ply (PatchGen's layout, mm)")->required();
   app.add_option("--starts", starts, "extremities a stuck pull is searched from");
   app.add_option("--merges", merges, "at most this many merges of two neighbours");
+  bool stage = false;
+  app.add_flag("--stage", stage, "the whole unfold stage with and without the search");
   CLI11_PARSE(app, argc, argv);
+  if (stage) {
+    ExtractionOptions seed = unfold_extraction_options();
+    seed.extremity_starts = 0;
+    seed.stop_at_rest = false;
+    stage_line(path, "seed's pull", seed);
+    stage_line(path, "search", unfold_extraction_options());
+    return 0;
+  }
   const PatchPly patches = read_patch_ply(path);
   const CutGraph graph = build_cut_graph(patches.mesh, patches.patch_of_face);
   std::string why_not;
