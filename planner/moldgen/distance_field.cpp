@@ -5,6 +5,8 @@
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <array>
@@ -46,10 +48,11 @@ void add_quad(const openvdb::Vec4I& q, IndexedMesh* mesh) {
 // OpenVDB's volumeToMesh (shared points, quads and triangles) as an outward triangle mesh. With
 // `adaptivity` above 0, voxels of a leaf merge into regions of up to 8x8x8 with one point where
 // their normals agree (1 - cos of any two within `adaptivity`), except the voxels active in
-// `detail`, which keep one point each.
+// `detail`, which keep one point each. `relax` lets OpenVDB move the points of triangles that face
+// against the gradient to their neighbours' mean (off the zero level).
 IndexedMesh mesh_from_grid(const openvdb::FloatGrid& grid, double adaptivity = 0,
-                           const openvdb::BoolTree::ConstPtr& detail = nullptr) {
-  openvdb::tools::VolumeToMesh mesher(0.0, adaptivity, true);
+                           const openvdb::BoolTree::ConstPtr& detail = nullptr, bool relax = true) {
+  openvdb::tools::VolumeToMesh mesher(0.0, adaptivity, relax);
   if (detail) mesher.setAdaptivityMask(detail);
   mesher(grid);
   IndexedMesh mesh;
@@ -117,28 +120,181 @@ std::vector<std::uint32_t> non_manifold_vertices(const IndexedMesh& mesh) {
   return out;
 }
 
-// The zero level of `grid`, adaptive outside `detail`. Adaptive meshing can join two sheets of
-// the surface at one point of a merged block; the blocks around every vertex that is not
-// manifold are then kept at full detail and the grid meshed again, until none is left (at most
-// four rounds: at adaptivity 0 the mesh is that of every voxel).
-IndexedMesh mesh_keeping_manifold(const openvdb::FloatGrid& grid, double adaptivity,
-                                  openvdb::BoolTree::Ptr detail) {
-  IndexedMesh mesh = mesh_from_grid(grid, adaptivity, detail);
-  if (adaptivity <= 0) return mesh;
-  if (!detail) detail = std::make_shared<openvdb::BoolTree>(false);
-  for (int round = 0; round < 4; ++round) {
-    const std::vector<std::uint32_t> bad = non_manifold_vertices(mesh);
-    if (bad.empty()) break;
-    const int block = openvdb::FloatTree::LeafNodeType::DIM;
-    for (std::uint32_t v : bad) {
+// The trilinear interpolant of a grid, the field whose zero crossings on the voxel edges the
+// contour's points average: value (mm) and gradient (per mm) at a point in mm. One per thread.
+class TrilinearField {
+ public:
+  explicit TrilinearField(const openvdb::FloatGrid& grid)
+      : access_(grid.getConstAccessor()), xform_(grid.transform()) {}
+
+  double value(const Eigen::Vector3d& p_mm, Eigen::Vector3d* gradient_per_mm) {
+    const openvdb::Vec3d x = xform_.worldToIndex(openvdb::Vec3d(p_mm.x(), p_mm.y(), p_mm.z()));
+    const openvdb::Coord c = openvdb::Coord::floor(x);
+    const openvdb::Vec3d t = x - c.asVec3d();
+    double f = 0;
+    openvdb::Vec3d g(0.0);
+    for (int corner = 0; corner < 8; ++corner) {
+      const int i = corner & 1, j = (corner >> 1) & 1, k = corner >> 2;
+      const double value = access_.getValue(c.offsetBy(i, j, k));
+      const double wx = i ? t[0] : 1 - t[0], wy = j ? t[1] : 1 - t[1], wz = k ? t[2] : 1 - t[2];
+      f += value * wx * wy * wz;
+      g[0] += value * (i ? 1 : -1) * wy * wz;
+      g[1] += value * wx * (j ? 1 : -1) * wz;
+      g[2] += value * wx * wy * (k ? 1 : -1);
+    }
+    const openvdb::Vec3d world = xform_.baseMap()->applyIJT(g, x);
+    *gradient_per_mm = Eigen::Vector3d(world[0], world[1], world[2]);
+    return f;
+  }
+
+ private:
+  openvdb::FloatGrid::ConstAccessor access_;
+  const openvdb::math::Transform& xform_;
+};
+
+// Flags the points of `mesh` that OpenVDB's adaptive meshing placed for a merged block: every
+// other point is one voxel's, the mean of its cell's edge crossings, as in the uniform contour
+// (so is every point in a 2x2x2 block that `detail` touches: OpenVDB merges none of them).
+std::vector<char> merged_points(const openvdb::FloatGrid& grid, const IndexedMesh& mesh,
+                                const openvdb::BoolTree& detail) {
+  namespace internal = openvdb::tools::volume_to_mesh_internal;
+  std::vector<char> merged(mesh.positions.size(), 1);
+  const openvdb::math::Transform& xform = grid.transform();
+  const double same_mm = 1e-6 * xform.voxelSize()[0];
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, merged.size()), [&](const auto& range) {
+    openvdb::FloatGrid::ConstAccessor access = grid.getConstAccessor();
+    openvdb::tree::ValueAccessor<const openvdb::BoolTree> kept(detail);
+    std::array<double, 8> values;
+    std::array<openvdb::Vec3d, 4> points;
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
       const Eigen::Vector3d& p = mesh.positions[v];
       const openvdb::Coord ijk =
-          grid.transform().worldToIndexNodeCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
-      detail->sparseFill(openvdb::CoordBBox(ijk.offsetBy(-block), ijk.offsetBy(block)), true, true);
+          xform.worldToIndexNodeCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
+      const openvdb::Coord even(ijk[0] & ~1, ijk[1] & ~1, ijk[2] & ~1);
+      bool single = false;
+      for (int k = 0; k < 8 && !single; ++k)
+        single = kept.isValueOn(even.offsetBy(k & 1, (k >> 1) & 1, k >> 2));
+      if (single) {
+        merged[v] = 0;
+        continue;
+      }
+      internal::getCellVertexValues(access, ijk, values);
+      const std::uint8_t signs = internal::computeSignFlags(values, 0.0);
+      if (signs == 0 || signs == 0xFF) continue;
+      const std::size_t count = internal::computeCellPoints(points, values, signs, 0.0);
+      for (std::size_t i = 0; i < count; ++i) {
+        const openvdb::Vec3s q(xform.indexToWorld(points[i] + ijk.asVec3d()));
+        if ((Eigen::Vector3d(q.x(), q.y(), q.z()) - p).norm() <= same_mm) merged[v] = 0;
+      }
     }
-    mesh = mesh_from_grid(grid, adaptivity, detail);
+  });
+  return merged;
+}
+
+// Moves every merged point onto the zero level by Newton steps along the gradient (p -= f grad f
+// / |grad f|^2); a point that does not settle within a voxel of where it was stays there.
+void snap_merged_points(const openvdb::FloatGrid& grid, const std::vector<char>& merged,
+                        IndexedMesh* mesh) {
+  const double voxel_mm = grid.transform().voxelSize()[0];
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, merged.size()), [&](const auto& range) {
+    TrilinearField field(grid);
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (!merged[v]) continue;
+      Eigen::Vector3d p = mesh->positions[v], g;
+      double f = field.value(p, &g);
+      for (int step = 0; step < 8 && std::abs(f) > 1e-4 * voxel_mm && g.squaredNorm() > 0; ++step) {
+        p -= f * g / g.squaredNorm();
+        f = field.value(p, &g);
+      }
+      if (std::abs(f) <= 1e-4 * voxel_mm && (p - mesh->positions[v]).norm() <= voxel_mm)
+        mesh->positions[v] = p;
+    }
+  });
+}
+
+// The voxels to keep at full detail so that no triangle with a merged corner lies farther than
+// `max_error_mm` from the zero level (|f| / |grad f| at samples half a voxel apart) or faces
+// against the gradient: for every such triangle, those of its merged corners and farthest sample.
+std::vector<openvdb::Coord> stray_voxels(const openvdb::FloatGrid& grid, const IndexedMesh& mesh,
+                                         const std::vector<char>& merged, double max_error_mm) {
+  const openvdb::math::Transform& xform = grid.transform();
+  const double voxel_mm = xform.voxelSize()[0];
+  const auto voxel_of = [&](const Eigen::Vector3d& p) {
+    return xform.worldToIndexNodeCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
+  };
+  std::mutex lock;
+  std::vector<openvdb::Coord> out;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.triangles.size()), [&](const auto& r) {
+    TrilinearField field(grid);
+    std::vector<openvdb::Coord> found;
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const Triangle& t = mesh.triangles[f];
+      if (!merged[t[0]] && !merged[t[1]] && !merged[t[2]]) continue;
+      const Eigen::Vector3d a = mesh.positions[t[0]], b = mesh.positions[t[1]],
+                            c = mesh.positions[t[2]];
+      const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+      const int n = std::max(2, static_cast<int>(std::ceil(longest / (0.5 * voxel_mm))));
+      double worst_mm = 0;
+      Eigen::Vector3d worst = a, g;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          const Eigen::Vector3d p = a + (b - a) * (double(i) / n) + (c - a) * (double(j) / n);
+          const double value = field.value(p, &g);
+          const double d = g.squaredNorm() > 0 ? std::abs(value) / g.norm() : HUGE_VAL;
+          if (d > worst_mm) worst_mm = d, worst = p;
+        }
+      field.value((a + b + c) / 3, &g);
+      if (worst_mm <= max_error_mm && (b - a).cross(c - a).dot(g) > 0) continue;
+      found.push_back(voxel_of(worst));
+      for (int k = 0; k < 3; ++k)
+        if (merged[t[k]]) found.push_back(voxel_of(mesh.positions[t[k]]));
+    }
+    const std::lock_guard<std::mutex> guard(lock);
+    out.insert(out.end(), found.begin(), found.end());
+  });
+  return out;
+}
+
+// Keeps at full detail the blocks around every vertex of `mesh` that is not manifold (adaptive
+// meshing can join two sheets of the surface at one point of a merged block) and the voxels
+// `strays`; false when that adds nothing to `detail`.
+bool refine_detail(const openvdb::FloatGrid& grid, const IndexedMesh& mesh,
+                   const std::vector<openvdb::Coord>& strays, openvdb::BoolTree& detail) {
+  const openvdb::Index64 before = detail.activeVoxelCount();
+  const int block = openvdb::FloatTree::LeafNodeType::DIM;
+  for (std::uint32_t v : non_manifold_vertices(mesh)) {
+    const Eigen::Vector3d& p = mesh.positions[v];
+    const openvdb::Coord ijk =
+        grid.transform().worldToIndexNodeCentered(openvdb::Vec3d(p.x(), p.y(), p.z()));
+    detail.sparseFill(openvdb::CoordBBox(ijk.offsetBy(-block), ijk.offsetBy(block)), true, true);
   }
-  return mesh;
+  for (const openvdb::Coord& ijk : strays) detail.setValueOn(ijk);
+  detail.voxelizeActiveTiles();  // OpenVDB reads the mask's leaves only
+  return detail.activeVoxelCount() > before;
+}
+
+// The zero level of `grid`, adaptive outside `detail` and, when `max_error_mm` is above 0, with
+// the merged points on the zero level and every stray triangle's blocks meshed again finer,
+// round by round (at most kRounds), until no triangle strays or the strays left are single
+// voxels'. Blocks around a vertex that is not manifold are kept at full detail; a mesh still not
+// manifold after the rounds gives way to the uniform contour.
+IndexedMesh mesh_within_error(const openvdb::FloatGrid& grid, double adaptivity,
+                              double max_error_mm, openvdb::BoolTree::Ptr detail) {
+  if (adaptivity <= 0) return mesh_from_grid(grid);
+  constexpr int kRounds = 6;
+  const bool bounded = max_error_mm > 0;
+  if (!detail) detail = std::make_shared<openvdb::BoolTree>(false);
+  for (int round = 0;; ++round) {
+    IndexedMesh mesh = mesh_from_grid(grid, adaptivity, detail, !bounded);
+    const std::vector<char> merged = merged_points(grid, mesh, *detail);
+    std::vector<openvdb::Coord> strays;
+    if (bounded) {
+      snap_merged_points(grid, merged, &mesh);
+      strays = stray_voxels(grid, mesh, merged, max_error_mm);
+    }
+    if (round == kRounds || !refine_detail(grid, mesh, strays, *detail))
+      return non_manifold_vertices(mesh).empty() ? mesh : mesh_from_grid(grid);
+  }
 }
 
 // OpenVDB grows the band outward giving each new voxel the distance to the nearest of the
@@ -299,8 +455,9 @@ openvdb::FloatGrid::Ptr sample_derived(const openvdb::FloatGrid& base, double vo
 // The voxels within two voxels of the zero level of `out` that `detail` marks (null when the
 // meshing is not adaptive or nothing is marked).
 openvdb::BoolTree::Ptr detail_mask(const openvdb::FloatGrid& out, const openvdb::FloatGrid& base,
-                                   double voxel_mm, const ContourOptions& contour) {
-  if (contour.adaptivity <= 0 || !contour.detail) return nullptr;
+                                   double voxel_mm, double adaptivity,
+                                   const ContourOptions& contour) {
+  if (adaptivity <= 0 || !contour.detail) return nullptr;
   auto mask = std::make_shared<openvdb::BoolTree>(out.tree(), false, openvdb::TopologyCopy());
   const auto near_mm = static_cast<float>(2 * voxel_mm);
   const openvdb::math::Transform& xform = out.transform();
@@ -327,9 +484,13 @@ IndexedMesh DistanceField::contour_derived(const std::vector<Box3>& extra_boxes_
                                            const std::vector<Eigen::Vector3d>& probes_mm,
                                            std::vector<double>* probe_values,
                                            const ContourOptions& contour) const {
-  if (!(contour.adaptivity >= 0 && contour.adaptivity <= 1))
-    throw UsageError("contour adaptivity must be in [0, 1], got " +
-                     std::to_string(contour.adaptivity));
+  const double adaptivity =
+      contour.adaptivity.value_or(contour_adaptivity(contour.max_error_mm, impl_->voxel));
+  if (!(adaptivity >= 0 && adaptivity <= 1))
+    throw UsageError("contour adaptivity must be in [0, 1], got " + std::to_string(adaptivity));
+  if (!(contour.max_error_mm >= 0))
+    throw UsageError("contour error bound must be 0 (none) or more millimetres, got " +
+                     std::to_string(contour.max_error_mm));
   const openvdb::FloatGrid::Ptr out =
       sample_derived(*impl_->grid, impl_->voxel, extra_boxes_mm, field);
   if (probe_values) {
@@ -338,8 +499,8 @@ IndexedMesh DistanceField::contour_derived(const std::vector<Box3>& extra_boxes_
     for (const Eigen::Vector3d& p : probes_mm)
       probe_values->push_back(sampler.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z())));
   }
-  return mesh_keeping_manifold(*out, contour.adaptivity,
-                               detail_mask(*out, *impl_->grid, impl_->voxel, contour));
+  return mesh_within_error(*out, adaptivity, contour.max_error_mm,
+                           detail_mask(*out, *impl_->grid, impl_->voxel, adaptivity, contour));
 }
 
 IndexedMesh contour_box_field(const Box3& box_mm, double voxel_mm, const PointField& field) {
@@ -364,6 +525,11 @@ IndexedMesh contour_box_field(const Box3& box_mm, double voxel_mm, const PointFi
     }
   });
   return mesh_from_grid(*grid);
+}
+
+double contour_adaptivity(double max_error_mm, double voxel_mm) {
+  if (!(max_error_mm > 0 && voxel_mm > 0)) return 0;
+  return std::min(1.0, 1 - std::cos(std::min(M_PI / 2, max_error_mm / voxel_mm)));
 }
 
 double signed_volume_ml(const IndexedMesh& mesh_mm) {

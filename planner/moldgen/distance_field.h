@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "planner/geometry/aabb_tree.h"
@@ -26,11 +27,22 @@ using DetailMask = std::function<bool(const Eigen::Vector3d& p_mm, float base_mm
 
 /// How contour_derived turns the zero level into triangles (OpenVDB's adaptive volumeToMesh).
 struct ContourOptions {
+  /// Largest distance of the mesh from the zero level, mm (0: no bound). Above 0 the contour is
+  /// adaptive: the points of merged blocks are moved onto the zero level, and the blocks of any
+  /// triangle still farther from it, or facing against the field's gradient, are meshed again
+  /// finer, down to single voxels where needed
+  double max_error_mm = 0;
   /// OpenVDB's adaptivity threshold in [0, 1] (0: a quad per voxel edge crossing; above 0, blocks
-  /// of up to 8x8x8 voxels get one point where 1 - cos of any two of their normals is at most it)
-  double adaptivity = 0;
+  /// of up to 8x8x8 voxels get one point where 1 - cos of any two of their normals is at most it);
+  /// unset: contour_adaptivity(max_error_mm, voxel)
+  std::optional<double> adaptivity;
   DetailMask detail;  ///< voxels near the zero level kept at adaptivity 0 (empty: none)
 };
+
+/// The adaptivity at which a chord across one merged block (8 voxels of `voxel_mm`) whose end
+/// normals differ by the most allowed sags by `max_error_mm` from the arc: 1 - cos(theta) with
+/// theta = max_error_mm / voxel_mm (sagitta = chord * theta / 8), at most 1.
+double contour_adaptivity(double max_error_mm, double voxel_mm);
 
 /// Signed distance to a closed mesh (negative inside), exact within a sparse narrow band.
 class DistanceField {

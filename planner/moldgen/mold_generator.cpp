@@ -135,6 +135,10 @@ void validate(const MoldOptions& o) {
   if (!(o.mesh_error_mm >= 0 && o.mesh_error_mm <= 0.5))
     throw InvalidOption("mesh_error_mm", "must be in [0, 0.5] (0: full resolution), got " +
                                              std::to_string(o.mesh_error_mm));
+  if (!(o.mesh_tolerance_mm >= 0 && std::isfinite(o.mesh_tolerance_mm)))
+    throw InvalidOption("mesh_tolerance_mm",
+                        "must be 0 (every voxel's triangles) or more mm, got " +
+                            std::to_string(o.mesh_tolerance_mm));
   if (!(o.cut_angle_deg >= 0 && o.cut_angle_deg < 120))
     throw InvalidOption("cut_angle_deg",
                         "must be in [0, 120), got " + std::to_string(o.cut_angle_deg));
@@ -535,20 +539,21 @@ void record_pieces(const std::vector<MoldComponent>& components,
   }
 }
 
-// Where the mold keeps its full detail (issue 18): off the plain inner and outer surfaces (slot
-// walls, pegs, sockets) and on or beside a slot's rim; `phi` is the object's signed distance.
+// Where the decimation keeps its finer bound (issue 18): off the plain inner and outer surfaces
+// (slot walls, pegs, sockets) and on or beside a slot's rim; `phi` is the object's signed distance.
 bool keeps_detail(const Eigen::Vector3d& p, double phi, double t, double v,
                   const CutSheets& sheets) {
   return (std::abs(phi) > 2 * v && std::abs(phi - t) > 2 * v) || sheets.slot_value(p, phi) > -3 * v;
 }
 
-// The mold's contour: adaptive (large triangles where the normals agree) on the plain wall, every
-// voxel's triangles where keeps_detail.
+// The mold's contour: adaptive within o.mesh_tolerance_mm of the full-resolution one (large
+// triangles where the normals agree, finer wherever a triangle strays), and every voxel's
+// triangles on a slot's walls and within three voxels of them, so the cut gap is the full one's.
 ContourOptions lean_contour(const CutSheets& sheets, const MoldOptions& o, double v) {
   ContourOptions contour;
-  contour.adaptivity = o.mesh_adaptivity;
-  contour.detail = [&sheets, t = o.shell_thickness_mm, v](const Eigen::Vector3d& p, float phi) {
-    return keeps_detail(p, phi, t, v, sheets);
+  contour.max_error_mm = o.mesh_tolerance_mm;
+  contour.detail = [&sheets, v](const Eigen::Vector3d& p, float phi) {
+    return sheets.slot_value(p, phi) > -3 * v;
   };
   return contour;
 }

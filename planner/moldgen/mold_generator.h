@@ -48,8 +48,8 @@ struct MoldOptions {
   VentPlanOptions vents;           ///< orientation search and shaking angle α
   double mesh_error_mm =
       0;  ///< lean mold mesh: error bound of the decimation, e.g. 0.04 (0: every voxel's triangles)
-  double mesh_adaptivity = 0;  ///< lean mold mesh: OpenVDB adaptivity of the plain wall, e.g. 0.02
-                               ///< (0: every voxel's triangles)
+  double mesh_tolerance_mm = 0;  ///< lean mold mesh: adaptive contour within this of the
+                                 ///< full-resolution one, e.g. 0.05 (0: every voxel's triangles)
 };
 
 /// A pour hole or an air vent, in the casting frame (mm, +z up).

@@ -1,8 +1,8 @@
-// Lean mold meshes (issue 18) on a real layout: MoldGen at one adaptivity, the mold written as
-// binary STL and 3MF, its triangles, file sizes, MoldGen's seconds, whether it is closed and
-// manifold, and, given the full-resolution mold (adaptivity 0, written earlier by this tool or by
-// `flexmold moldgen --adaptivity 0` on the same layout), the sampled distance both ways.
-//   lean_mold_bench CUT_LAYOUT.json MESH ADAPTIVITY OUT_DIR [FULL_MOLD.stl]
+// Lean mold meshes (issue 18) on a real layout: MoldGen at one mesh tolerance (mm), the mold
+// written as binary STL and 3MF, its triangles, file sizes, MoldGen's seconds, whether it is closed
+// and manifold, and, given the full-resolution mold (tolerance 0, written earlier by this tool on
+// the same layout), the sampled distance both ways.
+//   lean_mold_bench CUT_LAYOUT.json MESH TOLERANCE_MM OUT_DIR [FULL_MOLD.stl]
 // Exit status 0 when MoldGen's self-check passed, the mold is closed and manifold and (with a
 // full mold) both distances are within 0.05 mm; 2 otherwise. bench/planner/moldgen/lean_mold.sh
 // runs it on spot at 120 mm.
@@ -61,7 +61,8 @@ bool print_distances(const IndexedMesh& lean, const std::filesystem::path& full_
 int main(int argc, char** argv) {
   if (argc < 5) {
     std::fprintf(
-        stderr, "usage: lean_mold_bench CUT_LAYOUT.json MESH ADAPTIVITY OUT_DIR [FULL_MOLD.stl]\n");
+        stderr,
+        "usage: lean_mold_bench CUT_LAYOUT.json MESH TOLERANCE_MM OUT_DIR [FULL_MOLD.stl]\n");
     return 1;
   }
   try {
@@ -70,15 +71,15 @@ int main(int argc, char** argv) {
     scale_in_place(mesh, layout.scale_to_mm);
     MoldOptions options;
     options.check = false;
-    options.mesh_adaptivity = std::atof(argv[3]);
+    options.mesh_tolerance_mm = std::atof(argv[3]);
     const std::filesystem::path out = argv[4];
     std::filesystem::create_directories(out);
     const MoldResult r = run_moldgen(mesh, layout, options);
     write_mesh(r.mold_mm, out / "flexmold.stl");
     write_mesh(r.mold_mm, out / "flexmold.3mf", MeshEncoding::kBinary, {"FlexMold", "TPU 92A"});
     std::printf(
-        "adaptivity %.4f, voxel %.3f mm: %zu faces, STL %.1f MB, 3MF %.1f MB, MoldGen %.1f s\n",
-        options.mesh_adaptivity, r.voxel_mm, r.mold_mm.triangles.size(),
+        "tolerance %.3f mm, voxel %.3f mm: %zu faces, STL %.1f MB, 3MF %.1f MB, MoldGen %.1f s\n",
+        options.mesh_tolerance_mm, r.voxel_mm, r.mold_mm.triangles.size(),
         megabytes(out / "flexmold.stl"), megabytes(out / "flexmold.3mf"), r.seconds);
     std::printf("self-check: %zu problem(s)%s%s\n", r.check_failures.size(),
                 r.check_failures.empty() ? "" : ", first: ",

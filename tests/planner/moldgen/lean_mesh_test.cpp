@@ -27,6 +27,7 @@ struct LeanCase {
     layout = testing::make_layout_with_pieces(mesh, {equator});
     options.vents.directions = 200;
     options.vents.forced_up = Eigen::Vector3d(1, 0, 0);
+    options.mesh_tolerance_mm = 0;  // the decimation starts from every voxel's triangles
     options.mesh_error_mm = 0;
     full = run_moldgen(mesh, layout, options);
     options.mesh_error_mm = 0.03;
