@@ -28,7 +28,7 @@ add_library(flexcast_planner STATIC
     geometry/aabb_tree.cpp
     check/self_intersection.cpp
     check/mesh_check.cpp
-    cli/arguments.cpp
+    cli/command_line.cpp
     cli/option_flags.cpp
     cli/check_command.cpp)
 target_include_directories(flexcast_planner PUBLIC ${PROJECT_SOURCE_DIR})

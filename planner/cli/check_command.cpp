@@ -2,14 +2,14 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "planner/check/mesh_check.h"
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/units.h"
 
@@ -129,16 +129,6 @@ void print_text(std::FILE* out, std::FILE* defects, const MeshCheckResult& r,
                   : "INVALID: fix the defects above (exit 2)");
 }
 
-void write_report(const std::string& report, const nlohmann::json& json) {
-  const std::string temporary = report + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << json.dump(2) << '\n';
-    if (!out) throw IoError(report + ": cannot write the report");
-  }
-  std::filesystem::rename(temporary, report);
-}
-
 }  // namespace
 
 CheckStageResult run_check_stage(const CheckStageOptions& o) {
@@ -152,7 +142,7 @@ CheckStageResult run_check_stage(const CheckStageOptions& o) {
   out.check = run_mesh_check(read.mesh, options);
   const nlohmann::json json = result_json(out.check, read, units, o.mesh, o.mold);
   out.json = json.dump(2);
-  if (!o.json.empty()) write_report(o.json.string(), json);
+  if (!o.json.empty()) write_file_atomically(o.json, json.dump(2) + "\n");
   if (o.report)
     print_text(o.report, o.defects, out.check, read, units, o.mesh, o.mold);
   else
@@ -166,17 +156,40 @@ CheckStageResult run_check_stage(const CheckStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
+/// The check command's line before it becomes CheckStageOptions.
+struct CheckLine {
+  std::vector<std::string> meshes;  // positionals: exactly one unless --mold
+  std::string mold, units, json_file;
+  double size_mm = 0;
+  bool json = false, no_self_intersections = false;
+};
+
+void add_check_flags(CLI::App& app, CheckLine& l) {
+  app.add_option("MESH", l.meshes, "the mesh to check (OBJ, PLY, STL, OFF or 3MF)")->type_name("");
+  app.add_option("--mold", l.mold, "check a mold output instead: its pieces are listed")
+      ->type_name("FILE");
+  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm (default m; a mold's: mm)")
+      ->type_name("UNIT");
+  app.add_option("--size-mm", l.size_mm, "scale the largest dimension to this many mm")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+  app.add_option("-o", l.json_file, "also write the report as JSON to this file")
+      ->type_name("report.json");
+  app.add_flag("--json", l.json, "the report as JSON on stdout, for programs");
+  app.add_flag("--no-self-intersections", l.no_self_intersections,
+               "skip the search for faces that cross (the slow part on large meshes)");
+}
+
 /// The mesh to check: the positional MESH, or the FILE of --mold (never both).
-std::string mesh_path(const Arguments& args, const char* usage) {
-  const std::vector<std::string>& given = args.positionals();
-  const std::string mold = args.get("--mold", "");
-  if (!mold.empty()) {
+std::string mesh_path(const CheckLine& l, const std::string& usage) {
+  const std::vector<std::string>& given = l.meshes;
+  if (!l.mold.empty()) {
     if (!given.empty())
-      throw UsageError("--mold " + mold + " and " + given.front() +
+      throw UsageError("--mold " + l.mold + " and " + given.front() +
                        " given; check takes one mesh\n" + usage);
-    return mold;
+    return l.mold;
   }
-  if (given.empty()) throw UsageError(std::string("no mesh given\n") + usage);
+  if (given.empty()) throw UsageError("no mesh given\n" + usage);
   if (given.size() > 1)
     throw UsageError(std::to_string(given.size()) + " meshes given (" + given[0] + ", " + given[1] +
                      (given.size() > 2 ? ", ..." : "") + "); check takes one\n" + usage);
@@ -186,32 +199,22 @@ std::string mesh_path(const Arguments& args, const char* usage) {
 }  // namespace
 
 int run_check_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("--units")
-      .option("--size-mm")
-      .option("-o")
-      .option("--mold")
-      .flag("--json")
-      .flag("--no-self-intersections");
-  args.parse(argc, argv, first);
-  constexpr const char* kUsage =
-      "usage: flexmold check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] [-o report.json]\n"
-      "       flexmold check --mold FILE [--units mm] [--json] [-o report.json]";
+  const auto app = command_app("check", "Validate a mesh (or a mold) for casting.");
+  CheckLine l;
+  add_check_flags(*app, l);
+  parse_command_line(*app, argc, argv, first);
   CheckStageOptions o;
-  o.mesh = mesh_path(args, kUsage);
-  o.mold = !args.get("--mold", "").empty();
+  o.mesh = mesh_path(l, usage_line(*app));
+  o.mold = !l.mold.empty();
   // Mold outputs are written in millimetres; an input mesh defaults to metres (DESIGN.md).
-  o.unit = parse_length_unit(args.get("--units", o.mold ? "mm" : "m"));
-  o.size_mm = args.number("--size-mm", 0);
-  if (!args.get("--size-mm", "").empty() && !(o.size_mm > 0))
-    throw UsageError("--size-mm must be a positive number of millimetres, got " +
-                     args.get("--size-mm", ""));
-  o.find_self_intersections = !args.has("--no-self-intersections");
-  o.json = args.get("-o", "");
-  o.report = args.has("--json") ? nullptr : stdout;
+  o.unit = parse_length_unit(l.units.empty() ? (o.mold ? "mm" : "m") : l.units);
+  o.size_mm = l.size_mm;
+  o.find_self_intersections = !l.no_self_intersections;
+  o.json = l.json_file;
+  o.report = l.json ? nullptr : stdout;
   o.defects = stderr;
   const CheckStageResult result = run_check_stage(o);
-  if (args.has("--json")) std::cout << result.json << '\n';
+  if (l.json) std::cout << result.json << '\n';
   return result.check.valid() ? kExitOk : kExitInvalidMesh;
 }
 

@@ -1,5 +1,6 @@
 // flexmold: the FlexMold planner's command-line tool. One subcommand per stage of the seed's
-// pipeline, each a thin shell over the stage's library call; the exit codes are the table in
+// pipeline, each a thin shell over the stage's library call, its options declared with CLI11
+// (planner/cli/command_line.h); the exit codes are the table in
 // planner/cli/exit_codes.h. A library error names an options field; it is shown with its flag.
 
 #include <cstdio>
@@ -9,8 +10,8 @@
 #include <string>
 
 #include "flexcast_version.h"
-#include "planner/cli/arguments.h"
 #include "planner/cli/check_command.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/exit_codes.h"
 #include "planner/cli/option_flags.h"
 #include "planner/errors.h"
@@ -32,33 +33,27 @@ struct Subcommand {
 
 constexpr Subcommand kSubcommands[] = {
     {"check", flexcast::cli::run_check_command,
-     "check MESH [--units auto|m|cm|mm] [--size-mm L] [--json] | check --mold FLEXMOLD.stl   "
-     "validate a mesh (or a mold) for casting"},
+     "check MESH | check --mold flexmold.stl     validate a mesh (or a mold) for casting"},
     {"repair", flexcast::cli::run_repair_command,
-     "repair MESH -o FIXED [--units U] [--size-mm L] [--voxel-mm V] [--max-deviation-mm D] "
-     "[--keep-components] [--json]   make it castable"},
+     "repair MESH -o FIXED                       make it castable"},
     {"patchgen", flexcast::cli::run_patchgen_command,
-     "patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] [--cuts cut_layout.json]   "
-     "initial patch layout"},
+     "patchgen MESH -o patches.ply               initial patch layout"},
     {"unfold", flexcast::cli::run_unfold_command,
-     "unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]   simulation-driven "
-     "cut optimiser"},
+     "unfold patches.ply -o cut_layout.json      simulation-driven cut optimiser"},
     {"moldgen", flexcast::cli::run_moldgen_command,
-     "moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm V] ...   build "
-     "the mold"},
+     "moldgen CUT_LAYOUT.json MESH -o flexmold.stl   build the mold"},
     {"supportgen", flexcast::cli::run_supportgen_command,
-     "supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile INI] [--name TEXT] "
-     "[--shell]   PLA cradle"},
+     "supportgen flexmold.stl -o support.stl     PLA cradle (and its G-code)"},
     {"plan", flexcast::cli::run_plan_command,
-     "plan MESH -o DIR [--units U] [--size-mm L] [--resin NAME] [--force]   every stage, "
-     "resumable, report.html"},
+     "plan MESH -o DIR                           every stage, resumable, report.html"},
     {"recipe", flexcast::cli::run_recipe_command,
-     "recipe flexmold.json -o recipe.json [--resin NAME] [--resins FILE] [--list-resins]   casting "
-     "recipe"},
+     "recipe flexmold.json -o recipe.json        casting recipe"},
 };
 
 int usage(FILE* out) {
-  std::fprintf(out, "usage: flexmold COMMAND ...   (flexmold --version: version and commit)\n");
+  std::fprintf(out,
+               "usage: flexmold COMMAND ...   (flexmold COMMAND --help: its options; flexmold "
+               "--version)\n");
   for (const Subcommand& s : kSubcommands) std::fprintf(out, "  flexmold %s\n", s.summary);
   std::fprintf(out, "exit codes:");
   for (const flexcast::ExitCodeRow& row : flexcast::kExitCodeTable)
@@ -81,8 +76,7 @@ int main(int argc, char** argv) {
     try {
       return s.run(argc, argv, 2);
     } catch (const flexcast::cli::HelpRequested& help) {
-      std::printf("usage: flexmold %s\noptions:\n%s", s.summary, help.what());
-      std::printf("every option, with its unit and default: docs/planner.md\n");
+      std::printf("%s", help.what());
       return flexcast::kExitOk;
     } catch (const flexcast::InvalidOption& e) {
       std::fprintf(stderr, "flexmold %s: %s %s\n", s.name,

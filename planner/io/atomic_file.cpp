@@ -17,18 +17,26 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write) {
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
+  write_named_file_atomically(path, [&](const std::filesystem::path& temporary) {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
     write(out);
     out.close();
-    if (!out) {
-      const std::string reason = std::strerror(errno);
-      std::filesystem::remove(temporary);
-      throw IoError(path.string() + ": cannot write: " + reason);
-    }
+    if (!out) throw IoError(path.string() + ": cannot write: " + std::strerror(errno));
+  });
+}
+
+void write_named_file_atomically(
+    const std::filesystem::path& path,
+    const std::function<void(const std::filesystem::path& temporary)>& write) {
+  std::filesystem::path temporary = path;
+  temporary += ".partial";
+  try {
+    write(temporary);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
   }
   std::error_code ec;
   std::filesystem::rename(temporary, path, ec);

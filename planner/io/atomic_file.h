@@ -17,4 +17,10 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 void write_file_atomically(const std::filesystem::path& path,
                            const std::function<void(std::ostream&)>& write);
 
+/// The same for a writer that opens the file itself (a library taking a file name): `write`
+/// writes the temporary file it is given; whatever it throws removes that file and propagates.
+void write_named_file_atomically(
+    const std::filesystem::path& path,
+    const std::function<void(const std::filesystem::path& temporary)>& write);
+
 }  // namespace flexcast

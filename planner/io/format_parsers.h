@@ -20,6 +20,14 @@ ReadMeshResult parse_ply(std::string_view bytes, std::string_view source);
 /// 3MF through lib3mf: every mesh object of the model, build transforms applied.
 ReadMeshResult read_3mf(const std::filesystem::path& path);
 
+/// An empty result of a text format: `format`, encoding "ascii".
+inline ReadMeshResult ascii_result(MeshFormat format) {
+  ReadMeshResult result;
+  result.format = format;
+  result.encoding = "ascii";
+  return result;
+}
+
 /// Merges corners with bit-identical positions; corners come three per triangle.
 IndexedMesh weld_triangle_soup(const std::vector<Eigen::Vector3d>& corners, std::size_t* merged);
 

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/io/mesh_reader.h"
 
 namespace flexcast {
@@ -172,15 +173,14 @@ void write_3mf(const IndexedMesh& m, const std::filesystem::path& path, const Me
 void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path, MeshEncoding encoding,
                 const MeshPart& part) {
   const MeshFormat format = format_from_extension(path);
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
   if (format == MeshFormat::k3mf) {
     MeshPart named = part;
     if (named.name.empty()) named.name = path.stem().string();
-    write_3mf(mesh, temporary, named);
-  } else {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path.string() + ": cannot create: " + std::strerror(errno));
+    write_named_file_atomically(
+        path, [&](const std::filesystem::path& temporary) { write_3mf(mesh, temporary, named); });
+    return;
+  }
+  write_file_atomically(path, [&](std::ostream& out) {
     switch (format) {
       case MeshFormat::kStl:
         write_stl(mesh, out, encoding);
@@ -197,18 +197,7 @@ void write_mesh(const IndexedMesh& mesh, const std::filesystem::path& path, Mesh
       case MeshFormat::k3mf:
         break;
     }
-    out.close();
-    if (!out) {
-      std::filesystem::remove(temporary);
-      throw IoError(path.string() + ": write failed: " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, path, ec);
-  if (ec) {
-    std::filesystem::remove(temporary);
-    throw IoError(path.string() + ": cannot rename the finished file into place: " + ec.message());
-  }
+  });
 }
 
 }  // namespace flexcast

@@ -12,9 +12,7 @@
 namespace flexcast::io {
 
 ReadMeshResult parse_obj(std::string_view bytes, std::string_view source) {
-  ReadMeshResult result;
-  result.format = MeshFormat::kObj;
-  result.encoding = "ascii";
+  ReadMeshResult result = ascii_result(MeshFormat::kObj);
   IndexedMesh& mesh = result.mesh;
   TextScanner in(bytes, source);
   std::vector<std::uint32_t> polygon;

@@ -10,9 +10,7 @@
 namespace flexcast::io {
 
 ReadMeshResult parse_off(std::string_view bytes, std::string_view source) {
-  ReadMeshResult result;
-  result.format = MeshFormat::kOff;
-  result.encoding = "ascii";
+  ReadMeshResult result = ascii_result(MeshFormat::kOff);
   IndexedMesh& mesh = result.mesh;
   TextScanner in(bytes, source);
   if (in.at_end()) throw InvalidMesh(std::string(source) + ": empty file, not an OFF mesh");

@@ -5,9 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/io/cut_layout.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/io/mesh_writer.h"
@@ -54,14 +55,7 @@ void amend_summary(const std::filesystem::path& summary, const MoldOptions& opti
     doc["accepted_infeasible"] = true;
     doc["infeasible_reasons"] = why;
   }
-  std::filesystem::path temporary = summary;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << doc.dump(1) << '\n';
-    if (!out) throw IoError(summary.string() + ": cannot write");
-  }
-  std::filesystem::rename(temporary, summary);
+  write_file_atomically(summary, doc.dump(1) + "\n");
 }
 
 // The mold's numbers for people.
@@ -128,12 +122,6 @@ MoldgenStageResult run_moldgen_stage(const MoldgenStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold moldgen CUT_LAYOUT.json MESH -o flexmold.stl [--thickness-mm 2.5] [--voxel-mm "
-    "V] "
-    "[--gap-mm 0.3] [--cut-angle-deg 30] [--shaking-angle-deg 10] [--directions 1000] [--up X,Y,Z] "
-    "[--peg-spacing-mm 12] [--mesh-error-mm 0] [--no-pegs] [--no-3mf] [--accept-infeasible]";
-
 Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
   std::stringstream in(text);
   Eigen::Vector3d v;
@@ -143,49 +131,57 @@ Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
   return v;
 }
 
-// The command line's options; every default is MoldOptions'.
-MoldgenStageOptions parse_moldgen_options(const Arguments& args) {
-  MoldgenStageOptions o;
-  o.layout = args.positionals()[0];
-  o.mesh = args.positionals()[1];
-  o.output = args.get("-o", "");
-  MoldOptions& options = o.mold;
-  options.shell_thickness_mm = args.number("--thickness-mm", options.shell_thickness_mm);
-  options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
-  options.cut_gap_mm = args.number("--gap-mm", options.cut_gap_mm);
-  options.cut_angle_deg = args.number("--cut-angle-deg", options.cut_angle_deg);
-  options.vents.shaking_angle_deg =
-      args.number("--shaking-angle-deg", options.vents.shaking_angle_deg);
-  options.vents.directions =
-      static_cast<int>(args.number("--directions", options.vents.directions));
-  options.peg_spacing_mm = args.number("--peg-spacing-mm", options.peg_spacing_mm);
-  options.pegs = !args.has("--no-pegs");
-  options.mesh_error_mm = args.number("--mesh-error-mm", options.mesh_error_mm);
-  if (!args.get("--up", "").empty())
-    options.vents.forced_up = parse_vector(args.get("--up", ""), "--up");
-  o.write_3mf = !args.has("--no-3mf");
-  o.accept_infeasible = args.has("--accept-infeasible");
-  return o;
+/// The moldgen command's line before it becomes MoldgenStageOptions.
+struct MoldgenLine {
+  std::string layout, mesh, output, up;
+  bool no_pegs = false, no_3mf = false;
+};
+
+void add_moldgen_flags(CLI::App& app, MoldgenLine& l, MoldgenStageOptions& o) {
+  MoldOptions& m = o.mold;
+  app.add_option("CUT_LAYOUT", l.layout, "the unfold stage's cut_layout.json")
+      ->type_name("")
+      ->required();
+  app.add_option("MESH", l.mesh, "the mesh the layout was made on")->type_name("")->required();
+  app.add_option("-o", l.output, "the mold (flexmold.json and .3mf are written beside it)")
+      ->type_name("flexmold.stl")
+      ->required();
+  add_number(app, "--thickness-mm", m.shell_thickness_mm, "MM", "mold wall (seed: 2-3 mm)");
+  add_number(app, "--voxel-mm", m.voxel_mm, "MM",
+             "voxel of the mold's field (0: min(gap / 1.8, thickness / 8))");
+  add_number(app, "--gap-mm", m.cut_gap_mm, "MM", "cut gap at the inner surface");
+  add_number(app, "--cut-angle-deg", m.cut_angle_deg, "DEG", "full opening angle of the V cuts");
+  add_number(app, "--shaking-angle-deg", m.vents.shaking_angle_deg, "DEG",
+             "tilt of a gentle hand shake, for the vents");
+  app.add_option("--directions", m.vents.directions, "casting directions tried for the vents")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(1));
+  app.add_option("--up", l.up, "cast with this direction up instead of searching")
+      ->type_name("X,Y,Z");
+  add_number(app, "--peg-spacing-mm", m.peg_spacing_mm, "MM", "distance between pegs on a cut");
+  add_number(app, "--mesh-error-mm", m.mesh_error_mm, "MM",
+             "lean mold mesh: how far it may be from the full one (0: full resolution)");
+  app.add_flag("--no-pegs", l.no_pegs, "no pegs along the cuts");
+  app.add_flag("--no-3mf", l.no_3mf, "do not write OUTPUT.3mf");
+  app.add_flag("--accept-infeasible", o.accept_infeasible,
+               "build from a layout marked not removable (flexmold.json says so)");
 }
 
 }  // namespace
 
 int run_moldgen_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--thickness-mm")
-      .option("--voxel-mm")
-      .option("--gap-mm")
-      .option("--cut-angle-deg");
-  args.option("--shaking-angle-deg")
-      .option("--directions")
-      .option("--up")
-      .option("--peg-spacing-mm")
-      .option("--mesh-error-mm");
-  args.flag("--no-pegs").flag("--no-3mf").flag("--accept-infeasible");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 2 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  MoldgenStageOptions options = parse_moldgen_options(args);
+  const auto app = command_app("moldgen", "Build the mold from a cut layout (the seed's MoldGen).");
+  MoldgenLine l;
+  MoldgenStageOptions options;
+  add_moldgen_flags(*app, l, options);
+  parse_command_line(*app, argc, argv, first);
+  options.layout = l.layout;
+  options.mesh = l.mesh;
+  options.output = l.output;
+  options.mold.pegs = !l.no_pegs;
+  if (!l.up.empty()) options.mold.vents.forced_up = parse_vector(l.up, "--up");
+  options.write_3mf = !l.no_3mf;
   options.report = stdout;
   run_moldgen_stage(options);
   return kExitOk;

@@ -15,27 +15,12 @@ std::array<std::uint8_t, 3> patch_colour(std::int32_t patch) {
   const double s = patch % 2 ? 0.55 : 0.75, v = patch % 3 == 1 ? 0.8 : 0.95;
   const int i = static_cast<int>(hue);
   const double f = hue - i, p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
-  double r = v, g = t, b = p;
-  switch (i % 6) {
-    case 0:
-      r = v, g = t, b = p;
-      break;
-    case 1:
-      r = q, g = v, b = p;
-      break;
-    case 2:
-      r = p, g = v, b = t;
-      break;
-    case 3:
-      r = p, g = q, b = v;
-      break;
-    case 4:
-      r = t, g = p, b = v;
-      break;
-    default:
-      r = v, g = p, b = q;
-      break;
-  }
+  // HSV to RGB: which of v, t, p, q each channel takes in the hue's sextant.
+  const double levels[4] = {v, t, p, q};
+  constexpr int kChannelLevel[6][3] = {{0, 1, 2}, {3, 0, 2}, {2, 0, 1},
+                                       {2, 3, 0}, {1, 2, 0}, {0, 2, 3}};
+  const int* level = kChannelLevel[i % 6];
+  const double r = levels[level[0]], g = levels[level[1]], b = levels[level[2]];
   auto byte = [](double c) { return static_cast<std::uint8_t>(std::lround(255 * c)); };
   return {byte(r), byte(g), byte(b)};
 }

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/extraction/mold_piece.h"
@@ -142,43 +142,55 @@ PatchgenStageResult run_patchgen_stage(const PatchgenStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold patchgen MESH -o patches.ply [--layout vsa|voronoi] [--patches N] "
-    "[--iterations K]\n"
-    "       [--merge-angle-deg A] [--stretch-limit S] [--no-removability] [--cuts "
-    "cut_layout.json]\n"
-    "       [--units auto|m|cm|mm] [--size-mm L] [--json] [--png layout.png] [--stretch-png "
-    "stretch.png]\n"
-    "       [--frames-dir DIR]";
+/// The patchgen command's line before it becomes PatchgenStageOptions.
+struct PatchgenLine {
+  std::string mesh, output, layout = "vsa", units = "m", cuts, png, stretch_png, frames_dir;
+  bool json = false, no_removability = false;
+};
 
-// The command line's options; every default is the stage's (PatchgenStageOptions).
-PatchgenStageOptions parse_patchgen_options(const Arguments& args) {
-  PatchgenStageOptions o;
-  PatchGenOptions& options = o.patchgen;
-  o.mesh = args.positionals().front();
-  o.output = args.get("-o", "");
-  const std::string layout = args.get("--layout", "vsa");
-  if (layout == "vsa")
-    options.method = PatchLayoutMethod::kVsa;
-  else if (layout == "voronoi")
-    options.method = PatchLayoutMethod::kVoronoi;
-  else
-    throw UsageError("--layout must be vsa or voronoi, got '" + layout + "'");
-  const double patches = args.number("--patches", 0);
-  if (patches < 0 || patches != std::floor(patches))
-    throw UsageError("--patches must be a whole number >= 1 (0: automatic)");
-  options.patches = static_cast<std::size_t>(patches);
-  options.iterations = static_cast<int>(args.number("--iterations", options.iterations));
-  o.merge_angle_deg = args.number("--merge-angle-deg", o.merge_angle_deg);
-  options.stretch_limit = args.number("--stretch-limit", options.stretch_limit);
-  options.check_removable = !args.has("--no-removability");
-  o.unit = parse_length_unit(args.get("--units", "m"));
-  o.size_mm = args.number("--size-mm", o.size_mm);
-  o.cuts = args.get("--cuts", "");
-  o.png = args.get("--png", "");
-  o.stretch_png = args.get("--stretch-png", "");
-  o.frames_dir = args.get("--frames-dir", "");
-  return o;
+void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o) {
+  PatchGenOptions& p = o.patchgen;
+  app.add_option("MESH", l.mesh, "the artefact's mesh")->type_name("")->required();
+  app.add_option("-o", l.output, "the patches, as a PLY with a patch per face (mm)")
+      ->type_name("patches.ply")
+      ->required();
+  app.add_option("--layout", l.layout, "vsa (the seed's) or voronoi")
+      ->type_name("METHOD")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"vsa", "voronoi"}));
+  app.add_option("--patches", p.patches, "initial patches (0: 300 per 200K faces, at least 16)")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(0, " (0: automatic)"));
+  app.add_option("--iterations", p.iterations, "VSA or Lloyd rounds, 0..1000")
+      ->type_name("K")
+      ->capture_default_str()
+      ->check(whole_number(0));
+  app.add_option("--merge-angle-deg", o.merge_angle_deg,
+                 "merge neighbours whose normals differ less, degrees")
+      ->type_name("DEG")
+      ->capture_default_str()
+      ->check(finite_number());
+  app.add_option("--stretch-limit", p.stretch_limit, "a patch comes off below this stretch")
+      ->type_name("S")
+      ->capture_default_str()
+      ->check(finite_number());
+  app.add_flag("--no-removability", l.no_removability,
+               "skip the extraction simulation of each patch");
+  app.add_option("--cuts", l.cuts, "also write the patches as a cut layout")
+      ->type_name("cut_layout.json");
+  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
+      ->type_name("UNIT")
+      ->capture_default_str();
+  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+  app.add_flag("--json", l.json, "the result as JSON on stdout, for programs");
+  app.add_option("--png", l.png, "a picture of the patches")->type_name("layout.png");
+  app.add_option("--stretch-png", l.stretch_png, "a picture of each face's stretch")
+      ->type_name("stretch.png");
+  app.add_option("--frames-dir", l.frames_dir, "frames of the worst patch's extraction")
+      ->type_name("DIR");
 }
 
 // The result for people, or with --json for programs.
@@ -207,27 +219,23 @@ void print_patchgen_json(const PatchgenStageOptions& o, const PatchgenStageResul
 }  // namespace
 
 int run_patchgen_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--layout")
-      .option("--patches")
-      .option("--iterations")
-      .option("--merge-angle-deg")
-      .option("--stretch-limit")
-      .option("--cuts")
-      .option("--units")
-      .option("--size-mm")
-      .option("--png")
-      .option("--stretch-png")
-      .option("--frames-dir")
-      .flag("--no-removability")
-      .flag("--json");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  PatchgenStageOptions options = parse_patchgen_options(args);
-  if (!args.has("--json")) options.report = stdout;
-  const PatchgenStageResult result = run_patchgen_stage(options);
-  if (args.has("--json")) print_patchgen_json(options, result);
+  const auto app = command_app("patchgen", "The initial patch layout (the seed's PatchGen).");
+  PatchgenLine l;
+  PatchgenStageOptions o;
+  add_patchgen_flags(*app, l, o);
+  parse_command_line(*app, argc, argv, first);
+  o.mesh = l.mesh;
+  o.output = l.output;
+  o.patchgen.method = l.layout == "voronoi" ? PatchLayoutMethod::kVoronoi : PatchLayoutMethod::kVsa;
+  o.patchgen.check_removable = !l.no_removability;
+  o.unit = parse_length_unit(l.units);
+  o.cuts = l.cuts;
+  o.png = l.png;
+  o.stretch_png = l.stretch_png;
+  o.frames_dir = l.frames_dir;
+  if (!l.json) o.report = stdout;
+  const PatchgenStageResult result = run_patchgen_stage(o);
+  if (l.json) print_patchgen_json(o, result);
   return kExitOk;
 }
 

@@ -98,6 +98,15 @@ PlanStage repair_stage(PlanContext& c) {
   return s;
 }
 
+// The run of a stage whose library call throws when it fails: exit 0 once it returns.
+template <typename Options, typename Result>
+std::function<int()> exit_ok_after(Result (*run)(const Options&), Options o) {
+  return [run, o = std::move(o)] {
+    run(o);
+    return kExitOk;
+  };
+}
+
 PlanStage check_stage(const PlanContext& c) {
   PlanStage s{
       "check", {c.mesh.string(), "-o", c.in_dir("check.json")}, {c.mesh}, {c.in_dir("check.json")}};
@@ -128,10 +137,7 @@ PlanStage patchgen_stage(const PlanContext& c) {
   o.size_mm = c.size_mm;
   o.patchgen.patches = c.options.patches;
   o.report = c.progress.report();
-  s.run = [o] {
-    run_patchgen_stage(o);
-    return kExitOk;
-  };
+  s.run = exit_ok_after(run_patchgen_stage, o);
   return s;
 }
 
@@ -185,10 +191,7 @@ PlanStage moldgen_stage(const PlanContext& c) {
   o.mold.cut_gap_mm = c.options.cut_gap_mm;
   o.mold.mesh_error_mm = c.options.mesh_error_mm;
   o.report = c.progress.report();
-  s.run = [o] {
-    run_moldgen_stage(o);
-    return kExitOk;
-  };
+  s.run = exit_ok_after(run_moldgen_stage, o);
   return s;
 }
 
@@ -204,10 +207,7 @@ PlanStage supportgen_stage(const PlanContext& c) {
   o.gcode = c.in_dir("support.gcode");
   o.label = c.mesh.stem().string();
   o.report = c.progress.report();
-  s.run = [o] {
-    run_supportgen_stage(o);
-    return kExitOk;
-  };
+  s.run = exit_ok_after(run_supportgen_stage, o);
   return s;
 }
 
@@ -222,10 +222,7 @@ PlanStage recipe_stage(const PlanContext& c) {
   o.output = c.in_dir("recipe.json");
   o.recipe.resin = c.options.resin;
   o.report = c.progress.report();
-  s.run = [o] {
-    run_recipe_stage(o);
-    return kExitOk;
-  };
+  s.run = exit_ok_after(run_recipe_stage, o);
   return s;
 }
 

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/option_flags.h"
 #include "planner/errors.h"
 #include "planner/io/cut_layout.h"
@@ -16,12 +16,6 @@
 
 namespace flexcast::cli {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: flexmold plan MESH -o DIR [--units auto|m|cm|mm] [--size-mm L] [--patches N]\n"
-    "       [--max-stretch S] [--thickness-mm T] [--voxel-mm V] [--gap-mm G] [--mesh-error-mm E] "
-    "[--resin NAME]\n"
-    "       [--threads N] [--force] [--repair]";
 
 // The plan on the console: a line per stage on stdout, the stages' own lines between them, the
 // unfold progress bar and the warnings on stderr.
@@ -54,35 +48,66 @@ class ConsoleProgress : public PlanProgress {
   UnfoldProgressBar bar_{false};
 };
 
-// The command line's options; every default is PlanOptions' (the stages' own).
-PlanOptions parse_plan_options(const Arguments& args) {
-  validate_plan_options(args);
-  PlanOptions o;
-  o.mesh = args.positionals().front();
-  o.dir = args.get("-o", "");
-  o.unit = parse_length_unit(args.get("--units", "m"));
-  o.size_mm = args.number("--size-mm", o.size_mm);
-  o.patches = static_cast<std::size_t>(args.number("--patches", 0));
-  o.max_stretch = args.number("--max-stretch", o.max_stretch);
-  o.threads = static_cast<int>(args.number("--threads", o.threads));
-  o.shell_thickness_mm = args.number("--thickness-mm", o.shell_thickness_mm);
-  o.voxel_mm = args.number("--voxel-mm", o.voxel_mm);
-  o.cut_gap_mm = args.number("--gap-mm", o.cut_gap_mm);
-  o.mesh_error_mm = args.number("--mesh-error-mm", o.mesh_error_mm);
-  o.resin = args.get("--resin", o.resin);
-  o.force = args.has("--force");
-  o.repair = args.has("--repair");
-  return o;
+/// The plan command's line before it becomes PlanOptions.
+struct PlanLine {
+  std::string mesh, dir, units;  // units empty: not given (metres, with the size guard)
+};
+
+void add_plan_flags(CLI::App& app, PlanLine& l, PlanOptions& o) {
+  app.add_option("MESH", l.mesh, "the scan of the artefact (OBJ, PLY, STL, OFF or 3MF)")
+      ->type_name("")
+      ->required();
+  app.add_option("-o", l.dir, "the job folder: every stage's files, report.html")
+      ->type_name("DIR")
+      ->required();
+  app.add_option("--units", l.units, "the scan's unit: auto, m, cm or mm (default m)")
+      ->type_name("UNIT");
+  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+  app.add_option("--patches", o.patches, "PatchGen's initial patches (default: from the size)")
+      ->type_name("N")
+      ->check(whole_number(1));
+  app.add_option("--max-stretch", o.max_stretch, "every piece must come off within this stretch")
+      ->type_name("S")
+      ->capture_default_str()
+      ->check(number_above(1, false, ""));
+  app.add_option("--thickness-mm", o.shell_thickness_mm, "mold wall")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, false, " mm"));
+  app.add_option("--voxel-mm", o.voxel_mm, "MoldGen's voxel (0: chosen from gap and wall)")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, true, " mm (0: choose)"));
+  app.add_option("--gap-mm", o.cut_gap_mm, "cut gap at the inner surface")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, false, " mm"));
+  app.add_option("--mesh-error-mm", o.mesh_error_mm,
+                 "lean mold mesh: how far it may be from the full one, at most 0.5 (0: full)")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, true, " mm (0: full resolution)"));
+  app.add_option("--resin", o.resin, "the casting resin (flexmold recipe --list-resins)")
+      ->type_name("NAME")
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "unfold's simulation threads (0: all cores)")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(0, " (0: all cores)"));
+  app.add_flag("--force", o.force, "rerun every stage; use a folder that is not a job folder");
+  app.add_flag("--repair", o.repair, "repair a mesh that fails the check first");
 }
 
 // A failed stage on stderr; a layout that is not removable is named piece by piece, with the
 // stretch and the limit, from the cut_layout.json the Unfolder wrote for the user to look at.
-void report_failed_stage(const PlanResult& r, const Arguments& args) {
+void report_failed_stage(const PlanResult& r, const PlanLine& l) {
   if (r.failed_stage == "check" && r.exit_code == kExitInvalidMesh)
     std::fprintf(stderr,
                  "flexmold plan: the mesh fails the check; repair it with\n  flexmold repair "
                  "%s -o repaired.ply --units %s\nor run plan again with --repair\n",
-                 args.positionals().front().c_str(), args.get("--units", "m").c_str());
+                 l.mesh.c_str(), l.units.empty() ? "m" : l.units.c_str());
   if (r.exit_code == kExitNotRemovable && r.failed_stage == "unfold") {
     const std::filesystem::path layout_file = r.dir / "cut_layout.json";
     std::string why = "the layout is not removable";
@@ -104,35 +129,22 @@ void report_failed_stage(const PlanResult& r, const Arguments& args) {
 }  // namespace
 
 int run_plan_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--units")
-      .option("--size-mm")
-      .option("--patches")
-      .option("--max-stretch")
-      .option("--thickness-mm")
-      .option("--voxel-mm")
-      .option("--gap-mm")
-      .option("--mesh-error-mm")
-      .option("--resin")
-      .option("--threads")
-      .flag("--force")
-      .flag("--repair");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty())
-    throw UsageError(
-        std::string(args.positionals().empty() ? "no mesh given" : "one mesh at a time") +
-        (args.get("-o", "").empty() ? " and no -o DIR" : "") + "\n" + kUsage);
-  const PlanOptions options = parse_plan_options(args);
+  const auto app = command_app("plan", "Every stage, resumable, with report.html.");
+  PlanLine l;
+  PlanOptions options;
+  add_plan_flags(*app, l, options);
+  parse_command_line(*app, argc, argv, first);
+  options.mesh = l.mesh;
+  options.dir = l.dir;
+  options.unit = parse_length_unit(l.units.empty() ? "m" : l.units);
+  validate_plan_options(options);
   // Without --units or --size-mm a mesh far outside the usual size in metres is refused with the
   // unit that fits (plan_preflight.h), before the job folder is made.
-  const bool guard = args.get("--units", "").empty() && options.size_mm == 0;
-  ConsoleProgress progress(
-      guard, args.positionals().front(),
-      "flexmold plan " + args.positionals().front() + " -o " + args.get("-o", ""));
+  const bool guard = l.units.empty() && options.size_mm == 0;
+  ConsoleProgress progress(guard, l.mesh, "flexmold plan " + l.mesh + " -o " + l.dir);
   const PlanResult r = plan(options, progress);
   if (r.exit_code != kExitOk) {
-    report_failed_stage(r, args);
+    report_failed_stage(r, l);
     return r.exit_code;
   }
   std::printf("%s", plan_summary(r.dir).c_str());

@@ -1,6 +1,5 @@
 #include "planner/pipeline/plan_preflight.h"
 
-#include <cmath>
 #include <cstdio>
 #include <system_error>
 
@@ -14,26 +13,6 @@ namespace {
 
 std::string millimetres(double v) {
   return format_number(v, 3) + " mm";
-}
-
-void require_whole(const cli::Arguments& args, const char* name, double minimum) {
-  if (args.get(name, "").empty()) return;
-  const double v = args.number(name, minimum);
-  if (v < minimum || v != std::floor(v))
-    throw UsageError(std::string(name) + " must be a whole number >= " +
-                     std::to_string(static_cast<int>(minimum)) + ", got " + args.get(name, ""));
-}
-
-void require_above(const cli::Arguments& args, const char* name, double bound, bool inclusive,
-                   const char* unit) {
-  if (args.get(name, "").empty()) return;
-  const double v = args.number(name, bound);
-  if (inclusive ? v < bound : v <= bound) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%g", bound);
-    throw UsageError(std::string(name) + " must be " + (inclusive ? ">= " : "> ") + buf + unit +
-                     ", got " + args.get(name, ""));
-  }
 }
 
 }  // namespace
@@ -79,21 +58,11 @@ void check_default_unit_size(double largest, const std::string& mesh, const std:
                     "\n(or pass --units m to plan it at this size)");
 }
 
-void validate_plan_options(const cli::Arguments& args) {
-  if (const std::string units = args.get("--units", ""); !units.empty()) parse_length_unit(units);
-  require_above(args, "--size-mm", 0, false, " mm");
-  require_whole(args, "--patches", 1);
-  require_above(args, "--max-stretch", 1, false, "");
-  require_above(args, "--thickness-mm", 0, false, " mm");
-  require_above(args, "--voxel-mm", 0, true, " mm (0: choose)");
-  require_above(args, "--gap-mm", 0, false, " mm");
-  require_above(args, "--mesh-error-mm", 0, true, " mm (0: full resolution)");
-  if (args.number("--mesh-error-mm", 0) > 0.5)
-    throw UsageError("--mesh-error-mm must be at most 0.5 mm (MoldGen's limit), got " +
-                     args.get("--mesh-error-mm", ""));
-  require_whole(args, "--threads", 0);
-  if (const std::string resin = args.get("--resin", ""); !resin.empty())
-    read_resin_library(bundled_resin_library_path()).find(resin);
+void validate_plan_options(const PlanOptions& o) {
+  if (o.mesh_error_mm > kMaxMeshErrorMm)
+    throw UsageError("--mesh-error-mm must be at most " + format_number(kMaxMeshErrorMm, 3) +
+                     " mm (MoldGen's limit), got " + format_number(o.mesh_error_mm, 6));
+  if (!o.resin.empty()) read_resin_library(bundled_resin_library_path()).find(o.resin);
 }
 
 }  // namespace flexcast

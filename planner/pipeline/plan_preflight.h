@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "planner/cli/arguments.h"
+#include "planner/pipeline/plan.h"
 
 namespace flexcast {
 
@@ -27,8 +27,11 @@ void prepare_job_folder(const std::filesystem::path& dir, bool force);
 void check_default_unit_size(double largest_dimension_in_file_units, const std::string& mesh,
                              const std::string& command);
 
-/// Checks every value plan passes on (numbers and their ranges, the resin's name) before the
-/// first stage runs; UsageError naming the option.
-void validate_plan_options(const cli::Arguments& args);
+/// The largest `--mesh-error-mm` MoldGen takes, mm.
+constexpr double kMaxMeshErrorMm = 0.5;
+
+/// Checks what the command line's own checks cannot (the lean mesh bound's upper limit, the
+/// resin's name in the bundled library) before the first stage runs; UsageError naming the option.
+void validate_plan_options(const PlanOptions& options);
 
 }  // namespace flexcast

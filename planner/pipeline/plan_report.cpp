@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/render/ray_cast_renderer.h"
 #include "planner/report/casting_sheet.h"
@@ -59,16 +60,6 @@ std::string point(const nlohmann::json& p) {
   if (!p.is_array() || p.size() != 3) return "–";
   return "(" + fixed(p[0].get<double>()) + ", " + fixed(p[1].get<double>()) + ", " +
          fixed(p[2].get<double>()) + ") mm";
-}
-
-void write_file(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temporary = path.string() + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << text;
-    if (!out) throw IoError(path.string() + ": cannot write: " + std::strerror(errno));
-  }
-  std::filesystem::rename(temporary, path);
 }
 
 IndexedMesh read_stage_mesh(const std::filesystem::path& stl) {
@@ -178,7 +169,7 @@ std::string history_svg(const ReportInputs& in) {
   plot.marked_label = "this layout: " + fixed(plot.points.back().x()) + " mm, stretch " +
                       fixed(plot.points.back().y(), 3);
   const std::string svg = svg_line_plot(plot);
-  write_file(in.dir / "cut_layout_history.svg", svg);
+  write_file_atomically(in.dir / "cut_layout_history.svg", svg);
   return svg;
 }
 
@@ -193,7 +184,7 @@ std::string stretch_svg(const ReportInputs& in) {
   const std::string svg =
       svg_heat_map_figure("stretch_map.png", 2 * ro.view_width_px, ro.view_height_px, in.limit,
                           "Maximum stretch of every triangle while the mold is pulled off");
-  write_file(in.dir / "stretch_map.svg", svg);
+  write_file_atomically(in.dir / "stretch_map.svg", svg);
   return svg;
 }
 
@@ -208,7 +199,7 @@ std::string cut_section(const ReportInputs& in) {
           "pale colours."
           "</p>\n<div class=\"views\">\n";
   for (const CutView& v : views) {
-    write_file(in.dir / ("cuts_" + v.name + ".svg"), v.svg);
+    write_file_atomically(in.dir / ("cuts_" + v.name + ".svg"), v.svg);
     html << "<figure>" << v.svg << "</figure>\n";
   }
   html << "</div>\n<h3>Table of cuts</h3>\n"
@@ -248,7 +239,7 @@ std::string extraction_section(const ReportInputs& in) {
   }
   if (frames.png_files.empty()) return "";
   const std::string svg = svg_extraction_frames(frames, options.view_px, in.limit);
-  write_file(in.dir / "extraction.svg", svg);
+  write_file_atomically(in.dir / "extraction.svg", svg);
   return "<h3>Extraction sequence</h3>\n<p>Piece " + std::to_string(frames.piece + 1) +
          " (the one that stretches most) pulled off the cast (grey), coloured by the stretch the "
          "layout records "
@@ -406,7 +397,7 @@ void write_plan_report(const std::filesystem::path& dir, const IndexedMesh& mesh
   in.rotation = mold_rotation(in.mold);
   in.limit = in.layout.value("max_stretch_limit", 1.5);
   const std::string name = std::filesystem::path(mesh_name).stem().string();
-  write_file(dir / "casting_sheet.html", casting_sheet_html(name, in.recipe, in.mold));
+  write_file_atomically(dir / "casting_sheet.html", casting_sheet_html(name, in.recipe, in.mold));
   const PdfExportResult pdf = print_to_pdf(dir / "casting_sheet.html", dir / "casting_sheet.pdf");
   if (!pdf.written) std::fprintf(stderr, "flexmold plan: %s\n", pdf.note.c_str());
 
@@ -417,7 +408,7 @@ void write_plan_report(const std::filesystem::path& dir, const IndexedMesh& mesh
   html << intro(in, pdf) << viewer_section(in) << mesh_section(in) << layout_section(in)
        << extraction_section(in) << mold_and_support_sections(in) << recipe_section(in)
        << "</body></html>\n";
-  write_file(dir / "report.html", html.str());
+  write_file_atomically(dir / "report.html", html.str());
 }
 
 }  // namespace flexcast

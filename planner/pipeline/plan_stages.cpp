@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 
 namespace flexcast {
 namespace {
@@ -55,14 +56,7 @@ void stamp_stage(const PlanStage& stage, const std::filesystem::path& dir,
                  const std::string& fingerprint) {
   const std::filesystem::path path = stamp_path(stage, dir);
   std::filesystem::create_directories(path.parent_path());
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << fingerprint << '\n';
-    if (!out) throw IoError(path.string() + ": cannot write stage stamp");
-  }
-  std::filesystem::rename(temporary, path);
+  write_file_atomically(path, fingerprint + "\n");
 }
 
 }  // namespace flexcast

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 
@@ -53,36 +53,51 @@ CastingRecipe run_recipe_stage(const RecipeStageOptions& o) {
 }  // namespace flexcast
 
 namespace flexcast::cli {
+namespace {
+
+/// The recipe command's line before it becomes RecipeStageOptions.
+struct RecipeLine {
+  std::string summary, output, resins;
+  bool list_resins = false;
+};
+
+void add_recipe_flags(CLI::App& app, RecipeLine& l, RecipeOptions& r) {
+  app.add_option("SUMMARY", l.summary, "MoldGen's flexmold.json (or the flexmold.stl beside it)")
+      ->type_name("");
+  app.add_option("-o", l.output, "the recipe to write")->type_name("recipe.json");
+  app.add_option("--resin", r.resin, "the casting resin, by its name in the library")
+      ->type_name("NAME")
+      ->capture_default_str();
+  app.add_option("--resins", l.resins, "a resin library of your own, read over the bundled one")
+      ->type_name("FILE");
+  add_number(app, "--waste", r.waste_fraction, "F",
+             "extra share mixed for what stays in the cup and on the stick");
+  add_number(app, "--pour-rate-ml-s", r.pour_rate_ml_per_s, "ML/S", "steady pour rate");
+  add_number(app, "--tilt-period-s", r.tilt_period_s, "S", "one full rock, one side and back");
+  add_number(app, "--tilt-amplitude-deg", r.tilt_amplitude_deg, "DEG",
+             "tilt each side (0: the shaking angle the vents were planned for)");
+  app.add_flag("--list-resins", l.list_resins, "list the resins of the library and stop");
+}
+
+}  // namespace
 
 int run_recipe_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--resin")
-      .option("--resins")
-      .option("--waste")
-      .option("--pour-rate-ml-s");
-  args.option("--tilt-period-s").option("--tilt-amplitude-deg").flag("--list-resins");
-  args.parse(argc, argv, first);
-  if (args.has("--list-resins")) {
-    for (const Resin& r : recipe_resin_library(args.get("--resins", "")).resins)
+  const auto app = command_app("recipe", "The casting recipe: resin volumes, pot life, tilt.");
+  RecipeLine l;
+  RecipeStageOptions o;
+  add_recipe_flags(*app, l, o.recipe);
+  parse_command_line(*app, argc, argv, first);
+  if (l.list_resins) {
+    for (const Resin& r : recipe_resin_library(l.resins).resins)
       std::printf("%s (%s, %s): pot life %.0f s, demold %.0f s; %s\n", r.name.c_str(),
                   r.maker.c_str(), r.kind.c_str(), r.pot_life_s, r.demold_s, r.source.c_str());
     return kExitOk;
   }
-  if (args.positionals().size() != 1 || args.get("-o", "").empty())
-    throw UsageError(
-        "usage: flexmold recipe flexmold.json|flexmold.stl -o recipe.json [--resin NAME] [--resins "
-        "FILE] [--waste 0.1] [--pour-rate-ml-s 5] [--tilt-period-s 4] [--tilt-amplitude-deg A] "
-        "[--list-resins]");
-  RecipeStageOptions o;
-  o.summary = args.positionals().front();
-  o.output = args.get("-o", "");
-  o.resins = args.get("--resins", "");
-  o.recipe.resin = args.get("--resin", o.recipe.resin);
-  o.recipe.waste_fraction = args.number("--waste", o.recipe.waste_fraction);
-  o.recipe.pour_rate_ml_per_s = args.number("--pour-rate-ml-s", o.recipe.pour_rate_ml_per_s);
-  o.recipe.tilt_period_s = args.number("--tilt-period-s", o.recipe.tilt_period_s);
-  o.recipe.tilt_amplitude_deg = args.number("--tilt-amplitude-deg", o.recipe.tilt_amplitude_deg);
+  if (l.summary.empty() || l.output.empty())
+    throw UsageError("SUMMARY and -o are required (or --list-resins)\n" + usage_line(*app));
+  o.summary = l.summary;
+  o.output = l.output;
+  o.resins = l.resins;
   o.report = stdout;
   run_recipe_stage(o);
   return kExitOk;

@@ -1,23 +1,16 @@
 #include "planner/repair/budget_decimation.h"
 
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModAspectRatioT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
+#include "planner/repair/collapse_mesh.h"
+
 namespace flexcast::repair {
 namespace {
 
-struct Traits : OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-  VertexAttributes(OpenMesh::Attributes::Status);
-  HalfedgeAttributes(OpenMesh::Attributes::Status);
-  EdgeAttributes(OpenMesh::Attributes::Status);
-  FaceAttributes(OpenMesh::Attributes::Status | OpenMesh::Attributes::Normal);
-};
-using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+using Mesh = CollapseMesh;
 
 bool load(const IndexedMesh& in, Mesh& m) {
   for (const Eigen::Vector3d& p : in.positions) m.add_vertex({p.x(), p.y(), p.z()});

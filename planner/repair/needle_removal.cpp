@@ -1,22 +1,15 @@
 #include "planner/repair/needle_removal.h"
 
-#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "planner/repair/collapse_mesh.h"
+
 namespace flexcast::repair {
 namespace {
 
-struct Traits : OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-  VertexAttributes(OpenMesh::Attributes::Status);
-  HalfedgeAttributes(OpenMesh::Attributes::Status);
-  EdgeAttributes(OpenMesh::Attributes::Status);
-  FaceAttributes(OpenMesh::Attributes::Status);
-};
-using Mesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
+using Mesh = CollapseMesh;
 
 double smallest_angle_cos(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                           const Eigen::Vector3d& c, bool* flat) {

@@ -2,23 +2,19 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
+#include "planner/io/atomic_file.h"
 #include "planner/io/mesh_reader.h"
 #include "planner/io/mesh_writer.h"
 #include "planner/units.h"
 
 namespace flexcast::cli {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: flexmold repair MESH -o FIXED [--units auto|m|cm|mm] [--size-mm L] [--voxel-mm V]\n"
-    "       [--max-deviation-mm D] [--keep-components] [--json] [--report report.json]";
 
 nlohmann::json counts_json(const MeshCheckResult& c) {
   return {{"vertices", c.vertices},
@@ -77,31 +73,6 @@ void print_text(std::FILE* out, const RepairResult& r, const RepairOptions& o,
       r.deviation_within_bound ? "" : ", EXCEEDED: a smaller --voxel-mm keeps the rebuild closer");
 }
 
-RepairOptions parse_options(const Arguments& args) {
-  RepairOptions options;
-  options.max_deviation_mm = args.number("--max-deviation-mm", options.max_deviation_mm);
-  if (!(options.max_deviation_mm > 0))
-    throw UsageError("--max-deviation-mm must be a positive number of millimetres, got " +
-                     args.get("--max-deviation-mm", ""));
-  options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
-  if (!args.get("--voxel-mm", "").empty() && !(options.voxel_mm > 0))
-    throw UsageError("--voxel-mm must be a positive number of millimetres, got " +
-                     args.get("--voxel-mm", ""));
-  options.keep_components = args.has("--keep-components");
-  options.force_rebuild = args.has("--rebuild");
-  return options;
-}
-
-void write_json_file(const nlohmann::json& report, const std::string& path) {
-  const std::string temporary = path + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << report.dump(2) << '\n';
-    if (!out) throw IoError(path + ": cannot write the report");
-  }
-  std::filesystem::rename(temporary, path);
-}
-
 }  // namespace
 
 nlohmann::json repair_report_json(const RepairResult& r, const RepairOptions& o) {
@@ -155,7 +126,7 @@ RepairStageResult run_repair_stage(const RepairStageOptions& o) {
                      {"scale_to_mm", units.scale_to_mm},
                      {"note", units.note}};
   if (result.repaired) write_mesh(result.mesh, o.output);
-  if (!o.json.empty()) cli::write_json_file(report, o.json.string());
+  if (!o.json.empty()) write_file_atomically(o.json, report.dump(2) + "\n");
   out.json = report.dump(2);
   cli::print_text(o.report, result, o.repair, o.mesh, units);
   return out;
@@ -164,42 +135,64 @@ RepairStageResult run_repair_stage(const RepairStageOptions& o) {
 }  // namespace flexcast
 
 namespace flexcast::cli {
+namespace {
+
+/// The repair command's line before it becomes RepairStageOptions.
+struct RepairLine {
+  std::string mesh, output, units = "m", report;
+  bool json = false;
+};
+
+void add_repair_flags(CLI::App& app, RepairLine& l, RepairStageOptions& o) {
+  RepairOptions& r = o.repair;
+  app.add_option("MESH", l.mesh, "the mesh to repair")->type_name("")->required();
+  app.add_option("-o", l.output, "the repaired mesh (OBJ, PLY, STL or OFF; in mm)")
+      ->type_name("FIXED")
+      ->required();
+  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
+      ->type_name("UNIT")
+      ->capture_default_str();
+  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+  app.add_option("--voxel-mm", r.voxel_mm,
+                 "level-set voxel of a rebuild, mm (default: from the bound and the size)")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+  app.add_option("--max-deviation-mm", r.max_deviation_mm,
+                 "how far the repaired surface may move from the valid input, mm")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, false, " mm"));
+  app.add_flag("--keep-components", r.keep_components,
+               "keep every component (default: drop debris, keep the artefact)");
+  app.add_flag("--rebuild", r.force_rebuild, "rebuild as a level set even when local fixes do");
+  app.add_option("--report", l.report, "also write the report as JSON to this file")
+      ->type_name("report.json");
+  app.add_flag("--json", l.json, "the report as JSON on stdout, for programs");
+}
+
+}  // namespace
 
 int run_repair_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--units")
-      .option("--size-mm")
-      .option("--voxel-mm")
-      .option("--max-deviation-mm")
-      .option("--report")
-      .flag("--keep-components")
-      .flag("--json")
-      .flag("--rebuild");
-  args.parse(argc, argv, first);
-  if (args.positionals().empty()) throw UsageError(std::string("no mesh given\n") + kUsage);
-  if (args.positionals().size() > 1)
-    throw UsageError(std::string("repair takes one mesh\n") + kUsage);
-  if (args.get("-o", "").empty()) throw UsageError(std::string("no -o FIXED given\n") + kUsage);
+  const auto app = command_app("repair", "Make a mesh castable: close, manifold, one shell.");
+  RepairLine l;
   RepairStageOptions o;
-  o.mesh = args.positionals().front();
-  o.output = args.get("-o", "");
+  add_repair_flags(*app, l, o);
+  parse_command_line(*app, argc, argv, first);
+  o.mesh = l.mesh;
+  o.output = l.output;
   format_from_extension(o.output);  // an unknown output format fails before the options
-  o.unit = parse_length_unit(args.get("--units", "m"));
-  o.size_mm = args.number("--size-mm", 0);
-  if (!args.get("--size-mm", "").empty() && !(o.size_mm > 0))
-    throw UsageError("--size-mm must be a positive number of millimetres, got " +
-                     args.get("--size-mm", ""));
-  o.repair = parse_options(args);
-  o.json = args.get("--report", "");
-  o.report = args.has("--json") ? nullptr : stdout;
+  o.unit = parse_length_unit(l.units);
+  o.json = l.report;
+  o.report = l.json ? nullptr : stdout;
   const RepairStageResult r = run_repair_stage(o);
-  if (args.has("--json")) std::cout << r.json << '\n';
+  if (l.json) std::cout << r.json << '\n';
   if (!r.repair.repaired) {
     std::fprintf(stderr, "%s: cannot repair: %s\n", o.mesh.c_str(), r.repair.failure.c_str());
     return kExitInvalidMesh;
   }
-  if (!args.has("--json"))
+  if (!l.json)
     std::printf("repaired: wrote %s in millimetres (read it with --units mm)\n", o.output.c_str());
   return kExitOk;
 }

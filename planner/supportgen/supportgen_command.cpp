@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
 #include "planner/io/mesh_reader.h"
@@ -56,42 +56,44 @@ SupportgenStageResult run_supportgen_stage(const SupportgenStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold supportgen flexmold.stl -o support.stl [--gcode support.gcode] [--profile "
-    "INI] [--name TEXT] [--clearance-mm 0.6] [--cradle-fraction 0.35] [--voxel-mm 0.5] [--shell] "
-    "[--wall-mm 1.6] [--rib-spacing-mm 20]";
+/// The supportgen command's line before it becomes SupportgenStageOptions.
+struct SupportgenLine {
+  std::string mold, output, gcode;
+};
 
-// The command line's options; every default is SupportOptions'.
-SupportgenStageOptions parse_supportgen_options(const Arguments& args) {
-  SupportgenStageOptions o;
-  o.mold = args.positionals().front();
-  o.output = args.get("-o", "");
-  o.gcode = args.get("--gcode", "");
-  o.profile = args.get("--profile", "");
-  o.label = args.get("--name", "");
-  SupportOptions& options = o.support;
-  options.clearance_mm = args.number("--clearance-mm", options.clearance_mm);
-  options.cradle_height_fraction = args.number("--cradle-fraction", options.cradle_height_fraction);
-  options.voxel_mm = args.number("--voxel-mm", options.voxel_mm);
-  options.wall_mm = args.number("--wall-mm", options.wall_mm);
-  options.rib_spacing_mm = args.number("--rib-spacing-mm", options.rib_spacing_mm);
-  options.shell = args.has("--shell");
-  return o;
+void add_supportgen_flags(CLI::App& app, SupportgenLine& l, SupportgenStageOptions& o) {
+  SupportOptions& s = o.support;
+  app.add_option("MOLD", l.mold, "MoldGen's flexmold.stl (its flexmold.json beside it)")
+      ->type_name("")
+      ->required();
+  app.add_option("-o", l.output, "the support to write")->type_name("support.stl")->required();
+  app.add_option("--gcode", l.gcode, "also slice it with PrusaSlicer into this G-code")
+      ->type_name("support.gcode");
+  app.add_option("--profile", o.profile, "PrusaSlicer profile (default: the bundled one)")
+      ->type_name("INI");
+  app.add_option("--name", o.label, "text on the support (default: the mold's name in capitals)")
+      ->type_name("TEXT");
+  add_number(app, "--clearance-mm", s.clearance_mm, "MM", "gap between the mold and the support");
+  add_number(app, "--cradle-fraction", s.cradle_height_fraction, "F",
+             "how far up the mold the cradle reaches, a fraction of its height");
+  add_number(app, "--voxel-mm", s.voxel_mm, "MM", "voxel of the support's field");
+  app.add_flag("--shell", s.shell, "a shell with ribs instead of the solid block");
+  add_number(app, "--wall-mm", s.wall_mm, "MM", "the shell's wall (with --shell)");
+  add_number(app, "--rib-spacing-mm", s.rib_spacing_mm, "MM",
+             "distance between the shell's ribs (with --shell)");
 }
 
 }  // namespace
 
 int run_supportgen_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o").option("--gcode").option("--profile").option("--name").option("--clearance-mm");
-  args.option("--cradle-fraction")
-      .option("--voxel-mm")
-      .option("--wall-mm")
-      .option("--rib-spacing-mm")
-      .flag("--shell");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  SupportgenStageOptions options = parse_supportgen_options(args);
+  const auto app = command_app("supportgen", "The PLA cradle that holds the mold to cast.");
+  SupportgenLine l;
+  SupportgenStageOptions options;
+  add_supportgen_flags(*app, l, options);
+  parse_command_line(*app, argc, argv, first);
+  options.mold = l.mold;
+  options.output = l.output;
+  options.gcode = l.gcode;
   options.report = stdout;
   run_supportgen_stage(options);
   return kExitOk;

@@ -10,7 +10,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "planner/cli/arguments.h"
+#include "planner/cli/command_line.h"
 #include "planner/cli/option_flags.h"
 #include "planner/cli/report_stream.h"
 #include "planner/errors.h"
@@ -263,42 +263,53 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: flexmold unfold patches.ply -o cut_layout.json [--max-stretch S] [--threads N]\n"
-    "       [--edge-mm E] [--max-steps N] [--pd-iterations N] [--sim-edge-mm L] [--mesh MESH]\n"
-    "       [--scale-to-mm K] [--history FILE.csv] [--plot FILE.png] [--png layout.png]\n"
-    "       [--stretch-png stretch.png] [--verify-edge-mm V] [--no-gentle-pull] [--json] [--quiet]";
+/// The unfold command's line before it becomes UnfoldStageOptions.
+struct UnfoldLine {
+  std::string patches, output, mesh, history, plot, png, stretch_png;
+  bool json = false, quiet = false, no_gentle_pull = false;
+};
 
-// A whole number >= `minimum` from the command line (the library takes ints).
-int whole_number(const Arguments& args, const char* name, int fallback, int minimum) {
-  const double v = args.number(name, fallback);
-  if (v < minimum || v != std::floor(v))
-    throw UsageError(std::string(name) + " must be a whole number >= " + std::to_string(minimum) +
-                     (minimum == 0 ? " (0: all cores)" : ""));
-  return static_cast<int>(v);
+void add_unfold_files(CLI::App& app, UnfoldLine& l) {
+  app.add_option("PATCHES", l.patches, "PatchGen's patches.ply (mm)")->type_name("")->required();
+  app.add_option("-o", l.output, "the cut layout to write")
+      ->type_name("cut_layout.json")
+      ->required();
+  app.add_option("--mesh", l.mesh, "the mesh the layout names for MoldGen (default: PATCHES)")
+      ->type_name("MESH");
+  app.add_option("--history", l.history, "the record of the run (default: OUTPUT_history.csv)")
+      ->type_name("FILE.csv");
+  app.add_option("--plot", l.plot, "its plot (default: OUTPUT_history.png)")->type_name("FILE.png");
+  app.add_option("--png", l.png, "a picture of the kept cuts")->type_name("layout.png");
+  app.add_option("--stretch-png", l.stretch_png, "a picture of each face's stretch")
+      ->type_name("stretch.png");
+  app.add_flag("--json", l.json, "the result as JSON on stdout, for programs (implies --quiet)");
+  app.add_flag("--quiet", l.quiet, "no progress bar");
+  app.add_flag("--no-gentle-pull", l.no_gentle_pull,
+               "never retry a failing piece with a gentler pull");
 }
 
-// The command line's options; every default is the stage's (UnfoldStageOptions).
-UnfoldStageOptions parse_unfold_options(const Arguments& args) {
-  UnfoldStageOptions o;
-  o.patches = args.positionals().front();
-  o.output = args.get("-o", "");
-  o.mesh_file = args.get("--mesh", "");
-  o.unfold.max_stretch = args.number("--max-stretch", o.unfold.max_stretch);
-  o.unfold.threads = whole_number(args, "--threads", o.unfold.threads, 0);
-  o.extraction.target_edge_mm = args.number("--edge-mm", o.extraction.target_edge_mm);
-  o.extraction.max_steps = whole_number(args, "--max-steps", o.extraction.max_steps, 1);
-  o.extraction.iterations_per_step =
-      whole_number(args, "--pd-iterations", o.extraction.iterations_per_step, 1);
-  o.retry.sim_edge_mm = args.number("--sim-edge-mm", o.retry.sim_edge_mm);
-  o.retry.gentle_pull = !args.has("--no-gentle-pull");
-  o.verify_edge_mm = args.number("--verify-edge-mm", o.verify_edge_mm);
-  o.scale_to_mm = args.number("--scale-to-mm", o.scale_to_mm);
-  o.history_csv = args.get("--history", "");
-  o.history_plot = args.get("--plot", "");
-  o.layout_png = args.get("--png", "");
-  o.stretch_png = args.get("--stretch-png", "");
-  return o;
+void add_unfold_numbers(CLI::App& app, UnfoldStageOptions& o) {
+  add_number(app, "--max-stretch", o.unfold.max_stretch, "S",
+             "every piece must come off within this principal stretch (TPU 92A)");
+  app.add_option("--threads", o.unfold.threads, "simulation threads (0: all cores)")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(0, " (0: all cores)"));
+  add_number(app, "--edge-mm", o.extraction.target_edge_mm, "MM",
+             "remesh each piece to this edge, mm (0: keep the copy's triangles)");
+  app.add_option("--max-steps", o.extraction.max_steps, "extraction steps before giving up")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(1));
+  app.add_option("--pd-iterations", o.extraction.iterations_per_step,
+                 "projective-dynamics iterations per step")
+      ->type_name("N")
+      ->capture_default_str()
+      ->check(whole_number(1));
+  add_number(app, "--sim-edge-mm", o.retry.sim_edge_mm, "MM", "edge of the simulated copy, mm");
+  add_number(app, "--verify-edge-mm", o.verify_edge_mm, "MM",
+             "edge of the verification remesh, mm (0: no verification)");
+  add_number(app, "--scale-to-mm", o.scale_to_mm, "K", "the mesh file's units to mm, for MoldGen");
 }
 
 // The result for programs (--json).
@@ -368,38 +379,32 @@ void UnfoldProgressBar::finish() {
 }
 
 int run_unfold_command(int argc, char** argv, int first) {
-  Arguments args;
-  args.option("-o")
-      .option("--max-stretch")
-      .option("--threads")
-      .option("--edge-mm")
-      .option("--max-steps")
-      .option("--pd-iterations")
-      .option("--sim-edge-mm")
-      .option("--mesh")
-      .option("--scale-to-mm")
-      .option("--history")
-      .option("--plot")
-      .option("--png")
-      .option("--stretch-png")
-      .option("--verify-edge-mm")
-      .flag("--json")
-      .flag("--quiet")
-      .flag("--no-gentle-pull");
-  args.parse(argc, argv, first);
-  if (args.positionals().size() != 1 || args.get("-o", "").empty()) throw UsageError(kUsage);
-  UnfoldStageOptions options = parse_unfold_options(args);
-  const bool quiet = args.has("--quiet") || args.has("--json");
+  const auto app =
+      command_app("unfold", "The simulation-driven cut optimiser (the seed's Unfolder).");
+  UnfoldLine l;
+  UnfoldStageOptions options;
+  add_unfold_files(*app, l);
+  add_unfold_numbers(*app, options);
+  parse_command_line(*app, argc, argv, first);
+  options.patches = l.patches;
+  options.output = l.output;
+  options.mesh_file = l.mesh;
+  options.retry.gentle_pull = !l.no_gentle_pull;
+  options.history_csv = l.history;
+  options.history_plot = l.plot;
+  options.layout_png = l.png;
+  options.stretch_png = l.stretch_png;
+  const bool quiet = l.quiet || l.json;
   UnfoldProgressBar bar(quiet);
   options.unfold.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
   options.log = quiet ? nullptr : stderr;
-  options.report = args.has("--json") ? nullptr : stdout;
+  options.report = l.json ? nullptr : stdout;
   options.on_warning = [](const std::string& w) {
     std::fprintf(stderr, "flexmold unfold: warning: %s\n", with_flags("unfold", w).c_str());
   };
   options.on_finished = [&bar] { bar.finish(); };
   const UnfoldStageResult r = run_unfold_stage(options);
-  if (args.has("--json")) std::cout << result_json(r).dump(2) << '\n';
+  if (l.json) std::cout << result_json(r).dump(2) << '\n';
   if (!r.layout.feasible) {
     std::fprintf(stderr,
                  "flexmold unfold: not removable: %s; %s is written marked \"feasible\": false for "

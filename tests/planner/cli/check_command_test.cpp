@@ -144,7 +144,7 @@ TEST_F(CheckCommandTest, UsageErrorsExitOne) {
   EXPECT_THAT(two.err, HasSubstr("2 meshes given (a.obj, b.obj); check takes one"));
   const testing::ToolRun zero = flexmold("check x.obj --size-mm 0");
   EXPECT_EQ(zero.exit_code, 1);
-  EXPECT_THAT(zero.err, HasSubstr("--size-mm must be a positive number"));
+  EXPECT_THAT(zero.err, HasSubstr("--size-mm must be > 0 mm, got 0"));
   const testing::ToolRun unknown = flexmold("check x.obj --colour red");
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_THAT(unknown.err, HasSubstr("unknown option --colour"));

@@ -46,14 +46,20 @@ nlohmann::json read_json(const std::filesystem::path& file) {
   return nlohmann::json::parse(in);
 }
 
+// A 30 mm icosphere of `subdivisions` written to DIR/ball.obj (mm), and plan's options for it.
+PlanOptions ball_plan(const std::filesystem::path& dir, int subdivisions) {
+  PlanOptions options;
+  options.mesh = dir / "ball.obj";
+  options.dir = dir / "job";
+  options.unit = LengthUnit::kMillimetre;
+  write_mesh(testing::make_icosphere(30, subdivisions), options.mesh);
+  return options;
+}
+
 TEST(PlanLibrary, PlansASphereIntoAJobFolderAndResumes) {
   const testing::ScratchDir dir;
-  const std::filesystem::path mesh = dir.path() / "ball.obj", job = dir.path() / "job";
-  write_mesh(testing::make_icosphere(30, 2), mesh);
-  PlanOptions options;
-  options.mesh = mesh;
-  options.dir = job;
-  options.unit = LengthUnit::kMillimetre;
+  PlanOptions options = ball_plan(dir.path(), 2);
+  const std::filesystem::path job = options.dir;
   options.voxel_mm = 1.0;
   RecordedProgress progress;
   const PlanResult r = plan(options, progress);
@@ -97,12 +103,7 @@ TEST(PlanLibrary, PlansASphereIntoAJobFolderAndResumes) {
 
 TEST(PlanLibrary, ALayoutOverTheLimitEndsThePlanWithExitThree) {
   const testing::ScratchDir dir;
-  const std::filesystem::path mesh = dir.path() / "ball.obj";
-  write_mesh(testing::make_icosphere(30, 1), mesh);
-  PlanOptions options;
-  options.mesh = mesh;
-  options.dir = dir.path() / "job";
-  options.unit = LengthUnit::kMillimetre;
+  PlanOptions options = ball_plan(dir.path(), 1);
   options.max_stretch = 1.0001;
   PlanProgress quiet;
   const PlanResult r = plan(options, quiet);
