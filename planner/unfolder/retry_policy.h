@@ -44,8 +44,10 @@ struct RetryPolicy {
   /// 4: the gentle pull's step limit as a multiple of the standard one.
   int gentle_step_factor = 2;
   /// 0b: free ends a stalled pull is peeled from (the stage's ExtractionOptions take it from
-  /// here, unfold_extraction_options()); 0: the seed's pull only.
-  int extremity_starts = 3;
+  /// here, unfold_extraction_options()); 0: the seed's pull only. Off by default: on the
+  /// figurines at 60 mm the peels freed merges on the 4 mm copy (3 on figurine-1 and on -6) that
+  /// the 2 mm verification then split again, for the same pieces at up to several times the CPU.
+  int extremity_starts = 0;
 };
 
 /// The gentler extraction movement of retry 4: `standard` with its detaching and moving

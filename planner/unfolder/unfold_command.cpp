@@ -205,7 +205,7 @@ ExtractionOptions unfold_extraction_options() {
   ExtractionOptions o;
   o.iterations_per_step = 20;
   o.extremity_starts = RetryPolicy{}.extremity_starts;
-  o.stop_at_rest = o.extremity_starts > 0;
+  o.stop_at_rest = true;
   return o;
 }
 
