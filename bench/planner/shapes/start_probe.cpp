@@ -6,7 +6,8 @@
 // and, for a stuck one, the start the search kept, its stretch, the starts tried and the CPU
 // time of both. The closing lines count the pieces the search freed and the time it cost.
 // With --stage, the whole unfold stage (optimisation and verification) instead, once with the
-// seed's pull only and once as the stage runs now: pieces, stretch, peel rescues and CPU time.
+// seed's pull only (as before issue 25) and once with the search and the stop at rest: pieces,
+// stretch, peel rescues and CPU time.
 //   start_probe patches.ply [--starts K] [--merges N] [--stage]
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -100,7 +101,7 @@ void stage_line(const std::string& path, const char* name, const ExtractionOptio
 int main(int argc, char** argv) {
   CLI::App app{"start_probe: the extraction search on every patch and merge of a layout"};
   std::string path;
-  int starts = RetryPolicy{}.extremity_starts;
+  int starts = 3;  // the stage's default is 0 (retry_policy.h): the probe measures the search
   int merges = 1000;
   app.add_option("patches", path, "patches.ply (PatchGen's layout, mm)")->required();
   app.add_option("--starts", starts, "extremities a stuck pull is searched from");
@@ -113,7 +114,9 @@ int main(int argc, char** argv) {
     seed.extremity_starts = 0;
     seed.stop_at_rest = false;
     stage_line(path, "seed's pull", seed);
-    stage_line(path, "search", unfold_extraction_options());
+    ExtractionOptions search = unfold_extraction_options();
+    search.extremity_starts = starts;
+    stage_line(path, "search", search);
     return 0;
   }
   const PatchPly patches = read_patch_ply(path);
