@@ -133,17 +133,17 @@ Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
 
 /// The moldgen command's line before it becomes MoldgenStageOptions.
 struct MoldgenLine {
-  std::string layout, mesh, output, up;
+  std::string up;
   bool no_pegs = false, no_3mf = false;
 };
 
 void add_moldgen_flags(CLI::App& app, MoldgenLine& l, MoldgenStageOptions& o) {
   MoldOptions& m = o.mold;
-  app.add_option("CUT_LAYOUT", l.layout, "the unfold stage's cut_layout.json")
+  app.add_option("CUT_LAYOUT", o.layout, "the unfold stage's cut_layout.json")
       ->type_name("")
       ->required();
-  app.add_option("MESH", l.mesh, "the mesh the layout was made on")->type_name("")->required();
-  app.add_option("-o", l.output, "the mold (flexmold.json and .3mf are written beside it)")
+  app.add_option("MESH", o.mesh, "the mesh the layout was made on")->type_name("")->required();
+  app.add_option("-o", o.output, "the mold (flexmold.json and .3mf are written beside it)")
       ->type_name("flexmold.stl")
       ->required();
   add_number(app, "--thickness-mm", m.shell_thickness_mm, "MM", "mold wall (seed: 2-3 mm)");
@@ -176,9 +176,6 @@ int run_moldgen_command(int argc, char** argv, int first) {
   MoldgenStageOptions options;
   add_moldgen_flags(*app, l, options);
   parse_command_line(*app, argc, argv, first);
-  options.layout = l.layout;
-  options.mesh = l.mesh;
-  options.output = l.output;
   options.mold.pegs = !l.no_pegs;
   if (!l.up.empty()) options.mold.vents.forced_up = parse_vector(l.up, "--up");
   options.write_3mf = !l.no_3mf;

@@ -144,14 +144,14 @@ namespace {
 
 /// The patchgen command's line before it becomes PatchgenStageOptions.
 struct PatchgenLine {
-  std::string mesh, output, layout = "vsa", units = "m", cuts, png, stretch_png, frames_dir;
+  std::string layout = "vsa", units = "m";
   bool json = false, no_removability = false;
 };
 
 void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o) {
   PatchGenOptions& p = o.patchgen;
-  app.add_option("MESH", l.mesh, "the artefact's mesh")->type_name("")->required();
-  app.add_option("-o", l.output, "the patches, as a PLY with a patch per face (mm)")
+  app.add_option("MESH", o.mesh, "the artefact's mesh")->type_name("")->required();
+  app.add_option("-o", o.output, "the patches, as a PLY with a patch per face (mm)")
       ->type_name("patches.ply")
       ->required();
   app.add_option("--layout", l.layout, "vsa (the seed's) or voronoi")
@@ -177,7 +177,7 @@ void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o)
       ->check(finite_number());
   app.add_flag("--no-removability", l.no_removability,
                "skip the extraction simulation of each patch");
-  app.add_option("--cuts", l.cuts, "also write the patches as a cut layout")
+  app.add_option("--cuts", o.cuts, "also write the patches as a cut layout")
       ->type_name("cut_layout.json");
   app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
       ->type_name("UNIT")
@@ -186,10 +186,10 @@ void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o)
       ->type_name("MM")
       ->check(number_above(0, false, " mm"));
   app.add_flag("--json", l.json, "the result as JSON on stdout, for programs");
-  app.add_option("--png", l.png, "a picture of the patches")->type_name("layout.png");
-  app.add_option("--stretch-png", l.stretch_png, "a picture of each face's stretch")
+  app.add_option("--png", o.png, "a picture of the patches")->type_name("layout.png");
+  app.add_option("--stretch-png", o.stretch_png, "a picture of each face's stretch")
       ->type_name("stretch.png");
-  app.add_option("--frames-dir", l.frames_dir, "frames of the worst patch's extraction")
+  app.add_option("--frames-dir", o.frames_dir, "frames of the worst patch's extraction")
       ->type_name("DIR");
 }
 
@@ -224,15 +224,9 @@ int run_patchgen_command(int argc, char** argv, int first) {
   PatchgenStageOptions o;
   add_patchgen_flags(*app, l, o);
   parse_command_line(*app, argc, argv, first);
-  o.mesh = l.mesh;
-  o.output = l.output;
   o.patchgen.method = l.layout == "voronoi" ? PatchLayoutMethod::kVoronoi : PatchLayoutMethod::kVsa;
   o.patchgen.check_removable = !l.no_removability;
   o.unit = parse_length_unit(l.units);
-  o.cuts = l.cuts;
-  o.png = l.png;
-  o.stretch_png = l.stretch_png;
-  o.frames_dir = l.frames_dir;
   if (!l.json) o.report = stdout;
   const PatchgenStageResult result = run_patchgen_stage(o);
   if (l.json) print_patchgen_json(o, result);

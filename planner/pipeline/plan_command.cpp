@@ -48,19 +48,16 @@ class ConsoleProgress : public PlanProgress {
   UnfoldProgressBar bar_{false};
 };
 
-/// The plan command's line before it becomes PlanOptions.
-struct PlanLine {
-  std::string mesh, dir, units;  // units empty: not given (metres, with the size guard)
-};
-
-void add_plan_flags(CLI::App& app, PlanLine& l, PlanOptions& o) {
-  app.add_option("MESH", l.mesh, "the scan of the artefact (OBJ, PLY, STL, OFF or 3MF)")
+/// Declares plan's options on `app`: `units` is the --units text (empty: not given, metres with
+/// the size guard), the rest lands in `o`.
+void add_plan_flags(CLI::App& app, std::string& units, PlanOptions& o) {
+  app.add_option("MESH", o.mesh, "the scan of the artefact (OBJ, PLY, STL, OFF or 3MF)")
       ->type_name("")
       ->required();
-  app.add_option("-o", l.dir, "the job folder: every stage's files, report.html")
+  app.add_option("-o", o.dir, "the job folder: every stage's files, report.html")
       ->type_name("DIR")
       ->required();
-  app.add_option("--units", l.units, "the scan's unit: auto, m, cm or mm (default m)")
+  app.add_option("--units", units, "the scan's unit: auto, m, cm or mm (default m)")
       ->type_name("UNIT");
   app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
       ->type_name("MM")
@@ -102,12 +99,12 @@ void add_plan_flags(CLI::App& app, PlanLine& l, PlanOptions& o) {
 
 // A failed stage on stderr; a layout that is not removable is named piece by piece, with the
 // stretch and the limit, from the cut_layout.json the Unfolder wrote for the user to look at.
-void report_failed_stage(const PlanResult& r, const PlanLine& l) {
+void report_failed_stage(const PlanResult& r, const PlanOptions& o, const std::string& units) {
   if (r.failed_stage == "check" && r.exit_code == kExitInvalidMesh)
     std::fprintf(stderr,
                  "flexmold plan: the mesh fails the check; repair it with\n  flexmold repair "
                  "%s -o repaired.ply --units %s\nor run plan again with --repair\n",
-                 l.mesh.c_str(), l.units.empty() ? "m" : l.units.c_str());
+                 o.mesh.c_str(), units.empty() ? "m" : units.c_str());
   if (r.exit_code == kExitNotRemovable && r.failed_stage == "unfold") {
     const std::filesystem::path layout_file = r.dir / "cut_layout.json";
     std::string why = "the layout is not removable";
@@ -130,21 +127,20 @@ void report_failed_stage(const PlanResult& r, const PlanLine& l) {
 
 int run_plan_command(int argc, char** argv, int first) {
   const auto app = command_app("plan", "Every stage, resumable, with report.html.");
-  PlanLine l;
+  std::string units;
   PlanOptions options;
-  add_plan_flags(*app, l, options);
+  add_plan_flags(*app, units, options);
   parse_command_line(*app, argc, argv, first);
-  options.mesh = l.mesh;
-  options.dir = l.dir;
-  options.unit = parse_length_unit(l.units.empty() ? "m" : l.units);
+  options.unit = parse_length_unit(units.empty() ? "m" : units);
   validate_plan_options(options);
   // Without --units or --size-mm a mesh far outside the usual size in metres is refused with the
   // unit that fits (plan_preflight.h), before the job folder is made.
-  const bool guard = l.units.empty() && options.size_mm == 0;
-  ConsoleProgress progress(guard, l.mesh, "flexmold plan " + l.mesh + " -o " + l.dir);
+  const bool guard = units.empty() && options.size_mm == 0;
+  const std::string mesh = options.mesh.string();
+  ConsoleProgress progress(guard, mesh, "flexmold plan " + mesh + " -o " + options.dir.string());
   const PlanResult r = plan(options, progress);
   if (r.exit_code != kExitOk) {
-    report_failed_stage(r, l);
+    report_failed_stage(r, options, units);
     return r.exit_code;
   }
   std::printf("%s", plan_summary(r.dir).c_str());

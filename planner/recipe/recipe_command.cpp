@@ -55,20 +55,15 @@ CastingRecipe run_recipe_stage(const RecipeStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-/// The recipe command's line before it becomes RecipeStageOptions.
-struct RecipeLine {
-  std::string summary, output, resins;
-  bool list_resins = false;
-};
-
-void add_recipe_flags(CLI::App& app, RecipeLine& l, RecipeOptions& r) {
-  app.add_option("SUMMARY", l.summary, "MoldGen's flexmold.json (or the flexmold.stl beside it)")
+void add_recipe_flags(CLI::App& app, RecipeStageOptions& o, bool& list_resins) {
+  RecipeOptions& r = o.recipe;
+  app.add_option("SUMMARY", o.summary, "MoldGen's flexmold.json (or the flexmold.stl beside it)")
       ->type_name("");
-  app.add_option("-o", l.output, "the recipe to write")->type_name("recipe.json");
+  app.add_option("-o", o.output, "the recipe to write")->type_name("recipe.json");
   app.add_option("--resin", r.resin, "the casting resin, by its name in the library")
       ->type_name("NAME")
       ->capture_default_str();
-  app.add_option("--resins", l.resins, "a resin library of your own, read over the bundled one")
+  app.add_option("--resins", o.resins, "a resin library of your own, read over the bundled one")
       ->type_name("FILE");
   add_number(app, "--waste", r.waste_fraction, "F",
              "extra share mixed for what stays in the cup and on the stick");
@@ -76,28 +71,25 @@ void add_recipe_flags(CLI::App& app, RecipeLine& l, RecipeOptions& r) {
   add_number(app, "--tilt-period-s", r.tilt_period_s, "S", "one full rock, one side and back");
   add_number(app, "--tilt-amplitude-deg", r.tilt_amplitude_deg, "DEG",
              "tilt each side (0: the shaking angle the vents were planned for)");
-  app.add_flag("--list-resins", l.list_resins, "list the resins of the library and stop");
+  app.add_flag("--list-resins", list_resins, "list the resins of the library and stop");
 }
 
 }  // namespace
 
 int run_recipe_command(int argc, char** argv, int first) {
   const auto app = command_app("recipe", "The casting recipe: resin volumes, pot life, tilt.");
-  RecipeLine l;
   RecipeStageOptions o;
-  add_recipe_flags(*app, l, o.recipe);
+  bool list_resins = false;
+  add_recipe_flags(*app, o, list_resins);
   parse_command_line(*app, argc, argv, first);
-  if (l.list_resins) {
-    for (const Resin& r : recipe_resin_library(l.resins).resins)
+  if (list_resins) {
+    for (const Resin& r : recipe_resin_library(o.resins).resins)
       std::printf("%s (%s, %s): pot life %.0f s, demold %.0f s; %s\n", r.name.c_str(),
                   r.maker.c_str(), r.kind.c_str(), r.pot_life_s, r.demold_s, r.source.c_str());
     return kExitOk;
   }
-  if (l.summary.empty() || l.output.empty())
+  if (o.summary.empty() || o.output.empty())
     throw UsageError("SUMMARY and -o are required (or --list-resins)\n" + usage_line(*app));
-  o.summary = l.summary;
-  o.output = l.output;
-  o.resins = l.resins;
   o.report = stdout;
   run_recipe_stage(o);
   return kExitOk;

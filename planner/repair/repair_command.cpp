@@ -139,14 +139,14 @@ namespace {
 
 /// The repair command's line before it becomes RepairStageOptions.
 struct RepairLine {
-  std::string mesh, output, units = "m", report;
+  std::string units = "m";
   bool json = false;
 };
 
 void add_repair_flags(CLI::App& app, RepairLine& l, RepairStageOptions& o) {
   RepairOptions& r = o.repair;
-  app.add_option("MESH", l.mesh, "the mesh to repair")->type_name("")->required();
-  app.add_option("-o", l.output, "the repaired mesh (OBJ, PLY, STL or OFF; in mm)")
+  app.add_option("MESH", o.mesh, "the mesh to repair")->type_name("")->required();
+  app.add_option("-o", o.output, "the repaired mesh (OBJ, PLY, STL or OFF; in mm)")
       ->type_name("FIXED")
       ->required();
   app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
@@ -167,7 +167,7 @@ void add_repair_flags(CLI::App& app, RepairLine& l, RepairStageOptions& o) {
   app.add_flag("--keep-components", r.keep_components,
                "keep every component (default: drop debris, keep the artefact)");
   app.add_flag("--rebuild", r.force_rebuild, "rebuild as a level set even when local fixes do");
-  app.add_option("--report", l.report, "also write the report as JSON to this file")
+  app.add_option("--report", o.json, "also write the report as JSON to this file")
       ->type_name("report.json");
   app.add_flag("--json", l.json, "the report as JSON on stdout, for programs");
 }
@@ -180,11 +180,8 @@ int run_repair_command(int argc, char** argv, int first) {
   RepairStageOptions o;
   add_repair_flags(*app, l, o);
   parse_command_line(*app, argc, argv, first);
-  o.mesh = l.mesh;
-  o.output = l.output;
   format_from_extension(o.output);  // an unknown output format fails before the options
   o.unit = parse_length_unit(l.units);
-  o.json = l.report;
   o.report = l.json ? nullptr : stdout;
   const RepairStageResult r = run_repair_stage(o);
   if (l.json) std::cout << r.json << '\n';

@@ -56,18 +56,13 @@ SupportgenStageResult run_supportgen_stage(const SupportgenStageOptions& o) {
 namespace flexcast::cli {
 namespace {
 
-/// The supportgen command's line before it becomes SupportgenStageOptions.
-struct SupportgenLine {
-  std::string mold, output, gcode;
-};
-
-void add_supportgen_flags(CLI::App& app, SupportgenLine& l, SupportgenStageOptions& o) {
+void add_supportgen_flags(CLI::App& app, SupportgenStageOptions& o) {
   SupportOptions& s = o.support;
-  app.add_option("MOLD", l.mold, "MoldGen's flexmold.stl (its flexmold.json beside it)")
+  app.add_option("MOLD", o.mold, "MoldGen's flexmold.stl (its flexmold.json beside it)")
       ->type_name("")
       ->required();
-  app.add_option("-o", l.output, "the support to write")->type_name("support.stl")->required();
-  app.add_option("--gcode", l.gcode, "also slice it with PrusaSlicer into this G-code")
+  app.add_option("-o", o.output, "the support to write")->type_name("support.stl")->required();
+  app.add_option("--gcode", o.gcode, "also slice it with PrusaSlicer into this G-code")
       ->type_name("support.gcode");
   app.add_option("--profile", o.profile, "PrusaSlicer profile (default: the bundled one)")
       ->type_name("INI");
@@ -87,13 +82,9 @@ void add_supportgen_flags(CLI::App& app, SupportgenLine& l, SupportgenStageOptio
 
 int run_supportgen_command(int argc, char** argv, int first) {
   const auto app = command_app("supportgen", "The PLA cradle that holds the mold to cast.");
-  SupportgenLine l;
   SupportgenStageOptions options;
-  add_supportgen_flags(*app, l, options);
+  add_supportgen_flags(*app, options);
   parse_command_line(*app, argc, argv, first);
-  options.mold = l.mold;
-  options.output = l.output;
-  options.gcode = l.gcode;
   options.report = stdout;
   run_supportgen_stage(options);
   return kExitOk;

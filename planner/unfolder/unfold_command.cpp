@@ -265,22 +265,22 @@ namespace {
 
 /// The unfold command's line before it becomes UnfoldStageOptions.
 struct UnfoldLine {
-  std::string patches, output, mesh, history, plot, png, stretch_png;
   bool json = false, quiet = false, no_gentle_pull = false;
 };
 
-void add_unfold_files(CLI::App& app, UnfoldLine& l) {
-  app.add_option("PATCHES", l.patches, "PatchGen's patches.ply (mm)")->type_name("")->required();
-  app.add_option("-o", l.output, "the cut layout to write")
+void add_unfold_files(CLI::App& app, UnfoldLine& l, UnfoldStageOptions& o) {
+  app.add_option("PATCHES", o.patches, "PatchGen's patches.ply (mm)")->type_name("")->required();
+  app.add_option("-o", o.output, "the cut layout to write")
       ->type_name("cut_layout.json")
       ->required();
-  app.add_option("--mesh", l.mesh, "the mesh the layout names for MoldGen (default: PATCHES)")
+  app.add_option("--mesh", o.mesh_file, "the mesh the layout names for MoldGen (default: PATCHES)")
       ->type_name("MESH");
-  app.add_option("--history", l.history, "the record of the run (default: OUTPUT_history.csv)")
+  app.add_option("--history", o.history_csv, "the record of the run (default: OUTPUT_history.csv)")
       ->type_name("FILE.csv");
-  app.add_option("--plot", l.plot, "its plot (default: OUTPUT_history.png)")->type_name("FILE.png");
-  app.add_option("--png", l.png, "a picture of the kept cuts")->type_name("layout.png");
-  app.add_option("--stretch-png", l.stretch_png, "a picture of each face's stretch")
+  app.add_option("--plot", o.history_plot, "its plot (default: OUTPUT_history.png)")
+      ->type_name("FILE.png");
+  app.add_option("--png", o.layout_png, "a picture of the kept cuts")->type_name("layout.png");
+  app.add_option("--stretch-png", o.stretch_png, "a picture of each face's stretch")
       ->type_name("stretch.png");
   app.add_flag("--json", l.json, "the result as JSON on stdout, for programs (implies --quiet)");
   app.add_flag("--quiet", l.quiet, "no progress bar");
@@ -383,17 +383,10 @@ int run_unfold_command(int argc, char** argv, int first) {
       command_app("unfold", "The simulation-driven cut optimiser (the seed's Unfolder).");
   UnfoldLine l;
   UnfoldStageOptions options;
-  add_unfold_files(*app, l);
+  add_unfold_files(*app, l, options);
   add_unfold_numbers(*app, options);
   parse_command_line(*app, argc, argv, first);
-  options.patches = l.patches;
-  options.output = l.output;
-  options.mesh_file = l.mesh;
   options.retry.gentle_pull = !l.no_gentle_pull;
-  options.history_csv = l.history;
-  options.history_plot = l.plot;
-  options.layout_png = l.png;
-  options.stretch_png = l.stretch_png;
   const bool quiet = l.quiet || l.json;
   UnfoldProgressBar bar(quiet);
   options.unfold.on_progress = [&bar](const UnfoldProgress& p) { bar.update(p); };
