@@ -7,13 +7,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "planner/extraction/mold_piece.h"
 #include "planner/mesh/indexed_mesh.h"
 
 namespace flexcast {
-
-/// An undirected mesh edge given by its two vertex indices (as in extraction/mold_piece.h; not
-/// included here, so that its MoldPiece and MoldGen's can meet in one file, as in `plan`).
-using MeshEdge = std::array<std::uint32_t, 2>;
 
 /// One candidate cut: a chain of mesh edges between two patches.
 struct CutPolyline {
