@@ -19,11 +19,6 @@ namespace {
 
 constexpr double kTargetDistanceMm = 0.05;   // issue 18, both ways (the tolerance asked)
 constexpr double kMeasuredDistanceMm = 0.1;  // unbounded adaptive contour (detail mask test)
-// The bounded mold, measured: 0.0528 lean to full, 0.0494 full to lean, the same with the slots
-// masked or not, so it is not a merged block's: OpenVDB's adaptive builder meshes some voxels
-// differently from the uniform one even unmerged (the target is missed by 3 um; see the report).
-constexpr double kMeasuredMoldDistanceMm = 0.06;
-constexpr double kMeasuredGapChangeMm = 0.05;  // 0.40 against 0.44 mm at one station
 
 // A sphere of 10 mm with a cut round its equator, molded at tolerance 0 and kTargetDistanceMm.
 struct AdaptiveCase {
@@ -63,8 +58,8 @@ TEST(AdaptiveMoldMesh, HasFewerTrianglesNearTheFullSurfaceBothWays) {
       "adaptive %zu of %zu faces; lean to full %.4f mm, full to lean %.4f mm (target %.2f)\n",
       c.lean.mold_mm.triangles.size(), c.full.mold_mm.triangles.size(), lean_to_full, full_to_lean,
       kTargetDistanceMm);
-  EXPECT_LE(lean_to_full, kMeasuredMoldDistanceMm);
-  EXPECT_LE(full_to_lean, kMeasuredMoldDistanceMm);
+  EXPECT_LE(lean_to_full, kTargetDistanceMm);
+  EXPECT_LE(full_to_lean, kTargetDistanceMm);
   EXPECT_NEAR(signed_volume_ml(c.lean.mold_mm), signed_volume_ml(c.full.mold_mm),
               0.005 * signed_volume_ml(c.full.mold_mm));
 }
@@ -105,7 +100,7 @@ double open_width_mm(const MoldResult& r, const Eigen::Vector3d& q) {
 }
 
 // At the inner surface the bounded mold's slot is at least the cut gap less the contour's rounding
-// and within kMeasuredGapChangeMm of the full mold's (the slot walls and rims keep every voxel).
+// and within the tolerance of the full mold's (the slot walls and rims keep every voxel).
 TEST(AdaptiveMoldMesh, KeepsTheCutGapAtTheInnerSurface) {
   const AdaptiveCase& c = adaptive_case();
   int stations = 0;
@@ -115,7 +110,7 @@ TEST(AdaptiveMoldMesh, KeepsTheCutGapAtTheInnerSurface) {
                             10 * std::sin(a) * std::cos(M_PI / 48), 0);
     const double full = open_width_mm(c.full, q), lean = open_width_mm(c.lean, q);
     EXPECT_GE(lean, c.options.cut_gap_mm - 0.06) << "at " << q.transpose();
-    EXPECT_NEAR(lean, full, kMeasuredGapChangeMm) << "at " << q.transpose();
+    EXPECT_NEAR(lean, full, kTargetDistanceMm) << "at " << q.transpose();
   }
   EXPECT_GE(stations, 9);
 }
