@@ -22,6 +22,7 @@ add_library(flexcast_planner STATIC
     mesh/surface_mesh.cpp
     mesh/labelled_decimation.cpp
     mesh/disjoint_sets.cpp
+    mesh/mesh_components.cpp
     units.cpp
     geometry/exact_predicates.cpp
     geometry/triangle_intersection.cpp

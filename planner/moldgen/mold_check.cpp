@@ -12,7 +12,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
-#include "planner/mesh/disjoint_sets.h"
+#include "planner/mesh/mesh_components.h"
 #include "planner/moldgen/mold_geometry.h"
 
 namespace flexcast {
@@ -61,24 +61,6 @@ class FaceLocator {
   const IndexedMesh& mesh_;
   PrimitiveGrid grid_;
 };
-
-std::vector<std::uint32_t> vertex_components(const IndexedMesh& mesh, std::size_t* count) {
-  DisjointSets sets(mesh.positions.size());
-  for (const Triangle& t : mesh.triangles) {
-    sets.unite(t[0], t[1]);
-    sets.unite(t[0], t[2]);
-  }
-  std::vector<std::uint32_t> label(mesh.positions.size(), 0);
-  std::unordered_map<std::uint32_t, std::uint32_t> index;
-  for (const Triangle& t : mesh.triangles)
-    index.emplace(sets.find(t[0]), static_cast<std::uint32_t>(index.size()));
-  for (std::uint32_t v = 0; v < mesh.positions.size(); ++v) {
-    const auto it = index.find(sets.find(v));
-    label[v] = it == index.end() ? std::numeric_limits<std::uint32_t>::max() : it->second;
-  }
-  *count = index.size();
-  return label;
-}
 
 // Cells of `points` x `points` x `points` lattice points `step_mm` apart, the cells a face's box
 // grown by `reach_mm` touches: every point within reach of the surface lies in one of them.

@@ -45,24 +45,6 @@ FaceAdjacency build_face_adjacency(const IndexedMesh& mesh) {
   return adjacency;
 }
 
-std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t* count) {
-  DisjointSets sets(mesh.positions.size());
-  for (const Triangle& t : mesh.triangles) {
-    sets.unite(t[0], t[1]);
-    sets.unite(t[1], t[2]);
-  }
-  std::vector<std::uint32_t> id_of_root(mesh.positions.size(), kNoFace),
-      component(mesh.triangles.size());
-  std::uint32_t next = 0;
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
-    std::uint32_t& id = id_of_root[sets.find(mesh.triangles[f][0])];
-    if (id == kNoFace) id = next++;
-    component[f] = id;
-  }
-  if (count) *count = next;
-  return component;
-}
-
 void keep_faces_in_place(IndexedMesh& mesh, const std::vector<std::uint8_t>& keep,
                          std::vector<std::uint8_t>* flags) {
   std::size_t out = 0;

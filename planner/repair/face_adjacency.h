@@ -8,6 +8,7 @@
 
 #include "planner/mesh/disjoint_sets.h"
 #include "planner/mesh/indexed_mesh.h"
+#include "planner/mesh/mesh_components.h"
 
 namespace flexcast::repair {
 
@@ -24,10 +25,6 @@ struct FaceAdjacency {
 
 /// Builds the adjacency; faces with a repeated index are included as they are.
 FaceAdjacency build_face_adjacency(const IndexedMesh& mesh);
-
-/// Connected components of faces through shared vertices: component id per face (0-based, in
-/// order of first face) and their count.
-std::vector<std::uint32_t> face_components(const IndexedMesh& mesh, std::size_t* count);
 
 /// Drops faces whose `keep` entry is 0 and the vertices no face uses any more, in place; `flags`
 /// (one per face, may be null) follows the faces.
