@@ -529,7 +529,7 @@ void record_pieces(const std::vector<MoldComponent>& components,
   for (const MoldComponent& c : components) {
     if (1000 * c.volume_ml < std::pow(result->cut_gap_mm, 3))
       continue;  // pockets and specks (check_pieces)
-    MoldComponent p;
+    PrintedPiece p;
     p.piece = c.piece;
     p.volume_ml = c.volume_ml;
     if (c.piece >= 0)

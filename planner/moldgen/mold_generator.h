@@ -64,7 +64,7 @@ struct MoldOpening {
 };
 
 /// One connected piece of the printed mold, matched to its layout piece.
-struct MoldComponent {
+struct PrintedPiece {
   std::int32_t piece = -1;        ///< layout piece (-1: lies on no piece's faces)
   double volume_ml = 0;           ///< TPU volume of the component
   double expected_volume_ml = 0;  ///< the layout piece's expected volume (mold_check.h)
@@ -90,7 +90,7 @@ struct MoldResult {
   std::size_t most_maxima = 0;             ///< worst sampled orientation
   std::size_t pegs = 0;                    ///< pegs added
   std::vector<double> piece_volumes_ml;    ///< material of each mold component, largest first
-  std::vector<MoldComponent> pieces;       ///< every mold component with its layout piece
+  std::vector<PrintedPiece> pieces;        ///< every mold component with its layout piece
   std::vector<CutOpening> cut_openings;    ///< open length of every cut (self-check)
   std::vector<std::string> check_failures;  ///< what the self-check found wrong (empty: passed)
   std::size_t welded_faces_removed = 0;     ///< faces gone when welding as single precision

@@ -59,7 +59,7 @@ void write_mold_summary(const MoldSummary& s, const std::filesystem::path& path)
                         {"socket_top_z_mm", o.socket_top_z_mm},
                         {"covered_vertices", o.covered_vertices}});
   nlohmann::json pieces = nlohmann::json::array();
-  for (const MoldComponent& p : s.pieces)
+  for (const PrintedPiece& p : s.pieces)
     pieces.push_back({{"piece", p.piece},
                       {"volume_ml", p.volume_ml},
                       {"expected_volume_ml", p.expected_volume_ml},

@@ -26,10 +26,10 @@ struct MoldSummary {
   Eigen::Vector3d orientation_up{0, 0, 1};                 ///< casting up in the input mesh's frame
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< mesh frame to mold frame
   std::vector<MoldOpening> openings;                       ///< pour hole first, then vents
-  std::size_t maxima = 0;             ///< air-trapping maxima before the shaking reduction
-  std::size_t pegs = 0;               ///< pegs on the mold
-  std::vector<MoldComponent> pieces;  ///< every mold component with its layout piece and volume
-  std::vector<CutOpening> cuts;       ///< every cut with its open length (MoldGen's check)
+  std::size_t maxima = 0;            ///< air-trapping maxima before the shaking reduction
+  std::size_t pegs = 0;              ///< pegs on the mold
+  std::vector<PrintedPiece> pieces;  ///< every mold component with its layout piece and volume
+  std::vector<CutOpening> cuts;      ///< every cut with its open length (MoldGen's check)
 };
 
 /// The summary of a MoldGen run whose mold was written to `mold_file`.

@@ -77,7 +77,7 @@ void print_mold(std::FILE* out, const CutLayout& layout, const MoldOptions& opti
     say(out, "lean mesh: %zu of %zu faces, error bound %.3f mm (%.1f s)\n",
         r.mold_mm.triangles.size(), r.full_faces, options.mesh_error_mm, r.lean_seconds);
   say(out, "%zu mold %s of TPU:", r.pieces.size(), r.pieces.size() == 1 ? "piece" : "pieces");
-  for (const MoldComponent& p : r.pieces)
+  for (const PrintedPiece& p : r.pieces)
     say(out, " %.2f ml (piece %d, expected %.2f)", p.volume_ml, p.piece, p.expected_volume_ml);
   double cut_mm = 0, open_mm = 0;
   for (const CutOpening& c : r.cut_openings) cut_mm += c.length_mm, open_mm += c.open_length_mm;

@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
   std::printf("self-check: %.1f of %.1f mm open (%.2f %% closed)\n", open, length,
               100 * (1 - open / length));
   bool pieces_ok = r.pieces.size() == layout.pieces;
-  for (const MoldComponent& p : r.pieces) {
+  for (const PrintedPiece& p : r.pieces) {
     pieces_ok =
         pieces_ok && p.piece >= 0 && std::abs(p.volume_ml / p.expected_volume_ml - 1) <= 0.05;
     std::printf(

@@ -20,7 +20,7 @@ namespace {
 
 double sum_ml(const MoldResult& r) {
   double total = 0;
-  for (const MoldComponent& p : r.pieces) total += p.volume_ml;
+  for (const PrintedPiece& p : r.pieces) total += p.volume_ml;
   return total;
 }
 
@@ -51,7 +51,7 @@ TEST(MoldCuts, SphereCutAtTheEquatorComesApartInTwoEqualHemispheres) {
   ASSERT_EQ(r.pieces.size(), 2u);
   EXPECT_NE(r.pieces[0].piece, r.pieces[1].piece);
   EXPECT_NEAR(r.pieces[0].volume_ml, r.pieces[1].volume_ml, 0.02 * r.pieces[0].volume_ml);
-  for (const MoldComponent& p : r.pieces)
+  for (const PrintedPiece& p : r.pieces)
     EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
   expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
 }
@@ -196,7 +196,7 @@ TEST(MoldCuts, JunctionOfThreeSmoothCurvesIsOpenAtItsCentre) {
   options.vents.forced_up = meridian(offset + std::numbers::pi / 3);  // mid-lune, off every cut
   const MoldResult r = run_moldgen(mesh, layout, options);  // throws if its own check fails
   ASSERT_EQ(r.pieces.size(), 3u);
-  for (const MoldComponent& p : r.pieces)
+  for (const PrintedPiece& p : r.pieces)
     EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
   expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
   for (std::uint32_t pole : {north, south})
@@ -252,7 +252,7 @@ TEST(MoldCuts, UShapeArmsFacingAcrossAGrooveComeApartAlongTheMedialSplit) {
   for (const std::string& f : r.check_failures) failures += "\n  " + f;
   ASSERT_EQ(r.pieces.size(), 2u) << "the arms' walls are one component:" << failures;
   EXPECT_NE(r.pieces[0].piece, r.pieces[1].piece);
-  for (const MoldComponent& p : r.pieces)
+  for (const PrintedPiece& p : r.pieces)
     EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
   EXPECT_TRUE(r.check_failures.empty()) << failures;
   expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
@@ -316,7 +316,7 @@ TEST(MoldCuts, KnifeEdgeFinCutAlongItsRidgeComesApartInTwoHalves) {
   ASSERT_EQ(r.pieces.size(), 2u) << "the halves are one mold component:" << failures;
   EXPECT_NE(r.pieces[0].piece, r.pieces[1].piece);
   EXPECT_NEAR(r.pieces[0].volume_ml, r.pieces[1].volume_ml, 0.02 * r.pieces[0].volume_ml);
-  for (const MoldComponent& p : r.pieces)
+  for (const PrintedPiece& p : r.pieces)
     EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
   EXPECT_TRUE(r.check_failures.empty()) << failures;
 }
