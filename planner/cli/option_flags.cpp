@@ -31,6 +31,7 @@ constexpr FieldFlag kFieldFlags[] = {
     {"moldgen", "cut_gap_mm", "--gap-mm"},
     {"moldgen", "cut_angle_deg", "--cut-angle-deg"},
     {"moldgen", "mesh_error_mm", "--mesh-error-mm"},
+    {"moldgen", "mesh_tolerance_mm", "--mesh-tolerance-mm"},
     {"moldgen", "peg_spacing_mm", "--peg-spacing-mm"},
     {"moldgen", "shaking_angle_deg", "--shaking-angle-deg"},
     {"moldgen", "directions", "--directions"},

@@ -49,6 +49,7 @@ void amend_summary(const std::filesystem::path& summary, const MoldOptions& opti
   doc["cut_gap_mm"] = options.cut_gap_mm;
   doc["carved_cut_gap_mm"] = r.cut_gap_mm;
   doc["mesh_error_mm"] = options.mesh_error_mm;
+  doc["mesh_tolerance_mm"] = options.mesh_tolerance_mm;
   doc["faces"] = r.mold_mm.triangles.size();
   doc["full_resolution_faces"] = r.full_faces;
   if (!why.empty()) {
@@ -160,6 +161,9 @@ void add_moldgen_flags(CLI::App& app, MoldgenLine& l, MoldgenStageOptions& o) {
   app.add_option("--up", l.up, "cast with this direction up instead of searching")
       ->type_name("X,Y,Z");
   add_number(app, "--peg-spacing-mm", m.peg_spacing_mm, "MM", "distance between pegs on a cut");
+  add_number(app, "--mesh-tolerance-mm", m.mesh_tolerance_mm, "MM",
+             "lean mold mesh: adaptive contour within this of the full one (0: every voxel's "
+             "triangles; 0.05 recommended)");
   add_number(app, "--mesh-error-mm", m.mesh_error_mm, "MM",
              "lean mold mesh: how far it may be from the full one (0: full resolution)");
   app.add_flag("--no-pegs", l.no_pegs, "no pegs along the cuts");

@@ -183,6 +183,8 @@ PlanStage moldgen_stage(const PlanContext& c) {
   record_if_set(s.arguments, "--voxel-mm", c.options.voxel_mm, defaults.voxel_mm);
   record_if_set(s.arguments, "--gap-mm", c.options.cut_gap_mm, defaults.cut_gap_mm);
   record_if_set(s.arguments, "--mesh-error-mm", c.options.mesh_error_mm, defaults.mesh_error_mm);
+  record_if_set(s.arguments, "--mesh-tolerance-mm", c.options.mesh_tolerance_mm,
+                defaults.mesh_tolerance_mm);
   o.layout = c.in_dir("cut_layout.json");
   o.mesh = c.mesh;
   o.output = c.in_dir("flexmold.stl");
@@ -190,6 +192,7 @@ PlanStage moldgen_stage(const PlanContext& c) {
   o.mold.voxel_mm = c.options.voxel_mm;
   o.mold.cut_gap_mm = c.options.cut_gap_mm;
   o.mold.mesh_error_mm = c.options.mesh_error_mm;
+  o.mold.mesh_tolerance_mm = c.options.mesh_tolerance_mm;
   o.report = c.progress.report();
   s.run = exit_ok_after(run_moldgen_stage, o);
   return s;

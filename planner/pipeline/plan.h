@@ -33,7 +33,8 @@ struct PlanOptions {
   double voxel_mm = MoldOptions{}.voxel_mm;            ///< MoldGen's voxel, mm (0: chosen)
   double cut_gap_mm = MoldOptions{}.cut_gap_mm;        ///< cut gap at the inner surface, mm
   double mesh_error_mm = MoldOptions{}.mesh_error_mm;  ///< lean mold mesh bound, mm (0: off)
-  std::string resin = RecipeOptions{}.resin;           ///< the casting resin's name
+  double mesh_tolerance_mm = MoldOptions{}.mesh_tolerance_mm;  ///< adaptive contour bound, mm
+  std::string resin = RecipeOptions{}.resin;                   ///< the casting resin's name
   bool force = false;   ///< rerun every stage, and use a folder that is not a job folder
   bool repair = false;  ///< a mesh that fails the check is repaired first (DIR/repaired.ply, mm)
 };

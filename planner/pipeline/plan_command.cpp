@@ -86,6 +86,12 @@ void add_plan_flags(CLI::App& app, std::string& units, PlanOptions& o) {
       ->type_name("MM")
       ->capture_default_str()
       ->check(number_above(0, true, " mm (0: full resolution)"));
+  app.add_option("--mesh-tolerance-mm", o.mesh_tolerance_mm,
+                 "lean mold mesh: adaptive contour within this of the full one (0: every voxel's "
+                 "triangles; 0.05 recommended)")
+      ->type_name("MM")
+      ->capture_default_str()
+      ->check(number_above(0, true, " mm (0: every voxel's triangles)"));
   app.add_option("--resin", o.resin, "the casting resin (flexmold recipe --list-resins)")
       ->type_name("NAME")
       ->capture_default_str();

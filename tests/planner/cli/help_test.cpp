@@ -59,6 +59,8 @@ TEST(FlexmoldHelp, RefusedValuesNameTheOption) {
         Case{"patchgen m.obj -o p.ply --layout hexagons", "--layout"},
         Case{"recipe f.json -o r.json --colour red", "unknown option --colour"},
         Case{"supportgen f.stl -o s.stl extra.stl", "unexpected argument 'extra.stl'"},
+        Case{"plan ball.obj -o job --mesh-tolerance-mm -1",
+             "--mesh-tolerance-mm must be >= 0 mm (0: every voxel's triangles), got -1"},
         Case{"plan ball.obj", "-o is required\nusage: flexmold plan [OPTIONS] MESH"}}) {
     const testing::ToolRun run = testing::run_flexmold(c.line, dir.path());
     EXPECT_EQ(run.exit_code, 1) << c.line << "\n" << run.err;
