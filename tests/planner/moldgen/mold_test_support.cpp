@@ -259,10 +259,17 @@ class MoldFaces {
   std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
 };
 
-}  // namespace
+// A point along a cut where the probe looks through the wall, at a quarter, half and three
+// quarters of it.
+struct Station {
+  std::uint32_t cut;
+  Eigen::Vector3d q;                      // on the cut, mesh frame
+  double length;                          // of cut it stands for, mm
+  std::array<Eigen::Vector3d, 3> probes;  // casting frame
+};
 
-CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
-                    const IndexedMesh& mesh_mm, const CutLayout& layout, double wall_mm) {
+// Normal of every mesh edge: the mean of its faces' normals.
+std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normals(const IndexedMesh& mesh_mm) {
   std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normal;
   for (const Triangle& t : mesh_mm.triangles) {
     const Eigen::Vector3d n = (mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]])
@@ -273,20 +280,20 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
       if (!added) it->second = (it->second + n).normalized();
     }
   }
-  struct Station {
-    std::uint32_t cut;
-    Eigen::Vector3d q;
-    double length;
-    std::array<Eigen::Vector3d, 3> probes;
-  };
-  std::vector<Station> stations;
-  std::vector<Eigen::Vector3d> near;
+  return edge_normal;
+}
+
+// Stations every 0.5 mm along every cut of `layout`.
+std::vector<Station> cut_stations(const Eigen::Matrix3d& rotation, const IndexedMesh& mesh_mm,
+                                  const CutLayout& layout, double wall_mm) {
+  const std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normal = edge_normals(mesh_mm);
   const auto face_normal = [&](std::uint32_t f) {
     const Triangle& t = mesh_mm.triangles.at(f);
     return Eigen::Vector3d((mesh_mm.positions[t[1]] - mesh_mm.positions[t[0]])
                                .cross(mesh_mm.positions[t[2]] - mesh_mm.positions[t[0]])
                                .normalized());
   };
+  std::vector<Station> stations;
   for (const Cut& cut : layout.cuts)
     for (std::size_t i = 1; i < std::max(cut.vertices.size(), cut.points_mm.size()); ++i) {
       // Along mesh edges: the edge's normal; a smooth curve's segment (a point inside a face,
@@ -307,34 +314,55 @@ CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
         Station s{cut.id, q, (b - a).norm() / steps, {}};
         for (int k = 0; k < 3; ++k) s.probes[k] = rotation * (q + (0.25 * (k + 1)) * wall_mm * n);
         stations.push_back(s);
-        near.push_back(rotation * q);
       }
     }
+  return stations;
+}
+
+// Distance from a point to the object's surface (mesh frame), within `reach_mm`.
+class MeshDistance {
+ public:
+  MeshDistance(const IndexedMesh& mesh_mm, double reach_mm) : mesh_(mesh_mm), faces_(2.0) {
+    for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f) {
+      const Triangle& t = mesh_mm.triangles[f];
+      const Eigen::Vector3d &a = mesh_mm.positions[t[0]], &b = mesh_mm.positions[t[1]],
+                            &c = mesh_mm.positions[t[2]];
+      faces_.insert(
+          mold_detail::inflate({a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)}, reach_mm),
+          f);
+    }
+  }
+  double operator()(const Eigen::Vector3d& p) const {
+    double best = std::numeric_limits<double>::max();
+    if (const std::vector<std::uint32_t>* ids = faces_.near(p))
+      for (std::uint32_t f : *ids) {
+        const Triangle& t = mesh_.triangles[f];
+        Eigen::Vector3d w;
+        best = std::min(best, (p - mold_detail::closest_on_triangle(p, mesh_.positions[t[0]],
+                                                                    mesh_.positions[t[1]],
+                                                                    mesh_.positions[t[2]], &w))
+                                  .norm());
+      }
+    return best;
+  }
+
+ private:
+  const IndexedMesh& mesh_;
+  mold_detail::PrimitiveGrid faces_;
+};
+
+}  // namespace
+
+CutProbe probe_cuts(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotation,
+                    const IndexedMesh& mesh_mm, const CutLayout& layout, double wall_mm) {
+  const std::vector<Station> stations = cut_stations(rotation, mesh_mm, layout, wall_mm);
+  std::vector<Eigen::Vector3d> near;
+  for (const Station& s : stations) near.push_back(rotation * s.q);
   const MoldFaces faces(mold_mm, near, wall_mm + 2);
   // At a concave corner a point `depth` out along the edge normal can be much closer to another
   // face of the object: it is not in the slot's wall there but in the solid beside the corner.
   // Points closer to the mesh than half their depth are skipped.
-  mold_detail::PrimitiveGrid mesh_faces(2.0);
-  for (std::uint32_t f = 0; f < mesh_mm.triangles.size(); ++f) {
-    const Triangle& t = mesh_mm.triangles[f];
-    const Eigen::Vector3d &a = mesh_mm.positions[t[0]], &b = mesh_mm.positions[t[1]],
-                          &c = mesh_mm.positions[t[2]];
-    mesh_faces.insert(
-        mold_detail::inflate({a.cwiseMin(b).cwiseMin(c), a.cwiseMax(b).cwiseMax(c)}, wall_mm), f);
-  }
-  const auto mesh_distance = [&](const Eigen::Vector3d& p) {
-    double best = std::numeric_limits<double>::max();
-    if (const std::vector<std::uint32_t>* ids = mesh_faces.near(p))
-      for (std::uint32_t f : *ids) {
-        const Triangle& t = mesh_mm.triangles[f];
-        Eigen::Vector3d w;
-        best = std::min(best, (p - mold_detail::closest_on_triangle(p, mesh_mm.positions[t[0]],
-                                                                    mesh_mm.positions[t[1]],
-                                                                    mesh_mm.positions[t[2]], &w))
-                                  .norm());
-      }
-    return best;
-  };
+  const MeshDistance mesh_distance(mesh_mm, wall_mm);
   const Eigen::Matrix3d to_mesh = rotation.transpose();
   CutProbe out;
   for (const Station& s : stations) {
