@@ -46,7 +46,8 @@ struct RetryPolicy {
   /// 0b: free ends a stalled pull is peeled from (the stage's ExtractionOptions take it from
   /// here, unfold_extraction_options()); 0: the seed's pull only. Off by default: on the
   /// figurines at 60 mm the peels freed merges on the 4 mm copy (3 on figurine-1 and on -6) that
-  /// the 2 mm verification then split again, for the same pieces at up to several times the CPU.
+  /// the 2 mm verification split again, for the same pieces (figurine-1 within one build: +6 %
+  /// CPU, 13 cuts restored instead of 11; figurine-6 against 7f9a29c: 152 s against 21 s).
   int extremity_starts = 0;
 };
 
