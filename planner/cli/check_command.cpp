@@ -168,11 +168,8 @@ void add_check_flags(CLI::App& app, CheckLine& l) {
   app.add_option("MESH", l.meshes, "the mesh to check (OBJ, PLY, STL, OFF or 3MF)")->type_name("");
   app.add_option("--mold", l.mold, "check a mold output instead: its pieces are listed")
       ->type_name("FILE");
-  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm (default m; a mold's: mm)")
-      ->type_name("UNIT");
-  app.add_option("--size-mm", l.size_mm, "scale the largest dimension to this many mm")
-      ->type_name("MM")
-      ->check(number_above(0, false, " mm"));
+  add_mesh_scale(app, l.units, l.size_mm,
+                 "the file's unit: auto, m, cm or mm (default m; a mold's: mm)");
   app.add_option("-o", l.json_file, "also write the report as JSON to this file")
       ->type_name("report.json");
   app.add_flag("--json", l.json, "the report as JSON on stdout, for programs");

@@ -72,6 +72,13 @@ void parse_command_line(CLI::App& app, int argc, char** argv, int first) {
     throw UsageError("unexpected argument '" + app.remaining().front() + "'\n" + usage_line(app));
 }
 
+void add_mesh_scale(CLI::App& app, std::string& units, double& size_mm, const char* units_help) {
+  app.add_option("--units", units, units_help)->type_name("UNIT")->capture_default_str();
+  app.add_option("--size-mm", size_mm, "scale the largest dimension to this many mm")
+      ->type_name("MM")
+      ->check(number_above(0, false, " mm"));
+}
+
 CLI::Validator finite_number() {
   return CLI::Validator(
       [](std::string& text) {

@@ -51,4 +51,20 @@ CLI::Option* add_number(CLI::App& app, const char* flag, T& field, const char* u
       ->check(finite_number());
 }
 
+/// Adds the required input file `name` (upper case, as --help and the usage line show it).
+template <typename T>
+CLI::Option* add_input(CLI::App& app, const char* name, T& field, const char* help) {
+  return app.add_option(name, field, help)->type_name("")->required();
+}
+
+/// Adds the required output `-o`, shown in --help as `example` ("patches.ply").
+template <typename T>
+CLI::Option* add_output(CLI::App& app, T& field, const char* example, const char* help) {
+  return app.add_option("-o", field, help)->type_name(example)->required();
+}
+
+/// Adds the mesh's `--units` (its text into `units`; a non-empty default is shown) and
+/// `--size-mm` (> 0 mm, into `size_mm`), as every command that reads a scan takes them.
+void add_mesh_scale(CLI::App& app, std::string& units, double& size_mm, const char* units_help);
+
 }  // namespace flexcast::cli

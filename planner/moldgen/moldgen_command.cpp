@@ -140,13 +140,10 @@ struct MoldgenLine {
 
 void add_moldgen_flags(CLI::App& app, MoldgenLine& l, MoldgenStageOptions& o) {
   MoldOptions& m = o.mold;
-  app.add_option("CUT_LAYOUT", o.layout, "the unfold stage's cut_layout.json")
-      ->type_name("")
-      ->required();
-  app.add_option("MESH", o.mesh, "the mesh the layout was made on")->type_name("")->required();
-  app.add_option("-o", o.output, "the mold (flexmold.json and .3mf are written beside it)")
-      ->type_name("flexmold.stl")
-      ->required();
+  add_input(app, "CUT_LAYOUT", o.layout, "the unfold stage's cut_layout.json");
+  add_input(app, "MESH", o.mesh, "the mesh the layout was made on");
+  add_output(app, o.output, "flexmold.stl",
+             "the mold (flexmold.json and .3mf are written beside it)");
   add_number(app, "--thickness-mm", m.shell_thickness_mm, "MM", "mold wall (seed: 2-3 mm)");
   add_number(app, "--voxel-mm", m.voxel_mm, "MM",
              "voxel of the mold's field (0: min(gap / 1.8, thickness / 8))");

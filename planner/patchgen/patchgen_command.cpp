@@ -150,10 +150,8 @@ struct PatchgenLine {
 
 void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o) {
   PatchGenOptions& p = o.patchgen;
-  app.add_option("MESH", o.mesh, "the artefact's mesh")->type_name("")->required();
-  app.add_option("-o", o.output, "the patches, as a PLY with a patch per face (mm)")
-      ->type_name("patches.ply")
-      ->required();
+  add_input(app, "MESH", o.mesh, "the artefact's mesh");
+  add_output(app, o.output, "patches.ply", "the patches, as a PLY with a patch per face (mm)");
   app.add_option("--layout", l.layout, "vsa (the seed's) or voronoi")
       ->type_name("METHOD")
       ->capture_default_str()
@@ -179,12 +177,7 @@ void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o)
                "skip the extraction simulation of each patch");
   app.add_option("--cuts", o.cuts, "also write the patches as a cut layout")
       ->type_name("cut_layout.json");
-  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
-      ->type_name("UNIT")
-      ->capture_default_str();
-  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
-      ->type_name("MM")
-      ->check(number_above(0, false, " mm"));
+  add_mesh_scale(app, l.units, o.size_mm, "the file's unit: auto, m, cm or mm");
   app.add_flag("--json", l.json, "the result as JSON on stdout, for programs");
   app.add_option("--png", o.png, "a picture of the patches")->type_name("layout.png");
   app.add_option("--stretch-png", o.stretch_png, "a picture of each face's stretch")

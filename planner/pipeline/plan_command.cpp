@@ -51,17 +51,9 @@ class ConsoleProgress : public PlanProgress {
 /// Declares plan's options on `app`: `units` is the --units text (empty: not given, metres with
 /// the size guard), the rest lands in `o`.
 void add_plan_flags(CLI::App& app, std::string& units, PlanOptions& o) {
-  app.add_option("MESH", o.mesh, "the scan of the artefact (OBJ, PLY, STL, OFF or 3MF)")
-      ->type_name("")
-      ->required();
-  app.add_option("-o", o.dir, "the job folder: every stage's files, report.html")
-      ->type_name("DIR")
-      ->required();
-  app.add_option("--units", units, "the scan's unit: auto, m, cm or mm (default m)")
-      ->type_name("UNIT");
-  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
-      ->type_name("MM")
-      ->check(number_above(0, false, " mm"));
+  add_input(app, "MESH", o.mesh, "the scan of the artefact (OBJ, PLY, STL, OFF or 3MF)");
+  add_output(app, o.dir, "DIR", "the job folder: every stage's files, report.html");
+  add_mesh_scale(app, units, o.size_mm, "the scan's unit: auto, m, cm or mm (default m)");
   app.add_option("--patches", o.patches, "PatchGen's initial patches (default: from the size)")
       ->type_name("N")
       ->check(whole_number(1));

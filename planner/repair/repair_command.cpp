@@ -145,16 +145,9 @@ struct RepairLine {
 
 void add_repair_flags(CLI::App& app, RepairLine& l, RepairStageOptions& o) {
   RepairOptions& r = o.repair;
-  app.add_option("MESH", o.mesh, "the mesh to repair")->type_name("")->required();
-  app.add_option("-o", o.output, "the repaired mesh (OBJ, PLY, STL or OFF; in mm)")
-      ->type_name("FIXED")
-      ->required();
-  app.add_option("--units", l.units, "the file's unit: auto, m, cm or mm")
-      ->type_name("UNIT")
-      ->capture_default_str();
-  app.add_option("--size-mm", o.size_mm, "scale the largest dimension to this many mm")
-      ->type_name("MM")
-      ->check(number_above(0, false, " mm"));
+  add_input(app, "MESH", o.mesh, "the mesh to repair");
+  add_output(app, o.output, "FIXED", "the repaired mesh (OBJ, PLY, STL or OFF; in mm)");
+  add_mesh_scale(app, l.units, o.size_mm, "the file's unit: auto, m, cm or mm");
   app.add_option("--voxel-mm", r.voxel_mm,
                  "level-set voxel of a rebuild, mm (default: from the bound and the size)")
       ->type_name("MM")

@@ -58,10 +58,8 @@ namespace {
 
 void add_supportgen_flags(CLI::App& app, SupportgenStageOptions& o) {
   SupportOptions& s = o.support;
-  app.add_option("MOLD", o.mold, "MoldGen's flexmold.stl (its flexmold.json beside it)")
-      ->type_name("")
-      ->required();
-  app.add_option("-o", o.output, "the support to write")->type_name("support.stl")->required();
+  add_input(app, "MOLD", o.mold, "MoldGen's flexmold.stl (its flexmold.json beside it)");
+  add_output(app, o.output, "support.stl", "the support to write");
   app.add_option("--gcode", o.gcode, "also slice it with PrusaSlicer into this G-code")
       ->type_name("support.gcode");
   app.add_option("--profile", o.profile, "PrusaSlicer profile (default: the bundled one)")

@@ -269,10 +269,8 @@ struct UnfoldLine {
 };
 
 void add_unfold_files(CLI::App& app, UnfoldLine& l, UnfoldStageOptions& o) {
-  app.add_option("PATCHES", o.patches, "PatchGen's patches.ply (mm)")->type_name("")->required();
-  app.add_option("-o", o.output, "the cut layout to write")
-      ->type_name("cut_layout.json")
-      ->required();
+  add_input(app, "PATCHES", o.patches, "PatchGen's patches.ply (mm)");
+  add_output(app, o.output, "cut_layout.json", "the cut layout to write");
   app.add_option("--mesh", o.mesh_file, "the mesh the layout names for MoldGen (default: PATCHES)")
       ->type_name("MESH");
   app.add_option("--history", o.history_csv, "the record of the run (default: OUTPUT_history.csv)")
