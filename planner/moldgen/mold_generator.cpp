@@ -517,7 +517,7 @@ std::vector<AttachedVolume> attached_volumes(const std::vector<Peg>& pegs,
 
 void record_pieces(const std::vector<MoldComponent>& components,
                    const std::vector<double>& expected_ml, const IndexedMesh& mesh_mm,
-                   const CutLayout& layout, const MoldOptions& options, MoldResult* result) {
+                   const CutLayout& layout, MoldResult* result) {
   const std::vector<std::int32_t> piece = piece_of_faces(mesh_mm, layout);
   std::vector<double> area_mm2(expected_ml.size(), 0);
   for (std::size_t f = 0; f < mesh_mm.triangles.size(); ++f) {
@@ -656,7 +656,7 @@ MoldResult run_moldgen(const IndexedMesh& mesh_mm, const CutLayout& layout,
       },
       attached_volumes(pegs, sockets, field, sheets, options, result.up_mesh_frame));
   const std::vector<MoldComponent> components = attribute_components(mold, mesh_mm, cuts, field);
-  record_pieces(components, expected_ml, mesh_mm, cuts, options, &result);
+  record_pieces(components, expected_ml, mesh_mm, cuts, &result);
   check_pieces(components, expected_ml, cuts, options, &result);
   throw_if_failed(options, result);
 
