@@ -22,19 +22,13 @@ constexpr double kMeasuredDistanceMm = 0.1;  // unbounded adaptive contour (deta
 
 // A sphere of 10 mm with a cut round its equator, molded at tolerance 0 and kTargetDistanceMm.
 struct AdaptiveCase {
-  IndexedMesh mesh = testing::make_uv_sphere(10, 24, 48);
-  CutLayout layout;
-  MoldOptions options;
-  MoldResult full, lean;
+  const testing::EquatorCutSphere& sphere = testing::equator_cut_sphere();
+  const IndexedMesh& mesh = sphere.mesh;
+  const CutLayout& layout = sphere.layout;
+  const MoldResult& full = sphere.full;
+  MoldOptions options = sphere.options;
+  MoldResult lean;
   AdaptiveCase() {
-    std::vector<std::uint32_t> equator;
-    for (int s = 0; s <= 48; ++s)
-      equator.push_back(static_cast<std::uint32_t>(1 + 11 * 48 + s % 48));
-    layout = testing::make_layout_with_pieces(mesh, {equator});
-    options.vents.directions = 200;
-    options.vents.forced_up = Eigen::Vector3d(1, 0, 0);
-    options.mesh_tolerance_mm = 0;
-    full = run_moldgen(mesh, layout, options);
     options.mesh_tolerance_mm = kTargetDistanceMm;
     lean = run_moldgen(mesh, layout, options);
   }

@@ -16,20 +16,13 @@ namespace {
 
 // A sphere with a cut around its equator, molded at full resolution and lean.
 struct LeanCase {
-  IndexedMesh mesh = testing::make_uv_sphere(10, 24, 48);
-  CutLayout layout;
-  MoldOptions options;
-  MoldResult full, lean;
+  const testing::EquatorCutSphere& sphere = testing::equator_cut_sphere();
+  const IndexedMesh& mesh = sphere.mesh;
+  const CutLayout& layout = sphere.layout;
+  const MoldResult& full = sphere.full;
+  MoldOptions options = sphere.options;
+  MoldResult lean;
   LeanCase() {
-    std::vector<std::uint32_t> equator;
-    for (int s = 0; s <= 48; ++s)
-      equator.push_back(static_cast<std::uint32_t>(1 + 11 * 48 + s % 48));
-    layout = testing::make_layout_with_pieces(mesh, {equator});
-    options.vents.directions = 200;
-    options.vents.forced_up = Eigen::Vector3d(1, 0, 0);
-    options.mesh_tolerance_mm = 0;  // the decimation starts from every voxel's triangles
-    options.mesh_error_mm = 0;
-    full = run_moldgen(mesh, layout, options);
     options.mesh_error_mm = 0.03;
     lean = run_moldgen(mesh, layout, options);
   }

@@ -562,4 +562,22 @@ CutLayout make_layout_with_pieces(const IndexedMesh& mesh_mm,
   return layout;
 }
 
+const EquatorCutSphere& equator_cut_sphere() {
+  static const EquatorCutSphere sphere = [] {
+    EquatorCutSphere c;
+    c.mesh = make_uv_sphere(10, 24, 48);
+    std::vector<std::uint32_t> equator;
+    for (int s = 0; s <= 48; ++s)
+      equator.push_back(static_cast<std::uint32_t>(1 + 11 * 48 + s % 48));
+    c.layout = make_layout_with_pieces(c.mesh, {equator});
+    c.options.vents.directions = 200;
+    c.options.vents.forced_up = Eigen::Vector3d(1, 0, 0);
+    c.options.mesh_tolerance_mm = 0;
+    c.options.mesh_error_mm = 0;
+    c.full = run_moldgen(c.mesh, c.layout, c.options);
+    return c;
+  }();
+  return sphere;
+}
+
 }  // namespace flexcast::testing

@@ -7,6 +7,7 @@
 
 #include "planner/io/cut_layout.h"
 #include "planner/mesh/indexed_mesh.h"
+#include "planner/moldgen/mold_generator.h"
 
 namespace flexcast::testing {
 
@@ -86,5 +87,18 @@ IndexedMesh make_uv_sphere(double radius_mm, int rings, int segments);
 /// Layout whose pieces are the face regions the cuts separate (flood fill across uncut edges).
 CutLayout make_layout_with_pieces(const IndexedMesh& mesh_mm,
                                   const std::vector<std::vector<std::uint32_t>>& cut_paths);
+
+/// A 10 mm latitude-longitude sphere (24 rings, 48 segments) cut round its equator into two
+/// pieces, MoldGen's options for it (200 vent directions, +x up, every voxel's triangles) and its
+/// full-resolution mold: the reference the lean-mesh tests compare with, made once per program.
+struct EquatorCutSphere {
+  IndexedMesh mesh;     ///< the sphere, mm
+  CutLayout layout;     ///< its two hemispheres
+  MoldOptions options;  ///< as described above
+  MoldResult full;      ///< run_moldgen with `options`
+};
+
+/// The EquatorCutSphere, built on the first call.
+const EquatorCutSphere& equator_cut_sphere();
 
 }  // namespace flexcast::testing
