@@ -1,5 +1,7 @@
 # MoldGen + SupportGen at full size (bunny at 120 mm, 0.25 mm voxels): run by hand, never by ctest.
-add_executable(moldgen_bench moldgen_bench.cpp)
+add_executable(moldgen_bench moldgen_bench.cpp ${PROJECT_SOURCE_DIR}/tests/planner/moldgen/mold_test_support.cpp
+               ${PROJECT_SOURCE_DIR}/tests/planner/helpers/test_meshes.cpp)
+target_include_directories(moldgen_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(moldgen_bench PRIVATE flexcast_supportgen flexcast_moldgen flexcast_planner)
 target_compile_definitions(moldgen_bench PRIVATE FLEXCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -10,8 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <limits>
-#include <queue>
 #include <string>
 
 #include "planner/check/mesh_check.h"
@@ -21,38 +19,11 @@
 #include "planner/moldgen/mold_generator.h"
 #include "planner/supportgen/support_generator.h"
 #include "planner/units.h"
+#include "tests/planner/moldgen/mold_test_support.h"
 
 namespace {
 
 using namespace flexcast;
-
-std::vector<std::uint32_t> edge_path(const IndexedMesh& mesh, std::uint32_t from,
-                                     std::uint32_t to) {
-  std::vector<std::vector<std::uint32_t>> adj(mesh.positions.size());
-  for (const Triangle& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k)
-      adj[t[k]].push_back(t[(k + 1) % 3]), adj[t[(k + 1) % 3]].push_back(t[k]);
-  std::vector<double> dist(mesh.positions.size(), std::numeric_limits<double>::infinity());
-  std::vector<std::uint32_t> prev(mesh.positions.size(), from);
-  using Item = std::pair<double, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  dist[from] = 0;
-  queue.push({0, from});
-  while (!queue.empty()) {
-    auto [d, v] = queue.top();
-    queue.pop();
-    if (d > dist[v]) continue;
-    for (std::uint32_t u : adj[v]) {
-      const double nd = d + (mesh.positions[u] - mesh.positions[v]).norm();
-      if (nd < dist[u]) dist[u] = nd, prev[u] = v, queue.push({nd, u});
-    }
-  }
-  std::vector<std::uint32_t> path{to};
-  while (path.back() != from && path.size() <= mesh.positions.size())
-    path.push_back(prev[path.back()]);
-  std::reverse(path.begin(), path.end());
-  return path;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -77,7 +48,7 @@ int main(int argc, char** argv) {
     CutLayout layout;
     layout.mesh = mesh_fingerprint(mesh);
     Cut cut;
-    cut.vertices = edge_path(mesh, lo, hi);
+    cut.vertices = testing::edge_path(mesh, lo, hi);
     for (std::uint32_t v : cut.vertices) cut.points_mm.push_back(mesh.positions[v]);
     layout.cuts.push_back(cut);
 

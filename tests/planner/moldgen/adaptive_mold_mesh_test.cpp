@@ -12,6 +12,7 @@
 #include "planner/moldgen/distance_field.h"
 #include "planner/moldgen/mold_generator.h"
 #include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/moldgen/lean_mold_checks.h"
 #include "tests/planner/moldgen/mold_test_support.h"
 
 namespace flexcast {
@@ -20,93 +21,52 @@ namespace {
 constexpr double kTargetDistanceMm = 0.05;   // issue 18, both ways (the tolerance asked)
 constexpr double kMeasuredDistanceMm = 0.1;  // unbounded adaptive contour (detail mask test)
 
-// A sphere of 10 mm with a cut round its equator, molded at tolerance 0 and kTargetDistanceMm.
-struct AdaptiveCase {
-  const testing::EquatorCutSphere& sphere = testing::equator_cut_sphere();
-  const IndexedMesh& mesh = sphere.mesh;
-  const CutLayout& layout = sphere.layout;
-  const MoldResult& full = sphere.full;
-  MoldOptions options = sphere.options;
-  MoldResult lean;
-  AdaptiveCase() {
+// The EquatorCutSphere molded at MoldOptions::mesh_tolerance_mm kTargetDistanceMm (its full mold:
+// tolerance 0).
+const testing::RemoldedSphere& adaptive_case() {
+  static const testing::RemoldedSphere c = [] {
+    MoldOptions options = testing::equator_cut_sphere().options;
     options.mesh_tolerance_mm = kTargetDistanceMm;
-    lean = run_moldgen(mesh, layout, options);
-  }
-};
-
-const AdaptiveCase& adaptive_case() {
-  static const AdaptiveCase c;
+    return testing::remold_equator_cut_sphere(options);
+  }();
   return c;
 }
 
 TEST(AdaptiveMoldMesh, HasFewerTrianglesNearTheFullSurfaceBothWays) {
-  const AdaptiveCase& c = adaptive_case();
-  EXPECT_LT(c.lean.mold_mm.triangles.size(), c.full.mold_mm.triangles.size() / 2)
-      << c.lean.mold_mm.triangles.size() << " of " << c.full.mold_mm.triangles.size();
+  const testing::RemoldedSphere& c = adaptive_case();
+  EXPECT_LT(c.lean.mold_mm.triangles.size(), c.sphere.full.mold_mm.triangles.size() / 2)
+      << c.lean.mold_mm.triangles.size() << " of " << c.sphere.full.mold_mm.triangles.size();
   // Same orientation, so both molds are in the same casting frame.
-  const double lean_to_full =
-      testing::sampled_distance_mm(c.lean.mold_mm, c.full.mold_mm, 200000, 4 * kTargetDistanceMm);
-  const double full_to_lean =
-      testing::sampled_distance_mm(c.full.mold_mm, c.lean.mold_mm, 200000, 4 * kTargetDistanceMm);
+  const double lean_to_full = testing::sampled_distance_mm(c.lean.mold_mm, c.sphere.full.mold_mm,
+                                                           200000, 4 * kTargetDistanceMm);
+  const double full_to_lean = testing::sampled_distance_mm(c.sphere.full.mold_mm, c.lean.mold_mm,
+                                                           200000, 4 * kTargetDistanceMm);
   std::printf(
       "adaptive %zu of %zu faces; lean to full %.4f mm, full to lean %.4f mm (target %.2f)\n",
-      c.lean.mold_mm.triangles.size(), c.full.mold_mm.triangles.size(), lean_to_full, full_to_lean,
-      kTargetDistanceMm);
+      c.lean.mold_mm.triangles.size(), c.sphere.full.mold_mm.triangles.size(), lean_to_full,
+      full_to_lean, kTargetDistanceMm);
   EXPECT_LE(lean_to_full, kTargetDistanceMm);
   EXPECT_LE(full_to_lean, kTargetDistanceMm);
-  EXPECT_NEAR(signed_volume_ml(c.lean.mold_mm), signed_volume_ml(c.full.mold_mm),
-              0.005 * signed_volume_ml(c.full.mold_mm));
+  EXPECT_NEAR(signed_volume_ml(c.lean.mold_mm), signed_volume_ml(c.sphere.full.mold_mm),
+              0.005 * signed_volume_ml(c.sphere.full.mold_mm));
 }
 
 TEST(AdaptiveMoldMesh, StaysClosedManifoldAndComesApartInTheLayoutsPieces) {
-  const AdaptiveCase& c = adaptive_case();
-  const MeshCheckResult check = run_mesh_check(c.lean.mold_mm, MeshCheckOptions{});
-  EXPECT_TRUE(check.watertight);
-  EXPECT_TRUE(check.manifold);
-  EXPECT_TRUE(check.consistently_oriented);
-  EXPECT_TRUE(check.outward);
-  EXPECT_EQ(check.degenerate_faces, 0u);
-  EXPECT_EQ(check.self_intersections, 0u);
-  EXPECT_TRUE(c.lean.check_failures.empty());
-  EXPECT_EQ(c.lean.pieces.size(), 2u);
-  const testing::CutProbe probe = testing::probe_cuts(c.lean.mold_mm, c.lean.rotation, c.mesh,
-                                                      c.layout, c.options.shell_thickness_mm);
-  EXPECT_GT(probe.stations, 100u);
-  EXPECT_EQ(probe.closed_stations, 0u);
-}
-
-// Open width across the equator cut at `q` (on the sphere), 0.05 mm deep into the wall.
-double open_width_mm(const MoldResult& r, const Eigen::Vector3d& q) {
-  const Eigen::Vector3d out = q.normalized(), side(0, 0, 1);
-  const Eigen::Vector3d lo = r.rotation * (q - 3 * side), hi = r.rotation * (q + 3 * side + out);
-  const std::vector<std::uint32_t> faces =
-      testing::faces_near_segment(r.mold_mm, lo.cwiseMin(hi), lo.cwiseMax(hi), 0.5);
-  double width = 0;
-  for (double sign : {1.0, -1.0})
-    for (double x = 0; x < 2; x += 0.005) {
-      const Eigen::Vector3d p = r.rotation * (q + 0.05 * out + sign * x * side);
-      if (testing::inside_by_ray(r.mold_mm, faces, p,
-                                 r.rotation * (out + 0.013 * side).normalized()))
-        break;
-      width += 0.005;
-    }
-  return width;
+  testing::expect_sound_lean_mold(adaptive_case());
 }
 
 // At the inner surface the bounded mold's slot is at least the cut gap less the contour's rounding
 // and within the tolerance of the full mold's (the slot walls and rims keep every voxel).
 TEST(AdaptiveMoldMesh, KeepsTheCutGapAtTheInnerSurface) {
-  const AdaptiveCase& c = adaptive_case();
-  int stations = 0;
-  for (int s = 0; s < 48; s += 5, ++stations) {
-    const double a = 2 * M_PI * (s + 0.5) / 48;
-    const Eigen::Vector3d q(10 * std::cos(a) * std::cos(M_PI / 48),
-                            10 * std::sin(a) * std::cos(M_PI / 48), 0);
-    const double full = open_width_mm(c.full, q), lean = open_width_mm(c.lean, q);
+  const testing::RemoldedSphere& c = adaptive_case();
+  const std::vector<Eigen::Vector3d> stations = testing::equator_cut_stations();
+  for (const Eigen::Vector3d& q : stations) {
+    const double full = testing::equator_open_width_mm(c.sphere.full, q, 0.05),
+                 lean = testing::equator_open_width_mm(c.lean, q, 0.05);
     EXPECT_GE(lean, c.options.cut_gap_mm - 0.06) << "at " << q.transpose();
     EXPECT_NEAR(lean, full, kTargetDistanceMm) << "at " << q.transpose();
   }
-  EXPECT_GE(stations, 9);
+  EXPECT_GE(stations.size(), 9u);
 }
 
 // The detail mask is honoured: marked everywhere, the adaptive contour keeps (nearly) every

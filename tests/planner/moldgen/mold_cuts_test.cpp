@@ -98,21 +98,7 @@ TEST(MoldCuts, CubeCutAlongAPathWithRightAngleTurnsIsOpenAtTheTurns) {
 // Three meridians from pole to pole: junctions of three cuts at both poles.
 TEST(MoldCuts, JunctionOfThreeCutsIsOpenAtItsCentre) {
   const IndexedMesh mesh = testing::make_icosphere(10, 3);
-  const std::uint32_t north = testing::extreme_vertex(mesh, 2, false),
-                      south = testing::extreme_vertex(mesh, 2, true);
-  std::vector<std::vector<std::uint32_t>> cuts;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d target(10 * std::cos(2 * M_PI * k / 3), 10 * std::sin(2 * M_PI * k / 3),
-                                 0);
-    std::uint32_t equator = 0;
-    for (std::uint32_t v = 0; v < mesh.positions.size(); ++v)
-      if ((mesh.positions[v] - target).norm() < (mesh.positions[equator] - target).norm())
-        equator = v;
-    auto path = testing::edge_path(mesh, north, equator);
-    const auto rest = testing::edge_path(mesh, equator, south);
-    path.insert(path.end(), rest.begin() + 1, rest.end());
-    cuts.push_back(path);
-  }
+  const auto cuts = testing::three_meridian_paths(mesh, 10);
   const CutLayout layout = testing::make_layout_with_pieces(mesh, cuts);
   ASSERT_EQ(layout.pieces, 3u);
   MoldOptions options;
@@ -122,7 +108,7 @@ TEST(MoldCuts, JunctionOfThreeCutsIsOpenAtItsCentre) {
   const MoldResult r = run_moldgen(mesh, layout, options);
   EXPECT_EQ(r.pieces.size(), 3u);
   expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
-  for (std::uint32_t pole : {north, south})
+  for (std::uint32_t pole : {cuts[0].front(), cuts[0].back()})
     EXPECT_TRUE(testing::open_through_wall(r.mold_mm, r.rotation, mesh.positions[pole],
                                            mesh.positions[pole], options.shell_thickness_mm))
         << "junction at " << mesh.positions[pole].transpose() << " is closed";

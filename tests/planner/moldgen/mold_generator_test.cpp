@@ -224,21 +224,7 @@ TEST(MoldGenerator, EveryAirTrapIsReachedByAVentOrThePourHole) {
 TEST(MoldGenerator, CutsMeetingAtAJunctionSplitTheMoldIntoPiecesAndStayManifold) {
   // Three meridians from pole to pole through equator points 120 degrees apart: three lunes.
   const IndexedMesh mesh = make_icosphere(10, 3);
-  const std::uint32_t north = testing::extreme_vertex(mesh, 2, false),
-                      south = testing::extreme_vertex(mesh, 2, true);
-  std::vector<std::vector<std::uint32_t>> cuts;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d target(10 * std::cos(2 * M_PI * k / 3), 10 * std::sin(2 * M_PI * k / 3),
-                                 0);
-    std::uint32_t equator = 0;
-    for (std::uint32_t v = 0; v < mesh.positions.size(); ++v)
-      if ((mesh.positions[v] - target).norm() < (mesh.positions[equator] - target).norm())
-        equator = v;
-    auto path = testing::edge_path(mesh, north, equator);
-    const auto rest = testing::edge_path(mesh, equator, south);
-    path.insert(path.end(), rest.begin() + 1, rest.end());
-    cuts.push_back(path);
-  }
+  const auto cuts = testing::three_meridian_paths(mesh, 10);
   MoldOptions options;
   options.vents.directions = 200;
   // The pour socket inside one lune: a socket split three ways at a junction makes the lunes'

@@ -51,6 +51,27 @@ std::uint32_t extreme_vertex(const IndexedMesh& mesh, int axis, bool lowest) {
   return best;
 }
 
+std::vector<std::vector<std::uint32_t>> three_meridian_paths(const IndexedMesh& sphere,
+                                                             double radius_mm) {
+  const std::uint32_t north = extreme_vertex(sphere, 2, false),
+                      south = extreme_vertex(sphere, 2, true);
+  std::vector<std::vector<std::uint32_t>> paths;
+  for (int k = 0; k < 3; ++k) {
+    const double longitude = 2 * M_PI * k / 3;
+    const Eigen::Vector3d target(radius_mm * std::cos(longitude), radius_mm * std::sin(longitude),
+                                 0);
+    std::uint32_t equator = 0;
+    for (std::uint32_t v = 0; v < sphere.positions.size(); ++v)
+      if ((sphere.positions[v] - target).norm() < (sphere.positions[equator] - target).norm())
+        equator = v;
+    auto path = edge_path(sphere, north, equator);
+    const auto rest = edge_path(sphere, equator, south);
+    path.insert(path.end(), rest.begin() + 1, rest.end());
+    paths.push_back(path);
+  }
+  return paths;
+}
+
 CutLayout make_layout(const IndexedMesh& mesh_mm,
                       const std::vector<std::vector<std::uint32_t>>& cut_paths) {
   CutLayout layout;
@@ -578,6 +599,38 @@ const EquatorCutSphere& equator_cut_sphere() {
     return c;
   }();
   return sphere;
+}
+
+RemoldedSphere remold_equator_cut_sphere(const MoldOptions& options) {
+  const EquatorCutSphere& sphere = equator_cut_sphere();
+  return {sphere, options, run_moldgen(sphere.mesh, sphere.layout, options)};
+}
+
+std::vector<Eigen::Vector3d> equator_cut_stations() {
+  std::vector<Eigen::Vector3d> stations;
+  for (int s = 0; s < 48; s += 5) {
+    const double a = 2 * M_PI * (s + 0.5) / 48;
+    stations.emplace_back(10 * std::cos(a) * std::cos(M_PI / 48),
+                          10 * std::sin(a) * std::cos(M_PI / 48), 0);
+  }
+  return stations;
+}
+
+double equator_open_width_mm(const MoldResult& mold, const Eigen::Vector3d& q, double depth_mm) {
+  const Eigen::Vector3d out = q.normalized(), side(0, 0, 1);
+  const Eigen::Vector3d lo = mold.rotation * (q - 3 * side),
+                        hi = mold.rotation * (q + 3 * side + out);
+  const std::vector<std::uint32_t> faces =
+      faces_near_segment(mold.mold_mm, lo.cwiseMin(hi), lo.cwiseMax(hi), 0.5);
+  const Eigen::Vector3d ray = mold.rotation * (out + 0.013 * side).normalized();
+  double width_mm = 0;
+  for (double sign : {1.0, -1.0})
+    for (double x = 0; x < 2; x += 0.005) {
+      const Eigen::Vector3d p = mold.rotation * (q + depth_mm * out + sign * x * side);
+      if (inside_by_ray(mold.mold_mm, faces, p, ray)) break;
+      width_mm += 0.005;
+    }
+  return width_mm;
 }
 
 }  // namespace flexcast::testing

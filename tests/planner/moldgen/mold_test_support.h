@@ -17,6 +17,12 @@ std::vector<std::uint32_t> edge_path(const IndexedMesh& mesh, std::uint32_t from
 /// Vertex with the largest coordinate `axis` (0 x, 1 y, 2 z); `lowest` for the smallest.
 std::uint32_t extreme_vertex(const IndexedMesh& mesh, int axis, bool lowest);
 
+/// Three edge paths from the north pole (largest z) to the south pole of a sphere of
+/// `radius_mm` centred at the origin, through the equator vertices nearest 0, 120 and 240 degrees
+/// of longitude: cut together, three lunes with a junction of three cuts at each pole.
+std::vector<std::vector<std::uint32_t>> three_meridian_paths(const IndexedMesh& sphere,
+                                                             double radius_mm);
+
 /// Layout for `mesh_mm` (scale 1) with one cut per vertex path.
 CutLayout make_layout(const IndexedMesh& mesh_mm,
                       const std::vector<std::vector<std::uint32_t>>& cut_paths);
@@ -100,5 +106,23 @@ struct EquatorCutSphere {
 
 /// The EquatorCutSphere, built on the first call.
 const EquatorCutSphere& equator_cut_sphere();
+
+/// The EquatorCutSphere molded again with other options (a lean mesh), beside its full mold.
+struct RemoldedSphere {
+  const EquatorCutSphere& sphere;  ///< the full-resolution reference
+  MoldOptions options;             ///< the options of `lean`
+  MoldResult lean;                 ///< run_moldgen with `options`
+};
+
+/// Molds the EquatorCutSphere with `options`.
+RemoldedSphere remold_equator_cut_sphere(const MoldOptions& options);
+
+/// Stations on the EquatorCutSphere's cut (every fifth of its 48 segments, at the middle of the
+/// segment, on the sphere's faces), mesh frame.
+std::vector<Eigen::Vector3d> equator_cut_stations();
+
+/// Open width across the EquatorCutSphere's cut at `q` (a station), `depth_mm` into the wall:
+/// how far up and down from `q` the points stay outside the mold solid, at most 2 mm each way.
+double equator_open_width_mm(const MoldResult& mold, const Eigen::Vector3d& q, double depth_mm);
 
 }  // namespace flexcast::testing
