@@ -27,9 +27,9 @@ struct Ellipsoid {
   Vector3d centre, radii;
 };
 
-// The ellipsoid's surface along +y (or +z with `up`) above the point (x, ·, z) (or (x, y, ·)):
-// how far a part must stand off to clear it.
-double half_width(const Ellipsoid& e, double u, double v, double ru, double rv, double r) {
+// An ellipsoid's half-width along one axis (radius `r`) at offsets `u`, `v` from its centre along
+// the other two (radii `ru`, `rv`): how far a part must stand off to clear it.
+double half_width(double u, double v, double ru, double rv, double r) {
   const double s = 1 - std::pow(u / ru, 2) - std::pow(v / rv, 2);
   return s > 0 ? r * std::sqrt(s) : 0;
 }
@@ -82,6 +82,34 @@ void add_limb(Body& body, const Vector3d& root, const Vector3d& joint, const Vec
   body.capsules.push_back({joint, tip, radius * 0.9});
 }
 
+// Where a figurine's horns stand: `base` on the head, the joint `rise` from it and the tip `tip`
+// from it (y mirrored for the second horn; the tip reaches back 8 mm more per unit of bend).
+struct HornShape {
+  Vector3d base, rise, tip;
+  double radius_mm;
+};
+
+// The figurine's 0, 1 (centred) or 2 horns.
+void add_horns(Body& body, const FigurineParams& f, const HornShape& h) {
+  for (int k = 0; k < f.horns; ++k) {
+    const Vector3d mirror(1, f.horns == 1 ? 0 : (k == 0 ? -1 : 1), 1);
+    const Vector3d base = h.base.cwiseProduct(mirror);
+    add_limb(body, base, base + h.rise.cwiseProduct(mirror),
+             base + h.tip.cwiseProduct(mirror) - Vector3d(8 * f.bend, 0, 0), h.radius_mm);
+  }
+}
+
+// A tail from `root` curving back over the body: its last segment points at the trunk along the
+// normal at `surface` (a point on the trunk), its tip `gap_mm` clear, the joint `joint_mm` out.
+void add_tail(Body& body, const Ellipsoid& trunk, const Vector3d& root, const Vector3d& surface,
+              double gap_mm, double joint_mm) {
+  Vector3d n;
+  const Vector3d tip = clear_of(trunk, surface, 0.9 * 3.0 + gap_mm, &n);
+  const Vector3d joint = tip + joint_mm * n;
+  body.capsules.push_back({root, joint, 3.0});
+  body.capsules.push_back({joint, tip, 2.7});
+}
+
 Body quadruped(const FigurineParams& f) {
   Body b;
   b.smooth_mm = f.smooth_mm;
@@ -98,22 +126,10 @@ Body quadruped(const FigurineParams& f) {
       add_limb(b, hip, knee, foot, r);
     }
   }
-  for (int h = 0; h < f.horns; ++h) {
-    const double side = f.horns == 1 ? 0 : (h == 0 ? -1 : 1);
-    const Vector3d base(42, side * 5, 72);
-    add_limb(b, base, base + Vector3d(-6, side * 6, 10),
-             base + Vector3d(-16 - 8 * f.bend, side * 9, 12), 2.6);
-  }
+  add_horns(b, f, {{42, 5, 72}, {-6, 6, 10}, {-16, 9, 12}, 2.6});
   if (f.tail) {
-    // Curves back over the body; the last segment points at the trunk, its tip `gap_mm` clear.
-    const Vector3d root(-31, 0, 46);
-    const double top = half_width(trunk, -12, 0, trunk.radii.x(), trunk.radii.y(), trunk.radii.z());
-    Vector3d n;
-    const Vector3d tip =
-        clear_of(trunk, {-12, 0, trunk.centre.z() + top}, 0.9 * 3.0 + f.gap_mm, &n);
-    const Vector3d joint = tip + (10 + 6 * f.bend) * n;
-    b.capsules.push_back({root, joint, 3.0});
-    b.capsules.push_back({joint, tip, 2.7});
+    const double top = half_width(-12, 0, trunk.radii.x(), trunk.radii.y(), trunk.radii.z());
+    add_tail(b, trunk, {-31, 0, 46}, {-12, 0, trunk.centre.z() + top}, f.gap_mm, 10 + 6 * f.bend);
   }
   return b;
 }
@@ -136,8 +152,8 @@ Body biped(const FigurineParams& f) {
     // The forearm points back at the trunk along its normal (further round to the front the
     // more it is bent), the hand `gap_mm` clear of it.
     const double sx = trunk.radii.x() * 0.8 * f.bend, sz = 42;
-    const double sy = half_width(trunk, sx, sz - trunk.centre.z(), trunk.radii.x(), trunk.radii.z(),
-                                 trunk.radii.y());
+    const double sy =
+        half_width(sx, sz - trunk.centre.z(), trunk.radii.x(), trunk.radii.z(), trunk.radii.y());
     Vector3d n;
     const double hand_r = 0.9 * 0.8 * r;
     const Vector3d hand = clear_of(trunk, {sx, side * sy, sz}, hand_r + f.gap_mm, &n);
@@ -145,21 +161,11 @@ Body biped(const FigurineParams& f) {
     b.capsules.push_back({shoulder, elbow, 0.8 * r});
     b.capsules.push_back({elbow, hand, hand_r});
   }
-  for (int h = 0; h < f.horns; ++h) {
-    const double side = f.horns == 1 ? 0 : (h == 0 ? -1 : 1);
-    const Vector3d base(0, side * 6, 96);
-    add_limb(b, base, base + Vector3d(-5, side * 7, 9),
-             base + Vector3d(-12 - 8 * f.bend, side * 10, 10), 2.4);
-  }
+  add_horns(b, f, {{0, 6, 96}, {-5, 7, 9}, {-12, 10, 10}, 2.4});
   if (f.tail) {
-    const Vector3d root(-13, 0, 34);
-    const double back = half_width(trunk, 0, 62 - trunk.centre.z(), trunk.radii.y(),
-                                   trunk.radii.z(), trunk.radii.x());
-    Vector3d n;
-    const Vector3d tip = clear_of(trunk, {-back, 0, 62}, 0.9 * 3.0 + f.gap_mm, &n);
-    const Vector3d joint = tip + (12 + 6 * f.bend) * n;
-    b.capsules.push_back({root, joint, 3.0});
-    b.capsules.push_back({joint, tip, 2.7});
+    const double back =
+        half_width(0, 62 - trunk.centre.z(), trunk.radii.y(), trunk.radii.z(), trunk.radii.x());
+    add_tail(b, trunk, {-13, 0, 34}, {-back, 0, 62}, f.gap_mm, 12 + 6 * f.bend);
   }
   return b;
 }
