@@ -12,7 +12,7 @@
 #include "planner/moldgen/distance_field.h"
 #include "planner/moldgen/mold_generator.h"
 #include "tests/planner/helpers/test_meshes.h"
-#include "tests/planner/moldgen/lean_mold_checks.h"
+#include "tests/planner/moldgen/mold_expectations.h"
 #include "tests/planner/moldgen/mold_test_support.h"
 
 namespace flexcast {

@@ -9,7 +9,7 @@
 #include "planner/errors.h"
 #include "planner/moldgen/mold_generator.h"
 #include "tests/planner/helpers/test_meshes.h"
-#include "tests/planner/moldgen/lean_mold_checks.h"
+#include "tests/planner/moldgen/mold_expectations.h"
 #include "tests/planner/moldgen/mold_test_support.h"
 
 namespace flexcast {

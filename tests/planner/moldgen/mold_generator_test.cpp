@@ -8,6 +8,7 @@
 #include "planner/errors.h"
 #include "planner/moldgen/distance_field.h"
 #include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/moldgen/mold_expectations.h"
 #include "tests/planner/moldgen/mold_test_support.h"
 
 namespace flexcast {
@@ -44,13 +45,7 @@ Eigen::Vector3d to_mesh_frame(const MoldResult& r, const Eigen::Vector3d& p) {
 TEST(MoldGenerator, MoldIsClosedManifoldOrientedAndFreeOfSelfIntersections) {
   const MoldResult& r = sphere_case().result;
   EXPECT_NEAR(r.voxel_mm, 0.3 / 1.8, 1e-12) << r.voxel_reason;
-  const MeshCheckResult check = run_mesh_check(r.mold_mm);
-  EXPECT_TRUE(check.watertight);
-  EXPECT_TRUE(check.manifold);
-  EXPECT_TRUE(check.consistently_oriented);
-  EXPECT_TRUE(check.outward);
-  EXPECT_EQ(check.self_intersections, 0u);
-  EXPECT_EQ(check.degenerate_faces, 0u);
+  const MeshCheckResult check = testing::expect_sound_mold_mesh(r.mold_mm);
   EXPECT_EQ(check.components, 1u) << "cut, holes and pegs belong to one shell";
   EXPECT_GT(r.pegs, 0u);
 }
