@@ -15,13 +15,13 @@ namespace flexcast {
 /// One stage: its library call, the options that decide a rerun, and the files it reads and
 /// writes.
 struct PlanStage {
-  std::string name;                              ///< e.g. "unfold"
-  std::vector<std::string> arguments;            ///< its options, as `flexmold NAME` takes them
-  std::vector<std::filesystem::path> inputs;     ///< files whose contents decide a rerun
-  std::vector<std::filesystem::path> outputs;    ///< files the stage must leave behind
-  std::vector<std::string> untracked_arguments;  ///< options that do not change the result
-                                                 ///< (--threads), not hashed
-  std::function<int()> run;                      ///< runs the stage; returns its ExitCode
+  std::string name;                                ///< e.g. "unfold"
+  std::vector<std::string> arguments;              ///< its options, as `flexmold NAME` takes them
+  std::vector<std::filesystem::path> inputs;       ///< files whose contents decide a rerun
+  std::vector<std::filesystem::path> outputs;      ///< files the stage must leave behind
+  std::vector<std::string> untracked_arguments{};  ///< options that do not change the result
+                                                   ///< (--threads), not hashed
+  std::function<int()> run{};                      ///< runs the stage; returns its ExitCode
 };
 
 /// FNV-1a 64 of the stage's name, arguments and input contents, as hex; IoError if an input is
