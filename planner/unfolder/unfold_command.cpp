@@ -199,6 +199,18 @@ void print_result(std::FILE* out, const std::filesystem::path& input,
         layout.restored_cuts, layout.tortuosity);
 }
 
+// Why the layout with the smooth cuts was not kept: the remesh could not be made, or a piece
+// stayed over `limit` with every removal inside it undone.
+std::string why_smooth_cuts_failed(const VerificationResult& v, double limit) {
+  if (!v.verified) {
+    for (const std::string& note : v.notes)
+      if (note.rfind("could not verify", 0) == 0) return note;
+    return "not verified";
+  }
+  return "max stretch " + format_number(v.max_stretch) + " over the limit " + format_number(limit) +
+         " with " + std::to_string(v.restored_cuts) + " cuts restored";
+}
+
 }  // namespace
 
 ExtractionOptions unfold_extraction_options() {
@@ -233,11 +245,13 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
   // asked, or over the limit as optimised) the layout keeps the mesh-edge cuts it was optimised on.
   const bool smooth = verification.verified && verification.max_stretch <= o.unfold.max_stretch;
   if (!smooth) {  // smoothing must not make a piece fail: the mesh-edge cuts, verified as they are
-    const bool tried = verification.evaluations > 0;
+    const bool tried = verification.evaluations > 0 || !verification.notes.empty();
+    const std::string why = why_smooth_cuts_failed(verification, o.unfold.max_stretch);
     r = optimised;
     verification = verify_layout(patches, graph, r, o, {});
-    if (tried)
-      verification.notes.push_back("the smooth cuts did not verify: the cuts are the mesh's edges");
+    if (tried && o.verify_edge_mm > 0)
+      verification.notes.push_back("the smooth cuts did not verify (" + why +
+                                   "): the cuts are the mesh's edges");
   }
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
