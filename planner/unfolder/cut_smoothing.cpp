@@ -77,27 +77,33 @@ double polyline_length(const std::vector<Eigen::Vector3d>& p) {
   return length;
 }
 
-/// `p` resampled at equal arc steps of about `step_mm`, its two ends kept.
-std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& p, double step_mm) {
+/// `p` resampled at equal arc steps of about `step_mm`, its two ends kept, with the arc length of
+/// every new point in `along`.
+std::vector<Eigen::Vector3d> resample(const std::vector<Eigen::Vector3d>& p, double step_mm,
+                                      std::vector<double>& along) {
   const double length = polyline_length(p);
   const auto segments = static_cast<std::size_t>(std::max(1.0, std::round(length / step_mm)));
   const double step = length / static_cast<double>(segments);
   std::vector<Eigen::Vector3d> out{p.front()};
-  double along = 0;  // arc length at p[i - 1]
+  along.assign(1, 0.0);
+  double walked = 0;  // arc length at p[i - 1]
   std::size_t i = 1;
   for (std::size_t s = 1; s < segments; ++s) {
     const double at = s * step;
-    while (i + 1 < p.size() && along + (p[i] - p[i - 1]).norm() < at)
-      along += (p[i] - p[i - 1]).norm(), ++i;
+    while (i + 1 < p.size() && walked + (p[i] - p[i - 1]).norm() < at)
+      walked += (p[i] - p[i - 1]).norm(), ++i;
     const double segment = (p[i] - p[i - 1]).norm();
-    const double f = segment > 0 ? std::clamp((at - along) / segment, 0.0, 1.0) : 0.0;
+    const double f = segment > 0 ? std::clamp((at - walked) / segment, 0.0, 1.0) : 0.0;
     out.push_back(p[i - 1] + f * (p[i] - p[i - 1]));
+    along.push_back(at);
   }
   out.push_back(p.back());
+  along.push_back(length);
   return out;
 }
 
-/// The band of one cut as a mesh of its own, with the closest point of its faces.
+/// The band of one cut as a mesh of its own, with the closest point of its faces: anywhere in the
+/// band (for points on the surface), or reached over the surface from a face the point was on.
 class Band {
  public:
   Band(const IndexedMesh& mesh, const std::vector<std::uint32_t>& faces) : faces_(faces) {
@@ -113,10 +119,21 @@ class Band {
         t[k] = it->second;
         edges += (mesh.positions[mesh.triangles[f][(k + 1) % 3]] - mesh.positions[v]).norm();
       }
+      local_.emplace(f, static_cast<std::uint32_t>(band_.triangles.size()));
       band_.triangles.push_back(t);
     }
     cell_mm_ = std::max(1e-6, 2 * edges / std::max<std::size_t>(1, 3 * faces.size()));
     grid_.emplace(band_, cell_mm_);
+    std::vector<std::vector<std::uint32_t>> faces_of_vertex(band_.positions.size());
+    for (std::uint32_t f = 0; f < band_.triangles.size(); ++f)
+      for (std::uint32_t v : band_.triangles[f]) faces_of_vertex[v].push_back(f);
+    around_.resize(band_.triangles.size());
+    for (std::uint32_t f = 0; f < band_.triangles.size(); ++f) {
+      for (std::uint32_t v : band_.triangles[f])
+        around_[f].insert(around_[f].end(), faces_of_vertex[v].begin(), faces_of_vertex[v].end());
+      std::sort(around_[f].begin(), around_[f].end());
+      around_[f].erase(std::unique(around_[f].begin(), around_[f].end()), around_[f].end());
+    }
   }
 
   /// The closest point of the band to `p` (and its mesh face); `p` itself when none is near.
@@ -126,15 +143,124 @@ class Band {
     return {hit.point, faces_[hit.face]};
   }
 
+  /// The closest point to `p` found walking over the band from mesh face `from` (face to face
+  /// across their corners, while a face nearer to `p` is next to the current one): a point moved
+  /// off the surface comes back to the side it left, never to the far side of a part thinner
+  /// than the move (the whole band when `from` is none of its faces).
+  std::pair<Eigen::Vector3d, std::uint32_t> project_from(const Eigen::Vector3d& p,
+                                                         std::uint32_t from) const {
+    const auto start = local_.find(from);
+    if (start == local_.end()) return project(p);
+    std::uint32_t face = start->second;
+    Eigen::Vector3d point = closest_on(p, face);
+    for (bool moved = true; moved;) {
+      moved = false;
+      for (std::uint32_t g : around_[face]) {
+        const Eigen::Vector3d q = closest_on(p, g);
+        if ((q - p).squaredNorm() < (point - p).squaredNorm() - 1e-18)
+          point = q, face = g, moved = true;
+      }
+    }
+    return {point, faces_[face]};
+  }
+
  private:
+  Eigen::Vector3d closest_on(const Eigen::Vector3d& p, std::uint32_t f) const {
+    const Triangle& t = band_.triangles[f];
+    return repair::closest_point_on_triangle(p, band_.positions[t[0]], band_.positions[t[1]],
+                                             band_.positions[t[2]]);
+  }
+
   const std::vector<std::uint32_t>& faces_;
   IndexedMesh band_;
   double cell_mm_ = 1;
   std::optional<repair::ClosestTriangleGrid> grid_;
+  std::unordered_map<std::uint32_t, std::uint32_t> local_;  // mesh face -> band face
+  std::vector<std::vector<std::uint32_t>> around_;          // band faces sharing a corner with each
 };
 
-// Curve shortening of one staircase inside its band: Laplacian steps of the inner points (of
-// every point on a closed loop), each put back on the band, resampled every few steps.
+// `v` without its component along the normal of mesh face `f` (`v` itself when f is kNone or
+// degenerate): a move over the surface.
+Eigen::Vector3d along_face(const IndexedMesh& mesh, std::uint32_t f, const Eigen::Vector3d& v) {
+  if (f == kNone) return v;
+  const Triangle& t = mesh.triangles[f];
+  const Eigen::Vector3d n = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                                .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+  const double n2 = n.squaredNorm();
+  return n2 > 0 ? Eigen::Vector3d(v - v.dot(n) / n2 * n) : v;
+}
+
+// True when mesh faces f and g are one face or share a corner (or either is unknown, kNone): a
+// chord between points on them runs along the surface.
+bool touching(const IndexedMesh& mesh, std::uint32_t f, std::uint32_t g) {
+  if (f == kNone || g == kNone || f == g) return true;
+  for (std::uint32_t u : mesh.triangles[f])
+    for (std::uint32_t w : mesh.triangles[g])
+      if (u == w) return true;
+  return false;
+}
+
+// A curve's points on the surface, with the face under each.
+struct SurfacePoints {
+  std::vector<Eigen::Vector3d> p;
+  std::vector<std::uint32_t> face;
+};
+
+// `c` resampled every `step_mm` and put back on the band, each new point from the face under the
+// nearer end of the chord it came from; where two consecutive new points lie on faces that do not
+// touch (the resampling stepped over a rim narrower than the step), the old points between them
+// are kept, so that the curve still goes round the rim rather than through the part.
+SurfacePoints resample_on_band(const IndexedMesh& mesh, const SurfacePoints& c, double step_mm,
+                               const Band& band) {
+  std::vector<double> along;
+  const std::vector<Eigen::Vector3d> q = resample(c.p, step_mm, along);
+  std::vector<double> old_along{0.0};
+  for (std::size_t i = 1; i < c.p.size(); ++i)
+    old_along.push_back(old_along.back() + (c.p[i] - c.p[i - 1]).norm());
+  SurfacePoints out;
+  std::size_t j = 0;  // first old point after the current new one
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    while (j + 1 < c.p.size() && old_along[j] <= along[k]) ++j;
+    const std::size_t nearer =
+        j > 0 && along[k] - old_along[j - 1] < old_along[j] - along[k] ? j - 1 : j;
+    const auto [point, face] = k == 0 || k + 1 == q.size()
+                                   ? std::pair{q[k], c.face[k == 0 ? 0 : c.p.size() - 1]}
+                                   : band.project_from(q[k], c.face[nearer]);
+    if (k > 0 && !touching(mesh, out.face.back(), face))
+      for (std::size_t i = 0; i < c.p.size(); ++i)
+        if (old_along[i] > along[k - 1] && old_along[i] < along[k])
+          out.p.push_back(c.p[i]), out.face.push_back(c.face[i]);
+    out.p.push_back(point);
+    out.face.push_back(face);
+  }
+  return out;
+}
+
+// One Laplacian step of the inner points of `c` (of every point of a closed loop), each along the
+// face it is on and put back on the band over the surface from there; a point stays where it was
+// when its new face would not touch its neighbours' (the chord to them would leave the surface).
+void shorten(const IndexedMesh& mesh, const Band& band, bool closed, double weight,
+             SurfacePoints& c) {
+  const std::size_t n = c.p.size() - 1;
+  std::vector<Eigen::Vector3d> next = c.p;
+  for (std::size_t i = closed ? 0 : 1; i < n; ++i) {
+    const std::size_t before = i == 0 ? n - 1 : i - 1;
+    const Eigen::Vector3d pull = weight * (0.5 * (c.p[before] + c.p[i + 1]) - c.p[i]);
+    const auto [point, face] =
+        band.project_from(c.p[i] + along_face(mesh, c.face[i], pull), c.face[i]);
+    const std::uint32_t after = closed && i + 1 == n ? c.face[0] : c.face[i + 1];
+    if (!touching(mesh, c.face[before], face) || !touching(mesh, face, after)) continue;
+    next[i] = point;
+    c.face[i] = face;  // before, of the next point, is this one's new face
+  }
+  if (closed) next[n] = next[0], c.face[n] = c.face[0];
+  c.p = std::move(next);
+}
+
+// Curve shortening of one staircase inside its band: Laplacian steps over the surface (shorten),
+// resampled every few steps (resample_on_band). Pulled straight in space, a curve round the rim
+// of a part thinner than its step (the fish's forked tail) went through the part, from one side
+// to the other, and the slot along it split nothing there (issue 23).
 SmoothCurve smooth_one(const IndexedMesh& mesh, const CutPolyline& line, const Band& band,
                        double step_mm, const CutSmoothingOptions& o) {
   SmoothCurve curve;
@@ -146,34 +272,17 @@ SmoothCurve smooth_one(const IndexedMesh& mesh, const CutPolyline& line, const B
     if (t[k] == line.vertices[1] && t[(k + 1) % 3] == line.vertices[0])
       std::swap(curve.side_faces[0], curve.side_faces[1]);
   const bool closed = line.vertices.front() == line.vertices.back();
-  std::vector<Eigen::Vector3d> p;
-  for (std::uint32_t v : line.vertices) p.push_back(mesh.positions[v]);
-  std::vector<std::uint32_t> face;
-  const auto put_on_band = [&](std::vector<Eigen::Vector3d>& points) {
-    face.assign(points.size(), kNone);
-    for (std::size_t i = 0; i < points.size(); ++i)
-      std::tie(points[i], face[i]) = band.project(points[i]);
-  };
-  p = resample(p, step_mm);
-  put_on_band(p);
-  for (int step = 0; step < o.iterations; ++step) {
-    if (step > 0 && step % o.resample_every == 0) {
-      p = resample(p, step_mm);
-      put_on_band(p);
-    }
-    const std::size_t n = p.size() - 1;
-    if (n < 2) break;
-    std::vector<Eigen::Vector3d> next = p;
-    for (std::size_t i = closed ? 0 : 1; i < n; ++i) {
-      const Eigen::Vector3d& before = p[i == 0 ? n - 1 : i - 1];
-      const Eigen::Vector3d moved = p[i] + o.weight * (0.5 * (before + p[i + 1]) - p[i]);
-      std::tie(next[i], face[i]) = band.project(moved);
-    }
-    if (closed) next[n] = next[0], face[n] = face[0];
-    p = std::move(next);
+  SurfacePoints c;
+  std::vector<double> along;
+  for (std::uint32_t v : line.vertices) c.p.push_back(mesh.positions[v]);
+  c.p = resample(c.p, step_mm, along);  // on the staircase's edges: on the surface
+  for (Eigen::Vector3d& x : c.p) c.face.push_back(band.project(x).second);
+  for (int step = 0; step < o.iterations && c.p.size() > 2; ++step) {
+    if (step > 0 && step % o.resample_every == 0) c = resample_on_band(mesh, c, step_mm, band);
+    if (c.p.size() > 2) shorten(mesh, band, closed, o.weight, c);
   }
-  curve.points_mm = std::move(p);
-  curve.face = std::move(face);
+  curve.points_mm = std::move(c.p);
+  curve.face = std::move(c.face);
   curve.length_mm = polyline_length(curve.points_mm);
   return curve;
 }

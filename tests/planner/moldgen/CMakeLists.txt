@@ -10,3 +10,6 @@ flexcast_gtest(planner_mold_tests
     moldgen_command_test.cpp
   LIBS flexcast_moldgen flexcast_planner)
 add_dependencies(planner_mold_tests flexmold)
+flexcast_gtest(planner_mold_pieces_tests
+  SOURCES mold_pieces_test.cpp
+  LIBS flexcast_moldgen flexcast_unfolder flexcast_planner)
