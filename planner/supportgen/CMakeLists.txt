@@ -1,8 +1,7 @@
-# SupportGen: the PLA cradle (a shell under a height-field top, contoured by the mold stage's OpenVDB adapter) and
+# SupportGen: the PLA cradle (a shell under a height-field top, carried by ribs, contoured by the mold stage's OpenVDB adapter) and
 # slicing it with PrusaSlicer's command line using data/profiles.
 add_library(flexcast_supportgen STATIC
     label_bitmap.cpp
-    printable_fill.cpp
     support_generator.cpp
     prusa_slicer.cpp
     supportgen_command.cpp)

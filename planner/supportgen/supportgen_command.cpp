@@ -70,10 +70,12 @@ void add_supportgen_flags(CLI::App& app, SupportgenStageOptions& o) {
   add_number(app, "--cradle-fraction", s.cradle_height_fraction, "F",
              "how far up the mold the cradle reaches, a fraction of its height");
   add_number(app, "--voxel-mm", s.voxel_mm, "MM", "voxel of the support's field");
-  app.add_flag("--shell", s.shell, "a shell with ribs instead of the solid block");
-  add_number(app, "--wall-mm", s.wall_mm, "MM", "the shell's wall (with --shell)");
-  add_number(app, "--rib-spacing-mm", s.rib_spacing_mm, "MM",
-             "distance between the shell's ribs (with --shell)");
+  app.add_flag("--shell", s.shell, "a skin on ribs instead of the solid block");
+  add_number(app, "--wall-mm", s.wall_mm, "MM", "the shell's skin, across (with --shell)");
+  add_number(app, "--rib-mm", s.rib_mm, "MM", "thickness of the shell's ribs (with --shell)");
+  add_number(
+      app, "--rib-spacing-mm", s.rib_spacing_mm, "MM",
+      "distance between the shell's ribs, at most a bridge the printer spans (with --shell)");
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 // shell's target (issue 18): spot at 120 mm under 2.5 h and 50 cm3 with the shipped profile.
 //
 //   supportgen_bench DIR OUTDIR [VARIANT ...]
-//   VARIANT: NAME[:key=value,...], keys shell=1, wall=MM, spacing=MM, profile=INI,
+//   VARIANT: NAME[:key=value,...], keys shell=0|1, wall=MM, rib=MM, spacing=MM, profile=INI,
 //            slice=0 (build only); default variants: "block" and "shell:shell=1".
 
 #include <chrono>
@@ -46,6 +46,8 @@ Variant parse_variant(const std::string& spec, const SupportOptions& base) {
     const std::string key = kv.substr(0, kv.find('=')), value = kv.substr(kv.find('=') + 1);
     if (key == "shell")
       v.support.shell = value == "1";
+    else if (key == "rib")
+      v.support.rib_mm = std::stod(value);
     else if (key == "wall")
       v.support.wall_mm = std::stod(value);
     else if (key == "spacing")
@@ -77,8 +79,9 @@ void run_variant(const flexcast::IndexedMesh& mold, const Variant& v, const fs::
           r.support_mm, std::vector<flexcast::Rgb>(r.support_mm.triangles.size(), {200, 180, 90}),
           views),
       out_dir / (v.name + ".png"));
-  std::printf("%-12s %7.1f ml (%zu fill voxels) %8zu faces  supportgen %5.1f s\n", v.name.c_str(),
-              r.volume_ml, r.fill_voxels, r.support_mm.triangles.size(), gen_s);
+  std::printf("%-12s %7.1f ml (%zu pillars, %zu anchor walls) %8zu faces  supportgen %5.1f s\n",
+              v.name.c_str(), r.volume_ml, r.pillars, r.anchor_walls, r.support_mm.triangles.size(),
+              gen_s);
   std::fflush(stdout);
   if (!v.sliced) return;
   const flexcast::SliceResult s = flexcast::slice_with_prusaslicer(stl, gcode, v.slice);

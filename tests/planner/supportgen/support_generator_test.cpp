@@ -257,7 +257,6 @@ TEST(SupportGenerator, ShellHoldsTheMoldOverTheSolidCradlesContactAreaWithAFract
   ::testing::Test::RecordProperty("solid_ml_x1000", static_cast<int>(1000 * c.support.volume_ml));
   EXPECT_GT(c.support.volume_ml, 0);
   EXPECT_LT(c.shell.volume_ml, 0.6 * c.support.volume_ml) << "a shell, not a block";
-  EXPECT_GT(c.shell.fill_voxels, 0u) << "the urchin's flat underside needs fill to print";
 }
 
 // Centre of mass of a closed mesh (divergence theorem over tetrahedra from the origin).
@@ -297,7 +296,7 @@ double inside_hull_margin(std::vector<Eigen::Vector2d> pts, const Eigen::Vector2
   return margin;
 }
 
-TEST(SupportGenerator, ShellIsOnePartThatStandsOnItsWholeOutlineWithRibsUnderLongSpans) {
+TEST(SupportGenerator, ShellIsOnePartThatDoesNotTip) {
   const Case& c = the_case();
   const SupportResult& s = c.shell;
   const MeshCheckResult check = run_mesh_check(s.support_mm, {.find_self_intersections = false});
@@ -321,19 +320,65 @@ TEST(SupportGenerator, ShellIsOnePartThatStandsOnItsWholeOutlineWithRibsUnderLon
   const double margin = inside_hull_margin(bed, com.head<2>());
   EXPECT_GT(margin, 0.3 * 0.5 * std::min(box.size().x(), box.size().y()))
       << "mm from the tipping edge";
-  // A rib runs through the footprint's centre along y: solid from the bed up wherever the
-  // cradle's skin is more than 3 mm above the bed there.
-  const ColumnIndex support(s.support_mm, 2.0);
-  const double x = 0.5 * (box.min.x() + box.max.x()) + 0.3;
-  std::size_t checked = 0;
-  for (double y = box.min.y(); y < box.max.y(); y += 0.5) {
-    const std::vector<double> z = support.hits_z(x, y);
-    if (z.empty() || *std::max_element(z.begin(), z.end()) < s.base_z_mm + 3.0) continue;
-    const Eigen::Vector3d p(x, y, s.base_z_mm + 1.0);
-    EXPECT_EQ(support.crossings_up(p) % 2, 1) << "no rib at y " << y;
-    ++checked;
+}
+
+// Distance from p along `dir` (horizontal, unit) to the first point inside `solid`, sampled every
+// 0.25 mm up to `reach`; reach + 1 when there is none.
+double distance_to_solid(const ColumnIndex& solid, const Eigen::Vector3d& p,
+                         const Eigen::Vector3d& dir, double reach) {
+  for (double d = 0.25; d <= reach; d += 0.25)
+    if (solid.crossings_up(p + d * dir) % 2 == 1) return d;
+  return reach + 1;
+}
+
+// Faces of the shell that face down more steeply than the overhang limit, away from the bed:
+// each must be a bridge (solid just under its height on both sides, in x or in y, at most the
+// default rib spacing apart) or a lip (solid beside it within the skin's thickness). Returns the
+// share of such faces' area that is neither, of the sampled ones.
+double unsupported_overhang_share(const Case& c, const SupportResult& s, double* sampled_mm2) {
+  const SupportOptions& o = c.options;
+  const ColumnIndex solid(s.support_mm, 2.0);
+  const double span = SupportOptions{}.rib_spacing_mm + 2 * o.voxel_mm,
+               lip = o.wall_mm + 2 * o.voxel_mm;
+  const double limit = -std::cos(o.overhang_deg * M_PI / 180);
+  double bad = 0, all = 0;
+  for (std::size_t f = 0; f < s.support_mm.triangles.size(); f += 5) {
+    const Triangle& t = s.support_mm.triangles[f];
+    const Eigen::Vector3d &a = s.support_mm.positions[t[0]], &b = s.support_mm.positions[t[1]],
+                          &d = s.support_mm.positions[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(d - a);
+    const Eigen::Vector3d centre = (a + b + d) / 3;
+    if (n.norm() == 0 || n.normalized().z() >= limit || centre.z() < s.base_z_mm + o.voxel_mm)
+      continue;
+    const Eigen::Vector3d under = centre - Eigen::Vector3d(0, 0, 0.3);
+    const double reach = span;
+    const double xp = distance_to_solid(solid, under, Eigen::Vector3d::UnitX(), reach);
+    const double xm = distance_to_solid(solid, under, -Eigen::Vector3d::UnitX(), reach);
+    const double yp = distance_to_solid(solid, under, Eigen::Vector3d::UnitY(), reach);
+    const double ym = distance_to_solid(solid, under, -Eigen::Vector3d::UnitY(), reach);
+    const bool bridged = xp + xm <= span || yp + ym <= span;
+    const bool lipped = std::min({xp, xm, yp, ym}) <= lip;
+    all += 0.5 * n.norm();
+    if (!bridged && !lipped) bad += 0.5 * n.norm();
   }
-  EXPECT_GT(checked, 20u);
+  *sampled_mm2 = all;
+  return bad / std::max(all, 1e-9);
+}
+
+TEST(SupportGenerator, ShellPrintsWithoutSupportMaterialItsFlatSkinBridgedBetweenRibs) {
+  const Case& c = the_case();
+  double sampled_mm2 = 0;
+  const double share = unsupported_overhang_share(c, c.shell, &sampled_mm2);
+  ::testing::Test::RecordProperty("unsupported_overhang_ppm", static_cast<int>(1e6 * share));
+  EXPECT_GT(sampled_mm2, 50.0) << "the urchin's shell has skin flatter than 45 degrees";
+  EXPECT_LT(share, 0.01) << "of the overhanging area is neither a bridge nor a lip";
+  // Built as if the printer printed any overhang, the same skin gets no ribs, walls or pillars
+  // beyond the centre lines and feet: the check sees what they do.
+  SupportOptions careless = c.options;
+  careless.shell = true;
+  careless.overhang_deg = 89;
+  const SupportResult no_ribs = run_supportgen(c.mold.mold_mm, careless);
+  EXPECT_GT(unsupported_overhang_share(c, no_ribs, &sampled_mm2), 3 * share + 0.02);
 }
 
 TEST(SupportGenerator, KeepsClearOfThePourHoleAndVents) {
@@ -348,20 +393,22 @@ TEST(SupportGenerator, KeepsClearOfThePourHoleAndVents) {
   }
 }
 
-TEST(SupportGenerator, EmbossesTheNameAndAnUpArrow) {
+TEST(SupportGenerator, EmbossesTheNameAndAnUpArrowOnBothCradles) {
   const Case& c = the_case();
   const LabelBitmap label = render_label("URCHIN");
   std::size_t pixels = 0;
   for (char p : label.pixels) pixels += p;
   EXPECT_EQ(label.width, 9 * 6 - 1) << "6 letters, 2 spaces, the arrow";
   EXPECT_GT(pixels, 60u);
-  EXPECT_GT(c.support.label_pixels, pixels) << "each font pixel covers several cells";
   const double emboss_top =
       c.support.base_z_mm + c.options.tab_thickness_mm + c.options.label_emboss_mm;
-  std::size_t raised = 0;
-  for (const Eigen::Vector3d& p : c.support.support_mm.positions)
-    raised += std::abs(p.z() - emboss_top) < 1e-3;
-  EXPECT_GT(raised, 50u);
+  for (const SupportResult* s : {&c.support, &c.shell}) {
+    EXPECT_GT(s->label_pixels, pixels) << "each font pixel covers several cells";
+    std::size_t raised = 0;
+    for (const Eigen::Vector3d& p : s->support_mm.positions)
+      raised += std::abs(p.z() - emboss_top) < 1e-3;
+    EXPECT_GT(raised, 50u);
+  }
 }
 
 TEST(SupportGenerator, SmallCradleIsFreeOfSelfIntersections) {
