@@ -39,6 +39,22 @@ std::unordered_map<std::uint64_t, Eigen::Vector3d> edge_normals(const IndexedMes
 constexpr double kMaxFillAngle =
     0.75 * std::numbers::pi;  // sheets meeting at less get a sector fill
 
+// Length of the cut polyline `p` from point v on through point j (v - 1 or v + 1) while it keeps
+// within the angle of a fill (45 degrees) of its first segment: a leg runs to where the cut
+// turns as sharply as a sector fill's sheets meet. On a staircase that is an edge or two; on a
+// smooth curve, whose points are a fraction of a millimetre apart, it is its whole straight run.
+double straight_run(const std::vector<Eigen::Vector3d>& p, std::size_t v, std::size_t j) {
+  const Eigen::Vector3d first = (p[j] - p[v]).normalized();
+  const double min_cos = std::cos(std::numbers::pi - kMaxFillAngle);
+  double run = 0;
+  for (std::size_t a = v, b = j; b<p.size(); a = b, b = b> v ? b + 1 : b - 1) {
+    const Eigen::Vector3d segment = p[b] - p[a];
+    if (segment.norm() > 0 && segment.normalized().dot(first) < min_cos) break;
+    run += segment.norm();
+  }
+  return run;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> angle_weighted_normals(const IndexedMesh& mesh) {
@@ -313,7 +329,9 @@ void CutSheets::add_sectors(const CutLayout& layout) {
       for (std::size_t j : {v - 1, v + 1}) {
         if (j >= cut.points_mm.size()) continue;
         const double len = (cut.points_mm[j] - rs[i].q).norm();
-        if (len > 0) entry.second.push_back({(cut.points_mm[j] - rs[i].q) / len, len});
+        if (len > 0)
+          entry.second.push_back(
+              {(cut.points_mm[j] - rs[i].q) / len, straight_run(cut.points_mm, v, j)});
       }
     }
   }

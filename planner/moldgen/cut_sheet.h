@@ -26,7 +26,11 @@
 // past half the shorter of its two legs: a cut along mesh edges is a staircase that turns again
 // a face or two further on, and fills reaching that far met the fill of the next turn across the
 // strip of TPU between them and cut a bit of the piece loose (issue 23, the fish's speck at a
-// 22-degree hairpin followed by an 83-degree turn).
+// 22-degree hairpin followed by an 83-degree turn). A leg is the cut's straight run from the
+// vertex, up to where it turns by 45 degrees or more: on a staircase an edge or two, on a smooth
+// curve (points a fraction of a millimetre apart) its whole run; measured as the first segment,
+// the fills of smooth cuts stopped a few tenths of a millimetre from their junctions and the
+// wedges' tips fell apart into specks (mushroom at 60 mm).
 //
 // Where the object faces itself across a gap narrower than two walls (a groove, the space between
 // an ear and the head), the TPU of the two sides is one solid; when the two sides belong to
