@@ -11,5 +11,5 @@ flexcast_gtest(planner_mold_tests
   LIBS flexcast_moldgen flexcast_planner)
 add_dependencies(planner_mold_tests flexmold)
 flexcast_gtest(planner_mold_pieces_tests
-  SOURCES ../helpers/test_meshes.cpp mold_pieces_test.cpp
+  SOURCES ../helpers/test_meshes.cpp mold_test_support.cpp mold_pieces_test.cpp
   LIBS flexcast_moldgen flexcast_unfolder flexcast_repair flexcast_planner)

@@ -5,10 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numbers>
 #include <string>
 
@@ -18,45 +16,10 @@
 #include "planner/unfolder/cut_graph.h"
 #include "planner/unfolder/cut_smoothing.h"
 #include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/moldgen/mold_test_support.h"
 
 namespace flexcast {
 namespace {
-
-// Closed box from the origin to `size_mm`, every side a grid of `cells` squares (two triangles
-// each), outward.
-IndexedMesh make_grid_box(const Eigen::Vector3d& size_mm, const Eigen::Vector3i& cells) {
-  IndexedMesh mesh;
-  std::map<std::array<int, 3>, std::uint32_t> index;
-  const auto vertex = [&](const std::array<int, 3>& c) {
-    const auto [it, added] = index.emplace(c, static_cast<std::uint32_t>(mesh.positions.size()));
-    if (added)
-      mesh.positions.push_back(size_mm.cwiseProduct(
-          Eigen::Vector3d(c[0], c[1], c[2]).cwiseQuotient(cells.cast<double>())));
-    return it->second;
-  };
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = 0; side <= 1; ++side) {
-      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-      for (int i = 0; i < cells[u]; ++i)
-        for (int j = 0; j < cells[w]; ++j) {
-          const auto at = [&](int a, int b) {
-            std::array<int, 3> c{};
-            c[axis] = side * cells[axis], c[u] = a, c[w] = b;
-            return vertex(c);
-          };
-          const std::uint32_t v00 = at(i, j), v10 = at(i + 1, j), v01 = at(i, j + 1),
-                              v11 = at(i + 1, j + 1);
-          if (side == 1) {
-            mesh.triangles.push_back({v00, v10, v11});
-            mesh.triangles.push_back({v00, v11, v01});
-          } else {
-            mesh.triangles.push_back({v00, v11, v10});
-            mesh.triangles.push_back({v00, v01, v11});
-          }
-        }
-    }
-  return mesh;
-}
 
 Eigen::Vector3d centroid(const IndexedMesh& m, std::size_t f) {
   const Triangle& t = m.triangles[f];
@@ -75,7 +38,7 @@ struct ThinTongue {
 
 ThinTongue thin_tongue() {
   ThinTongue out;
-  out.mesh = make_grid_box({24, 10, 1}, {24, 10, 2});
+  out.mesh = testing::make_grid_box({24, 10, 1}, {24, 10, 2});
   for (Eigen::Vector3d& p : out.mesh.positions)  // a block 6 mm high, then the plate
     p.z() = (p.x() < 5.5 ? 6.0 : 0.4) * p.z();
   std::vector<std::int32_t> labels;

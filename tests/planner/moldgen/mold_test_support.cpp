@@ -490,22 +490,23 @@ double sampled_distance_mm(const IndexedMesh& from, const IndexedMesh& to, std::
   return worst;
 }
 
-IndexedMesh make_grid_cube(double size_mm, int n) {
+IndexedMesh make_grid_box(const Eigen::Vector3d& size_mm, const Eigen::Vector3i& cells) {
   IndexedMesh mesh;
   std::map<std::array<int, 3>, std::uint32_t> index;
+  const Eigen::Vector3d cell_mm = size_mm.cwiseQuotient(cells.cast<double>());
   auto vertex = [&](std::array<int, 3> c) {
     const auto [it, added] = index.emplace(c, static_cast<std::uint32_t>(mesh.positions.size()));
-    if (added) mesh.positions.push_back(size_mm / n * Eigen::Vector3d(c[0], c[1], c[2]));
+    if (added) mesh.positions.push_back(cell_mm.cwiseProduct(Eigen::Vector3d(c[0], c[1], c[2])));
     return it->second;
   };
   for (int axis = 0; axis < 3; ++axis)
     for (int side = 0; side <= 1; ++side) {
       const int u = (axis + 1) % 3, w = (axis + 2) % 3;
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < cells[u]; ++i)
+        for (int j = 0; j < cells[w]; ++j) {
           auto at = [&](int a, int b) {
             std::array<int, 3> c{};
-            c[axis] = side * n, c[u] = a, c[w] = b;
+            c[axis] = side * cells[axis], c[u] = a, c[w] = b;
             return vertex(c);
           };
           const std::uint32_t v00 = at(i, j), v10 = at(i + 1, j), v01 = at(i, j + 1),
@@ -520,6 +521,10 @@ IndexedMesh make_grid_cube(double size_mm, int n) {
         }
     }
   return mesh;
+}
+
+IndexedMesh make_grid_cube(double size_mm, int n) {
+  return make_grid_box(Eigen::Vector3d::Constant(size_mm), Eigen::Vector3i::Constant(n));
 }
 
 IndexedMesh make_uv_sphere(double radius_mm, int rings, int segments) {

@@ -83,6 +83,10 @@ bool open_through_wall(const IndexedMesh& mold_mm, const Eigen::Matrix3d& rotati
 double sampled_distance_mm(const IndexedMesh& from, const IndexedMesh& to, std::size_t samples,
                            double reach_mm);
 
+/// Box from the origin to `size_mm`, every side a grid of `cells` rectangles (two triangles
+/// each), outward.
+IndexedMesh make_grid_box(const Eigen::Vector3d& size_mm, const Eigen::Vector3i& cells);
+
 /// Cube of side `size_mm` from the origin, every face an n x n grid of squares (two triangles).
 IndexedMesh make_grid_cube(double size_mm, int n);
 
