@@ -151,6 +151,8 @@ PlanStage unfold_stage(const PlanContext& c) {
                c.in_dir("cut_layout_history.png")}};
   UnfoldStageOptions o;
   record_if_set(s.arguments, "--max-stretch", c.options.max_stretch, o.unfold.max_stretch);
+  if (c.options.smooth_cuts) s.arguments.push_back("--smooth-cuts");
+  o.smooth_cuts = c.options.smooth_cuts;
   if (c.options.threads != 0)
     s.untracked_arguments = {"--threads", std::to_string(c.options.threads)};
   o.patches = c.in_dir("patches.ply");

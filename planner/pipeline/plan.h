@@ -35,7 +35,8 @@ struct PlanOptions {
   double mesh_error_mm = MoldOptions{}.mesh_error_mm;  ///< lean mold mesh bound, mm (0: off)
   double mesh_tolerance_mm = MoldOptions{}.mesh_tolerance_mm;  ///< adaptive contour bound, mm
   std::string resin = RecipeOptions{}.resin;                   ///< the casting resin's name
-  bool force = false;   ///< rerun every stage, and use a folder that is not a job folder
+  bool smooth_cuts = false;  ///< unfold tries the cuts as smooth curves (UnfoldStageOptions)
+  bool force = false;        ///< rerun every stage, and use a folder that is not a job folder
   bool repair = false;  ///< a mesh that fails the check is repaired first (DIR/repaired.ply, mm)
 };
 

@@ -91,6 +91,7 @@ void add_plan_flags(CLI::App& app, std::string& units, PlanOptions& o) {
       ->type_name("N")
       ->capture_default_str()
       ->check(whole_number(0, " (0: all cores)"));
+  app.add_flag("--smooth-cuts", o.smooth_cuts, "unfold: try the cuts as smooth curves");
   app.add_flag("--force", o.force, "rerun every stage; use a folder that is not a job folder");
   app.add_flag("--repair", o.repair, "repair a mesh that fails the check first");
 }

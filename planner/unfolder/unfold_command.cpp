@@ -237,10 +237,13 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
                                           o.extraction, o.unfold, o.retry);
   UnfoldResult& r = out.run.result;
   r.warnings.insert(r.warnings.begin(), out.run.notes.begin(), out.run.notes.end());
-  const CutSmoothing smoothing = smooth_cut_curves(patches.mesh, patches.patch_of_face, graph);
+  const CutSmoothing smoothing = o.smooth_cuts
+                                     ? smooth_cut_curves(patches.mesh, patches.patch_of_face, graph)
+                                     : CutSmoothing{};
   const UnfoldResult optimised = r;
   VerificationResult verification =
-      verify_layout(patches, graph, r, o, border_projection(smoothing));
+      o.smooth_cuts ? verify_layout(patches, graph, r, o, border_projection(smoothing))
+                    : VerificationResult{};
   // The smooth cuts only when the layout with them verified within the limit; unverified (not
   // asked, or over the limit as optimised) the layout keeps the mesh-edge cuts it was optimised on.
   const bool smooth = verification.verified && verification.max_stretch <= o.unfold.max_stretch;
@@ -298,6 +301,9 @@ void add_unfold_files(CLI::App& app, UnfoldLine& l, UnfoldStageOptions& o) {
   app.add_flag("--quiet", l.quiet, "no progress bar");
   app.add_flag("--no-gentle-pull", l.no_gentle_pull,
                "never retry a failing piece with a gentler pull");
+  app.add_flag("--smooth-cuts", o.smooth_cuts,
+               "try the cuts as smooth curves, kept when they verify (MoldGen may not yet open "
+               "them everywhere)");
 }
 
 void add_unfold_numbers(CLI::App& app, UnfoldStageOptions& o) {

@@ -35,6 +35,7 @@ struct UnfoldStageOptions {
   ExtractionOptions extraction = unfold_extraction_options();  ///< the simulation of each piece
   RetryPolicy retry;  ///< finer copies, the other copy and the gentle pull
   double verify_edge_mm = VerificationOptions{}.edge_mm;  ///< verification remesh, mm (0: none)
+  bool smooth_cuts = false;  ///< try the cuts as smooth curves (kept only when they verify)
   std::filesystem::path history_csv;   ///< the record of the run (empty: OUTPUT_history.csv)
   std::filesystem::path history_plot;  ///< its plot (empty: OUTPUT_history.png)
   std::filesystem::path layout_png;    ///< a picture of the kept cuts (empty: none)
