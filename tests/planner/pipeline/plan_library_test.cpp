@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -136,6 +137,43 @@ TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
   ASSERT_EQ(cli.exit_code, 0) << cli.err;
   EXPECT_EQ(testing::slurp(dir.path() / "cli.json"), testing::slurp(unfold.output))
       << "the library's defaults are the command line's";
+}
+
+// Smooth cuts are opt-in (UnfoldStageOptions::smooth_cuts, `--smooth-cuts`): by default every cut
+// point is a mesh vertex; asked for, the curves are tried and, when they verify, written with
+// points inside faces and the mesh-edge cuts' tortuosity beside theirs.
+TEST(PlanLibrary, SmoothCutsAreTriedOnlyWhenAskedFor) {
+  const testing::ScratchDir dir;
+  const std::filesystem::path mesh = dir.path() / "ball.obj";
+  write_mesh(testing::make_icosphere(30, 2), mesh);
+  PatchgenStageOptions patchgen;
+  patchgen.mesh = mesh;
+  patchgen.output = dir.path() / "patches.ply";
+  patchgen.unit = LengthUnit::kMillimetre;
+  run_patchgen_stage(patchgen);
+  UnfoldStageOptions unfold;
+  unfold.patches = patchgen.output;
+  unfold.output = dir.path() / "edges.json";
+  const UnfoldStageResult edges = run_unfold_stage(unfold);
+  ASSERT_FALSE(edges.layout.cuts.empty());
+  EXPECT_EQ(edges.layout.staircase_tortuosity, 0);
+  for (const Cut& cut : edges.layout.cuts)
+    for (std::uint32_t v : cut.vertices) EXPECT_NE(v, kNoCutVertex) << "cut " << cut.id;
+
+  unfold.smooth_cuts = true;
+  unfold.output = dir.path() / "smooth.json";
+  const UnfoldStageResult smooth = run_unfold_stage(unfold);
+  EXPECT_GT(smooth.layout.staircase_tortuosity, smooth.layout.tortuosity);
+  std::size_t inside_faces = 0;
+  for (const Cut& cut : smooth.layout.cuts)
+    inside_faces += std::count(cut.vertices.begin(), cut.vertices.end(), kNoCutVertex);
+  EXPECT_GT(inside_faces, 0u);
+  const testing::ToolRun cli =
+      testing::run_flexmold("unfold " + patchgen.output.string() + " -o " +
+                                (dir.path() / "cli.json").string() + " --quiet --smooth-cuts",
+                            dir.path());
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  EXPECT_EQ(testing::slurp(dir.path() / "cli.json"), testing::slurp(unfold.output));
 }
 
 }  // namespace
