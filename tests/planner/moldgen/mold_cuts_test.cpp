@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 #include "planner/errors.h"
@@ -116,56 +115,24 @@ TEST(MoldCuts, JunctionOfThreeCutsIsOpenAtItsCentre) {
               1e-12);
 }
 
-// The closest point of `mesh` to p, and its face (every face tried).
-std::pair<Eigen::Vector3d, std::uint32_t> closest_on_mesh(const IndexedMesh& mesh,
-                                                          const Eigen::Vector3d& p) {
-  std::pair<Eigen::Vector3d, std::uint32_t> best{p, 0};
-  double best_d = std::numeric_limits<double>::max();
-  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
-    const Triangle& t = mesh.triangles[f];
-    Eigen::Vector3d w;
-    const Eigen::Vector3d q = mold_detail::closest_on_triangle(
-        p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]], &w);
-    if ((q - p).squaredNorm() < best_d) best_d = (q - p).squaredNorm(), best = {q, f};
-  }
-  return best;
-}
-
 // Three smooth meridians from pole to antipode, as the Unfolder's smoothing writes them: points
 // inside faces (kNoCutVertex) every 0.4 mm, the faces under them, the poles mesh vertices. Their
 // longitudes are off the icosphere's edges; each lune between two of them is a piece.
 TEST(MoldCuts, JunctionOfThreeSmoothCurvesIsOpenAtItsCentre) {
   const double radius_mm = 10;
   const IndexedMesh mesh = testing::make_icosphere(radius_mm, 3);
-  const std::uint32_t north = 0;
-  std::uint32_t south = 0;  // the antipode (an icosphere is centrally symmetric)
-  for (std::uint32_t v = 0; v < mesh.positions.size(); ++v)
-    if ((mesh.positions[v] + mesh.positions[north]).norm() <
-        (mesh.positions[south] + mesh.positions[north]).norm())
-      south = v;
-  const Eigen::Vector3d axis = mesh.positions[north].normalized(), b1 = axis.unitOrthogonal(),
-                        b2 = axis.cross(b1);
+  const testing::PoleFrame poles = testing::pole_frame(mesh);
+  const Eigen::Vector3d &b1 = poles.b1, &b2 = poles.b2;
   const double offset = 0.37;  // radians: no meridian along the mesh's edges
   const auto meridian = [&](double longitude) {
     return std::cos(longitude) * b1 + std::sin(longitude) * b2;
   };
   CutLayout layout = testing::make_layout(mesh, {});
   for (std::uint32_t k = 0; k < 3; ++k) {
-    Cut cut;
+    Cut cut = testing::smooth_meridian_cut(mesh, poles, radius_mm,
+                                           offset + 2 * std::numbers::pi * k / 3, 0.4);
     cut.id = k;
     cut.patches = {static_cast<std::int32_t>(k), static_cast<std::int32_t>((k + 1) % 3)};
-    const Eigen::Vector3d e = meridian(offset + 2 * std::numbers::pi * k / 3);
-    const int steps = static_cast<int>(std::ceil(std::numbers::pi * radius_mm / 0.4));
-    for (int i = 0; i <= steps; ++i) {
-      const double s = std::numbers::pi * i / steps;
-      const auto [point, face] =
-          closest_on_mesh(mesh, radius_mm * (std::cos(s) * axis + std::sin(s) * e));
-      const bool end = i == 0 || i == steps;
-      cut.points_mm.push_back(end ? mesh.positions[i == 0 ? north : south] : point);
-      cut.vertices.push_back(i == 0 ? north : i == steps ? south : kNoCutVertex);
-      cut.faces.push_back(face);
-      if (i > 0) cut.length_mm += (cut.points_mm[i] - cut.points_mm[i - 1]).norm();
-    }
     layout.total_cut_length_mm += cut.length_mm;
     layout.cuts.push_back(cut);
   }
@@ -185,7 +152,7 @@ TEST(MoldCuts, JunctionOfThreeSmoothCurvesIsOpenAtItsCentre) {
   for (const PrintedPiece& p : r.pieces)
     EXPECT_NEAR(p.volume_ml, p.expected_volume_ml, 0.05 * p.expected_volume_ml);
   expect_every_cut_open(r, mesh, layout, options.shell_thickness_mm);
-  for (std::uint32_t pole : {north, south})
+  for (std::uint32_t pole : {poles.north, poles.south})
     EXPECT_TRUE(testing::open_through_wall(r.mold_mm, r.rotation, mesh.positions[pole],
                                            mesh.positions[pole], options.shell_thickness_mm))
         << "junction at " << mesh.positions[pole].transpose() << " is closed";

@@ -6,13 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <string>
 
 #include "planner/mesh/mesh_components.h"
 #include "planner/moldgen/mold_generator.h"
-#include "planner/repair/closest_triangle.h"
 #include "planner/unfolder/cut_graph.h"
 #include "planner/unfolder/cut_smoothing.h"
 #include "tests/planner/helpers/test_meshes.h"
@@ -106,20 +104,6 @@ TEST(MoldPieces, AThinPartWrappedByACutComesApart) {
   for (const std::string& failure : r.check_failures) ADD_FAILURE() << failure;
 }
 
-// Closest point of a mesh to `p` and its face (every face tried: small meshes).
-std::pair<Eigen::Vector3d, std::uint32_t> closest_on_mesh(const IndexedMesh& mesh,
-                                                          const Eigen::Vector3d& p) {
-  std::pair<Eigen::Vector3d, std::uint32_t> best{p, 0};
-  double best_d = std::numeric_limits<double>::infinity();
-  for (std::uint32_t f = 0; f < mesh.triangles.size(); ++f) {
-    const Triangle& t = mesh.triangles[f];
-    const Eigen::Vector3d q = repair::closest_point_on_triangle(
-        p, mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]);
-    if ((q - p).norm() < best_d) best_d = (q - p).norm(), best = {q, f};
-  }
-  return best;
-}
-
 // Two smooth meridians 49 degrees of longitude apart (as two of mushroom's cuts meet at 60 mm),
 // from pole to antipode, as the smoothing writes them (points inside faces every 0.3 mm, the
 // poles mesh vertices): at each pole their sheets meet at 49 degrees. The wedge of TPU between
@@ -128,34 +112,15 @@ std::pair<Eigen::Vector3d, std::uint32_t> closest_on_mesh(const IndexedMesh& mes
 TEST(MoldPieces, SmoothCutsMeetingAtASharpAngleLeaveNoSpecks) {
   const double radius_mm = 10, lune = 49 * std::numbers::pi / 180, offset = 0.37;
   const IndexedMesh mesh = testing::make_icosphere(radius_mm, 3);
-  const std::uint32_t north = 0;
-  std::uint32_t south = 0;  // the antipode (an icosphere is centrally symmetric)
-  for (std::uint32_t v = 0; v < mesh.positions.size(); ++v)
-    if ((mesh.positions[v] + mesh.positions[north]).norm() <
-        (mesh.positions[south] + mesh.positions[north]).norm())
-      south = v;
-  const Eigen::Vector3d axis = mesh.positions[north].normalized(), b1 = axis.unitOrthogonal(),
-                        b2 = axis.cross(b1);
+  const testing::PoleFrame poles = testing::pole_frame(mesh);
+  const Eigen::Vector3d &b1 = poles.b1, &b2 = poles.b2;
   CutLayout layout;
   layout.mesh_file = "in-code";
   layout.mesh = mesh_fingerprint(mesh);
   for (std::uint32_t k = 0; k < 2; ++k) {
-    Cut cut;
+    Cut cut = testing::smooth_meridian_cut(mesh, poles, radius_mm, offset + k * lune, 0.3);
     cut.id = k;
     cut.patches = {0, 1};
-    const double longitude = offset + k * lune;
-    const Eigen::Vector3d e = std::cos(longitude) * b1 + std::sin(longitude) * b2;
-    const int steps = static_cast<int>(std::ceil(std::numbers::pi * radius_mm / 0.3));
-    for (int i = 0; i <= steps; ++i) {
-      const double s = std::numbers::pi * i / steps;
-      const auto [point, face] =
-          closest_on_mesh(mesh, radius_mm * (std::cos(s) * axis + std::sin(s) * e));
-      const bool end = i == 0 || i == steps;
-      cut.points_mm.push_back(end ? mesh.positions[i == 0 ? north : south] : point);
-      cut.vertices.push_back(i == 0 ? north : i == steps ? south : kNoCutVertex);
-      cut.faces.push_back(face);
-      if (i > 0) cut.length_mm += (cut.points_mm[i] - cut.points_mm[i - 1]).norm();
-    }
     layout.total_cut_length_mm += cut.length_mm;
     layout.cuts.push_back(cut);
   }

@@ -72,6 +72,45 @@ std::vector<std::vector<std::uint32_t>> three_meridian_paths(const IndexedMesh& 
   return paths;
 }
 
+PoleFrame pole_frame(const IndexedMesh& sphere) {
+  PoleFrame f;
+  for (std::uint32_t v = 0; v < sphere.positions.size(); ++v)
+    if ((sphere.positions[v] + sphere.positions[f.north]).norm() <
+        (sphere.positions[f.south] + sphere.positions[f.north]).norm())
+      f.south = v;
+  f.axis = sphere.positions[f.north].normalized();
+  f.b1 = f.axis.unitOrthogonal();
+  f.b2 = f.axis.cross(f.b1);
+  return f;
+}
+
+Cut smooth_meridian_cut(const IndexedMesh& sphere, const PoleFrame& poles, double radius_mm,
+                        double longitude, double step_mm) {
+  const Eigen::Vector3d e = std::cos(longitude) * poles.b1 + std::sin(longitude) * poles.b2;
+  const int steps = static_cast<int>(std::ceil(M_PI * radius_mm / step_mm));
+  Cut cut;
+  for (int i = 0; i <= steps; ++i) {
+    const Eigen::Vector3d target =
+        radius_mm * (std::cos(M_PI * i / steps) * poles.axis + std::sin(M_PI * i / steps) * e);
+    Eigen::Vector3d point = target;
+    std::uint32_t face = 0;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint32_t f = 0; f < sphere.triangles.size(); ++f) {
+      const Triangle& t = sphere.triangles[f];
+      Eigen::Vector3d w;
+      const Eigen::Vector3d q = mold_detail::closest_on_triangle(
+          target, sphere.positions[t[0]], sphere.positions[t[1]], sphere.positions[t[2]], &w);
+      if ((q - target).squaredNorm() < best) best = (q - target).squaredNorm(), point = q, face = f;
+    }
+    const bool end = i == 0 || i == steps;
+    cut.points_mm.push_back(end ? sphere.positions[i == 0 ? poles.north : poles.south] : point);
+    cut.vertices.push_back(i == 0 ? poles.north : i == steps ? poles.south : kNoCutVertex);
+    cut.faces.push_back(face);
+    if (i > 0) cut.length_mm += (cut.points_mm[i] - cut.points_mm[i - 1]).norm();
+  }
+  return cut;
+}
+
 CutLayout make_layout(const IndexedMesh& mesh_mm,
                       const std::vector<std::vector<std::uint32_t>>& cut_paths) {
   CutLayout layout;

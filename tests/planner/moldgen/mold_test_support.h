@@ -23,6 +23,23 @@ std::uint32_t extreme_vertex(const IndexedMesh& mesh, int axis, bool lowest);
 std::vector<std::vector<std::uint32_t>> three_meridian_paths(const IndexedMesh& sphere,
                                                              double radius_mm);
 
+/// An icosphere's poles and the frame its longitudes are measured in: `north` is vertex 0,
+/// `south` its antipode, `axis` points at the north pole, longitude 0 is `b1`, 90 degrees `b2`.
+struct PoleFrame {
+  std::uint32_t north = 0, south = 0;  ///< the poles
+  Eigen::Vector3d axis, b1, b2;        ///< unit vectors
+};
+
+/// The PoleFrame of an icosphere centred at the origin (centrally symmetric).
+PoleFrame pole_frame(const IndexedMesh& sphere);
+
+/// A smooth meridian of an icosphere of `radius_mm` from pole to pole at `longitude` (radians,
+/// PoleFrame), as the Unfolder's smoothing writes a cut: points on the mesh every about `step_mm`
+/// inside faces (kNoCutVertex) with the faces under them, the poles mesh vertices, its length.
+/// Its id and patches are left for the caller.
+Cut smooth_meridian_cut(const IndexedMesh& sphere, const PoleFrame& poles, double radius_mm,
+                        double longitude, double step_mm);
+
 /// Layout for `mesh_mm` (scale 1) with one cut per vertex path.
 CutLayout make_layout(const IndexedMesh& mesh_mm,
                       const std::vector<std::vector<std::uint32_t>>& cut_paths);

@@ -113,15 +113,21 @@ TEST(PlanLibrary, ALayoutOverTheLimitEndsThePlanWithExitThree) {
   EXPECT_FALSE(std::filesystem::exists(options.dir / "flexmold.stl"));
 }
 
-TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
-  const testing::ScratchDir dir;
-  const std::filesystem::path mesh = dir.path() / "ball.obj";
+// PatchGen's patches of a 30 mm icosphere (written to DIR/ball.obj) into DIR/patches.ply.
+PatchgenStageOptions ball_patches(const std::filesystem::path& dir) {
+  const std::filesystem::path mesh = dir / "ball.obj";
   write_mesh(testing::make_icosphere(30, 2), mesh);
   PatchgenStageOptions patchgen;
   patchgen.mesh = mesh;
-  patchgen.output = dir.path() / "patches.ply";
+  patchgen.output = dir / "patches.ply";
   patchgen.unit = LengthUnit::kMillimetre;
   run_patchgen_stage(patchgen);
+  return patchgen;
+}
+
+TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
+  const testing::ScratchDir dir;
+  const PatchgenStageOptions patchgen = ball_patches(dir.path());
 
   UnfoldStageOptions unfold;
   unfold.patches = patchgen.output;
@@ -144,13 +150,7 @@ TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
 // points inside faces and the mesh-edge cuts' tortuosity beside theirs.
 TEST(PlanLibrary, SmoothCutsAreTriedOnlyWhenAskedFor) {
   const testing::ScratchDir dir;
-  const std::filesystem::path mesh = dir.path() / "ball.obj";
-  write_mesh(testing::make_icosphere(30, 2), mesh);
-  PatchgenStageOptions patchgen;
-  patchgen.mesh = mesh;
-  patchgen.output = dir.path() / "patches.ply";
-  patchgen.unit = LengthUnit::kMillimetre;
-  run_patchgen_stage(patchgen);
+  const PatchgenStageOptions patchgen = ball_patches(dir.path());
   UnfoldStageOptions unfold;
   unfold.patches = patchgen.output;
   unfold.output = dir.path() / "edges.json";
