@@ -15,6 +15,7 @@
 #include "planner/unfolder/cut_smoothing.h"
 #include "tests/planner/helpers/test_meshes.h"
 #include "tests/planner/moldgen/mold_test_support.h"
+#include "tests/planner/unfolder/staircase_layout.h"
 
 namespace flexcast {
 namespace {
@@ -47,23 +48,9 @@ ThinTongue thin_tongue() {
   }
   const CutGraph graph = build_cut_graph(out.mesh, labels);
   const CutSmoothing smoothing = smooth_cut_curves(out.mesh, labels, graph);
-  CutLayout& layout = out.layout;
-  layout.mesh_file = "in-code";
-  layout.mesh = mesh_fingerprint(out.mesh);
-  layout.piece_of_face = labels;
-  layout.pieces = 3;
-  std::vector<std::uint32_t> kept;
-  for (std::uint32_t k = 0; k < graph.polylines.size(); ++k) {
-    Cut cut;
-    cut.id = k;
-    cut.patches = graph.polylines[k].patches;
-    cut.vertices = graph.polylines[k].vertices;
-    for (std::uint32_t v : cut.vertices) cut.points_mm.push_back(out.mesh.positions[v]);
-    cut.length_mm = graph.polylines[k].length_mm;
-    layout.cuts.push_back(cut);
-    kept.push_back(k);
-  }
+  auto [layout, kept] = testing::staircase_layout(out.mesh, labels, graph, 3);
   use_smooth_cuts(out.mesh, smoothing, kept, layout);
+  out.layout = std::move(layout);
   return out;
 }
 

@@ -18,6 +18,7 @@
 #include "planner/mesh/edge_key.h"
 #include "planner/repair/closest_triangle.h"
 #include "tests/planner/helpers/test_meshes.h"
+#include "tests/planner/unfolder/staircase_layout.h"
 
 namespace flexcast {
 namespace {
@@ -179,28 +180,6 @@ double distance_to_cuts(const std::vector<Cut>& cuts, const Eigen::Vector3d& p) 
   return best;
 }
 
-// The 3-piece layout of `labels` whose cuts are every polyline of `graph` as its staircase of mesh
-// edges, and the indices of the kept polylines (all of them), as use_smooth_cuts takes them.
-std::pair<CutLayout, std::vector<std::uint32_t>> staircase_layout(
-    const IndexedMesh& sphere, const std::vector<std::int32_t>& labels, const CutGraph& graph) {
-  CutLayout layout;
-  layout.mesh = mesh_fingerprint(sphere);
-  layout.piece_of_face = labels;
-  layout.pieces = 3;
-  std::vector<std::uint32_t> kept;
-  for (std::uint32_t k = 0; k < graph.polylines.size(); ++k) {
-    Cut cut;
-    cut.id = k;
-    cut.patches = graph.polylines[k].patches;
-    cut.vertices = graph.polylines[k].vertices;
-    for (std::uint32_t v : cut.vertices) cut.points_mm.push_back(sphere.positions[v]);
-    cut.length_mm = graph.polylines[k].length_mm;
-    layout.cuts.push_back(cut);
-    kept.push_back(k);
-  }
-  return {layout, kept};
-}
-
 // The cap's border is a small circle: shortened between its two junctions it leaves its
 // staircase. The pieces must follow the curves there and at the junctions: across
 // every edge between faces of two pieces a curve runs (within the longer edge of the two faces),
@@ -210,7 +189,7 @@ TEST(CutSmoothing, ThePiecesFollowTheCurvesUpToTheirJunctions) {
   const std::vector<std::int32_t> labels = cap_and_halves(sphere);
   const CutGraph graph = build_cut_graph(sphere, labels);
   const CutSmoothing s = smooth_cut_curves(sphere, labels, graph);
-  auto [layout, kept] = staircase_layout(sphere, labels, graph);
+  auto [layout, kept] = testing::staircase_layout(sphere, labels, graph, 3);
   const std::vector<Cut> staircases = layout.cuts;
   use_smooth_cuts(sphere, s, kept, layout);
   double moved_mm = 0;  // how far the curves left their staircases
@@ -255,7 +234,7 @@ TEST(CutSmoothing, ALayoutOfSmoothCutsReadsBackAsWritten) {
   const std::vector<std::int32_t> labels = cap_and_halves(sphere);
   const CutGraph graph = build_cut_graph(sphere, labels);
   const CutSmoothing s = smooth_cut_curves(sphere, labels, graph);
-  auto [layout, kept] = staircase_layout(sphere, labels, graph);
+  auto [layout, kept] = testing::staircase_layout(sphere, labels, graph, 3);
   use_smooth_cuts(sphere, s, kept, layout);
   EXPECT_GT(layout.staircase_tortuosity, 1.1);
   EXPECT_LT(layout.tortuosity, 1.02);
