@@ -171,8 +171,8 @@ TEST(CellioFirstUse, TheConsoleLeavesThePrintersAutoReportOff) {
 }
 
 TEST(CellioFirstUse, EveryToolPrintsItsVersionAndHelpSaysWhereDeviceFlagsGo) {
-  for (const std::string& tool : {"drivers/cellio", "sim/cellsim", "cell/celld",
-                                  "cell/cellctl/cellctl", "planner/flexmold"}) {
+  for (const char* tool : {"drivers/cellio", "sim/cellsim", "cell/celld", "cell/cellctl/cellctl",
+                           "planner/flexmold"}) {
     const ToolRun r = run(std::string(FLEXCAST_BUILD_DIR) + "/" + tool + " --version");
     EXPECT_EQ(r.code, 0) << tool << r.output;
     EXPECT_NE(r.output.find("(commit "), std::string::npos) << tool << r.output;

@@ -51,7 +51,9 @@ TEST(DriversSerialPorts, EnumerationNeverListsPtys) {
     ASSERT_EQ(::stat(port.path.c_str(), &info), 0) << port.path << " is listed but does not exist";
     EXPECT_TRUE(S_ISCHR(info.st_mode)) << port.path << " is not a character device";
     EXPECT_FALSE(port.transport.empty()) << port.path;
-    if (port.transport == "usb") EXPECT_GE(port.usb_vid, 0) << port.path;
+    if (port.transport == "usb") {
+      EXPECT_GE(port.usb_vid, 0) << port.path;
+    }
   }
 }
 
