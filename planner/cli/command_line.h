@@ -51,6 +51,29 @@ CLI::Option* add_number(CLI::App& app, const char* flag, T& field, const char* u
       ->check(finite_number());
 }
 
+/// Adds a number option as add_number does, refused unless above `bound` (at or above it when
+/// `inclusive`; `bound_unit` follows the bound in the message, as number_above takes them).
+template <typename T>
+CLI::Option* add_number_above(CLI::App& app, const char* flag, T& field, const char* unit,
+                              const char* help, double bound, bool inclusive,
+                              const std::string& bound_unit) {
+  return app.add_option(flag, field, help)
+      ->type_name(unit)
+      ->capture_default_str()
+      ->check(number_above(bound, inclusive, bound_unit));
+}
+
+/// Adds a whole-number option bound to `field` (its default shown by --help), named `unit` in the
+/// help ("N"), refused unless a whole number at least `minimum` (`note` as whole_number takes it).
+template <typename T>
+CLI::Option* add_whole_number(CLI::App& app, const char* flag, T& field, const char* unit,
+                              const char* help, int minimum, const std::string& note = "") {
+  return app.add_option(flag, field, help)
+      ->type_name(unit)
+      ->capture_default_str()
+      ->check(whole_number(minimum, note));
+}
+
 /// Adds the required input file `name` (upper case, as --help and the usage line show it).
 template <typename T>
 CLI::Option* add_input(CLI::App& app, const char* name, T& field, const char* help) {

@@ -151,10 +151,8 @@ void add_moldgen_flags(CLI::App& app, MoldgenLine& l, MoldgenStageOptions& o) {
   add_number(app, "--cut-angle-deg", m.cut_angle_deg, "DEG", "full opening angle of the V cuts");
   add_number(app, "--shaking-angle-deg", m.vents.shaking_angle_deg, "DEG",
              "tilt of a gentle hand shake, for the vents");
-  app.add_option("--directions", m.vents.directions, "casting directions tried for the vents")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(1));
+  add_whole_number(app, "--directions", m.vents.directions, "N",
+                   "casting directions tried for the vents", 1);
   app.add_option("--up", l.up, "cast with this direction up instead of searching")
       ->type_name("X,Y,Z");
   add_number(app, "--peg-spacing-mm", m.peg_spacing_mm, "MM", "distance between pegs on a cut");

@@ -156,14 +156,9 @@ void add_patchgen_flags(CLI::App& app, PatchgenLine& l, PatchgenStageOptions& o)
       ->type_name("METHOD")
       ->capture_default_str()
       ->check(CLI::IsMember({"vsa", "voronoi"}));
-  app.add_option("--patches", p.patches, "initial patches (0: 300 per 200K faces, at least 16)")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(0, " (0: automatic)"));
-  app.add_option("--iterations", p.iterations, "VSA or Lloyd rounds, 0..1000")
-      ->type_name("K")
-      ->capture_default_str()
-      ->check(whole_number(0));
+  add_whole_number(app, "--patches", p.patches, "N",
+                   "initial patches (0: 300 per 200K faces, at least 16)", 0, " (0: automatic)");
+  add_whole_number(app, "--iterations", p.iterations, "K", "VSA or Lloyd rounds, 0..1000", 0);
   app.add_option("--merge-angle-deg", o.merge_angle_deg,
                  "merge neighbours whose normals differ less, degrees")
       ->type_name("DEG")

@@ -57,40 +57,25 @@ void add_plan_flags(CLI::App& app, std::string& units, PlanOptions& o) {
   app.add_option("--patches", o.patches, "PatchGen's initial patches (default: from the size)")
       ->type_name("N")
       ->check(whole_number(1));
-  app.add_option("--max-stretch", o.max_stretch, "every piece must come off within this stretch")
-      ->type_name("S")
-      ->capture_default_str()
-      ->check(number_above(1, false, ""));
-  app.add_option("--thickness-mm", o.shell_thickness_mm, "mold wall")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, false, " mm"));
-  app.add_option("--voxel-mm", o.voxel_mm, "MoldGen's voxel (0: chosen from gap and wall)")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, true, " mm (0: choose)"));
-  app.add_option("--gap-mm", o.cut_gap_mm, "cut gap at the inner surface")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, false, " mm"));
-  app.add_option("--mesh-error-mm", o.mesh_error_mm,
-                 "lean mold mesh: how far it may be from the full one, at most 0.5 (0: full)")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, true, " mm (0: full resolution)"));
-  app.add_option("--mesh-tolerance-mm", o.mesh_tolerance_mm,
-                 "lean mold mesh: adaptive contour within this of the full one (0: every voxel's "
-                 "triangles; 0.05 recommended)")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, true, " mm (0: every voxel's triangles)"));
+  add_number_above(app, "--max-stretch", o.max_stretch, "S",
+                   "every piece must come off within this stretch", 1, false, "");
+  add_number_above(app, "--thickness-mm", o.shell_thickness_mm, "MM", "mold wall", 0, false, " mm");
+  add_number_above(app, "--voxel-mm", o.voxel_mm, "MM",
+                   "MoldGen's voxel (0: chosen from gap and wall)", 0, true, " mm (0: choose)");
+  add_number_above(app, "--gap-mm", o.cut_gap_mm, "MM", "cut gap at the inner surface", 0, false,
+                   " mm");
+  add_number_above(app, "--mesh-error-mm", o.mesh_error_mm, "MM",
+                   "lean mold mesh: how far it may be from the full one, at most 0.5 (0: full)", 0,
+                   true, " mm (0: full resolution)");
+  add_number_above(app, "--mesh-tolerance-mm", o.mesh_tolerance_mm, "MM",
+                   "lean mold mesh: adaptive contour within this of the full one (0: every voxel's "
+                   "triangles; 0.05 recommended)",
+                   0, true, " mm (0: every voxel's triangles)");
   app.add_option("--resin", o.resin, "the casting resin (flexmold recipe --list-resins)")
       ->type_name("NAME")
       ->capture_default_str();
-  app.add_option("--threads", o.threads, "unfold's simulation threads (0: all cores)")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(0, " (0: all cores)"));
+  add_whole_number(app, "--threads", o.threads, "N", "unfold's simulation threads (0: all cores)",
+                   0, " (0: all cores)");
   app.add_flag("--smooth-cuts", o.smooth_cuts, "unfold: try the cuts as smooth curves");
   app.add_flag("--force", o.force, "rerun every stage; use a folder that is not a job folder");
   app.add_flag("--repair", o.repair, "repair a mesh that fails the check first");

@@ -152,11 +152,9 @@ void add_repair_flags(CLI::App& app, RepairLine& l, RepairStageOptions& o) {
                  "level-set voxel of a rebuild, mm (default: from the bound and the size)")
       ->type_name("MM")
       ->check(number_above(0, false, " mm"));
-  app.add_option("--max-deviation-mm", r.max_deviation_mm,
-                 "how far the repaired surface may move from the valid input, mm")
-      ->type_name("MM")
-      ->capture_default_str()
-      ->check(number_above(0, false, " mm"));
+  add_number_above(app, "--max-deviation-mm", r.max_deviation_mm, "MM",
+                   "how far the repaired surface may move from the valid input, mm", 0, false,
+                   " mm");
   app.add_flag("--keep-components", r.keep_components,
                "keep every component (default: drop debris, keep the artefact)");
   app.add_flag("--rebuild", r.force_rebuild, "rebuild as a level set even when local fixes do");

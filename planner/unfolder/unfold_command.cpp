@@ -309,21 +309,14 @@ void add_unfold_files(CLI::App& app, UnfoldLine& l, UnfoldStageOptions& o) {
 void add_unfold_numbers(CLI::App& app, UnfoldStageOptions& o) {
   add_number(app, "--max-stretch", o.unfold.max_stretch, "S",
              "every piece must come off within this principal stretch (TPU 92A)");
-  app.add_option("--threads", o.unfold.threads, "simulation threads (0: all cores)")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(0, " (0: all cores)"));
+  add_whole_number(app, "--threads", o.unfold.threads, "N", "simulation threads (0: all cores)", 0,
+                   " (0: all cores)");
   add_number(app, "--edge-mm", o.extraction.target_edge_mm, "MM",
              "remesh each piece to this edge, mm (0: keep the copy's triangles)");
-  app.add_option("--max-steps", o.extraction.max_steps, "extraction steps before giving up")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(1));
-  app.add_option("--pd-iterations", o.extraction.iterations_per_step,
-                 "projective-dynamics iterations per step")
-      ->type_name("N")
-      ->capture_default_str()
-      ->check(whole_number(1));
+  add_whole_number(app, "--max-steps", o.extraction.max_steps, "N",
+                   "extraction steps before giving up", 1);
+  add_whole_number(app, "--pd-iterations", o.extraction.iterations_per_step, "N",
+                   "projective-dynamics iterations per step", 1);
   add_number(app, "--sim-edge-mm", o.retry.sim_edge_mm, "MM", "edge of the simulated copy, mm");
   add_number(app, "--verify-edge-mm", o.verify_edge_mm, "MM",
              "edge of the verification remesh, mm (0: no verification)");
