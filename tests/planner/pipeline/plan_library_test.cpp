@@ -125,6 +125,19 @@ PatchgenStageOptions ball_patches(const std::filesystem::path& dir) {
   return patchgen;
 }
 
+// The layout `flexmold unfold PATCHES -o DIR/cli.json --quiet EXTRA` writes, as text.
+std::string unfold_on_the_command_line(const std::filesystem::path& dir,
+                                       const std::filesystem::path& patches,
+                                       const std::string& extra) {
+  const testing::ToolRun cli = testing::run_flexmold(
+      "unfold " + patches.string() + " -o " + (dir / "cli.json").string() + " --quiet" + extra,
+      dir);
+  EXPECT_EQ(cli.exit_code, 0) << cli.err;
+  return testing::slurp(dir / "cli.json");
+}
+
+// Also: smooth cuts are opt-in (UnfoldStageOptions::smooth_cuts, `--smooth-cuts`), so by default
+// every cut point is a mesh vertex and no staircase tortuosity is recorded.
 TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
   const testing::ScratchDir dir;
   const PatchgenStageOptions patchgen = ball_patches(dir.path());
@@ -135,45 +148,33 @@ TEST(PlanLibrary, AStageCalledAsALibraryGetsTheCommandLinesDefaults) {
   const UnfoldStageResult library = run_unfold_stage(unfold);
   EXPECT_EQ(unfold.extraction.iterations_per_step, 20) << "the unfold stage's tuned default";
   EXPECT_GE(library.layout.pieces, 1u);
+  ASSERT_FALSE(library.layout.cuts.empty());
+  EXPECT_EQ(library.layout.staircase_tortuosity, 0);
+  for (const Cut& cut : library.layout.cuts)
+    for (std::uint32_t v : cut.vertices) EXPECT_NE(v, kNoCutVertex) << "cut " << cut.id;
 
-  const testing::ToolRun cli =
-      testing::run_flexmold("unfold " + patchgen.output.string() + " -o " +
-                                (dir.path() / "cli.json").string() + " --quiet",
-                            dir.path());
-  ASSERT_EQ(cli.exit_code, 0) << cli.err;
-  EXPECT_EQ(testing::slurp(dir.path() / "cli.json"), testing::slurp(unfold.output))
+  EXPECT_EQ(unfold_on_the_command_line(dir.path(), patchgen.output, ""),
+            testing::slurp(unfold.output))
       << "the library's defaults are the command line's";
 }
 
-// Smooth cuts are opt-in (UnfoldStageOptions::smooth_cuts, `--smooth-cuts`): by default every cut
-// point is a mesh vertex; asked for, the curves are tried and, when they verify, written with
-// points inside faces and the mesh-edge cuts' tortuosity beside theirs.
+// Asked for (UnfoldStageOptions::smooth_cuts, `--smooth-cuts`), the curves are tried and, when
+// they verify, written with points inside faces and the mesh-edge cuts' tortuosity beside theirs.
 TEST(PlanLibrary, SmoothCutsAreTriedOnlyWhenAskedFor) {
   const testing::ScratchDir dir;
   const PatchgenStageOptions patchgen = ball_patches(dir.path());
   UnfoldStageOptions unfold;
   unfold.patches = patchgen.output;
-  unfold.output = dir.path() / "edges.json";
-  const UnfoldStageResult edges = run_unfold_stage(unfold);
-  ASSERT_FALSE(edges.layout.cuts.empty());
-  EXPECT_EQ(edges.layout.staircase_tortuosity, 0);
-  for (const Cut& cut : edges.layout.cuts)
-    for (std::uint32_t v : cut.vertices) EXPECT_NE(v, kNoCutVertex) << "cut " << cut.id;
-
-  unfold.smooth_cuts = true;
   unfold.output = dir.path() / "smooth.json";
+  unfold.smooth_cuts = true;
   const UnfoldStageResult smooth = run_unfold_stage(unfold);
   EXPECT_GT(smooth.layout.staircase_tortuosity, smooth.layout.tortuosity);
   std::size_t inside_faces = 0;
   for (const Cut& cut : smooth.layout.cuts)
     inside_faces += std::count(cut.vertices.begin(), cut.vertices.end(), kNoCutVertex);
   EXPECT_GT(inside_faces, 0u);
-  const testing::ToolRun cli =
-      testing::run_flexmold("unfold " + patchgen.output.string() + " -o " +
-                                (dir.path() / "cli.json").string() + " --quiet --smooth-cuts",
-                            dir.path());
-  ASSERT_EQ(cli.exit_code, 0) << cli.err;
-  EXPECT_EQ(testing::slurp(dir.path() / "cli.json"), testing::slurp(unfold.output));
+  EXPECT_EQ(unfold_on_the_command_line(dir.path(), patchgen.output, " --smooth-cuts"),
+            testing::slurp(unfold.output));
 }
 
 }  // namespace
