@@ -237,24 +237,29 @@ UnfoldStageResult run_unfold_stage(const UnfoldStageOptions& o) {
                                           o.extraction, o.unfold, o.retry);
   UnfoldResult& r = out.run.result;
   r.warnings.insert(r.warnings.begin(), out.run.notes.begin(), out.run.notes.end());
-  const CutSmoothing smoothing = o.smooth_cuts
-                                     ? smooth_cut_curves(patches.mesh, patches.patch_of_face, graph)
-                                     : CutSmoothing{};
-  const UnfoldResult optimised = r;
-  VerificationResult verification =
-      o.smooth_cuts ? verify_layout(patches, graph, r, o, border_projection(smoothing))
-                    : VerificationResult{};
-  // The smooth cuts only when the layout with them verified within the limit; unverified (not
-  // asked, or over the limit as optimised) the layout keeps the mesh-edge cuts it was optimised on.
-  const bool smooth = verification.verified && verification.max_stretch <= o.unfold.max_stretch;
-  if (!smooth) {  // smoothing must not make a piece fail: the mesh-edge cuts, verified as they are
-    const bool tried = verification.evaluations > 0 || !verification.notes.empty();
-    const std::string why = why_smooth_cuts_failed(verification, o.unfold.max_stretch);
-    r = optimised;
+  // With --smooth-cuts, the smooth curves only when the layout with them verifies within the
+  // limit; otherwise (or not asked) the mesh-edge cuts it was optimised on, verified as they are:
+  // smoothing must not make a piece fail.
+  CutSmoothing smoothing;
+  VerificationResult verification;
+  bool smooth = false;
+  std::string smooth_note;
+  if (o.smooth_cuts) {
+    const UnfoldResult optimised = r;
+    smoothing = smooth_cut_curves(patches.mesh, patches.patch_of_face, graph);
+    verification = verify_layout(patches, graph, r, o, border_projection(smoothing));
+    smooth = verification.verified && verification.max_stretch <= o.unfold.max_stretch;
+    if (!smooth) {
+      if (verification.evaluations > 0 || !verification.notes.empty())
+        smooth_note = "the smooth cuts did not verify (" +
+                      why_smooth_cuts_failed(verification, o.unfold.max_stretch) +
+                      "): the cuts are the mesh's edges";
+      r = optimised;
+    }
+  }
+  if (!smooth) {
     verification = verify_layout(patches, graph, r, o, {});
-    if (tried && o.verify_edge_mm > 0)
-      verification.notes.push_back("the smooth cuts did not verify (" + why +
-                                   "): the cuts are the mesh's edges");
+    if (!smooth_note.empty()) verification.notes.push_back(smooth_note);
   }
   r.warnings.insert(r.warnings.end(), verification.notes.begin(), verification.notes.end());
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
